@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs everything relief needs to build and test, from Debian 12 packages only.
+# Idempotent: packages already present are skipped, so both README commands can call it.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libembree-dev libtbb-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libopenexr-dev libtinyobjloader-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

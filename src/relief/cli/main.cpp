@@ -1,0 +1,132 @@
+// relief: the command line. `relief render [SCENE]` renders (the built-in demo without a scene),
+// `relief info SCENE` says what was loaded.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "relief/cli/cli_values.h"
+#include "relief/error.h"
+#include "relief/render/camera_rays.h"
+#include "relief/render/renderer.h"
+#include "relief/scene/demo_scene.h"
+#include "relief/scene/load_scene.h"
+#include "relief/scene/scene_info.h"
+
+namespace {
+
+struct RenderArgs {
+  std::string scene;
+  std::string output = "relief.png";
+  int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
+  int64_t seed = 0;
+  std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp";
+  float fov = 0, exposure = 0;
+  bool quiet = false;
+};
+
+int run_render(const RenderArgs& a) {
+  using namespace relief;
+  if (a.spp <= 0) throw Error("--spp: must be a positive number of samples per pixel, got " + std::to_string(a.spp));
+  if (a.width <= 0 || a.height <= 0 || a.width > 16384 || a.height > 16384)
+    throw Error("--width/--height: must be between 1 and 16384");
+  if (a.max_depth < 0) throw Error("--max-depth: must not be negative, got " + std::to_string(a.max_depth));
+  if (a.threads < 0) throw Error("--threads: must not be negative, got " + std::to_string(a.threads));
+  if (!(a.fov >= 0 && a.fov < 180)) throw Error("--fov: must be between 0 and 180 degrees");
+
+  RenderSettings s;
+  s.width = a.width;
+  s.height = a.height;
+  s.spp = a.spp;
+  s.seed = uint64_t(a.seed);
+  s.threads = a.threads;
+  s.path.max_depth = a.max_depth;
+  s.path.shading.normal_maps = parse_on_off("--normal-maps", a.normal_maps);
+  s.aovs = parse_aov_list(a.aovs);
+  s.progress = !a.quiet;
+  OutputOptions out;
+  out.exposure = a.exposure;
+  out.tone_map = parse_tone_map(a.tonemap);
+  out.samples_per_pixel = uint64_t(a.spp);
+
+  Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene);
+  if (!a.env.empty()) scene.environment = parse_environment(a.env);
+  add_default_light_if_unlit(scene);
+
+  const float aspect = float(a.width) / float(a.height);
+  Camera cam;
+  if (!a.camera.empty()) cam = scene.cameras[find_camera(scene, a.camera)];
+  else if (!scene.cameras.empty()) cam = scene.cameras[0];
+  else cam = default_camera(scene.bounds(), aspect);
+  if (!a.look_from.empty() || !a.look_at.empty() || !a.up.empty()) {
+    Vec3f from = a.look_from.empty() ? cam.camera_to_world.point(Vec3f(0.f)) : parse_vec3("--look-from", a.look_from);
+    Vec3f at = a.look_at.empty() ? scene.bounds().center() : parse_vec3("--look-at", a.look_at);
+    Vec3f up = a.up.empty() ? Vec3f(0, 1, 0) : parse_vec3("--up", a.up);
+    if (length(at - from) <= 0) throw Error("--look-from and --look-at must differ");
+    cam.camera_to_world = Mat4::look_at(from, at, up);
+  }
+  if (a.fov > 0) cam.yfov = a.fov * kPi / 180.f;
+
+  RenderStats stats;
+  Film film = render(scene, cam, s, &stats);
+  std::vector<std::string> files = write_film(film, a.output, out);
+  if (!a.quiet) {
+    std::fprintf(stderr, "relief: %dx%d, %d spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", a.width, a.height,
+                 a.spp, stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
+    for (const std::string& f : files) std::fprintf(stderr, "wrote %s\n", f.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"relief: a path tracer for surface detail (normal maps done right)"};
+  app.require_subcommand(1);
+  RenderArgs ra;
+  CLI::App* render = app.add_subcommand("render", "render a glTF/OBJ scene (or the built-in demo) to PNG or EXR");
+  render->add_option("scene", ra.scene, "scene file (.gltf, .glb, .obj); omitted: the built-in demo");
+  render->add_option("-o,--output", ra.output, "output image, .png (sRGB) or .exr (linear float)")->capture_default_str();
+  render->add_option("--width", ra.width, "image width in pixels")->capture_default_str();
+  render->add_option("--height", ra.height, "image height in pixels")->capture_default_str();
+  render->add_option("--spp", ra.spp, "samples per pixel")->capture_default_str();
+  render->add_option("--max-depth", ra.max_depth, "maximum path length in bounces")->capture_default_str();
+  render->add_option("--seed", ra.seed, "random seed (same seed, same image, any thread count)")->capture_default_str();
+  render->add_option("--threads", ra.threads, "worker threads (0 = all cores)")->capture_default_str();
+  render->add_option("--env", ra.env, "environment: FILE.hdr|FILE.exr or a constant colour r,g,b");
+  render->add_option("--camera", ra.camera, "the scene's camera to use, by name or index");
+  render->add_option("--look-from", ra.look_from, "camera position x,y,z");
+  render->add_option("--look-at", ra.look_at, "camera target x,y,z");
+  render->add_option("--up", ra.up, "camera up vector x,y,z");
+  render->add_option("--fov", ra.fov, "vertical field of view in degrees");
+  render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  render->add_option("--aov", ra.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
+  render->add_option("--exposure", ra.exposure, "exposure in stops (PNG)")->capture_default_str();
+  render->add_option("--tonemap", ra.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
+  render->add_flag("-q,--quiet", ra.quiet, "no progress or summary on stderr");
+
+  std::string info_scene;
+  CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");
+  info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (render->parsed()) return run_render(ra);
+    if (info->parsed()) {
+      relief::Scene scene = relief::load_scene(info_scene);
+      std::cout << relief::describe_scene(scene);
+      return 0;
+    }
+  } catch (const relief::Error& e) {
+    std::fprintf(stderr, "relief: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "relief: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

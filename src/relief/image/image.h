@@ -1,0 +1,54 @@
+// Image: plain float pixel storage, and the readers/writers relief uses (stb, OpenEXR).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "relief/math/vec.h"
+
+namespace relief {
+
+// Row-major, top row first (as PNG/EXR store them), `channels` floats per pixel.
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  int source_bits = 8;  // bits per channel in the file it came from (8, 16, 32 for float formats)
+  std::vector<float> pixels;
+
+  Image() = default;
+  Image(int w, int h, int c) : width(w), height(h), channels(c), pixels(size_t(w) * h * c, 0.f) {}
+  bool empty() const { return width == 0 || height == 0; }
+  float& at(int x, int y, int c) { return pixels[(size_t(y) * width + x) * channels + c]; }
+  float at(int x, int y, int c) const { return pixels[(size_t(y) * width + x) * channels + c]; }
+  // Channels 0..2 as a colour; grey images repeat channel 0; missing channels read 0.
+  Vec3f rgb(int x, int y) const;
+};
+
+// Largest image dimension accepted on input (checked before any pixel allocation).
+constexpr int kMaxImageDimension = 32768;
+
+// Decodes PNG/JPEG/HDR/TGA/BMP (stb_image) or EXR (OpenEXR) from a file or memory. 8/16-bit values
+// are mapped to [0,1] exactly as stored (no colour conversion: callers decide sRGB vs linear).
+// Throws relief::Error "NAME: problem" on failure; `name` is used only for messages.
+Image read_image(const std::string& path);
+Image decode_image(const unsigned char* data, size_t size, const std::string& name);
+
+// sRGB transfer function (IEC 61966-2-1).
+float srgb_to_linear(float v);
+float linear_to_srgb(float v);
+
+// Writes an 8-bit PNG with `channels` 1..4, values already in display space [0,1]. Throws on failure.
+void write_png(const std::string& path, const Image& image);
+
+// A named float layer of an EXR file: `image.channels` of 1 (name), 2 (name.U, name.V), 3 (name.R,
+// name.G, name.B) or 4 (+A). The first layer may have an empty name: plain R, G, B, A.
+struct ExrLayer {
+  std::string name;
+  const Image* image = nullptr;
+};
+// `samples_per_pixel` (if non-zero) is stored as the header attribute "relief:spp".
+void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uint64_t samples_per_pixel = 0);
+
+}  // namespace relief

@@ -1,0 +1,214 @@
+// Sampling distributions; see distribution.h.
+#include "relief/math/distribution.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace relief {
+
+namespace {
+
+constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;  // largest float below 1
+
+float clamp_below_one(float x) { return std::min(std::max(x, 0.f), kOneMinusEpsilon); }
+
+}  // namespace
+
+// --- Distribution1D ---
+
+Distribution1D::Distribution1D(std::vector<float> weights) : weights_(std::move(weights)) {
+  const size_t n = weights_.size();
+  cdf_.assign(n + 1, 0.f);
+  if (n == 0) return;
+  // Prefix sums in double, so that long tables keep their small entries and a zero weight gives two
+  // bit-identical neighbouring CDF values (which is what keeps zero-weight entries unsampled).
+  std::vector<double> prefix(n + 1, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    float w = weights_[i];
+    if (!(w > 0) || !std::isfinite(w)) w = 0;  // negative, NaN and inf count as 0
+    weights_[i] = w;
+    prefix[i + 1] = prefix[i] + w;
+    if (w > 0) last_nonzero_ = static_cast<int>(i);
+  }
+  const double total = prefix[n];
+  if (total > 0) {
+    total_ = static_cast<float>(total);
+    for (size_t i = 1; i < n; ++i) cdf_[i] = static_cast<float>(prefix[i] / total);
+  } else {
+    total_ = 0;
+    last_nonzero_ = static_cast<int>(n) - 1;
+    for (size_t i = 1; i < n; ++i) cdf_[i] = static_cast<float>(double(i) / double(n));
+  }
+  cdf_[n] = 1.f;
+}
+
+int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
+  const int n = size();
+  if (n == 0) {
+    if (pdf_mass) *pdf_mass = 0;
+    if (u_remapped) *u_remapped = 0;
+    return -1;
+  }
+  u = clamp_below_one(std::isfinite(u) ? u : 0.f);
+  // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
+  // and is non-empty, so its weight is positive.
+  auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
+  int i = static_cast<int>(it - cdf_.begin()) - 1;
+  // u >= cdf[n] = 1 cannot happen after clamping, but a float CDF can reach 1 early (tiny tail
+  // weights); then fall back to the last entry that has a weight.
+  if (i >= n || i > last_nonzero_) i = last_nonzero_;
+  if (i < 0) i = 0;
+  if (pdf_mass) *pdf_mass = pdf(i);
+  if (u_remapped) {
+    const float lo = cdf_[static_cast<size_t>(i)], hi = cdf_[static_cast<size_t>(i) + 1];
+    *u_remapped = hi > lo ? clamp_below_one((u - lo) / (hi - lo)) : 0.f;
+  }
+  return i;
+}
+
+float Distribution1D::pdf(int i) const {
+  const int n = size();
+  if (i < 0 || i >= n) return 0;
+  if (total_ > 0) return weights_[static_cast<size_t>(i)] / total_;
+  return 1.f / static_cast<float>(n);
+}
+
+// --- Distribution2D ---
+
+Distribution2D::Distribution2D(int width, int height, const std::vector<float>& weights)
+    : width_(std::max(width, 0)), height_(std::max(height, 0)) {
+  if (width_ == 0 || height_ == 0) return;
+  conditional_.reserve(static_cast<size_t>(height_));
+  std::vector<float> row_sums(static_cast<size_t>(height_), 0.f);
+  for (int y = 0; y < height_; ++y) {
+    std::vector<float> row(static_cast<size_t>(width_), 0.f);
+    for (int x = 0; x < width_; ++x) {
+      size_t idx = static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x);
+      row[static_cast<size_t>(x)] = idx < weights.size() ? weights[idx] : 0.f;
+    }
+    conditional_.emplace_back(std::move(row));
+    row_sums[static_cast<size_t>(y)] = conditional_.back().total();
+  }
+  marginal_ = Distribution1D(std::move(row_sums));
+}
+
+Vec2f Distribution2D::sample(Vec2f u, float* pdf) const {
+  if (width_ == 0 || height_ == 0) {
+    if (pdf) *pdf = 0;
+    return {0, 0};
+  }
+  float pm = 0, pc = 0, uy = 0, ux = 0;
+  const int row = marginal_.sample(u.y, &pm, &uy);
+  const int col = conditional_[static_cast<size_t>(row)].sample(u.x, &pc, &ux);
+  if (pdf) *pdf = pm * pc * static_cast<float>(width_) * static_cast<float>(height_);
+  return {clamp_below_one((static_cast<float>(col) + ux) / static_cast<float>(width_)),
+          clamp_below_one((static_cast<float>(row) + uy) / static_cast<float>(height_))};
+}
+
+float Distribution2D::pdf(Vec2f p) const {
+  if (width_ == 0 || height_ == 0) return 0;
+  const int col = std::clamp(static_cast<int>(std::floor(p.x * static_cast<float>(width_))), 0, width_ - 1);
+  const int row = std::clamp(static_cast<int>(std::floor(p.y * static_cast<float>(height_))), 0, height_ - 1);
+  // Same product as sample() reports: marginal mass * conditional mass * cell count.
+  return marginal_.pdf(row) * conditional_[static_cast<size_t>(row)].pdf(col) * static_cast<float>(width_) *
+         static_cast<float>(height_);
+}
+
+// --- equirectangular mapping ---
+
+Vec3f equirect_direction(Vec2f uv) {
+  const float phi = 2.f * kPi * (uv.x - 0.5f);  // atan2(x, -z)
+  const float theta = kPi * uv.y;                // acos(y)
+  const float s = std::sin(theta);
+  return {s * std::sin(phi), std::cos(theta), -s * std::cos(phi)};
+}
+
+Vec2f equirect_uv(Vec3f dir) {
+  dir = normalize(dir);
+  const float u = 0.5f + std::atan2(dir.x, -dir.z) * (0.5f * kInvPi);
+  const float v = std::acos(std::clamp(dir.y, -1.f, 1.f)) * kInvPi;
+  return {std::clamp(u, 0.f, 1.f), std::clamp(v, 0.f, 1.f)};
+}
+
+// --- EnvironmentSampler ---
+
+EnvironmentSampler::EnvironmentSampler(int width, int height, const std::vector<float>& luminance) {
+  width = std::max(width, 0);
+  height = std::max(height, 0);
+  std::vector<float> w(static_cast<size_t>(width) * static_cast<size_t>(height), 0.f);
+  for (int y = 0; y < height; ++y) {
+    const float sin_theta = std::sin(kPi * (static_cast<float>(y) + 0.5f) / static_cast<float>(height));
+    for (int x = 0; x < width; ++x) {
+      size_t idx = static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x);
+      float l = idx < luminance.size() ? luminance[idx] : 0.f;
+      w[idx] = (l > 0 && std::isfinite(l)) ? l * sin_theta : 0.f;
+    }
+  }
+  dist_ = Distribution2D(width, height, w);
+}
+
+Vec3f EnvironmentSampler::sample(Vec2f u, float* pdf_solid_angle) const {
+  float pdf_uv = 0;
+  const Vec2f uv = dist_.sample(u, &pdf_uv);
+  if (pdf_solid_angle) {
+    // dω = sin θ dθ dφ = 2π² sin θ du dv.
+    const float sin_theta = std::sin(kPi * uv.y);
+    *pdf_solid_angle = sin_theta > 0 ? pdf_uv / (2.f * kPi * kPi * sin_theta) : 0.f;
+  }
+  return equirect_direction(uv);
+}
+
+float EnvironmentSampler::pdf(Vec3f dir) const {
+  const Vec2f uv = equirect_uv(dir);
+  const float sin_theta = std::sin(kPi * uv.y);
+  if (!(sin_theta > 0)) return 0;
+  return dist_.pdf(uv) / (2.f * kPi * kPi * sin_theta);
+}
+
+// --- closed-form warps ---
+
+Vec3f sample_uniform_sphere(Vec2f u) {
+  const float z = 1.f - 2.f * u.x;
+  const float r = std::sqrt(std::max(0.f, 1.f - z * z));
+  const float phi = 2.f * kPi * u.y;
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+Vec3f sample_cosine_hemisphere(float u1, float u2) {
+  // Shirley & Chiu 1997, "A Low Distortion Map Between Disk and Square": square [-1,1]^2 -> unit disk
+  // by concentric squares -> circles; then Malley's method lifts the uniform disk point to the
+  // hemisphere, which makes the density cos θ / π.
+  const float a = 2.f * u1 - 1.f, b = 2.f * u2 - 1.f;
+  float dx = 0, dy = 0;
+  if (a != 0 || b != 0) {
+    float r, phi;
+    if (std::fabs(a) > std::fabs(b)) {
+      r = a;
+      phi = (0.25f * kPi) * (b / a);
+    } else {
+      r = b;
+      phi = 0.5f * kPi - (0.25f * kPi) * (a / b);
+    }
+    dx = r * std::cos(phi);
+    dy = r * std::sin(phi);
+  }
+  const float z = std::sqrt(std::max(0.f, 1.f - dx * dx - dy * dy));
+  return {dx, dy, z};
+}
+
+Vec2f sample_uniform_triangle(Vec2f u) {
+  // Heitz 2019: split the unit square along its diagonal; each half is sheared onto half of the
+  // triangle with a constant Jacobian, so the result is uniform and adjacent u stay adjacent.
+  float b0, b1;
+  if (u.y > u.x) {
+    b0 = 0.5f * u.x;
+    b1 = u.y - b0;
+  } else {
+    b1 = 0.5f * u.y;
+    b0 = u.x - b1;
+  }
+  return {b0, b1};
+}
+
+}  // namespace relief

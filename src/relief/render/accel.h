@@ -1,0 +1,43 @@
+// Accel: the Embree 3 scene built from relief's meshes; every ray query goes through it.
+// One triangle geometry per mesh, geometry ID = mesh index.
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <atomic>
+#include <cstdint>
+
+#include "relief/math/vec.h"
+#include "relief/scene/scene.h"
+
+namespace relief {
+
+struct Ray {
+  Vec3f origin;
+  Vec3f dir;  // unit
+  float tmax = INFINITY;
+};
+
+struct RayHit {
+  bool hit = false;
+  float t = 0;
+  uint32_t mesh = 0, triangle = 0;
+  float b1 = 0, b2 = 0;  // barycentrics of vertices 1 and 2 (Embree's u, v)
+};
+
+class Accel {
+ public:
+  explicit Accel(const Scene& scene);
+  ~Accel();
+  Accel(const Accel&) = delete;
+  Accel& operator=(const Accel&) = delete;
+
+  RayHit intersect(const Ray& ray) const;
+  bool occluded(const Ray& ray) const;  // any hit in (0, tmax)
+
+ private:
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+};
+
+}  // namespace relief

@@ -1,0 +1,26 @@
+// Camera ray generation for the scene's cameras, and the default camera that frames a scene.
+#pragma once
+
+#include "relief/render/accel.h"
+#include "relief/scene/scene.h"
+
+namespace relief {
+
+// A default camera looking from +Z toward -Z at the scene bounds, far enough back that the bounding
+// sphere fits the vertical field of view (and the horizontal one at `aspect`).
+Camera default_camera(const Bounds3f& bounds, float aspect, float yfov = 0.6f);
+
+class CameraRays {
+ public:
+  CameraRays(const Camera& camera, int width, int height);
+  // (x, y): continuous film position in pixels, (0, 0) top-left.
+  Ray generate(float x, float y) const;
+
+ private:
+  Camera camera_;
+  int width_, height_;
+  float tan_half_y_, aspect_;
+  Vec3f origin_;
+};
+
+}  // namespace relief

@@ -1,0 +1,76 @@
+#include "relief/render/environment_light.h"
+
+#include <cmath>
+
+namespace relief {
+
+Image make_default_sky(int width, int height) {
+  Image img(width, height, 3);
+  const Vec3f zenith{0.30f, 0.50f, 0.95f}, horizon{0.95f, 0.97f, 1.0f};
+  const Vec3f ground_near{0.32f, 0.29f, 0.26f}, ground_far{0.12f, 0.11f, 0.10f};
+  for (int y = 0; y < height; ++y) {
+    // Row centre's elevation: +π/2 at the top row, -π/2 at the bottom row.
+    float theta = kPi * (y + 0.5f) / height;
+    float elevation = 0.5f * kPi - theta;
+    Vec3f c;
+    if (y < height / 2) {
+      float t = std::pow(std::sin(elevation), 0.6f);  // fast rise from the white horizon to blue
+      c = lerp(horizon, zenith, t);
+    } else {
+      float t = std::sin(-elevation);
+      c = lerp(ground_near, ground_far, t);
+    }
+    for (int x = 0; x < width; ++x)
+      for (int ch = 0; ch < 3; ++ch) img.at(x, y, ch) = c[ch];
+  }
+  return img;
+}
+
+EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), color_(env.color) {
+  if (kind_ == Environment::Kind::Map || kind_ == Environment::Kind::DefaultSky) {
+    map_.image = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : env.map;
+    map_.wrap_s = Wrap::Repeat;
+    map_.wrap_t = Wrap::ClampToEdge;
+    map_.filter = Filter::Bilinear;
+    const Image& img = map_.image;
+    std::vector<float> lum(size_t(img.width) * img.height);
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        float l = luminance(img.rgb(x, y));
+        lum[size_t(y) * img.width + x] = std::isfinite(l) ? std::max(l, 0.f) : 0.f;
+      }
+    sampler_ = EnvironmentSampler(img.width, img.height, lum);
+  }
+}
+
+Vec3f EnvironmentLight::radiance(Vec3f dir) const {
+  switch (kind_) {
+    case Environment::Kind::None: return Vec3f(0.f);
+    case Environment::Kind::Constant: return color_;
+    default: return sample_texture(map_, equirect_uv(dir)).xyz();
+  }
+}
+
+Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) const {
+  Vec3f dir;
+  float pdf = 0;
+  if (kind_ == Environment::Kind::Constant) {
+    dir = sample_uniform_sphere(u);
+    pdf = uniform_sphere_pdf();
+  } else if (kind_ != Environment::Kind::None) {
+    dir = sampler_.sample(u, &pdf);
+  }
+  *pdf_out = pdf;
+  *radiance_out = pdf > 0 ? radiance(dir) : Vec3f(0.f);
+  return dir;
+}
+
+float EnvironmentLight::pdf(Vec3f dir) const {
+  switch (kind_) {
+    case Environment::Kind::None: return 0;
+    case Environment::Kind::Constant: return uniform_sphere_pdf();
+    default: return sampler_.pdf(dir);
+  }
+}
+
+}  // namespace relief

@@ -1,0 +1,32 @@
+// EnvironmentLight: the radiance of rays that leave the scene, and its importance sampling.
+// Constant colours are sampled uniformly over the sphere; maps (loaded or the built-in default sky)
+// by luminance × solid angle (EnvironmentSampler).
+#pragma once
+
+#include "relief/math/distribution.h"
+#include "relief/scene/scene.h"
+#include "relief/texture/texture.h"
+
+namespace relief {
+
+// The built-in default sky: a blue-to-white sky over a darker ground with a sharp horizon, the look
+// glTF viewers give unlit assets. An equirectangular image with the horizon on a row boundary.
+Image make_default_sky(int width = 1024, int height = 512);
+
+class EnvironmentLight {
+ public:
+  explicit EnvironmentLight(const Environment& env);
+  bool present() const { return kind_ != Environment::Kind::None; }
+  Vec3f radiance(Vec3f dir) const;
+  // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
+  Vec3f sample(Vec2f u, Vec3f* radiance, float* pdf) const;
+  float pdf(Vec3f dir) const;
+
+ private:
+  Environment::Kind kind_;
+  Vec3f color_;
+  Texture map_;
+  EnvironmentSampler sampler_;
+};
+
+}  // namespace relief

@@ -1,0 +1,43 @@
+// PathTracer: unidirectional path tracing with next-event estimation and multiple importance
+// sampling (Veach 1997, ch. 9: one light sample + one BSDF sample per vertex, power heuristic β=2),
+// Russian roulette after three bounces.
+#pragma once
+
+#include <cstdint>
+
+#include "relief/math/rng.h"
+#include "relief/render/accel.h"
+#include "relief/render/light_set.h"
+#include "relief/render/shading_point.h"
+
+namespace relief {
+
+struct PathTracerSettings {
+  int max_depth = 8;  // maximum number of scattering events (bounces) on a path
+  ShadingOptions shading;
+};
+
+// What the first hit of a camera path looked like, for AOVs. Zero where the ray escaped.
+struct FirstHit {
+  bool hit = false;
+  Vec3f normal, geometric_normal, tangent, bitangent, albedo;
+  Vec2f uv;
+  float depth = 0;
+};
+
+class PathTracer {
+ public:
+  PathTracer(const Scene& scene, const Accel& accel, const LightSet& lights, const PathTracerSettings& settings)
+      : scene_(scene), accel_(accel), lights_(lights), settings_(settings) {}
+
+  // Radiance along the camera ray. `rays` is incremented by every ray traced (closest-hit and shadow).
+  Vec3f radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uint64_t* rays) const;
+
+ private:
+  const Scene& scene_;
+  const Accel& accel_;
+  const LightSet& lights_;
+  PathTracerSettings settings_;
+};
+
+}  // namespace relief

@@ -1,0 +1,87 @@
+#include "relief/render/shading_point.h"
+
+#include "relief/shading/shading_frame.h"
+
+namespace relief {
+
+namespace {
+
+Vec4f lookup(const Scene& scene, const TextureRef& ref, const Vec2f uv[2]) {
+  const Texture& tex = scene.textures[ref.texture];
+  Vec2f st = uv[ref.texcoord == 1 ? 1 : 0];
+  if (!ref.transform.identity()) st = ref.transform.apply(st);
+  return sample_texture(tex, st);
+}
+
+}  // namespace
+
+Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]) {
+  Vec3f e = m.emissive;
+  if (m.emissive_texture.valid() && !is_black(e)) e *= lookup(scene, m.emissive_texture, uv).xyz();
+  return e;
+}
+
+ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options) {
+  const Material& mat = scene.materials[hit.mesh->material];
+  ShadingPoint sp;
+  sp.p = hit.p;
+  sp.uv0 = hit.uv[0];
+
+  // --- Material parameters (glTF 2.0 §3.9.2 metallic-roughness: factors times textures) ---
+  Vec3f base = mat.base_color;
+  if (mat.base_color_texture.valid()) base *= lookup(scene, mat.base_color_texture, hit.uv).xyz();
+  float metallic = mat.metallic, roughness = mat.roughness;
+  if (mat.metallic_roughness_texture.valid()) {
+    Vec4f mr = lookup(scene, mat.metallic_roughness_texture, hit.uv);
+    roughness *= mr.y;  // green: roughness
+    metallic *= mr.z;   // blue: metalness
+  }
+  sp.bsdf.base_color = base;
+  sp.bsdf.metallic = std::clamp(metallic, 0.f, 1.f);
+  sp.bsdf.roughness = std::clamp(roughness, 0.f, 1.f);
+  sp.bsdf.specular = mat.specular;
+  sp.bsdf.specular_color = mat.specular_color;
+
+  // glTF emission leaves the front face; double-sided materials emit from both faces.
+  sp.emission = (hit.front_face || mat.double_sided) ? material_emission(scene, mat, hit.uv) : Vec3f(0.f);
+
+  // --- Tangent frame at the hit, on the front side of the surface ---
+  const bool has_normal_map = options.normal_maps && mat.normal_texture.valid();
+  const int uv_set = mat.normal_texture.valid() ? mat.normal_texture.texcoord : 0;
+  Vec4f tangent = hit.tangent;
+  if (is_black(tangent.xyz())) tangent = uv_derivative_tangent(*hit.mesh, hit.triangle, uv_set, hit.n);
+  TangentFrame tbn = make_tangent_frame(hit.n, tangent.xyz(), tangent.w);
+
+  // --- Normal map: world normal = normalize(TBN · decode(texel)) ---
+  Vec3f ns = hit.n;
+  if (has_normal_map) {
+    const Texture& tex = scene.textures[mat.normal_texture.texture];
+    TangentFrame tex_tbn = transform_tangent_frame(tbn, mat.normal_texture.transform);
+    Vec4f texel = lookup(scene, mat.normal_texture, hit.uv);
+    ns = apply_tangent_space_normal(
+        tex_tbn, decode_normal_texel(texel, tex.image.channels, mat.normal_scale, mat.normal_map_y_down));
+  }
+
+  // --- Sidedness: the back face gets the whole frame reversed (glTF 2.0 §3.9.6 doubleSided:
+  // "the back-face MUST have its normals reversed"); reversing T, B and N together makes the
+  // perturbed normal of the back exactly the negated front one, as real geometry would be.
+  // Single-sided materials seen from behind are shaded the same way rather than culled, so
+  // closed meshes viewed from inside stay opaque. ---
+  Vec3f ng = hit.ng;
+  if (!hit.front_face) {
+    ng = -ng;
+    ns = -ns;
+    tbn = {-tbn.t, -tbn.b, -tbn.n};
+  }
+  sp.ng = ng;
+  sp.normal_aov = ns;
+  sp.tangent_aov = tbn.t;
+  sp.bitangent_aov = tbn.b;
+
+  // --- Repair shading normals that face away from the viewer (see repair_shading_normal) ---
+  ns = repair_shading_normal(ns, ng, wo);
+  sp.frame = shading_frame_from(ns, tbn.t);
+  return sp;
+}
+
+}  // namespace relief

@@ -1,0 +1,33 @@
+// ShadingPoint: a SurfaceHit plus its material, evaluated — BSDF parameters, emission and the
+// shading frame (normal map applied, side chosen, repair rule applied). This is the seam
+// SurfaceHit → ShadingFrame → BSDF of docs/architecture.md.
+#pragma once
+
+#include "relief/math/frame.h"
+#include "relief/render/surface_hit.h"
+#include "relief/shading/bsdf.h"
+
+namespace relief {
+
+struct ShadingOptions {
+  bool normal_maps = true;  // --normal-maps off ignores every normalTexture
+};
+
+struct ShadingPoint {
+  Vec3f p;
+  Vec3f ng;          // geometric normal turned to the side the ray came from
+  Frame frame;       // z = shading normal (after normal map and repair), on the ng side
+  Vec3f emission;    // radiance emitted toward the viewer (0 from the back of single-sided emitters)
+  BsdfParams bsdf;
+  // For AOVs: the shading normal before the viewer-facing repair, the tangent frame used.
+  Vec3f normal_aov, tangent_aov, bitangent_aov;
+  Vec2f uv0;
+};
+
+// wo: unit direction toward the viewer (-ray.dir).
+ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options);
+
+// Emitted radiance of a material at a UV (no sidedness), for light sampling.
+Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]);
+
+}  // namespace relief

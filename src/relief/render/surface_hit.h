@@ -1,0 +1,31 @@
+// SurfaceHit: what a ray hit, with the mesh's vertex attributes interpolated at that point.
+// Geometry only: no material, no normal map (that is ShadingPoint's job).
+#pragma once
+
+#include "relief/math/vec.h"
+#include "relief/render/accel.h"
+#include "relief/scene/scene.h"
+
+namespace relief {
+
+struct SurfaceHit {
+  const Mesh* mesh = nullptr;
+  uint32_t triangle = 0;
+  Vec3f p;             // from the barycentrics of the triangle's vertices (more exact than o + t·d)
+  Vec3f ng;            // unit geometric normal of the triangle as wound (front side)
+  Vec3f n;             // unit interpolated vertex normal (= ng for meshes without normals)
+  Vec4f tangent;       // interpolated vertex tangent (unnormalised) and sign; xyz zero if none
+  Vec2f uv[2];         // TEXCOORD_0 and TEXCOORD_1 (zero if absent)
+  float t = 0;         // ray distance
+  bool front_face = true;  // the ray arrived from the side ng points to
+};
+
+SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
+
+// Tangent and sign from the triangle's UV derivatives for UV set `uv_set` (the fallback when the
+// file has no TANGENT): T = ∂P/∂u, B = ∂P/∂v_up with v_up = 1 - v, because glTF puts v = 0 at the
+// top of the image while normal-map green points up it. sign = +1 when cross(N, T) agrees with B,
+// -1 for mirrored UVs. Returns xyz = 0 when the triangle has no UV area.
+Vec4f uv_derivative_tangent(const Mesh& mesh, uint32_t triangle, int uv_set, Vec3f n);
+
+}  // namespace relief

@@ -1,0 +1,912 @@
+// glTF 2.0 loader (.gltf with external or data: URIs, .glb). tinygltf parses the JSON/GLB container
+// and resolves buffers; everything the renderer relies on is read and validated here: accessors are
+// decoded by hand (offsets, strides, component types, normalisation, sparse substitution) and bounds
+// checked, the node hierarchy of the default scene is flattened into world-space meshes, and images
+// are decoded by relief::decode_image through tinygltf's image-loader callback.
+//
+// Section numbers refer to the glTF 2.0 specification (Khronos, version 2.0.1).
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <utility>
+
+#include "relief/error.h"
+#include "relief/image/image.h"
+#include "relief/scene/gltf_textures.h"
+#include "relief/scene/load_scene.h"
+
+namespace relief {
+
+bool gltf_extension_supported(const std::string& name) {
+  return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
+         name == "KHR_materials_specular" || name == "KHR_texture_transform";
+}
+
+namespace {
+
+using scene_detail::one_line;
+using scene_detail::warn;
+
+constexpr int kModePoints = 0, kModeLineStrip = 3, kModeTriangles = 4, kModeTriangleStrip = 5, kModeTriangleFan = 6;
+
+// Sanity limit on accessor.count before anything is allocated (a bufferView-less accessor is all
+// zeros of any length, §3.6.2.3, so the byte-size checks alone do not bound it).
+constexpr size_t kMaxAccessorCount = size_t(1) << 28;
+
+// ---------------------------------------------------------------------------------------------
+// Images: tinygltf hands every image's encoded bytes (external file, data: URI or buffer view,
+// §3.8.2) to this callback; relief decodes them itself so that failures become relief errors.
+
+struct ImageStore {
+  std::string file;
+  std::map<int, Image> decoded;  // glTF image index -> decoded pixels
+  std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
+};
+
+std::string describe_image(const tinygltf::Image& image) {
+  if (!image.uri.empty()) return image.uri;
+  if (image.bufferView >= 0) return "buffer view " + std::to_string(image.bufferView);
+  if (!image.name.empty()) return image.name;
+  return "data URI";
+}
+
+std::string image_label(const std::string& file, int index, const tinygltf::Image& image) {
+  return file + ": image " + std::to_string(index) + " (" + describe_image(image) + ")";
+}
+
+bool decode_image_callback(tinygltf::Image* image, const int index, std::string* err, std::string* /*warn*/,
+                           int /*req_width*/, int /*req_height*/, const unsigned char* bytes, int size,
+                           void* user) {
+  auto* store = static_cast<ImageStore*>(user);
+  const std::string label = image_label(store->file, index, *image);
+  try {
+    if (bytes == nullptr || size <= 0) throw Error(label + ": image data is empty");
+    Image decoded = decode_image(bytes, size_t(size), label);
+    // tinygltf's own pixel vector stays empty: relief keeps only its float copy.
+    image->width = decoded.width;
+    image->height = decoded.height;
+    image->component = decoded.channels;
+    image->bits = decoded.source_bits;
+    store->decoded[index] = std::move(decoded);
+    return true;
+  } catch (const std::exception& e) {
+    if (store->error.empty()) store->error = e.what();
+    if (err) *err += std::string(e.what()) + "\n";
+    return false;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small accessors for tinygltf's generic JSON values (extensions).
+
+const tinygltf::Value* find_extension(const tinygltf::ExtensionMap& extensions, const char* name) {
+  auto it = extensions.find(name);
+  return it != extensions.end() && it->second.IsObject() ? &it->second : nullptr;
+}
+
+double number_or(const tinygltf::Value& object, const char* key, double fallback) {
+  if (!object.IsObject() || !object.Has(key)) return fallback;
+  const tinygltf::Value& v = object.Get(key);
+  return v.IsNumber() ? v.GetNumberAsDouble() : fallback;
+}
+
+// Reads a numeric array of exactly n entries; false (out untouched) if absent or malformed.
+bool numbers(const tinygltf::Value& object, const char* key, int n, double* out) {
+  if (!object.IsObject() || !object.Has(key)) return false;
+  const tinygltf::Value& v = object.Get(key);
+  if (!v.IsArray() || v.ArrayLen() != size_t(n)) return false;
+  for (int i = 0; i < n; ++i)
+    if (!v.Get(i).IsNumber()) return false;
+  for (int i = 0; i < n; ++i) out[i] = v.Get(i).GetNumberAsDouble();
+  return true;
+}
+
+Vec3f vec3_or(const std::vector<double>& v, Vec3f fallback) {
+  return v.size() >= 3 ? Vec3f(float(v[0]), float(v[1]), float(v[2])) : fallback;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Accessor decoding (§3.6.2).
+
+size_t component_size(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+const char* component_name(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "byte";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "unsigned byte";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "unsigned short";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "unsigned int";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "float";
+    default: return "unknown";
+  }
+}
+
+int type_components(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+const char* type_name(int components) {
+  switch (components) {
+    case 1: return "SCALAR";
+    case 2: return "VEC2";
+    case 3: return "VEC3";
+    case 4: return "VEC4";
+    default: return "?";
+  }
+}
+
+// One component as a float. Normalised integers use the decoding formulas of §3.11 (the table
+// "Animations" gives, which §3.7.2.1 refers to for normalised attributes): c / (2^n - 1) for
+// unsigned types and max(c / (2^(n-1) - 1), -1) for signed ones.
+float read_component(const unsigned char* p, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.f : float(p[0]);
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t c;
+      std::memcpy(&c, p, 1);
+      return normalized ? std::max(c / 127.f, -1.f) : float(c);
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? c / 65535.f : float(c);
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? std::max(c / 32767.f, -1.f) : float(c);
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t c;
+      std::memcpy(&c, p, 4);
+      return normalized ? float(double(c) / 4294967295.0) : float(c);
+    }
+    default: return 0;
+  }
+}
+
+uint32_t read_index(const unsigned char* p, int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0];
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t c;
+      std::memcpy(&c, p, 2);
+      return c;
+    }
+    default: {
+      uint32_t c;
+      std::memcpy(&c, p, 4);
+      return c;
+    }
+  }
+}
+
+// What an attribute accessor may contain (§3.7.2.1, "Meshes": the attribute table).
+struct AttributeFormat {
+  int components;               // 1 (indices), 2, 3, 4
+  bool allow_float = true;
+  bool allow_normalized_u8_u16 = false;  // TEXCOORD_n
+  bool indices = false;         // unsigned byte/short/int, never normalised
+};
+
+// Decoded accessor: `count` elements of `components` floats (attributes) or indices.
+struct AccessorValues {
+  size_t count = 0;
+  int components = 0;
+  std::vector<float> floats;
+  std::vector<uint32_t> indices;
+};
+
+// A primitive in its mesh's local space, decoded once and instantiated for every node that uses it.
+struct LocalPrimitive {
+  bool usable = false;
+  std::string name;
+  std::vector<Vec3f> positions, normals;
+  std::vector<Vec4f> tangents;
+  std::vector<Vec2f> uv0, uv1;
+  std::vector<uint32_t> indices;  // triangle list
+  int material = -1;              // index into Scene::materials (after the default one is resolved)
+};
+
+// A texture that a material needs: one relief Texture per (image, sampler, colour/data) triple.
+struct TextureKey {
+  int image;
+  int sampler;
+  bool srgb;
+  auto operator<=>(const TextureKey&) const = default;
+};
+
+class GltfLoader {
+ public:
+  explicit GltfLoader(std::string path) : path_(std::move(path)) { images_.file = path_; }
+
+  Scene load() {
+    parse();
+    check_required_extensions();
+    scene_.source = path_;
+    load_materials();
+    build_textures();
+    flatten_default_scene();
+    // A mesh with zero triangles carries nothing a renderer can hit.
+    std::erase_if(scene_.meshes, [](const Mesh& m) { return m.triangle_count() == 0; });
+    if (scene_.meshes.empty()) throw file_error(path_, "no triangle meshes");
+    return std::move(scene_);
+  }
+
+ private:
+  const std::string path_;
+  tinygltf::Model model_;
+  ImageStore images_;
+  Scene scene_;
+  std::map<TextureKey, int> texture_index_;  // -> index into scene_.textures
+  std::vector<TextureKey> texture_keys_;     // in scene_.textures order
+  int default_material_ = -1;
+  std::map<std::pair<int, int>, LocalPrimitive> primitives_;  // (mesh, primitive) -> decoded data
+
+  [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
+
+  // --- Parsing --------------------------------------------------------------------------------
+
+  void parse() {
+    std::error_code ec;
+    if (!std::filesystem::exists(path_, ec)) fail("no such file");
+    if (!std::filesystem::is_regular_file(path_, ec)) fail("not a regular file");
+    {
+      std::ifstream probe(path_, std::ios::binary);
+      if (!probe) fail("cannot open file");
+    }
+    // A .glb is binary by definition; a .gltf that starts with the GLB magic is accepted as binary
+    // too (GLB header, §4.4.2: magic 0x46546C67 "glTF").
+    std::string ext = std::filesystem::path(path_).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    bool binary = ext == ".glb";
+    if (!binary) {
+      std::ifstream probe(path_, std::ios::binary);
+      char magic[4] = {};
+      probe.read(magic, 4);
+      binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+    }
+
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(&decode_image_callback, &images_);
+    std::string err, warnings;
+    bool ok = binary ? loader.LoadBinaryFromFile(&model_, &err, &warnings, path_)
+                     : loader.LoadASCIIFromFile(&model_, &err, &warnings, path_);
+    if (!images_.error.empty()) throw Error(images_.error);  // already "FILE: image N (uri): problem"
+    if (!ok) {
+      std::string message = one_line(err.empty() ? warnings : err);
+      fail(message.empty() ? "not a valid glTF file" : "not a valid glTF file: " + message);
+    }
+    // Warnings that matter (a missing image file) are turned into errors where the image is used.
+    (void)warnings;
+  }
+
+  // §3.12: "If a required extension is not supported, the asset MUST NOT be loaded".
+  void check_required_extensions() const {
+    for (const std::string& name : model_.extensionsRequired)
+      if (!gltf_extension_supported(name)) fail("unsupported required extension " + name);
+  }
+
+  // --- Materials and textures (§3.9, §3.8) ----------------------------------------------------
+
+  // Reserves the relief texture for `gltf_texture` used as colour or data; decoding happens in
+  // build_textures once every material has been seen (so one image can be moved, not copied, when
+  // it has a single use).
+  int texture_for(int gltf_texture, bool srgb, const std::string& where) {
+    if (gltf_texture < 0) return -1;
+    if (size_t(gltf_texture) >= model_.textures.size())
+      fail(where + " uses texture " + std::to_string(gltf_texture) + " but the file has only " +
+           std::to_string(model_.textures.size()));
+    const tinygltf::Texture& t = model_.textures[gltf_texture];
+    if (t.source < 0) {
+      warn(path_ + ": texture " + std::to_string(gltf_texture) + " has no image that relief can read; ignored");
+      return -1;
+    }
+    if (size_t(t.source) >= model_.images.size())
+      fail("texture " + std::to_string(gltf_texture) + " uses image " + std::to_string(t.source) +
+           " but the file has only " + std::to_string(model_.images.size()));
+    if (t.sampler >= 0 && size_t(t.sampler) >= model_.samplers.size())
+      fail("texture " + std::to_string(gltf_texture) + " uses sampler " + std::to_string(t.sampler) +
+           " but the file has only " + std::to_string(model_.samplers.size()));
+    TextureKey key{t.source, t.sampler, srgb};
+    auto [it, inserted] = texture_index_.emplace(key, int(texture_keys_.size()));
+    if (inserted) texture_keys_.push_back(key);
+    return it->second;
+  }
+
+  // A textureInfo (§5.x "textureInfo"/"material.normalTextureInfo") plus KHR_texture_transform.
+  template <typename Info>
+  TextureRef texture_ref(const Info& info, bool srgb, const std::string& where) {
+    TextureRef ref;
+    ref.texture = texture_for(info.index, srgb, where);
+    if (!ref.valid()) return ref;
+    ref.texcoord = info.texCoord;
+    // KHR_texture_transform: offset, rotation (radians), scale, and an optional texCoord override.
+    if (const tinygltf::Value* tt = find_extension(info.extensions, "KHR_texture_transform")) {
+      double v[2];
+      if (numbers(*tt, "offset", 2, v)) ref.transform.offset = {float(v[0]), float(v[1])};
+      ref.transform.rotation = float(number_or(*tt, "rotation", 0.0));
+      if (numbers(*tt, "scale", 2, v)) ref.transform.scale = {float(v[0]), float(v[1])};
+      if (tt->Has("texCoord") && tt->Get("texCoord").IsNumber()) ref.texcoord = tt->Get("texCoord").GetNumberAsInt();
+    }
+    if (ref.texcoord < 0 || ref.texcoord > 1) {
+      warn(path_ + ": " + where + " uses TEXCOORD_" + std::to_string(ref.texcoord) +
+           "; relief reads TEXCOORD_0 and TEXCOORD_1 only, using TEXCOORD_0");
+      ref.texcoord = 0;
+    }
+    return ref;
+  }
+
+  void load_materials() {
+    for (size_t i = 0; i < model_.materials.size(); ++i) {
+      const tinygltf::Material& g = model_.materials[i];
+      const std::string where = "material " + std::to_string(i) + (g.name.empty() ? "" : " (" + g.name + ")");
+      Material m;
+      m.name = g.name.empty() ? "material " + std::to_string(i) : g.name;
+      // §3.9.2 metallic-roughness: factors multiply the textures; base colour and emissive
+      // textures are sRGB-encoded, metallicRoughness (G roughness, B metallic) is linear.
+      const tinygltf::PbrMetallicRoughness& pbr = g.pbrMetallicRoughness;
+      if (pbr.baseColorFactor.size() == 4) {
+        m.base_color = vec3_or(pbr.baseColorFactor, m.base_color);
+        m.alpha = float(pbr.baseColorFactor[3]);
+      }
+      m.base_color_texture = texture_ref(pbr.baseColorTexture, true, where + " baseColorTexture");
+      m.metallic = float(pbr.metallicFactor);
+      m.roughness = float(pbr.roughnessFactor);
+      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, where + " metallicRoughnessTexture");
+      // §3.9.3 additional textures: the normal map is linear, tangent space, +Y up; `scale`
+      // multiplies the X and Y of the sampled normal.
+      m.normal_texture = texture_ref(g.normalTexture, false, where + " normalTexture");
+      m.normal_scale = float(g.normalTexture.scale);
+      m.emissive = vec3_or(g.emissiveFactor, Vec3f(0.f));
+      m.emissive_texture = texture_ref(g.emissiveTexture, true, where + " emissiveTexture");
+      // KHR_materials_emissive_strength: emissiveStrength scales emissiveFactor.
+      if (const tinygltf::Value* es = find_extension(g.extensions, "KHR_materials_emissive_strength"))
+        m.emissive *= float(number_or(*es, "emissiveStrength", 1.0));
+      // KHR_materials_specular: specularFactor and specularColorFactor. Its specularTexture (A) and
+      // specularColorTexture (RGB, sRGB) are not supported and ignored: only the factors are used.
+      if (const tinygltf::Value* sp = find_extension(g.extensions, "KHR_materials_specular")) {
+        m.specular = float(number_or(*sp, "specularFactor", 1.0));
+        double c[3];
+        if (numbers(*sp, "specularColorFactor", 3, c)) m.specular_color = {float(c[0]), float(c[1]), float(c[2])};
+      }
+      // §3.9.5 double sided.
+      m.double_sided = g.doubleSided;
+      scene_.materials.push_back(std::move(m));
+    }
+  }
+
+  // §3.9.6: "If material is undefined, then a default material MUST be used": base colour 1,
+  // metallic 1, roughness 1, no emission, single sided.
+  int default_material() {
+    if (default_material_ < 0) {
+      Material m;
+      m.name = "default";
+      m.base_color = {1, 1, 1};
+      m.metallic = 1;
+      m.roughness = 1;
+      default_material_ = int(scene_.materials.size());
+      scene_.materials.push_back(std::move(m));
+    }
+    return default_material_;
+  }
+
+  static Wrap wrap_mode(int gl) {
+    // §3.8.3 samplers: 33071 CLAMP_TO_EDGE, 33648 MIRRORED_REPEAT, 10497 REPEAT (the default).
+    switch (gl) {
+      case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::ClampToEdge;
+      case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::MirroredRepeat;
+      default: return Wrap::Repeat;
+    }
+  }
+
+  void build_textures() {
+    // How many textures each image still has to feed: the last one takes the pixels by move.
+    std::map<int, int> uses;
+    for (const TextureKey& k : texture_keys_) ++uses[k.image];
+    scene_.textures.reserve(texture_keys_.size());
+    for (const TextureKey& k : texture_keys_) {
+      const tinygltf::Image& gi = model_.images[k.image];
+      auto found = images_.decoded.find(k.image);
+      if (found == images_.decoded.end()) {
+        // tinygltf only warns when an external image cannot be read; relief refuses the file.
+        std::string label = image_label(path_, k.image, gi);
+        if (!gi.uri.empty()) {
+          std::filesystem::path full = std::filesystem::path(path_).parent_path() / gi.uri;
+          throw Error(label + ": cannot read image file " + full.string());
+        }
+        throw Error(label + ": no image data");
+      }
+      Texture t;
+      t.name = !gi.uri.empty() ? gi.uri : (!gi.name.empty() ? gi.name : "image " + std::to_string(k.image));
+      if (--uses[k.image] == 0) {
+        t.image = std::move(found->second);
+        images_.decoded.erase(found);
+      } else {
+        t.image = found->second;
+      }
+      if (k.srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
+      if (k.sampler >= 0) {
+        const tinygltf::Sampler& s = model_.samplers[k.sampler];
+        t.wrap_s = wrap_mode(s.wrapS);
+        t.wrap_t = wrap_mode(s.wrapT);
+        t.filter = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ? Filter::Nearest : Filter::Bilinear;
+      }
+      scene_.textures.push_back(std::move(t));
+    }
+    images_.decoded.clear();  // images no material uses
+  }
+
+  // --- Accessors (§3.6) -----------------------------------------------------------------------
+
+  // Checks that `count` elements of `element_size` bytes, `stride` apart, starting `offset` bytes
+  // into buffer view `view_index`, lie inside the view, and the view inside its buffer (§3.6.1).
+  // Returns the first element's bytes.
+  const unsigned char* checked_range(int view_index, size_t offset, size_t count, size_t element_size, size_t stride,
+                                     const std::string& who) const {
+    if (view_index < 0 || size_t(view_index) >= model_.bufferViews.size())
+      fail(who + " uses buffer view " + std::to_string(view_index) + " but the file has only " +
+           std::to_string(model_.bufferViews.size()));
+    const tinygltf::BufferView& view = model_.bufferViews[view_index];
+    if (view.buffer < 0 || size_t(view.buffer) >= model_.buffers.size())
+      fail("buffer view " + std::to_string(view_index) + " uses buffer " + std::to_string(view.buffer) +
+           " but the file has only " + std::to_string(model_.buffers.size()));
+    const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
+    if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
+      fail("buffer view " + std::to_string(view_index) + " spans bytes " + std::to_string(view.byteOffset) + ".." +
+           std::to_string(view.byteOffset + view.byteLength) + " but buffer " + std::to_string(view.buffer) +
+           " has " + std::to_string(buffer.data.size()) + " bytes");
+    if (count == 0) return buffer.data.data() + view.byteOffset;
+    // needed = offset + stride * (count - 1) + element_size, with overflow checks.
+    size_t span = 0, needed = 0;
+    bool overflow = __builtin_mul_overflow(stride, count - 1, &span) || __builtin_add_overflow(span, element_size, &needed) ||
+                    __builtin_add_overflow(needed, offset, &needed);
+    if (overflow || needed > view.byteLength)
+      fail(who + " needs " + (overflow ? std::string("more than 2^64") : std::to_string(needed)) +
+           " bytes but buffer view " + std::to_string(view_index) + " has " + std::to_string(view.byteLength));
+    return buffer.data.data() + view.byteOffset + offset;
+  }
+
+  AccessorValues read_accessor(int index, const AttributeFormat& format, const std::string& role, int mesh) const {
+    const std::string who = "accessor " + std::to_string(index) + " (" + role + " of mesh " + std::to_string(mesh) + ")";
+    if (index < 0 || size_t(index) >= model_.accessors.size())
+      fail(role + " of mesh " + std::to_string(mesh) + " uses accessor " + std::to_string(index) +
+           " but the file has only " + std::to_string(model_.accessors.size()));
+    const tinygltf::Accessor& a = model_.accessors[index];
+    const int components = type_components(a.type);
+    const size_t csize = component_size(a.componentType);
+    if (components != format.components)
+      fail(who + " has " + std::to_string(components) + " components per element, expected " +
+           type_name(format.components));
+    if (csize == 0) fail(who + " has an invalid component type " + std::to_string(a.componentType));
+    const bool is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+    const bool is_unsigned_int = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    if (format.indices) {
+      // §3.7.2.1: indices are unsigned byte, unsigned short or unsigned int.
+      if (!is_unsigned_int) fail(who + " has component type " + component_name(a.componentType) + "; indices must be unsigned integers");
+    } else {
+      bool ok = is_float ||
+                (format.allow_normalized_u8_u16 && a.normalized &&
+                 (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+      if (!ok)
+        fail(who + " has component type " + std::string(a.normalized ? "normalized " : "") +
+             component_name(a.componentType) +
+             (format.allow_normalized_u8_u16 ? "; expected float or normalized unsigned byte/short" : "; expected float"));
+    }
+    if (a.count > kMaxAccessorCount) fail(who + " has " + std::to_string(a.count) + " elements, more than relief accepts");
+
+    AccessorValues out;
+    out.count = a.count;
+    out.components = components;
+    const size_t element_size = csize * size_t(components);
+    const size_t n = a.count * size_t(components);
+    if (format.indices) out.indices.assign(n, 0);
+    else out.floats.assign(n, 0.f);  // §3.6.2.3: without a bufferView the accessor starts as zeros
+
+    auto store_element = [&](size_t element, const unsigned char* p) {
+      for (int c = 0; c < components; ++c) {
+        const unsigned char* q = p + size_t(c) * csize;
+        if (format.indices) out.indices[element * components + c] = read_index(q, a.componentType);
+        else out.floats[element * components + c] = read_component(q, a.componentType, a.normalized);
+      }
+    };
+
+    if (a.bufferView >= 0) {
+      // §3.6.2.4 data alignment: byteStride (when defined) is the distance between elements;
+      // otherwise elements are tightly packed.
+      size_t stride = element_size;
+      if (size_t(a.bufferView) < model_.bufferViews.size() && model_.bufferViews[a.bufferView].byteStride != 0) {
+        stride = model_.bufferViews[a.bufferView].byteStride;
+        if (stride < element_size)
+          fail(who + " has " + std::to_string(element_size) + "-byte elements but buffer view " +
+               std::to_string(a.bufferView) + " has byteStride " + std::to_string(stride));
+      }
+      const unsigned char* base = checked_range(a.bufferView, a.byteOffset, a.count, element_size, stride, who);
+      for (size_t e = 0; e < a.count; ++e) store_element(e, base + e * stride);
+    }
+
+    // §3.6.2.3 sparse accessors: `count` (index, value) pairs replace elements of the base data.
+    if (a.sparse.isSparse) {
+      const auto& s = a.sparse;
+      const std::string swho = who + " sparse";
+      if (s.count < 1 || size_t(s.count) > a.count)
+        fail(swho + " count " + std::to_string(s.count) + " is not in 1.." + std::to_string(a.count));
+      const int itype = s.indices.componentType;
+      if (itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          itype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        fail(swho + " indices have component type " + component_name(itype) + "; expected unsigned integers");
+      if (s.indices.byteOffset < 0 || s.values.byteOffset < 0) fail(swho + " has a negative byteOffset");
+      const size_t isize = component_size(itype);
+      const unsigned char* ip = checked_range(s.indices.bufferView, size_t(s.indices.byteOffset), size_t(s.count), isize, isize,
+                                              swho + " indices");
+      const unsigned char* vp = checked_range(s.values.bufferView, size_t(s.values.byteOffset), size_t(s.count),
+                                              element_size, element_size, swho + " values");
+      for (size_t k = 0; k < size_t(s.count); ++k) {
+        uint32_t target = read_index(ip + k * isize, itype);
+        if (target >= a.count)
+          fail(swho + " index " + std::to_string(target) + " at position " + std::to_string(k) +
+               " is out of range (count " + std::to_string(a.count) + ")");
+        store_element(target, vp + k * element_size);
+      }
+    }
+
+    if (!format.indices && is_float) {
+      for (size_t i = 0; i < out.floats.size(); ++i)
+        if (!std::isfinite(out.floats[i]))
+          fail(who + " has a non-finite value (" + std::to_string(out.floats[i]) + ") in element " +
+               std::to_string(i / components));
+    }
+    return out;
+  }
+
+  // --- Meshes (§3.7) --------------------------------------------------------------------------
+
+  const LocalPrimitive& local_primitive(int mesh_index, int prim_index) {
+    auto key = std::make_pair(mesh_index, prim_index);
+    auto it = primitives_.find(key);
+    if (it != primitives_.end()) return it->second;
+    LocalPrimitive lp = decode_primitive(mesh_index, prim_index);
+    return primitives_.emplace(key, std::move(lp)).first->second;
+  }
+
+  LocalPrimitive decode_primitive(int mesh_index, int prim_index) {
+    const tinygltf::Mesh& gm = model_.meshes[mesh_index];
+    const tinygltf::Primitive& p = gm.primitives[prim_index];
+    LocalPrimitive lp;
+    std::string base = gm.name.empty() ? "mesh " + std::to_string(mesh_index) : gm.name;
+    lp.name = gm.primitives.size() > 1 ? base + " #" + std::to_string(prim_index) : base;
+    const std::string where = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(prim_index);
+
+    const int mode = p.mode < 0 ? kModeTriangles : p.mode;
+    if (mode >= kModePoints && mode <= kModeLineStrip) {
+      warn(path_ + ": " + where + " draws " + (mode == kModePoints ? "points" : "lines") + " (mode " +
+           std::to_string(mode) + "); skipped, relief renders triangles only");
+      return lp;
+    }
+    if (mode > kModeTriangleFan) {
+      warn(path_ + ": " + where + " has unknown mode " + std::to_string(mode) + "; skipped");
+      return lp;
+    }
+    auto attr = [&](const char* name) {
+      auto a = p.attributes.find(name);
+      return a == p.attributes.end() ? -1 : a->second;
+    };
+    const int pos_acc = attr("POSITION");
+    if (pos_acc < 0) {
+      // §3.7.2.1: "When positions are not specified, client implementations SHOULD skip primitive's rendering".
+      warn(path_ + ": " + where + " has no POSITION; skipped");
+      return lp;
+    }
+    if (!p.targets.empty()) warn(path_ + ": " + where + " has morph targets; relief uses the base shape");
+
+    AccessorValues pos = read_accessor(pos_acc, {3}, "POSITION", mesh_index);
+    const size_t n = pos.count;
+    lp.positions.resize(n);
+    for (size_t i = 0; i < n; ++i) lp.positions[i] = {pos.floats[3 * i], pos.floats[3 * i + 1], pos.floats[3 * i + 2]};
+
+    auto check_count = [&](const AccessorValues& v, int acc, const char* role) {
+      if (v.count != n)
+        fail("accessor " + std::to_string(acc) + " (" + role + " of mesh " + std::to_string(mesh_index) + ") has " +
+             std::to_string(v.count) + " elements but POSITION has " + std::to_string(n));
+    };
+
+    const int nrm_acc = attr("NORMAL");
+    if (nrm_acc >= 0) {
+      AccessorValues v = read_accessor(nrm_acc, {3}, "NORMAL", mesh_index);
+      check_count(v, nrm_acc, "NORMAL");
+      lp.normals.resize(n);
+      for (size_t i = 0; i < n; ++i) lp.normals[i] = normalize(Vec3f(v.floats[3 * i], v.floats[3 * i + 1], v.floats[3 * i + 2]));
+    }
+    const int tan_acc = attr("TANGENT");
+    // §3.7.2.1: "When normals are not specified, client implementations MUST calculate flat normals
+    // and the provided tangents (if present) MUST be ignored."
+    if (tan_acc >= 0 && nrm_acc >= 0) {
+      AccessorValues v = read_accessor(tan_acc, {4}, "TANGENT", mesh_index);
+      check_count(v, tan_acc, "TANGENT");
+      lp.tangents.resize(n);
+      for (size_t i = 0; i < n; ++i) {
+        Vec3f t = normalize(Vec3f(v.floats[4 * i], v.floats[4 * i + 1], v.floats[4 * i + 2]));
+        lp.tangents[i] = Vec4f(t, v.floats[4 * i + 3] < 0 ? -1.f : 1.f);  // w is the bitangent sign
+      }
+    }
+    AttributeFormat uv_format{2};
+    uv_format.allow_normalized_u8_u16 = true;
+    for (int set = 0; set < 2; ++set) {
+      const std::string role = "TEXCOORD_" + std::to_string(set);
+      const int uv_acc = attr(role.c_str());
+      if (uv_acc < 0) continue;
+      AccessorValues v = read_accessor(uv_acc, uv_format, role, mesh_index);
+      check_count(v, uv_acc, role.c_str());
+      auto& uv = set == 0 ? lp.uv0 : lp.uv1;
+      uv.resize(n);
+      for (size_t i = 0; i < n; ++i) uv[i] = {v.floats[2 * i], v.floats[2 * i + 1]};
+    }
+
+    // Indices, or 0..n-1 for non-indexed geometry (§3.7.2.1).
+    std::vector<uint32_t> idx;
+    if (p.indices >= 0) {
+      AttributeFormat f{1};
+      f.indices = true;
+      AccessorValues v = read_accessor(p.indices, f, "indices", mesh_index);
+      for (size_t k = 0; k < v.indices.size(); ++k)
+        if (v.indices[k] >= n)
+          fail("accessor " + std::to_string(p.indices) + " (indices of mesh " + std::to_string(mesh_index) + ") has index " +
+               std::to_string(v.indices[k]) + " at position " + std::to_string(k) + " but POSITION has only " +
+               std::to_string(n) + " vertices");
+      idx = std::move(v.indices);
+    } else {
+      idx.resize(n);
+      for (size_t i = 0; i < n; ++i) idx[i] = uint32_t(i);
+    }
+
+    // Topologies ("Meshes", primitive.mode): strips and fans become triangle lists with the
+    // winding the specification gives: strip p_i = {v_i, v_{i+(1+i%2)}, v_{i+(2-i%2)}},
+    // fan p_i = {v_{i+1}, v_{i+2}, v_0}.
+    if (mode == kModeTriangles) {
+      if (idx.size() % 3 != 0) {
+        warn(path_ + ": " + where + " has " + std::to_string(idx.size()) +
+             " triangle indices, not a multiple of 3; the last ones are ignored");
+        idx.resize(idx.size() - idx.size() % 3);
+      }
+      lp.indices = std::move(idx);
+    } else {
+      for (size_t i = 0; i + 2 < idx.size(); ++i) {
+        uint32_t a, b, c;
+        if (mode == kModeTriangleStrip) {
+          a = idx[i];
+          b = idx[i + 1 + i % 2];
+          c = idx[i + 2 - i % 2];
+        } else {
+          a = idx[i + 1];
+          b = idx[i + 2];
+          c = idx[0];
+        }
+        if (a == b || b == c || a == c) continue;  // degenerate joins in strips
+        lp.indices.insert(lp.indices.end(), {a, b, c});
+      }
+    }
+
+    if (p.material >= 0) {
+      if (size_t(p.material) >= model_.materials.size())
+        fail(where + " uses material " + std::to_string(p.material) + " but the file has only " +
+             std::to_string(model_.materials.size()));
+      lp.material = p.material;
+    } else {
+      lp.material = default_material();
+    }
+    lp.usable = true;
+    return lp;
+  }
+
+  // One world-space relief Mesh for a primitive instantiated by a node (§3.7.4).
+  void instantiate(const LocalPrimitive& lp, const Mat4& world, int node) {
+    if (!lp.usable) return;
+    Mesh m;
+    m.name = lp.name;
+    m.material = lp.material;
+    const bool mirrored = world.determinant3() < 0;
+    m.positions.resize(lp.positions.size());
+    for (size_t i = 0; i < lp.positions.size(); ++i) {
+      m.positions[i] = world.point(lp.positions[i]);
+      if (!is_finite(m.positions[i]))
+        fail("node " + std::to_string(node) + " transforms vertex " + std::to_string(i) + " of " + lp.name +
+             " to a non-finite position");
+    }
+    m.normals.resize(lp.normals.size());
+    for (size_t i = 0; i < lp.normals.size(); ++i) m.normals[i] = normalize(world.normal(lp.normals[i]));
+    m.tangents.resize(lp.tangents.size());
+    for (size_t i = 0; i < lp.tangents.size(); ++i) {
+      // A mirroring transform reverses the handedness of the tangent frame: flip the bitangent sign.
+      const Vec4f& t = lp.tangents[i];
+      m.tangents[i] = Vec4f(normalize(world.vector(t.xyz())), mirrored ? -t.w : t.w);
+    }
+    m.uv0 = lp.uv0;
+    m.uv1 = lp.uv1;
+    m.indices = lp.indices;
+    // §3.7.4: "When a mesh primitive uses any triangle-based topology, the determinant of the node's
+    // global transform defines the winding order of that primitive. If the determinant is a
+    // positive value, the winding order triangle faces is counterclockwise; in the opposite case,
+    // the winding order is clockwise." relief keeps counter-clockwise = front, so swap two corners.
+    if (mirrored)
+      for (size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+    scene_.meshes.push_back(std::move(m));
+  }
+
+  // --- Scene graph (§3.5) ---------------------------------------------------------------------
+
+  static Mat4 local_transform(const tinygltf::Node& n) {
+    // §3.5.3: either `matrix` (column-major) or TRS, "postmultiplied in the T * R * S order".
+    if (n.matrix.size() == 16) return Mat4::from_column_major(n.matrix.data());
+    Mat4 t, r, s;
+    if (n.translation.size() == 3) t = Mat4::translate({float(n.translation[0]), float(n.translation[1]), float(n.translation[2])});
+    if (n.rotation.size() == 4) {
+      double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
+      double len = std::sqrt(x * x + y * y + z * z + w * w);
+      if (len > 0) r = Mat4::rotate_quaternion(float(x / len), float(y / len), float(z / len), float(w / len));
+    }
+    if (n.scale.size() == 3) s = Mat4::scale({float(n.scale[0]), float(n.scale[1]), float(n.scale[2])});
+    return t * r * s;
+  }
+
+  // Camera-to-world without scale or shear: keeps -Z (view direction) and +Y (up) as close to the
+  // node's as possible and makes the frame right-handed and orthonormal.
+  static Mat4 orthonormal_frame(const Mat4& w) {
+    Vec3f x{w.m[0][0], w.m[1][0], w.m[2][0]}, y{w.m[0][1], w.m[1][1], w.m[2][1]}, z{w.m[0][2], w.m[1][2], w.m[2][2]};
+    Vec3f zn = normalize(z);
+    if (length(zn) == 0) zn = normalize(cross(x, y));
+    if (length(zn) == 0) zn = {0, 0, 1};
+    Vec3f yn = normalize(y - zn * dot(y, zn));
+    if (length(yn) == 0) yn = normalize(cross(zn, std::fabs(zn.x) < 0.9f ? Vec3f(1, 0, 0) : Vec3f(0, 1, 0)));
+    Vec3f xn = cross(yn, zn);
+    Mat4 r;
+    for (int i = 0; i < 3; ++i) {
+      r.m[i][0] = xn[i];
+      r.m[i][1] = yn[i];
+      r.m[i][2] = zn[i];
+      r.m[i][3] = w.m[i][3];
+    }
+    return r;
+  }
+
+  void add_camera(const tinygltf::Node& node, int node_index, const Mat4& world) {
+    if (size_t(node.camera) >= model_.cameras.size())
+      fail("node " + std::to_string(node_index) + " uses camera " + std::to_string(node.camera) +
+           " but the file has only " + std::to_string(model_.cameras.size()));
+    const tinygltf::Camera& gc = model_.cameras[node.camera];
+    Camera c;
+    c.name = !gc.name.empty() ? gc.name : (!node.name.empty() ? node.name : "camera " + std::to_string(node.camera));
+    c.camera_to_world = orthonormal_frame(world);
+    // §3.10: perspective (yfov, optional aspectRatio) or orthographic (xmag, ymag).
+    if (gc.type == "orthographic") {
+      c.type = Camera::Type::Orthographic;
+      c.xmag = float(std::fabs(gc.orthographic.xmag));
+      c.ymag = float(std::fabs(gc.orthographic.ymag));
+      if (c.xmag == 0 || c.ymag == 0) fail("camera " + std::to_string(node.camera) + " has a zero xmag or ymag");
+    } else {
+      c.type = Camera::Type::Perspective;
+      if (gc.perspective.yfov > 0) c.yfov = float(gc.perspective.yfov);
+      c.aspect = gc.perspective.aspectRatio > 0 ? float(gc.perspective.aspectRatio) : 0.f;
+    }
+    scene_.cameras.push_back(std::move(c));
+  }
+
+  void add_light(const tinygltf::Node& node, int node_index, const Mat4& world) {
+    // KHR_lights_punctual: node.extensions.KHR_lights_punctual.light indexes the root-level
+    // lights; the light sits at the node's origin and points down the node's -Z.
+    const tinygltf::Value* ext = find_extension(node.extensions, "KHR_lights_punctual");
+    if (!ext || !ext->Has("light") || !ext->Get("light").IsNumber()) return;
+    int li = ext->Get("light").GetNumberAsInt();
+    if (li < 0 || size_t(li) >= model_.lights.size())
+      fail("node " + std::to_string(node_index) + " uses light " + std::to_string(li) + " but the file has only " +
+           std::to_string(model_.lights.size()));
+    const tinygltf::Light& gl = model_.lights[li];
+    PunctualLight l;
+    if (gl.type == "directional") l.type = PunctualLight::Type::Directional;
+    else if (gl.type == "spot") l.type = PunctualLight::Type::Spot;
+    else if (gl.type == "point") l.type = PunctualLight::Type::Point;
+    else {
+      warn(path_ + ": light " + std::to_string(li) + " has unknown type '" + gl.type + "'; ignored");
+      return;
+    }
+    l.name = !gl.name.empty() ? gl.name : (!node.name.empty() ? node.name : "light " + std::to_string(li));
+    l.position = world.point({0, 0, 0});
+    Vec3f dir = normalize(world.vector({0, 0, -1}));
+    if (length(dir) > 0) l.direction = dir;
+    l.color = vec3_or(gl.color, {1, 1, 1});
+    l.intensity = float(gl.intensity);
+    l.range = gl.range > 0 ? float(gl.range) : 0.f;
+    if (l.type == PunctualLight::Type::Spot) {
+      l.inner_cone = float(gl.spot.innerConeAngle);
+      l.outer_cone = float(gl.spot.outerConeAngle);
+    }
+    scene_.lights.push_back(std::move(l));
+  }
+
+  void visit(int node_index, const Mat4& parent, std::vector<char>& on_path) {
+    if (node_index < 0 || size_t(node_index) >= model_.nodes.size())
+      fail("node " + std::to_string(node_index) + " does not exist (the file has " + std::to_string(model_.nodes.size()) +
+           " nodes)");
+    // §3.5.2: nodes form disjoint strict trees; a cycle would recurse forever.
+    if (on_path[node_index]) fail("node " + std::to_string(node_index) + " is its own ancestor (cycle in the node hierarchy)");
+    on_path[node_index] = 1;
+    const tinygltf::Node& node = model_.nodes[node_index];
+    // §3.5.3: global transform = parent's global * local.
+    const Mat4 world = parent * local_transform(node);
+    if (node.mesh >= 0) {
+      if (size_t(node.mesh) >= model_.meshes.size())
+        fail("node " + std::to_string(node_index) + " uses mesh " + std::to_string(node.mesh) + " but the file has only " +
+             std::to_string(model_.meshes.size()));
+      for (size_t p = 0; p < model_.meshes[node.mesh].primitives.size(); ++p)
+        instantiate(local_primitive(node.mesh, int(p)), world, node_index);
+    }
+    if (node.camera >= 0) add_camera(node, node_index, world);
+    add_light(node, node_index, world);
+    for (int child : node.children) visit(child, world, on_path);
+    on_path[node_index] = 0;
+  }
+
+  void flatten_default_scene() {
+    // §3.5.1: `scene` names the scene to show; without it relief shows scene 0, and a file with no
+    // scenes at all shows every root node (a node that is nobody's child).
+    std::vector<int> roots;
+    if (model_.defaultScene >= 0) {
+      if (size_t(model_.defaultScene) >= model_.scenes.size())
+        fail("default scene " + std::to_string(model_.defaultScene) + " does not exist (the file has " +
+             std::to_string(model_.scenes.size()) + " scenes)");
+      roots = model_.scenes[model_.defaultScene].nodes;
+    } else if (!model_.scenes.empty()) {
+      roots = model_.scenes[0].nodes;
+    } else {
+      std::vector<char> is_child(model_.nodes.size(), 0);
+      for (const tinygltf::Node& n : model_.nodes)
+        for (int c : n.children)
+          if (c >= 0 && size_t(c) < is_child.size()) is_child[c] = 1;
+      for (size_t i = 0; i < model_.nodes.size(); ++i)
+        if (!is_child[i]) roots.push_back(int(i));
+    }
+    std::vector<char> on_path(model_.nodes.size(), 0);
+    for (int r : roots) visit(r, Mat4::identity(), on_path);
+  }
+};
+
+}  // namespace
+
+Scene load_gltf(const std::string& path) { return GltfLoader(path).load(); }
+
+}  // namespace relief

@@ -1,0 +1,380 @@
+// Wavefront OBJ + MTL loader (tinyobjloader parses, relief welds, groups and validates).
+//
+// - Faces are read untriangulated so quads stay quads: Mesh::face_sizes records 3 or 4 per face,
+//   a quad (a,b,c,d) being stored as (a,b,c), (a,c,d). Larger polygons are fan-triangulated and
+//   recorded as triangles (with a warning).
+// - Each distinct (v, vt, vn) index triple becomes one vertex; one relief Mesh per (shape, material).
+// - OBJ texture coordinates have v pointing up; glTF's (and relief's) have v pointing down from the
+//   top row of the image, so uv = (u, 1 - v).
+// - Texture paths are relative to the folder of the MTL file that names them.
+
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "relief/error.h"
+#include "relief/image/image.h"
+#include "relief/scene/gltf_textures.h"
+#include "relief/scene/load_scene.h"
+
+namespace relief {
+
+namespace {
+
+namespace fs = std::filesystem;
+using scene_detail::one_line;
+using scene_detail::warn;
+
+// What relief needs to know about each loaded MTL material beyond tinyobjloader's material_t.
+struct MtlInfo {
+  fs::path folder;          // textures are relative to this
+  bool pbr_roughness = false;  // "Pr" given (tinyobjloader cannot tell an explicit 0 from absent)
+  bool pbr_metallic = false;   // "Pm" given
+};
+
+bool starts_with_keyword(const std::string& line, const char* keyword) {
+  size_t n = std::strlen(keyword);
+  return line.compare(0, n, keyword) == 0 && (line.size() == n || line[n] == ' ' || line[n] == '\t');
+}
+
+// Reads MTL files relative to the OBJ's folder, lets tinyobjloader parse them, and records which
+// file (folder) each material came from plus which PBR keywords it set explicitly.
+class MtlReader : public tinyobj::MaterialReader {
+ public:
+  explicit MtlReader(fs::path obj_folder) : obj_folder_(std::move(obj_folder)) {}
+
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* names, std::string* warning, std::string* err) override {
+    fs::path path = obj_folder_ / name;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      std::string alt = name;
+      std::replace(alt.begin(), alt.end(), '\\', '/');  // files written on Windows
+      path = obj_folder_ / alt;
+    }
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+      if (warning) *warning += "material library " + path.string() + " not found; using a default material\n";
+      return false;
+    }
+    std::stringstream text;
+    text << f.rdbuf();
+    const std::string content = text.str();
+
+    // Which materials set Pr / Pm explicitly.
+    std::set<std::string> with_pr, with_pm;
+    {
+      std::istringstream lines(content);
+      std::string line, current;
+      while (std::getline(lines, line)) {
+        size_t start = line.find_first_not_of(" \t");
+        if (start == std::string::npos) continue;
+        line.erase(0, start);
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+        if (starts_with_keyword(line, "newmtl")) {
+          size_t p = line.find_first_not_of(" \t", 6);
+          current = p == std::string::npos ? std::string() : line.substr(p);
+        } else if (starts_with_keyword(line, "Pr")) {
+          with_pr.insert(current);
+        } else if (starts_with_keyword(line, "Pm")) {
+          with_pm.insert(current);
+        }
+      }
+    }
+
+    const size_t before = materials->size();
+    std::istringstream stream(content);
+    tinyobj::LoadMtl(names, materials, &stream, warning, err);
+    for (size_t i = before; i < materials->size(); ++i) {
+      MtlInfo info;
+      info.folder = path.parent_path();
+      info.pbr_roughness = with_pr.count((*materials)[i].name) > 0;
+      info.pbr_metallic = with_pm.count((*materials)[i].name) > 0;
+      info_.push_back(info);
+    }
+    return true;
+  }
+
+  // Per material index (same order as tinyobjloader's materials vector).
+  const std::vector<MtlInfo>& info() const { return info_; }
+
+ private:
+  fs::path obj_folder_;
+  std::vector<MtlInfo> info_;
+};
+
+struct CornerKey {
+  int v, vt, vn;
+  bool operator==(const CornerKey& o) const { return v == o.v && vt == o.vt && vn == o.vn; }
+};
+struct CornerHash {
+  size_t operator()(const CornerKey& k) const {
+    uint64_t h = uint64_t(uint32_t(k.v)) * 0x9E3779B97F4A7C15ull;
+    h ^= uint64_t(uint32_t(k.vt)) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
+    h ^= uint64_t(uint32_t(k.vn)) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
+    return size_t(h);
+  }
+};
+
+// One (shape, material) group being built.
+struct MeshBuilder {
+  Mesh mesh;
+  std::unordered_map<CornerKey, uint32_t, CornerHash> weld;
+  size_t corners_with_normal = 0, corners_without_normal = 0;
+  size_t corners_with_uv = 0;
+};
+
+class ObjLoader {
+ public:
+  explicit ObjLoader(std::string path) : path_(std::move(path)) {}
+
+  Scene load() {
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) fail("no such file");
+    if (!fs::is_regular_file(path_, ec)) fail("not a regular file");
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) fail("cannot open file");
+
+    MtlReader mtl(fs::path(path_).parent_path());
+    std::string warnings, err;
+    // triangulate = false keeps quads; no vertex-colour fallback.
+    bool ok = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warnings, &err, &in, &mtl, false, false);
+    if (!ok) fail(one_line(err.empty() ? "cannot parse OBJ" : err));
+    if (!warnings.empty()) warn(path_ + ": " + one_line(warnings));
+    if (!err.empty()) warn(path_ + ": " + one_line(err));
+    mtl_info_ = mtl.info();
+
+    scene_.source = path_;
+    convert_materials();
+    build_meshes();
+    std::erase_if(scene_.meshes, [](const Mesh& m) { return m.triangle_count() == 0; });
+    if (scene_.meshes.empty()) fail("no triangle meshes");
+    return std::move(scene_);
+  }
+
+ private:
+  const std::string path_;
+  tinyobj::attrib_t attrib_;
+  std::vector<tinyobj::shape_t> shapes_;
+  std::vector<tinyobj::material_t> materials_;
+  std::vector<MtlInfo> mtl_info_;
+  Scene scene_;
+  std::map<std::pair<std::string, bool>, int> texture_cache_;  // (path, sRGB) -> Scene::textures index
+  int default_material_ = -1;
+
+  [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
+
+  // --- Materials ------------------------------------------------------------------------------
+
+  int texture(const std::string& texname, const tinyobj::texture_option_t& opt, bool srgb, size_t material,
+              const char* keyword) {
+    if (texname.empty()) return -1;
+    fs::path folder = material < mtl_info_.size() ? mtl_info_[material].folder : fs::path(path_).parent_path();
+    fs::path file = folder / texname;
+    std::error_code ec;
+    if (!fs::exists(file, ec) && texname.find('\\') != std::string::npos) {
+      std::string alt = texname;
+      std::replace(alt.begin(), alt.end(), '\\', '/');
+      file = folder / alt;
+    }
+    auto key = std::make_pair(file.lexically_normal().string(), srgb);
+    auto it = texture_cache_.find(key);
+    if (it != texture_cache_.end()) return it->second;
+    Texture t;
+    t.name = texname;
+    try {
+      t.image = read_image(file.string());
+    } catch (const Error& e) {
+      fail("material '" + materials_[material].name + "' " + keyword + ": " + e.what());
+    }
+    if (srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
+    // MTL -clamp on: texture coordinates outside [0,1] are clamped; otherwise the texture repeats.
+    // The -o/-s/-t options (offset, scale, turbulence) are not supported.
+    if (opt.clamp) t.wrap_s = t.wrap_t = Wrap::ClampToEdge;
+    int index = int(scene_.textures.size());
+    scene_.textures.push_back(std::move(t));
+    texture_cache_.emplace(key, index);
+    return index;
+  }
+
+  void convert_materials() {
+    for (size_t i = 0; i < materials_.size(); ++i) {
+      const tinyobj::material_t& o = materials_[i];
+      const MtlInfo info = i < mtl_info_.size() ? mtl_info_[i] : MtlInfo{};
+      Material m;
+      m.name = o.name.empty() ? "material " + std::to_string(i) : o.name;
+      m.base_color = {float(o.diffuse[0]), float(o.diffuse[1]), float(o.diffuse[2])};
+      m.alpha = std::clamp(float(o.dissolve), 0.f, 1.f);
+      // OBJ is not a metal/roughness format: metallic is 0 unless the PBR extension's Pm says
+      // otherwise. Roughness comes from Pr when given, else from the Phong exponent Ns by the
+      // usual Beckmann/Blinn-Phong correspondence alpha^2 = 2 / (Ns + 2), taken directly as
+      // relief's (perceptual) roughness and clamped to [0.05, 1].
+      m.metallic = info.pbr_metallic ? std::clamp(float(o.metallic), 0.f, 1.f) : 0.f;
+      if (info.pbr_roughness) {
+        m.roughness = std::clamp(float(o.roughness), 0.f, 1.f);
+      } else {
+        float ns = std::max(float(o.shininess), 0.f);
+        m.roughness = std::clamp(std::sqrt(2.f / (ns + 2.f)), 0.05f, 1.f);
+      }
+      // Specular: a PBR-extended material (Pr/Pm present) is a normal glTF-style dielectric with
+      // specular 1. Otherwise the classic Phong reading applies: Ks = 0 means no highlight at all
+      // (specular 0, pure Lambertian), any non-zero Ks gives specular 1. The Ks colour itself is
+      // not used (specular_color stays white).
+      const bool ks_nonzero = o.specular[0] > 0 || o.specular[1] > 0 || o.specular[2] > 0;
+      m.specular = (info.pbr_roughness || info.pbr_metallic || ks_nonzero) ? 1.f : 0.f;
+      m.emissive = {float(o.emission[0]), float(o.emission[1]), float(o.emission[2])};
+      m.base_color_texture.texture = texture(o.diffuse_texname, o.diffuse_texopt, true, i, "map_Kd");
+      m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, true, i, "map_Ke");
+      // An emission map with Ke absent (0) would be multiplied away: let the map speak for itself.
+      if (m.emissive_texture.valid() && is_black(m.emissive)) m.emissive = {1, 1, 1};
+      // Normal map: `norm` (tinyobjloader's normal_texname) or, as many exporters write normal maps,
+      // `map_Bump` / `bump`. The -bm multiplier is ignored. Tangent space, OpenGL convention, linear.
+      if (!o.normal_texname.empty())
+        m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, false, i, "norm");
+      else if (!o.bump_texname.empty())
+        m.normal_texture.texture = texture(o.bump_texname, o.bump_texopt, false, i, "map_Bump");
+      // OBJ has no notion of face culling: render both sides like most OBJ viewers do.
+      m.double_sided = true;
+      scene_.materials.push_back(std::move(m));
+    }
+  }
+
+  int default_material() {
+    if (default_material_ < 0) {
+      // For faces without a usable material: a neutral grey dielectric.
+      Material m;
+      m.name = "default";
+      m.base_color = {0.8f, 0.8f, 0.8f};
+      m.metallic = 0;
+      m.roughness = 0.5f;
+      m.double_sided = true;
+      default_material_ = int(scene_.materials.size());
+      scene_.materials.push_back(std::move(m));
+    }
+    return default_material_;
+  }
+
+  // --- Geometry -------------------------------------------------------------------------------
+
+  uint32_t corner(MeshBuilder& b, const tinyobj::index_t& idx, size_t shape, size_t face) {
+    const size_t nv = attrib_.vertices.size() / 3, nvt = attrib_.texcoords.size() / 2, nvn = attrib_.normals.size() / 3;
+    auto where = [&]() {
+      return "face " + std::to_string(face + 1) + " of " +
+             (shapes_[shape].name.empty() ? "shape " + std::to_string(shape) : "'" + shapes_[shape].name + "'");
+    };
+    // tinyobjloader has already resolved relative (negative) indices to 0-based ones.
+    if (idx.vertex_index < 0 || size_t(idx.vertex_index) >= nv)
+      fail(where() + " uses vertex index " + std::to_string(long(idx.vertex_index) + 1) + " but the file has " +
+           std::to_string(nv) + " vertices (index out of range)");
+    if (idx.texcoord_index >= 0 && size_t(idx.texcoord_index) >= nvt)
+      fail(where() + " uses texture coordinate index " + std::to_string(long(idx.texcoord_index) + 1) +
+           " but the file has " + std::to_string(nvt) + " (index out of range)");
+    if (idx.normal_index >= 0 && size_t(idx.normal_index) >= nvn)
+      fail(where() + " uses normal index " + std::to_string(long(idx.normal_index) + 1) + " but the file has " +
+           std::to_string(nvn) + " (index out of range)");
+    if (idx.texcoord_index < -1 || idx.normal_index < -1)
+      fail(where() + " has a texture coordinate or normal index out of range");
+
+    (idx.normal_index >= 0 ? b.corners_with_normal : b.corners_without_normal)++;
+    if (idx.texcoord_index >= 0) b.corners_with_uv++;
+
+    CornerKey key{idx.vertex_index, idx.texcoord_index, idx.normal_index};
+    auto [it, inserted] = b.weld.emplace(key, uint32_t(b.mesh.positions.size()));
+    if (!inserted) return it->second;
+    const auto& v = attrib_.vertices;
+    Vec3f p{float(v[3 * idx.vertex_index]), float(v[3 * idx.vertex_index + 1]), float(v[3 * idx.vertex_index + 2])};
+    if (!is_finite(p))
+      fail("vertex " + std::to_string(idx.vertex_index + 1) + " has a non-finite position (used by " + where() + ")");
+    b.mesh.positions.push_back(p);
+    Vec3f n{0, 0, 0};
+    if (idx.normal_index >= 0) {
+      const auto& vn = attrib_.normals;
+      n = {float(vn[3 * idx.normal_index]), float(vn[3 * idx.normal_index + 1]), float(vn[3 * idx.normal_index + 2])};
+      if (!is_finite(n)) fail("normal " + std::to_string(idx.normal_index + 1) + " is not finite (used by " + where() + ")");
+      n = normalize(n);
+    }
+    b.mesh.normals.push_back(n);
+    Vec2f uv{0, 0};
+    if (idx.texcoord_index >= 0) {
+      const auto& vt = attrib_.texcoords;
+      float u = float(vt[2 * idx.texcoord_index]), w = float(vt[2 * idx.texcoord_index + 1]);
+      if (!std::isfinite(u) || !std::isfinite(w))
+        fail("texture coordinate " + std::to_string(idx.texcoord_index + 1) + " is not finite (used by " + where() + ")");
+      uv = {u, 1.f - w};  // OBJ v up -> glTF v down
+    }
+    b.mesh.uv0.push_back(uv);
+    return it->second;
+  }
+
+  void build_meshes() {
+    size_t polygons = 0, degenerate = 0;
+    for (size_t s = 0; s < shapes_.size(); ++s) {
+      const tinyobj::mesh_t& sm = shapes_[s].mesh;
+      std::vector<int> order;  // material ids in order of first use
+      std::map<int, MeshBuilder> groups;
+      size_t offset = 0;
+      for (size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
+        const size_t n = sm.num_face_vertices[f];
+        if (offset + n > sm.indices.size()) fail("face " + std::to_string(f + 1) + " is truncated");
+        int mat = f < sm.material_ids.size() ? sm.material_ids[f] : -1;
+        if (mat >= int(materials_.size())) mat = -1;
+        auto [git, created] = groups.try_emplace(mat);
+        if (created) order.push_back(mat);
+        MeshBuilder& b = git->second;
+        if (n < 3) {
+          ++degenerate;
+          offset += n;
+          continue;
+        }
+        std::vector<uint32_t> c(n);
+        for (size_t k = 0; k < n; ++k) c[k] = corner(b, sm.indices[offset + k], s, f);
+        if (n == 3) {
+          b.mesh.indices.insert(b.mesh.indices.end(), {c[0], c[1], c[2]});
+          b.mesh.face_sizes.push_back(3);
+        } else if (n == 4) {
+          b.mesh.indices.insert(b.mesh.indices.end(), {c[0], c[1], c[2], c[0], c[2], c[3]});
+          b.mesh.face_sizes.push_back(4);
+        } else {
+          ++polygons;
+          for (size_t k = 1; k + 1 < n; ++k) {
+            b.mesh.indices.insert(b.mesh.indices.end(), {c[0], c[k], c[k + 1]});
+            b.mesh.face_sizes.push_back(3);
+          }
+        }
+        offset += n;
+      }
+      const std::string shape_name = shapes_[s].name.empty() ? "shape " + std::to_string(s) : shapes_[s].name;
+      for (int mat : order) {
+        MeshBuilder& b = groups[mat];
+        Mesh& m = b.mesh;
+        m.name = order.size() > 1 ? shape_name + "/" + (mat >= 0 ? materials_[mat].name : "default") : shape_name;
+        m.material = mat >= 0 ? mat : default_material();
+        if (b.corners_with_normal == 0) {
+          m.normals.clear();
+        } else if (b.corners_without_normal > 0) {
+          warn(path_ + ": " + m.name + " gives normals for some face corners only; using flat shading");
+          m.normals.clear();
+        }
+        if (b.corners_with_uv == 0) m.uv0.clear();
+        scene_.meshes.push_back(std::move(m));
+      }
+    }
+    if (polygons > 0)
+      warn(path_ + ": " + std::to_string(polygons) + " faces with more than 4 corners were fan-triangulated");
+    if (degenerate > 0) warn(path_ + ": " + std::to_string(degenerate) + " faces with fewer than 3 corners were skipped");
+  }
+};
+
+}  // namespace
+
+Scene load_obj(const std::string& path) { return ObjLoader(path).load(); }
+
+}  // namespace relief

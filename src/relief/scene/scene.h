@@ -1,0 +1,94 @@
+// Scene: relief's own plain data, what every loader produces and the renderer consumes.
+// Everything is flattened to world space at load time (the glTF node hierarchy is baked in),
+// so the per-sample code never sees a file format or a scene graph.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "relief/math/transform.h"
+#include "relief/math/vec.h"
+#include "relief/texture/texture.h"
+
+namespace relief {
+
+// A triangle mesh in world space. Per-vertex arrays are either empty or have positions.size() entries.
+struct Mesh {
+  std::string name;
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;    // unit; empty = flat shading from the geometric normal
+  std::vector<Vec4f> tangents;   // xyz unit, w = bitangent sign ±1 (glTF TANGENT); empty = derive from UVs
+  std::vector<Vec2f> uv0, uv1;   // TEXCOORD_0 / TEXCOORD_1
+  std::vector<uint32_t> indices; // 3 per triangle, counter-clockwise = front (after any mirroring fix)
+  // Face sizes as the file gave them (OBJ quads stay quads for tangent generation): a face of 4
+  // corners (a,b,c,d) is stored in `indices` as the two triangles (a,b,c), (a,c,d). Empty = all triangles.
+  std::vector<uint8_t> face_sizes;
+  int material = 0;              // index into Scene::materials
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// glTF pbrMetallicRoughness plus the extensions relief supports. Factors multiply textures.
+struct Material {
+  std::string name;
+  Vec3f base_color{1, 1, 1};
+  float alpha = 1;
+  TextureRef base_color_texture;          // sRGB
+  float metallic = 1;                     // glTF defaults: metallic 1, roughness 1
+  float roughness = 1;
+  TextureRef metallic_roughness_texture;  // linear: G = roughness, B = metallic
+  TextureRef normal_texture;              // linear, tangent space, OpenGL convention (+Y up)
+  float normal_scale = 1;
+  bool normal_map_y_down = false;         // DirectX convention (green channel points -V)
+  Vec3f emissive{0, 0, 0};                // already multiplied by KHR_materials_emissive_strength
+  TextureRef emissive_texture;            // sRGB
+  float specular = 1;                     // KHR_materials_specular specularFactor
+  Vec3f specular_color{1, 1, 1};          // KHR_materials_specular specularColorFactor
+  bool double_sided = false;
+  bool emits() const { return max_component(emissive) > 0; }
+};
+
+// KHR_lights_punctual. Position/direction in world space; direction is where the light travels.
+struct PunctualLight {
+  enum class Type { Point, Spot, Directional } type = Type::Point;
+  std::string name;
+  Vec3f position{0, 0, 0};
+  Vec3f direction{0, 0, -1};
+  Vec3f color{1, 1, 1};
+  float intensity = 1;        // candela (point/spot) or lux (directional), as the extension defines
+  float range = 0;            // 0 = infinite
+  float inner_cone = 0;       // radians
+  float outer_cone = kPi / 4; // radians
+};
+
+struct Camera {
+  enum class Type { Perspective, Orthographic } type = Type::Perspective;
+  std::string name;
+  Mat4 camera_to_world;  // camera looks down its -Z, +Y up (glTF 2.0 §3.10 "Cameras")
+  float yfov = 0.8f;     // radians, perspective
+  float aspect = 0;      // 0 = use the image's
+  float xmag = 1, ymag = 1;  // orthographic half extents
+};
+
+// The environment seen by rays that leave the scene. An equirectangular map in linear radiance:
+// direction (x, y, z) with +Y up maps to u = 0.5 + atan2(x, -z) / 2π, v = acos(y) / π.
+struct Environment {
+  enum class Kind { None, Constant, DefaultSky, Map } kind = Kind::None;
+  Vec3f color{0, 0, 0};  // Constant
+  Image map;             // Map (also filled for DefaultSky by the renderer), 3 channels
+  std::string source;    // file name or description for `relief info`
+};
+
+struct Scene {
+  std::string source;  // the file it came from, or "built-in demo"
+  std::vector<Mesh> meshes;
+  std::vector<Material> materials;
+  std::vector<Texture> textures;
+  std::vector<PunctualLight> lights;
+  std::vector<Camera> cameras;
+  Environment environment;
+
+  Bounds3f bounds() const;
+  bool has_emitters() const;
+};
+
+}  // namespace relief

@@ -1,0 +1,75 @@
+#include "relief/scene/scene_info.h"
+
+#include <sstream>
+
+namespace relief {
+
+namespace {
+
+std::string vec_str(Vec3f v) {
+  std::ostringstream o;
+  o << "(" << v.x << ", " << v.y << ", " << v.z << ")";
+  return o.str();
+}
+
+}  // namespace
+
+std::string describe_scene(const Scene& s) {
+  std::ostringstream o;
+  size_t tris = 0;
+  for (const Mesh& m : s.meshes) tris += m.triangle_count();
+  o << "scene: " << s.source << "\n";
+  o << "meshes: " << s.meshes.size() << ", triangles: " << tris << "\n";
+  for (size_t i = 0; i < s.meshes.size(); ++i) {
+    const Mesh& m = s.meshes[i];
+    o << "  mesh " << i << " '" << m.name << "': " << m.triangle_count() << " triangles, " << m.positions.size()
+      << " vertices, material " << m.material << ", normals " << (m.normals.empty() ? "flat" : "supplied")
+      << ", tangents " << (m.tangents.empty() ? "not supplied (UV-derivative tangents)" : "supplied") << ", uv sets "
+      << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << "\n";
+  }
+  o << "materials: " << s.materials.size() << "\n";
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    const Material& m = s.materials[i];
+    o << "  material " << i << " '" << m.name << "': base " << vec_str(m.base_color) << ", metallic " << m.metallic
+      << ", roughness " << m.roughness;
+    if (m.specular != 1) o << ", specular " << m.specular;
+    if (m.emits()) o << ", emissive " << vec_str(m.emissive);
+    if (m.double_sided) o << ", double-sided";
+    if (m.normal_texture.valid()) {
+      const Texture& t = s.textures[m.normal_texture.texture];
+      o << "\n    normal map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", "
+        << t.image.channels << " channels, " << t.image.source_bits << "-bit, "
+        << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention, scale "
+        << m.normal_scale << ", uv set " << m.normal_texture.texcoord;
+    }
+    o << "\n";
+  }
+  o << "textures: " << s.textures.size() << "\n";
+  o << "lights: " << s.lights.size() << " punctual";
+  for (const PunctualLight& l : s.lights)
+    o << "\n  " << (l.type == PunctualLight::Type::Point ? "point" : l.type == PunctualLight::Type::Spot ? "spot" : "directional")
+      << " '" << l.name << "' intensity " << l.intensity;
+  size_t emitters = 0;
+  for (const Mesh& m : s.meshes)
+    if (s.materials[m.material].emits()) emitters += m.triangle_count();
+  o << "\n  emissive triangles: " << emitters << "\n";
+  o << "environment: ";
+  switch (s.environment.kind) {
+    case Environment::Kind::None: o << "none"; break;
+    case Environment::Kind::Constant: o << "constant " << vec_str(s.environment.color); break;
+    case Environment::Kind::DefaultSky: o << "default sky"; break;
+    case Environment::Kind::Map: o << "map " << s.environment.source; break;
+  }
+  o << "\ncameras: " << s.cameras.size() << "\n";
+  for (size_t i = 0; i < s.cameras.size(); ++i) {
+    const Camera& c = s.cameras[i];
+    o << "  camera " << i << " '" << c.name << "': "
+      << (c.type == Camera::Type::Perspective ? "perspective yfov " + std::to_string(c.yfov) : std::string("orthographic"))
+      << " at " << vec_str(c.camera_to_world.point(Vec3f(0.f))) << "\n";
+  }
+  Bounds3f b = s.bounds();
+  o << "bounds: " << vec_str(b.lo) << " - " << vec_str(b.hi) << "\n";
+  return o.str();
+}
+
+}  // namespace relief

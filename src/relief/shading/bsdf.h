@@ -1,0 +1,45 @@
+// The glTF metallic-roughness BSDF: Lambertian diffuse + GGX microfacet specular (Smith
+// height-correlated masking-shadowing, Schlick Fresnel), mixed by `metallic` as glTF 2.0 Appendix B
+// describes, with KHR_materials_specular scaling the dielectric specular layer.
+//
+// Everything here works in the local shading frame: z is the shading normal, directions are unit
+// vectors pointing away from the surface (wo toward the viewer, wi toward the light). The BSDF never
+// sees a normal map or a tangent; ShadingFrame builds the frame.
+#pragma once
+
+#include <optional>
+
+#include "relief/math/vec.h"
+
+namespace relief {
+
+struct BsdfParams {
+  Vec3f base_color{1, 1, 1};
+  float metallic = 0;
+  float roughness = 1;         // perceptual roughness; GGX alpha = roughness^2
+  float specular = 1;          // KHR_materials_specular specularFactor (0 = pure diffuse dielectric)
+  Vec3f specular_color{1, 1, 1};
+};
+
+struct BsdfSample {
+  Vec3f wi;     // local frame
+  Vec3f value;  // f(wo, wi) * |cos θi| / pdf: the path throughput factor
+  float pdf = 0;
+};
+
+// f(wo, wi), without the cosine. Zero when wo or wi is below the shading hemisphere (z <= 0).
+Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi);
+// Solid-angle density with which bsdf_sample picks wi given wo.
+float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi);
+// Picks wi: the diffuse lobe by cosine sampling, the specular lobe by GGX visible normals
+// (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"). u in [0,1)^3.
+std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u);
+
+// GGX pieces, exposed for tests.
+float ggx_alpha(float roughness);
+float ggx_d(Vec3f m, float alpha);                     // normal distribution D(m)
+float ggx_g1(Vec3f w, float alpha);                    // Smith masking for one direction
+float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha);    // D_wo(m) = G1(wo) max(0, wo·m) D(m) / wo.z
+Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2);
+
+}  // namespace relief

@@ -1,0 +1,49 @@
+#include "test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <random>
+
+namespace relief::test {
+
+TempDir::TempDir() {
+  std::random_device rd;
+  for (;;) {
+    path = std::filesystem::temp_directory_path() / ("relief_test_" + std::to_string(getpid()) + "_" + std::to_string(rd()));
+    if (std::filesystem::create_directory(path)) break;
+  }
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+}
+
+std::string shared_testdata() {
+  std::filesystem::path p(RELIEF_SHARED_TESTDATA);
+  return std::filesystem::is_directory(p) ? p.string() : std::string();
+}
+
+CommandResult run_cli(const std::string& args) {
+  CommandResult r;
+  std::string cmd = std::string("'") + RELIEF_CLI_PATH + "' " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return r;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+}  // namespace relief::test

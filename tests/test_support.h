@@ -1,0 +1,29 @@
+// Helpers shared by the tests: temporary folders, running the CLI, the shared test data location.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace relief::test {
+
+// A fresh empty folder under the system temp dir, removed when the object dies.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir();
+  ~TempDir();
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+// ../shared/testdata as seen from the source tree; empty string if absent.
+std::string shared_testdata();
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+// Runs the relief CLI with the given argument string (shell syntax), capturing its output.
+CommandResult run_cli(const std::string& args);
+
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace relief::test
