@@ -163,9 +163,9 @@ const char* type_name(int components) {
   }
 }
 
-// One component as a float. Normalised integers use the decoding formulas of §3.11 (the table
-// "Animations" gives, which §3.7.2.1 refers to for normalised attributes): c / (2^n - 1) for
-// unsigned types and max(c / (2^(n-1) - 1), -1) for signed ones.
+// One component as a float. Normalised integers (accessor.normalized, §3.6.2.2; allowed for
+// TEXCOORD_n by the attribute table of §3.7.2.1) decode with the formulas tabulated in §3.11:
+// f = c / (2^n - 1) for unsigned types and f = max(c / (2^(n-1) - 1), -1) for signed ones.
 float read_component(const unsigned char* p, int component_type, bool normalized) {
   switch (component_type) {
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {

@@ -148,8 +148,6 @@ class ObjLoader {
     // triangulate = false keeps quads; no vertex-colour fallback.
     bool ok = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warnings, &err, &in, &mtl, false, false);
     if (!ok) fail(one_line(err.empty() ? "cannot parse OBJ" : err));
-    if (!warnings.empty()) warn(path_ + ": " + one_line(warnings));
-    if (!err.empty()) warn(path_ + ": " + one_line(err));
     mtl_info_ = mtl.info();
 
     scene_.source = path_;
@@ -157,6 +155,10 @@ class ObjLoader {
     build_meshes();
     std::erase_if(scene_.meshes, [](const Mesh& m) { return m.triangle_count() == 0; });
     if (scene_.meshes.empty()) fail("no triangle meshes");
+    // tinyobjloader's own remarks, only for files that loaded (its index warnings repeat what
+    // relief's errors say).
+    if (!warnings.empty()) warn(path_ + ": " + one_line(warnings));
+    if (!err.empty()) warn(path_ + ": " + one_line(err));
     return std::move(scene_);
   }
 
@@ -368,8 +370,8 @@ class ObjLoader {
       }
     }
     if (polygons > 0)
-      warn(path_ + ": " + std::to_string(polygons) + " faces with more than 4 corners were fan-triangulated");
-    if (degenerate > 0) warn(path_ + ": " + std::to_string(degenerate) + " faces with fewer than 3 corners were skipped");
+      warn(path_ + ": " + std::to_string(polygons) + " face(s) with more than 4 corners fan-triangulated");
+    if (degenerate > 0) warn(path_ + ": " + std::to_string(degenerate) + " face(s) with fewer than 3 corners skipped");
   }
 };
 

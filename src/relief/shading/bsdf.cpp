@@ -70,7 +70,7 @@ struct Lobes {
 Lobes lobes(const BsdfParams& p) {
   Lobes l;
   l.metallic = clamp01(p.metallic);
-  l.specular = std::max(p.specular, 0.f);
+  l.specular = clamp01(p.specular);  // specularFactor is defined on [0, 1]
   l.f0 = vmin(p.specular_color * kDielectricF0, Vec3f(1.f)) * l.specular;
   l.f90 = Vec3f(l.specular);
   return l;

@@ -1,0 +1,318 @@
+// relief_bench: end-to-end render throughput of the built-in demo scene, next to the raw Embree
+// ray rates (through relief::Accel) on the same scene, so the renderer's shading/sampling overhead
+// per ray can be read off directly.
+//
+// Plain main() with std::chrono timing (Google Benchmark is linked but not used: one table is
+// printed). Every timed part runs `--reps` times; the table reports the BEST (minimum) time of the
+// repetitions, and the median in a second column.
+//
+// Options (command line, or environment variables RELIEF_BENCH_<NAME> in upper case, e.g.
+// RELIEF_BENCH_SPP=64; the command line wins):
+//   --width W --height H   image size (default 512x512)
+//   --spp N                samples per pixel of the renders (default 16)
+//   --depth N              PathTracerSettings::max_depth (default 5)
+//   --threads N            worker threads for everything (default 0 = all cores)
+//   --reps N               repetitions of each timed part (default 3)
+//   --ray-spp N            camera rays per pixel for the raw Embree measurements (default 4)
+//   --seed N               seed of the renders and of the ray sets (default 0)
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "relief/math/distribution.h"
+#include "relief/math/frame.h"
+#include "relief/math/rng.h"
+#include "relief/render/accel.h"
+#include "relief/render/camera_rays.h"
+#include "relief/render/ray_offset.h"
+#include "relief/render/renderer.h"
+#include "relief/render/surface_hit.h"
+#include "relief/scene/demo_scene.h"
+
+namespace {
+
+using namespace relief;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  int width = 512, height = 512, spp = 16, depth = 5, threads = 0, reps = 3, ray_spp = 4;
+  uint64_t seed = 0;
+};
+
+[[noreturn]] void usage(const char* argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--width W] [--height H] [--spp N] [--depth N] [--threads N] [--reps N] "
+               "[--ray-spp N] [--seed N]\n"
+               "  (or env RELIEF_BENCH_WIDTH, _HEIGHT, _SPP, _DEPTH, _THREADS, _REPS, _RAY_SPP, _SEED)\n",
+               argv0);
+  std::exit(2);
+}
+
+long parse_long(const char* name, const char* s, const char* argv0) {
+  char* end = nullptr;
+  long v = std::strtol(s, &end, 10);
+  if (!*s || *end || v < 0) {
+    std::fprintf(stderr, "%s: bad value '%s'\n", name, s);
+    usage(argv0);
+  }
+  return v;
+}
+
+Options parse_options(int argc, char** argv) {
+  Options o;
+  struct Field {
+    const char* flag;
+    const char* env;
+    long* dst;
+  };
+  long width = o.width, height = o.height, spp = o.spp, depth = o.depth, threads = o.threads, reps = o.reps,
+       ray_spp = o.ray_spp, seed = 0;
+  Field fields[] = {{"--width", "RELIEF_BENCH_WIDTH", &width},       {"--height", "RELIEF_BENCH_HEIGHT", &height},
+                    {"--spp", "RELIEF_BENCH_SPP", &spp},             {"--depth", "RELIEF_BENCH_DEPTH", &depth},
+                    {"--threads", "RELIEF_BENCH_THREADS", &threads}, {"--reps", "RELIEF_BENCH_REPS", &reps},
+                    {"--ray-spp", "RELIEF_BENCH_RAY_SPP", &ray_spp}, {"--seed", "RELIEF_BENCH_SEED", &seed}};
+  for (auto& f : fields)
+    if (const char* e = std::getenv(f.env); e && *e) *f.dst = parse_long(f.env, e, argv[0]);
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "-h" || a == "--help") usage(argv[0]);
+    bool found = false;
+    for (auto& f : fields) {
+      const std::string flag = f.flag;
+      if (a == flag) {
+        if (i + 1 >= argc) usage(argv[0]);
+        *f.dst = parse_long(f.flag, argv[++i], argv[0]);
+        found = true;
+      } else if (a.rfind(flag + "=", 0) == 0) {
+        *f.dst = parse_long(f.flag, a.c_str() + flag.size() + 1, argv[0]);
+        found = true;
+      }
+      if (found) break;
+    }
+    if (!found) {
+      std::fprintf(stderr, "unknown argument '%s'\n", argv[i]);
+      usage(argv[0]);
+    }
+  }
+  o.width = int(std::max(1L, width));
+  o.height = int(std::max(1L, height));
+  o.spp = int(std::max(1L, spp));
+  o.depth = int(depth);
+  o.threads = int(threads);
+  o.reps = int(std::max(1L, reps));
+  o.ray_spp = int(std::max(1L, ray_spp));
+  o.seed = uint64_t(seed);
+  return o;
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct Timing {
+  double best = 0, median = 0;
+};
+Timing summarize(std::vector<double> t) {
+  std::sort(t.begin(), t.end());
+  Timing r;
+  r.best = t.front();
+  r.median = t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+  return r;
+}
+
+// Uniform direction on the hemisphere around unit n.
+Vec3f uniform_hemisphere(Vec3f n, Vec2f u) {
+  Vec3f d = sample_uniform_sphere(u);
+  return dot(d, n) < 0 ? -d : d;
+}
+
+struct RaySetResult {
+  Timing t;
+  uint64_t hits = 0;
+};
+
+// Times `reps` passes of accel.intersect() (or occluded()) over `rays`, in parallel.
+RaySetResult time_rays(const Accel& accel, const std::vector<Ray>& rays, int reps, bool occlusion) {
+  std::vector<double> times;
+  uint64_t hits = 0;
+  for (int r = 0; r < reps; ++r) {
+    std::atomic<uint64_t> count{0};
+    auto t0 = Clock::now();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const tbb::blocked_range<size_t>& range) {
+      uint64_t local = 0;
+      if (occlusion) {
+        for (size_t i = range.begin(); i != range.end(); ++i) local += accel.occluded(rays[i]);
+      } else {
+        for (size_t i = range.begin(); i != range.end(); ++i) local += accel.intersect(rays[i]).hit;
+      }
+      count += local;
+    });
+    times.push_back(seconds_since(t0));
+    hits = count.load();
+  }
+  return {summarize(times), hits};
+}
+
+void rule() {
+  std::printf("-------------------------------------------------------------------------------------------\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse_options(argc, argv);
+  std::unique_ptr<tbb::global_control> limit;
+  if (opt.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
+  const int threads = opt.threads > 0 ? opt.threads : tbb::this_task_arena::max_concurrency();
+
+  auto t_scene = Clock::now();
+  const Scene scene = make_demo_scene();
+  const double scene_seconds = seconds_since(t_scene);
+  const Camera& camera = scene.cameras.at(0);
+  size_t triangles = 0;
+  for (const Mesh& m : scene.meshes) triangles += m.triangle_count();
+
+  std::printf("relief_bench: demo scene (%zu meshes, %zu triangles; built in %.3f s), camera '%s'\n",
+              scene.meshes.size(), triangles, scene_seconds, camera.name.c_str());
+  std::printf("image %dx%d, %d spp, max depth %d, %d thread(s), %d repetition(s) per timed part, seed %llu\n",
+              opt.width, opt.height, opt.spp, opt.depth, threads, opt.reps, (unsigned long long)opt.seed);
+  std::printf("times: best of the repetitions (median in brackets); rates use the best time\n");
+  std::fflush(stdout);
+
+  // --- Renders -------------------------------------------------------------------------------
+  struct RenderRow {
+    const char* name;
+    Timing t;
+    uint64_t samples = 0, rays = 0;
+  };
+  std::vector<RenderRow> renders;
+  for (bool normal_maps : {true, false}) {
+    RenderSettings s;
+    s.width = opt.width;
+    s.height = opt.height;
+    s.spp = opt.spp;
+    s.seed = opt.seed;
+    s.threads = opt.threads;
+    s.path.max_depth = opt.depth;
+    s.path.shading.normal_maps = normal_maps;
+    s.progress = false;
+    RenderRow row{normal_maps ? "render, normal maps on" : "render, normal maps off"};
+    std::vector<double> times;
+    for (int r = 0; r < opt.reps; ++r) {
+      RenderStats stats;
+      Film film = render(scene, camera, s, &stats);
+      (void)film;
+      times.push_back(stats.seconds);
+      row.samples = stats.samples;
+      row.rays = stats.rays;  // deterministic: the same for every repetition
+    }
+    row.t = summarize(times);
+    renders.push_back(row);
+  }
+
+  // --- Raw Embree ----------------------------------------------------------------------------
+  std::vector<double> build_times;
+  for (int r = 0; r < opt.reps; ++r) {
+    auto t0 = Clock::now();
+    Accel a(scene);
+    build_times.push_back(seconds_since(t0));
+  }
+  const Timing build = summarize(build_times);
+  const Accel accel(scene);
+
+  // (a) primary rays: the renderer's own jittered camera rays (same per-sample RNG streams).
+  const CameraRays camera_rays(camera, opt.width, opt.height);
+  const size_t npix = size_t(opt.width) * opt.height;
+  std::vector<Ray> primary(npix * opt.ray_spp);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, npix), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t pixel = range.begin(); pixel != range.end(); ++pixel) {
+      const int x = int(pixel % opt.width), y = int(pixel / opt.width);
+      for (int i = 0; i < opt.ray_spp; ++i) {
+        Rng rng(opt.seed, pixel, uint64_t(i));
+        float fx = x + rng.uniform(), fy = y + rng.uniform();
+        primary[pixel * opt.ray_spp + i] = camera_rays.generate(fx, fy);
+      }
+    }
+  });
+
+  // (b) incoherent rays: from every primary hit point, offset off the surface on the side the
+  // camera ray arrived from, uniform over that hemisphere of the geometric normal.
+  std::vector<Ray> incoherent(primary.size());
+  std::vector<uint8_t> valid(primary.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, primary.size()), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      RayHit h = accel.intersect(primary[i]);
+      if (!h.hit) continue;
+      SurfaceHit sh = make_surface_hit(scene, primary[i], h);
+      const Vec3f n = sh.front_face ? sh.ng : -sh.ng;
+      Rng rng(opt.seed ^ 0x5eed, i, 7);
+      Vec2f u{rng.uniform(), rng.uniform()};
+      Ray r;
+      r.origin = offset_ray_origin(sh.p, n);
+      r.dir = uniform_hemisphere(n, u);
+      incoherent[i] = r;
+      valid[i] = 1;
+    }
+  });
+  {
+    size_t k = 0;
+    for (size_t i = 0; i < incoherent.size(); ++i)
+      if (valid[i]) incoherent[k++] = incoherent[i];
+    incoherent.resize(k);
+  }
+
+  const RaySetResult prim = time_rays(accel, primary, opt.reps, false);
+  const RaySetResult inc = time_rays(accel, incoherent, opt.reps, false);
+  const RaySetResult occ = time_rays(accel, incoherent, opt.reps, true);
+
+  // --- Table ---------------------------------------------------------------------------------
+  rule();
+  std::printf("%-34s %18s %12s %12s %10s\n", "part", "seconds [median]", "M samples/s", "M rays/s", "rays");
+  rule();
+  for (const RenderRow& r : renders) {
+    char secs[64];
+    std::snprintf(secs, sizeof secs, "%.3f [%.3f]", r.t.best, r.t.median);
+    std::printf("%-34s %18s %12.3f %12.3f %10.3gM\n", r.name, secs, r.samples / r.t.best * 1e-6,
+                r.rays / r.t.best * 1e-6, r.rays * 1e-6);
+  }
+  struct EmbreeRow {
+    const char* name;
+    const RaySetResult* res;
+    size_t n;
+  };
+  const EmbreeRow rows[] = {{"embree intersect, primary", &prim, primary.size()},
+                            {"embree intersect, incoherent", &inc, incoherent.size()},
+                            {"embree occluded, incoherent", &occ, incoherent.size()}};
+  for (const EmbreeRow& r : rows) {
+    char secs[64];
+    std::snprintf(secs, sizeof secs, "%.4f [%.4f]", r.res->t.best, r.res->t.median);
+    std::printf("%-34s %18s %12s %12.3f %10.3gM\n", r.name, secs, "-", r.n / r.res->t.best * 1e-6, r.n * 1e-6);
+  }
+  rule();
+  const double inc_rate = incoherent.size() / inc.t.best;
+  for (const RenderRow& r : renders)
+    std::printf("%-34s renderer rays/s / embree incoherent intersect rays/s = %.3f\n", r.name,
+                (r.rays / r.t.best) / inc_rate);
+  rule();
+  std::printf("renderer: %.2f rays per sample (normal maps on), %.2f (off); times include render()'s own Accel\n",
+              double(renders[0].rays) / renders[0].samples, double(renders[1].rays) / renders[1].samples);
+  std::printf("          build, light set and film setup; Accel build alone: %.4f s best [%.4f median]\n", build.best,
+              build.median);
+  std::printf("embree:   %d camera ray(s)/pixel; primary hit %.1f%%; incoherent set = primary hits, offset by\n",
+              opt.ray_spp, 100.0 * prim.hits / primary.size());
+  std::printf("          offset_ray_origin along ng, uniform hemisphere dirs; they hit %.1f%% (intersect), %.1f%% "
+              "(occluded)\n",
+              100.0 * inc.hits / std::max<size_t>(1, incoherent.size()),
+              100.0 * occ.hits / std::max<size_t>(1, incoherent.size()));
+  return 0;
+}

@@ -1,0 +1,822 @@
+// glTF loader tests: every input is built in code (JSON with data: URIs or external files, GLB),
+// plus the two Khronos sample models in ../shared/testdata/gltf when present.
+#include <gtest/gtest.h>
+#include <stb_image_write.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "relief/error.h"
+#include "relief/image/image.h"
+#include "relief/scene/load_scene.h"
+#include "test_support.h"
+
+namespace relief {
+namespace {
+
+using nlohmann::json;
+using test::TempDir;
+
+constexpr int kFloat = 5126, kUByte = 5121, kUShort = 5123, kUInt = 5125;
+
+std::string base64(const std::vector<uint8_t>& data) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < data.size(); i += 3) {
+    uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += table[v & 63];
+  }
+  if (i + 1 == data.size()) {
+    uint32_t v = data[i] << 16;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == data.size()) {
+    uint32_t v = (data[i] << 16) | (data[i + 1] << 8);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// An RGB(A) PNG in memory.
+std::vector<uint8_t> png_bytes(int w, int h, int channels, const std::vector<uint8_t>& pixels) {
+  std::vector<uint8_t> out;
+  stbi_write_png_to_func(
+      [](void* ctx, void* data, int size) {
+        auto* v = static_cast<std::vector<uint8_t>*>(ctx);
+        v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+      },
+      &out, w, h, channels, pixels.data(), w * channels);
+  return out;
+}
+
+// Builds a glTF document with one binary buffer.
+struct Gltf {
+  json doc = {{"asset", {{"version", "2.0"}}}};
+  std::vector<uint8_t> bin;
+
+  template <typename T>
+  int view(const std::vector<T>& data, size_t stride = 0) {
+    while (bin.size() % 4) bin.push_back(0);
+    size_t offset = bin.size();
+    const auto* p = reinterpret_cast<const uint8_t*>(data.data());
+    bin.insert(bin.end(), p, p + data.size() * sizeof(T));
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", data.size() * sizeof(T)}};
+    if (stride) v["byteStride"] = stride;
+    doc["bufferViews"].push_back(v);
+    return int(doc["bufferViews"].size()) - 1;
+  }
+  int accessor(int view, int component_type, size_t count, const char* type, size_t byte_offset = 0,
+               bool normalized = false) {
+    json a = {{"bufferView", view}, {"componentType", component_type}, {"count", count}, {"type", type}};
+    if (byte_offset) a["byteOffset"] = byte_offset;
+    if (normalized) a["normalized"] = true;
+    doc["accessors"].push_back(a);
+    return int(doc["accessors"].size()) - 1;
+  }
+  int floats(const std::vector<float>& v, const char* type, int components) {
+    return accessor(view(v), kFloat, v.size() / components, type);
+  }
+  // A mesh with one primitive; returns the mesh index.
+  int mesh(json primitive) {
+    doc["meshes"].push_back({{"primitives", json::array({primitive})}});
+    return int(doc["meshes"].size()) - 1;
+  }
+  int node(json n) {
+    doc["nodes"].push_back(n);
+    return int(doc["nodes"].size()) - 1;
+  }
+  void scene(std::vector<int> roots) {
+    doc["scenes"] = json::array({{{"nodes", roots}}});
+    doc["scene"] = 0;
+  }
+  json buffer_json(const std::string& uri) const { return {{"byteLength", bin.size()}, {"uri", uri}}; }
+
+  // .gltf with the buffer as a data: URI (or an external file when external_bin is given).
+  std::string write(const TempDir& dir, const std::string& name, const std::string& external_bin = "") {
+    json d = doc;
+    if (!bin.empty()) {
+      if (external_bin.empty()) {
+        d["buffers"] = json::array({buffer_json("data:application/octet-stream;base64," + base64(bin))});
+      } else {
+        write_bytes(dir.file(external_bin), bin);
+        d["buffers"] = json::array({buffer_json(external_bin)});
+      }
+    }
+    std::string path = dir.file(name);
+    test::write_text_file(path, d.dump(1));
+    return path;
+  }
+
+  // GLB container (glTF 2.0 §4.4): 12-byte header, JSON chunk, BIN chunk.
+  std::string write_glb(const TempDir& dir, const std::string& name) {
+    json d = doc;
+    std::vector<uint8_t> b = bin;
+    while (b.size() % 4) b.push_back(0);
+    if (!b.empty()) d["buffers"] = json::array({{{"byteLength", bin.size()}}});
+    std::string text = d.dump();
+    while (text.size() % 4) text += ' ';
+    std::vector<uint8_t> out;
+    auto u32 = [&](uint32_t v) {
+      for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+    };
+    uint32_t total = 12 + 8 + uint32_t(text.size()) + (b.empty() ? 0 : 8 + uint32_t(b.size()));
+    u32(0x46546C67);
+    u32(2);
+    u32(total);
+    u32(uint32_t(text.size()));
+    u32(0x4E4F534A);
+    out.insert(out.end(), text.begin(), text.end());
+    if (!b.empty()) {
+      u32(uint32_t(b.size()));
+      u32(0x004E4942);
+      out.insert(out.end(), b.begin(), b.end());
+    }
+    std::string path = dir.file(name);
+    write_bytes(path, out);
+    return path;
+  }
+};
+
+// One triangle in the XY plane, counter-clockwise seen from +Z, normal +Z, tangent +X.
+json triangle(Gltf& g, bool with_normal = true, bool with_tangent = true) {
+  json attrs;
+  attrs["POSITION"] = g.floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
+  if (with_normal) attrs["NORMAL"] = g.floats({0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3", 3);
+  if (with_tangent) attrs["TANGENT"] = g.floats({1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1}, "VEC4", 4);
+  return {{"attributes", attrs}};
+}
+
+void expect_near(Vec3f a, Vec3f b, float eps = 1e-5f) {
+  EXPECT_NEAR(a.x, b.x, eps);
+  EXPECT_NEAR(a.y, b.y, eps);
+  EXPECT_NEAR(a.z, b.z, eps);
+}
+
+// Runs the loader, expecting an error; returns its message.
+std::string load_error(const std::string& path) {
+  try {
+    load_scene(path);
+  } catch (const Error& e) {
+    std::string m = e.what();
+    if (std::getenv("RELIEF_TEST_SHOW_ERRORS")) std::printf("  error: %s\n", m.c_str());
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
+    return m;
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return {};
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(GltfLoader, TrsHierarchyGivesWorldPositions) {
+  TempDir dir;
+  Gltf g;
+  int mesh = g.mesh(triangle(g));
+  // child: T(0,1,0) * S(2); parent: T(10,0,0) * R(90° about Z).
+  int child = g.node({{"mesh", mesh}, {"translation", {0, 1, 0}}, {"scale", {2, 2, 2}}});
+  const double s = std::sqrt(0.5);
+  int parent = g.node({{"children", {child}}, {"translation", {10, 0, 0}}, {"rotation", {0, 0, s, s}}});
+  g.scene({parent});
+  Scene scene = load_scene(g.write(dir, "trs.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  const Mesh& m = scene.meshes[0];
+  // (1,0,0) -> S: (2,0,0) -> T: (2,1,0) -> R: (-1,2,0) -> T: (9,2,0)
+  expect_near(m.positions[0], {9, 0, 0});
+  expect_near(m.positions[1], {9, 2, 0});
+  expect_near(m.positions[2], {7, 0, 0});
+  expect_near(m.normals[0], {0, 0, 1});
+  expect_near(m.tangents[0].xyz(), {0, 1, 0});  // +X rotated 90° about Z
+  EXPECT_EQ(m.tangents[0].w, 1.f);
+  EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(scene.source, dir.file("trs.gltf"));
+}
+
+TEST(GltfLoader, MatrixNodesComposeParentTimesChild) {
+  TempDir dir;
+  Gltf g;
+  int mesh = g.mesh(triangle(g));
+  // Column-major: parent scales X by 3 and translates by (1,2,3); child translates by (1,0,0).
+  int child = g.node({{"mesh", mesh}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 1}}});
+  int parent = g.node({{"children", {child}}, {"matrix", {3, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 2, 3, 1}}});
+  g.scene({parent});
+  Scene scene = load_scene(g.write(dir, "matrix.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  // parent * child * p: (0,0,0) -> (1,0,0) -> (3,0,0) + (1,2,3) = (4,2,3); (1,0,0) -> (7,2,3).
+  expect_near(scene.meshes[0].positions[0], {4, 2, 3});
+  expect_near(scene.meshes[0].positions[1], {7, 2, 3});
+  expect_near(scene.meshes[0].positions[2], {4, 3, 3});
+}
+
+TEST(GltfLoader, MirroringTransformFlipsTangentSignAndWinding) {
+  TempDir dir;
+  Gltf g;
+  int mesh = g.mesh(triangle(g));
+  g.scene({g.node({{"mesh", mesh}, {"scale", {-1, 1, 1}}})});
+  Scene scene = load_scene(g.write(dir, "mirror.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  const Mesh& m = scene.meshes[0];
+  EXPECT_EQ(m.tangents[0].w, -1.f);
+  expect_near(m.tangents[0].xyz(), {-1, 0, 0});
+  Vec3f p0 = m.positions[m.indices[0]], p1 = m.positions[m.indices[1]], p2 = m.positions[m.indices[2]];
+  Vec3f geometric = cross(p1 - p0, p2 - p0);
+  EXPECT_GT(dot(geometric, m.normals[0]), 0.f) << "counter-clockwise must stay front after mirroring";
+  expect_near(m.normals[0], {0, 0, 1});
+}
+
+TEST(GltfLoader, NormalsUseInverseTransposeUnderNonUniformScale) {
+  TempDir dir;
+  Gltf g;
+  const float r = std::sqrt(0.5f);
+  json prim;
+  prim["attributes"]["POSITION"] = g.floats({1, 0, 0, 0, 1, 0, 0, 0, 1}, "VEC3", 3);
+  prim["attributes"]["NORMAL"] = g.floats({r, r, 0, r, r, 0, r, r, 0}, "VEC3", 3);
+  g.scene({g.node({{"mesh", g.mesh(prim)}, {"scale", {2, 1, 1}}})});
+  Scene scene = load_scene(g.write(dir, "scale.gltf"));
+  // inverse transpose of diag(2,1,1) is diag(0.5,1,1): (0.5, 1, 0) normalised, not (2, 1, 0).
+  Vec3f expected = normalize(Vec3f(0.5f, 1.f, 0.f));
+  expect_near(scene.meshes[0].normals[0], expected);
+  EXPECT_NEAR(length(scene.meshes[0].normals[1]), 1.f, 1e-6f);
+}
+
+TEST(GltfLoader, MissingNormalDropsTangents) {
+  TempDir dir;
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g, /*with_normal=*/false, /*with_tangent=*/true))}})});
+  Scene scene = load_scene(g.write(dir, "nonormal.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  EXPECT_TRUE(scene.meshes[0].normals.empty());
+  EXPECT_TRUE(scene.meshes[0].tangents.empty());
+  EXPECT_EQ(scene.meshes[0].positions.size(), 3u);
+}
+
+TEST(GltfLoader, TangentsAreNormalisedAndSignIsBinary) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g, true, false);
+  prim["attributes"]["TANGENT"] = g.floats({3, 0, 0, -0.5f, 0, 2, 0, 7, 1, 0, 0, 0}, "VEC4", 4);
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write(dir, "tangents.gltf"));
+  const Mesh& m = scene.meshes[0];
+  expect_near(m.tangents[0].xyz(), {1, 0, 0});
+  EXPECT_EQ(m.tangents[0].w, -1.f);
+  expect_near(m.tangents[1].xyz(), {0, 1, 0});
+  EXPECT_EQ(m.tangents[1].w, 1.f);
+  EXPECT_EQ(m.tangents[2].w, 1.f);
+}
+
+TEST(GltfLoader, ReadsByteShortAndIntIndices) {
+  TempDir dir;
+  Gltf g;
+  int pos = g.floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, "VEC3", 3);
+  const std::vector<uint32_t> expected{0, 1, 2, 0, 2, 3};
+  int i8 = g.accessor(g.view(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}), kUByte, 6, "SCALAR");
+  int i16 = g.accessor(g.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), kUShort, 6, "SCALAR");
+  int i32 = g.accessor(g.view(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}), kUInt, 6, "SCALAR");
+  std::vector<int> nodes;
+  for (int acc : {i8, i16, i32}) nodes.push_back(g.node({{"mesh", g.mesh({{"attributes", {{"POSITION", pos}}}, {"indices", acc}})}}));
+  g.scene(nodes);
+  Scene scene = load_scene(g.write(dir, "indices.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 3u);
+  for (const Mesh& m : scene.meshes) {
+    EXPECT_EQ(m.indices, expected);
+    EXPECT_EQ(m.triangle_count(), 2u);
+  }
+}
+
+TEST(GltfLoader, InterleavedBufferWithByteStride) {
+  TempDir dir;
+  Gltf g;
+  // 3 vertices of {position xyz, normal xyz, uv}: 32-byte stride.
+  std::vector<float> data = {
+      0, 0, 0, 0, 0, 1, 0.1f, 0.2f,  //
+      2, 0, 0, 0, 0, 1, 0.3f, 0.4f,  //
+      0, 3, 0, 0, 0, 1, 0.5f, 0.6f,
+  };
+  int v = g.view(data, 32);
+  json prim;
+  prim["attributes"]["POSITION"] = g.accessor(v, kFloat, 3, "VEC3", 0);
+  prim["attributes"]["NORMAL"] = g.accessor(v, kFloat, 3, "VEC3", 12);
+  prim["attributes"]["TEXCOORD_0"] = g.accessor(v, kFloat, 3, "VEC2", 24);
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write(dir, "interleaved.gltf"));
+  const Mesh& m = scene.meshes[0];
+  expect_near(m.positions[1], {2, 0, 0});
+  expect_near(m.positions[2], {0, 3, 0});
+  expect_near(m.normals[2], {0, 0, 1});
+  ASSERT_EQ(m.uv0.size(), 3u);
+  EXPECT_FLOAT_EQ(m.uv0[1].x, 0.3f);
+  EXPECT_FLOAT_EQ(m.uv0[2].y, 0.6f);
+  EXPECT_TRUE(m.uv1.empty());
+}
+
+TEST(GltfLoader, NonIndexedPrimitive) {
+  TempDir dir;
+  Gltf g;
+  json prim;
+  prim["attributes"]["POSITION"] = g.floats({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1}, "VEC3", 3);
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write(dir, "nonindexed.gltf"));
+  EXPECT_EQ(scene.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
+}
+
+TEST(GltfLoader, NormalizedByteAndShortTexcoords) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g);
+  // ubyte VEC2 with a 4-byte stride (vertex attributes are 4-byte aligned, §3.6.2.4).
+  int v8 = g.view(std::vector<uint8_t>{0, 255, 0, 0, 255, 0, 0, 0, 128, 51, 0, 0}, 4);
+  prim["attributes"]["TEXCOORD_0"] = g.accessor(v8, kUByte, 3, "VEC2", 0, true);
+  int v16 = g.view(std::vector<uint16_t>{0, 65535, 65535, 0, 32768, 13107});
+  prim["attributes"]["TEXCOORD_1"] = g.accessor(v16, kUShort, 3, "VEC2", 0, true);
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write(dir, "normalized.gltf"));
+  const Mesh& m = scene.meshes[0];
+  ASSERT_EQ(m.uv0.size(), 3u);
+  EXPECT_FLOAT_EQ(m.uv0[0].y, 1.f);
+  EXPECT_FLOAT_EQ(m.uv0[1].x, 1.f);
+  EXPECT_NEAR(m.uv0[2].x, 128 / 255.f, 1e-6f);
+  EXPECT_NEAR(m.uv0[2].y, 0.2f, 1e-6f);
+  ASSERT_EQ(m.uv1.size(), 3u);
+  EXPECT_NEAR(m.uv1[2].x, 32768 / 65535.f, 1e-6f);
+  EXPECT_NEAR(m.uv1[2].y, 0.2f, 1e-6f);
+}
+
+TEST(GltfLoader, UnnormalizedByteTexcoordsAreRejected) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g);
+  prim["attributes"]["TEXCOORD_0"] = g.accessor(g.view(std::vector<uint8_t>(12, 1), 4), kUByte, 3, "VEC2");
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "unnormalized.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "TEXCOORD_0 of mesh 0");
+}
+
+TEST(GltfLoader, SparseAccessorReplacesElements) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g, false, false);
+  int base = prim["attributes"]["POSITION"];
+  int idx = g.view(std::vector<uint16_t>{2, 0});
+  int val = g.view(std::vector<float>{5, 6, 7});
+  g.doc["accessors"][base]["sparse"] = {{"count", 1},
+                                        {"indices", {{"bufferView", idx}, {"componentType", kUShort}}},
+                                        {"values", {{"bufferView", val}}}};
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write(dir, "sparse.gltf"));
+  expect_near(scene.meshes[0].positions[2], {5, 6, 7});
+  expect_near(scene.meshes[0].positions[1], {1, 0, 0});
+}
+
+TEST(GltfLoader, GlbAndExternalBufferLoad) {
+  TempDir dir;
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}, {"translation", {0, 0, 5}}})});
+  Scene glb = load_scene(g.write_glb(dir, "tri.glb"));
+  ASSERT_EQ(glb.meshes.size(), 1u);
+  expect_near(glb.meshes[0].positions[1], {1, 0, 5});
+  Scene ext = load_scene(g.write(dir, "tri.gltf", "tri.bin"));
+  ASSERT_EQ(ext.meshes.size(), 1u);
+  expect_near(ext.meshes[0].positions[2], {0, 1, 5});
+  Bounds3f b = ext.bounds();
+  expect_near(b.lo, {0, 0, 5});
+  expect_near(b.hi, {1, 1, 5});
+  EXPECT_FALSE(ext.has_emitters());
+}
+
+TEST(GltfLoader, NoScenesUsesAllRootNodes) {
+  TempDir dir;
+  Gltf g;
+  int mesh = g.mesh(triangle(g));
+  int child = g.node({{"mesh", mesh}, {"translation", {1, 0, 0}}});
+  g.node({{"mesh", mesh}, {"children", {child}}});
+  g.node({{"mesh", mesh}, {"translation", {0, 0, 7}}});
+  Scene scene = load_scene(g.write(dir, "noscene.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 3u);  // two roots, one child reached through its parent
+}
+
+TEST(GltfLoader, SkipsPointsAndLinesAndConvertsStrips) {
+  TempDir dir;
+  Gltf g;
+  int pos = g.floats({0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}, "VEC3", 3);
+  g.doc["meshes"].push_back({{"primitives",
+                              {{{"attributes", {{"POSITION", pos}}}, {"mode", 0}},
+                               {{"attributes", {{"POSITION", pos}}}, {"mode", 1}},
+                               {{"attributes", {{"POSITION", pos}}}, {"mode", 5}}}}});
+  g.scene({g.node({{"mesh", 0}})});
+  Scene scene = load_scene(g.write(dir, "modes.gltf"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  // Strip 0,1,2,3 -> (0,1,2), (1,3,2): both counter-clockwise seen from +Z.
+  EXPECT_EQ(scene.meshes[0].indices, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2}));
+}
+
+TEST(GltfLoader, MaterialsAndExtensions) {
+  TempDir dir;
+  // A 2x1 texture: left pixel (128, 64, 255), right (0, 255, 10). Used as colour and as data.
+  write_bytes(dir.file("tex.png"), png_bytes(2, 1, 3, {128, 64, 255, 0, 255, 10}));
+  write_bytes(dir.file("unused.png"), png_bytes(1, 1, 3, {1, 2, 3}));
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_materials_emissive_strength", "KHR_materials_specular", "KHR_texture_transform",
+                             "EXT_something_unknown"};
+  g.doc["extensionsRequired"] = {"KHR_texture_transform"};
+  g.doc["images"] = {{{"uri", "tex.png"}}, {{"uri", "unused.png"}}};
+  g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33648}, {"magFilter", 9728}}};
+  g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 0}}, {{"source", 1}}};
+  json mat;
+  mat["name"] = "fancy";
+  mat["pbrMetallicRoughness"] = {
+      {"baseColorFactor", {0.5, 0.25, 1.0, 0.75}},
+      {"metallicFactor", 0.25},
+      {"roughnessFactor", 0.5},
+      {"baseColorTexture",
+       {{"index", 0},
+        {"extensions",
+         {{"KHR_texture_transform", {{"offset", {0.5, 0.25}}, {"rotation", 0.3}, {"scale", {2, 3}}, {"texCoord", 1}}}}}}}};
+  mat["normalTexture"] = {{"index", 1}, {"scale", 0.7}};
+  mat["emissiveFactor"] = {1.0, 0.5, 0.25};
+  mat["doubleSided"] = true;
+  mat["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}},
+                       {"KHR_materials_specular", {{"specularFactor", 0.3}, {"specularColorFactor", {0.5, 0.6, 0.7}}}}};
+  g.doc["materials"] = {mat};
+  json textured = triangle(g);
+  textured["material"] = 0;
+  textured["attributes"]["TEXCOORD_0"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+  textured["attributes"]["TEXCOORD_1"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+  int m0 = g.mesh(textured);
+  int m1 = g.mesh(triangle(g));  // no material
+  int m2 = g.mesh(triangle(g));  // no material either: shares the one default
+  g.scene({g.node({{"mesh", m0}}), g.node({{"mesh", m1}}), g.node({{"mesh", m2}})});
+  Scene scene = load_scene(g.write(dir, "materials.gltf"));
+
+  ASSERT_EQ(scene.materials.size(), 2u);  // "fancy" + one default
+  const Material& m = scene.materials[0];
+  EXPECT_EQ(m.name, "fancy");
+  expect_near(m.base_color, {0.5f, 0.25f, 1.f});
+  EXPECT_FLOAT_EQ(m.alpha, 0.75f);
+  EXPECT_FLOAT_EQ(m.metallic, 0.25f);
+  EXPECT_FLOAT_EQ(m.roughness, 0.5f);
+  expect_near(m.emissive, {4, 2, 1});
+  EXPECT_TRUE(m.emits());
+  EXPECT_FLOAT_EQ(m.specular, 0.3f);
+  expect_near(m.specular_color, {0.5f, 0.6f, 0.7f});
+  EXPECT_TRUE(m.double_sided);
+  EXPECT_FLOAT_EQ(m.normal_scale, 0.7f);
+  ASSERT_TRUE(m.base_color_texture.valid());
+  EXPECT_EQ(m.base_color_texture.texcoord, 1);
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.offset.x, 0.5f);
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.offset.y, 0.25f);
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.rotation, 0.3f);
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.scale.y, 3.f);
+  ASSERT_TRUE(m.normal_texture.valid());
+  EXPECT_EQ(m.normal_texture.texcoord, 0);
+  EXPECT_TRUE(m.normal_texture.transform.identity());
+  EXPECT_FALSE(m.metallic_roughness_texture.valid());
+  EXPECT_FALSE(m.emissive_texture.valid());
+
+  // One image, used as colour and as data: two textures, and nothing for the unused image.
+  ASSERT_EQ(scene.textures.size(), 2u);
+  const Texture& colour = scene.textures[m.base_color_texture.texture];
+  const Texture& data = scene.textures[m.normal_texture.texture];
+  EXPECT_NE(m.base_color_texture.texture, m.normal_texture.texture);
+  EXPECT_TRUE(colour.srgb_source);
+  EXPECT_FALSE(data.srgb_source);
+  ASSERT_EQ(colour.image.width, 2);
+  EXPECT_NEAR(colour.image.at(0, 0, 0), srgb_to_linear(128 / 255.f), 1e-5f);
+  EXPECT_NEAR(data.image.at(0, 0, 0), 128 / 255.f, 1e-5f);
+  EXPECT_NEAR(data.image.at(1, 0, 2), 10 / 255.f, 1e-5f);
+  EXPECT_EQ(colour.wrap_s, Wrap::ClampToEdge);
+  EXPECT_EQ(colour.wrap_t, Wrap::MirroredRepeat);
+  EXPECT_EQ(colour.filter, Filter::Nearest);
+  EXPECT_EQ(data.wrap_s, Wrap::Repeat);
+  EXPECT_EQ(data.filter, Filter::Bilinear);
+
+  // Default material (glTF 2.0 §3.9.6) for both material-less primitives.
+  const Material& d = scene.materials[1];
+  expect_near(d.base_color, {1, 1, 1});
+  EXPECT_FLOAT_EQ(d.metallic, 1.f);
+  EXPECT_FLOAT_EQ(d.roughness, 1.f);
+  EXPECT_FALSE(d.double_sided);
+  ASSERT_EQ(scene.meshes.size(), 3u);
+  EXPECT_EQ(scene.meshes[0].material, 0);
+  EXPECT_EQ(scene.meshes[1].material, 1);
+  EXPECT_EQ(scene.meshes[2].material, 1);
+  EXPECT_TRUE(scene.has_emitters());
+}
+
+TEST(GltfLoader, EmbeddedImageInGlb) {
+  TempDir dir;
+  Gltf g;
+  std::vector<uint8_t> png = png_bytes(1, 1, 4, {255, 0, 0, 128});
+  int v = g.view(png);
+  g.doc["images"] = {{{"bufferView", v}, {"mimeType", "image/png"}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {{{"emissiveTexture", {{"index", 0}}}, {"emissiveFactor", {1, 1, 1}}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  Scene scene = load_scene(g.write_glb(dir, "img.glb"));
+  ASSERT_EQ(scene.textures.size(), 1u);
+  const Texture& t = scene.textures[0];
+  EXPECT_EQ(t.image.channels, 4);
+  EXPECT_FLOAT_EQ(t.image.at(0, 0, 0), 1.f);
+  EXPECT_NEAR(t.image.at(0, 0, 3), 128 / 255.f, 1e-5f);  // alpha stays linear
+  EXPECT_EQ(scene.materials[0].emissive_texture.texture, 0);
+}
+
+TEST(GltfLoader, PunctualLightsAndCameras) {
+  TempDir dir;
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {
+      {{"type", "spot"}, {"name", "spotty"}, {"color", {1, 0.5, 0.25}}, {"intensity", 20}, {"range", 9},
+       {"spot", {{"innerConeAngle", 0.1}, {"outerConeAngle", 0.5}}}},
+      {{"type", "directional"}}};
+  g.doc["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.6}, {"aspectRatio", 1.5}, {"znear", 0.1}}}},
+                      {{"type", "orthographic"},
+                       {"name", "ortho"},
+                       {"orthographic", {{"xmag", 2}, {"ymag", 3}, {"znear", 0.1}, {"zfar", 10}}}}};
+  const double s = std::sqrt(0.5);
+  int spot = g.node({{"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  // Rotated -90° about X: -Z turns into -Y.
+  int sun = g.node({{"rotation", {-s, 0, 0, s}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+  int cam = g.node({{"name", "camnode"}, {"camera", 0}, {"translation", {0, 0, 10}}, {"scale", {2, 2, 2}}});
+  int ortho = g.node({{"camera", 1}});
+  int mesh = g.node({{"mesh", g.mesh(triangle(g))}});
+  int root = g.node({{"translation", {0, 1, 0}}, {"children", {spot, sun, cam, ortho}}});
+  g.scene({root, mesh});
+  Scene scene = load_scene(g.write(dir, "lights.gltf"));
+  ASSERT_EQ(scene.lights.size(), 2u);
+  const PunctualLight& l = scene.lights[0];
+  EXPECT_EQ(l.type, PunctualLight::Type::Spot);
+  EXPECT_EQ(l.name, "spotty");
+  expect_near(l.position, {1, 3, 3});
+  expect_near(l.direction, {0, 0, -1});
+  expect_near(l.color, {1, 0.5f, 0.25f});
+  EXPECT_FLOAT_EQ(l.intensity, 20.f);
+  EXPECT_FLOAT_EQ(l.range, 9.f);
+  EXPECT_FLOAT_EQ(l.inner_cone, 0.1f);
+  EXPECT_FLOAT_EQ(l.outer_cone, 0.5f);
+  EXPECT_EQ(scene.lights[1].type, PunctualLight::Type::Directional);
+  expect_near(scene.lights[1].direction, {0, -1, 0});
+  EXPECT_TRUE(scene.has_emitters());
+
+  ASSERT_EQ(scene.cameras.size(), 2u);
+  const Camera& c = scene.cameras[0];
+  EXPECT_EQ(c.type, Camera::Type::Perspective);
+  EXPECT_EQ(c.name, "camnode");
+  EXPECT_FLOAT_EQ(c.yfov, 0.6f);
+  EXPECT_FLOAT_EQ(c.aspect, 1.5f);
+  expect_near(c.camera_to_world.point({0, 0, 0}), {0, 1, 10});
+  expect_near(c.camera_to_world.vector({0, 0, -1}), {0, 0, -1});  // scale removed
+  EXPECT_NEAR(c.camera_to_world.determinant3(), 1.f, 1e-5f);
+  EXPECT_EQ(scene.cameras[1].type, Camera::Type::Orthographic);
+  EXPECT_EQ(scene.cameras[1].name, "ortho");
+  EXPECT_FLOAT_EQ(scene.cameras[1].xmag, 2.f);
+  EXPECT_FLOAT_EQ(scene.cameras[1].ymag, 3.f);
+}
+
+// --- Bad input ---------------------------------------------------------------------------------
+
+TEST(GltfLoaderErrors, MissingFile) {
+  TempDir dir;
+  std::string path = dir.file("nothing.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "no such file");
+  EXPECT_CONTAINS(load_error(dir.file("nothing.glb")), "nothing.glb: no such file");
+}
+
+TEST(GltfLoaderErrors, NotGltf) {
+  TempDir dir;
+  std::vector<uint8_t> junk;
+  for (int i = 0; i < 200; ++i) junk.push_back(uint8_t(i * 37 + 11));
+  write_bytes(dir.file("junk.glb"), junk);
+  write_bytes(dir.file("junk.gltf"), junk);
+  std::string msg = load_error(dir.file("junk.glb"));
+  EXPECT_CONTAINS(msg, dir.file("junk.glb") + ": not a valid glTF file");
+  msg = load_error(dir.file("junk.gltf"));
+  EXPECT_CONTAINS(msg, dir.file("junk.gltf") + ": not a valid glTF file");
+  // A GLB whose magic is wrong.
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  std::string glb = g.write_glb(dir, "badmagic.glb");
+  std::fstream f(glb, std::ios::in | std::ios::out | std::ios::binary);
+  f.write("gLTF", 4);
+  f.close();
+  msg = load_error(glb);
+  EXPECT_CONTAINS(msg, glb + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, "magic");
+}
+
+TEST(GltfLoaderErrors, MalformedJson) {
+  TempDir dir;
+  std::string path = dir.file("broken.gltf");
+  test::write_text_file(path, "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {\"mesh\": 0 ]\n}\n");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": not a valid glTF file");
+}
+
+TEST(GltfLoaderErrors, BufferShorterThanAccessor) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g, false, false);
+  g.doc["accessors"][0]["count"] = 10;  // 120 bytes from a 36-byte view
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "short.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": accessor 0 (POSITION of mesh 0) needs 120 bytes but buffer view 0 has 36");
+}
+
+TEST(GltfLoaderErrors, MissingBufferFile) {
+  TempDir dir;
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  std::string path = g.write(dir, "nobin.gltf", "nobin.bin");
+  std::filesystem::remove(dir.file("nobin.bin"));
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, "nobin.bin");
+}
+
+TEST(GltfLoaderErrors, BufferViewOutsideBuffer) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g, false, false);
+  g.doc["bufferViews"][0]["byteOffset"] = 24;  // 24 + 36 > 36
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "view.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path);
+  EXPECT_CONTAINS(msg, "buffer view 0");
+}
+
+TEST(GltfLoaderErrors, IndexOutOfRange) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g);
+  prim["indices"] = g.accessor(g.view(std::vector<uint16_t>{0, 1, 5, 0}), kUShort, 3, "SCALAR");
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "index.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": accessor 3 (indices of mesh 0) has index 5");
+  EXPECT_CONTAINS(msg, "only 3 vertices");
+}
+
+TEST(GltfLoaderErrors, NonFinitePositions) {
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    TempDir dir;
+    Gltf g;
+    json prim;
+    prim["attributes"]["POSITION"] = g.floats({0, 0, 0, 1, bad, 0, 0, 1, 0}, "VEC3", 3);
+    g.scene({g.node({{"mesh", g.mesh(prim)}})});
+    std::string path = g.write(dir, "nan.gltf");
+    std::string msg = load_error(path);
+    EXPECT_CONTAINS(msg, path + ": accessor 0 (POSITION of mesh 0) has a non-finite value");
+    EXPECT_CONTAINS(msg, "element 1");
+  }
+}
+
+TEST(GltfLoaderErrors, MissingTextureFile) {
+  TempDir dir;
+  Gltf g;
+  g.doc["images"] = {{{"uri", "missing.png"}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "missingtex.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": image 0 (missing.png)");
+  EXPECT_CONTAINS(msg, "cannot read");
+}
+
+TEST(GltfLoaderErrors, UndecodableImage) {
+  TempDir dir;
+  test::write_text_file(dir.file("bad.png"), "this is not a PNG at all, just some text that goes on");
+  Gltf g;
+  g.doc["images"] = {{{"uri", "bad.png"}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {{{"normalTexture", {{"index", 0}}}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "badimage.gltf");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": image 0 (bad.png): ");
+  EXPECT_GT(msg.size(), (path + ": image 0 (bad.png): ").size());
+}
+
+TEST(GltfLoaderErrors, UnsupportedRequiredExtension) {
+  TempDir dir;
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  g.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  std::string path = g.write(dir, "draco.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": unsupported required extension KHR_draco_mesh_compression");
+  EXPECT_TRUE(gltf_extension_supported("KHR_lights_punctual"));
+  EXPECT_TRUE(gltf_extension_supported("KHR_texture_transform"));
+  EXPECT_FALSE(gltf_extension_supported("KHR_draco_mesh_compression"));
+}
+
+TEST(GltfLoaderErrors, NoTriangleMeshes) {
+  TempDir dir;
+  Gltf g;
+  json prim = triangle(g, false, false);
+  prim["mode"] = 0;  // points
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  std::string path = g.write(dir, "points.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": no triangle meshes");
+}
+
+TEST(GltfLoaderErrors, UnknownSceneExtension) {
+  TempDir dir;
+  std::string path = dir.file("scene.fbx");
+  test::write_text_file(path, "x");
+  EXPECT_CONTAINS(load_error(path), path + ": unknown scene format");
+}
+
+// --- Khronos sample models ------------------------------------------------------------------------
+
+std::string khronos_model(const std::string& relative) {
+  std::string root = test::shared_testdata();
+  if (root.empty()) return {};
+  std::filesystem::path p = std::filesystem::path(root) / "gltf" / relative;
+  return std::filesystem::is_regular_file(p) ? p.string() : std::string();
+}
+
+TEST(GltfKhronos, NormalTangentMirrorTestHasSuppliedTangents) {
+  std::string path = khronos_model("NormalTangentMirrorTest/NormalTangentMirrorTest.gltf");
+  if (path.empty()) GTEST_SKIP() << "../shared/testdata/gltf/NormalTangentMirrorTest is not available";
+  Scene scene = load_scene(path);
+  ASSERT_FALSE(scene.meshes.empty());
+  size_t vertices = 0, triangles = 0, negative = 0;
+  for (const Mesh& m : scene.meshes) {
+    ASSERT_EQ(m.tangents.size(), m.positions.size()) << m.name;
+    ASSERT_EQ(m.normals.size(), m.positions.size()) << m.name;
+    vertices += m.positions.size();
+    triangles += m.triangle_count();
+    for (const Vec4f& t : m.tangents) {
+      EXPECT_TRUE(t.w == 1.f || t.w == -1.f);
+      if (t.w < 0) ++negative;
+    }
+  }
+  EXPECT_EQ(vertices, 2770u);
+  EXPECT_EQ(triangles, 5240u);
+  EXPECT_EQ(negative, 80u);  // SOURCES.md: w = -1 on 80 vertices
+  ASSERT_FALSE(scene.materials.empty());
+  EXPECT_TRUE(scene.materials[scene.meshes[0].material].double_sided);
+  EXPECT_TRUE(scene.materials[scene.meshes[0].material].normal_texture.valid());
+}
+
+TEST(GltfKhronos, NormalTangentTestHasNoTangents) {
+  std::string path = khronos_model("NormalTangentTest/NormalTangentTest.glb");
+  if (path.empty()) GTEST_SKIP() << "../shared/testdata/gltf/NormalTangentTest is not available";
+  Scene scene = load_scene(path);
+  size_t triangles = 0;
+  for (const Mesh& m : scene.meshes) {
+    triangles += m.triangle_count();
+    EXPECT_TRUE(m.tangents.empty());
+    EXPECT_EQ(m.normals.size(), m.positions.size());
+    EXPECT_EQ(m.uv0.size(), m.positions.size());
+  }
+  EXPECT_EQ(triangles, 7774u);
+  ASSERT_FALSE(scene.meshes.empty());
+  const Material& mat = scene.materials[scene.meshes[0].material];
+  ASSERT_TRUE(mat.normal_texture.valid());
+  const Texture& normal = scene.textures[mat.normal_texture.texture];
+  EXPECT_EQ(normal.image.width, 2048);
+  EXPECT_EQ(normal.image.height, 2048);
+  EXPECT_FALSE(normal.srgb_source);
+  ASSERT_TRUE(mat.base_color_texture.valid());
+  EXPECT_TRUE(scene.textures[mat.base_color_texture.texture].srgb_source);
+}
+
+}  // namespace
+}  // namespace relief

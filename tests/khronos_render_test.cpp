@@ -1,0 +1,192 @@
+// Renders of the Khronos normal-map test models in ../shared/testdata/gltf, face-on.
+//
+// Measure: NormalTangentMirrorTest has 5 rows × 2 sets × 4 tiles; in each row and set the first
+// tile is real geometry (a hemispherical bump) and the other three fake it with a normal map
+// (plain, V-mirrored and U-mirrored UVs). We render the shading-normal AOV face-on, find the 40
+// tiles as connected regions of hit pixels, and compare every normal-mapped tile pixel by pixel
+// (aligned at the tiles' top-left corners to ±1 pixel, a 3-pixel border dropped) with the geometry
+// tile of its row: the mean angle between the two normals must be under kMeanAngleLimitDeg = 5°.
+// With correct tangent handling the means measured 1.8-4.4° (the baked map and the tessellated
+// bump differ a little, most on the left set); a flipped green channel or an ignored tangent sign
+// tilts half of every bump the wrong way and gives ~24°, which the negative controls below check
+// (they must exceed 10°), so the limit sits between the two with room on both sides.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "relief/render/camera_rays.h"
+#include "relief/render/renderer.h"
+#include "relief/scene/load_scene.h"
+#include "test_support.h"
+
+using namespace relief;
+
+namespace {
+
+constexpr double kMeanAngleLimitDeg = 5.0;
+
+struct Tile {
+  int x0, y0, x1, y1;  // inclusive bounds
+  int area;
+  float cx() const { return 0.5f * (x0 + x1); }
+  float cy() const { return 0.5f * (y0 + y1); }
+};
+
+Vec3f normal_at(const Image& img, int x, int y) { return {img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2)}; }
+
+std::vector<Tile> find_tiles(const Image& normals) {
+  const int w = normals.width, h = normals.height;
+  std::vector<int> label(size_t(w) * h, -1);
+  std::vector<Tile> regions;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (label[size_t(y) * w + x] >= 0 || length(normal_at(normals, x, y)) < 0.5f) continue;
+      Tile t{x, y, x, y, 0};
+      std::vector<std::pair<int, int>> stack{{x, y}};
+      label[size_t(y) * w + x] = int(regions.size());
+      while (!stack.empty()) {
+        auto [px, py] = stack.back();
+        stack.pop_back();
+        ++t.area;
+        t.x0 = std::min(t.x0, px), t.x1 = std::max(t.x1, px), t.y0 = std::min(t.y0, py), t.y1 = std::max(t.y1, py);
+        const int nx[4] = {px + 1, px - 1, px, px}, ny[4] = {py, py, py + 1, py - 1};
+        for (int k = 0; k < 4; ++k) {
+          if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+          size_t i = size_t(ny[k]) * w + nx[k];
+          if (label[i] >= 0 || length(normal_at(normals, nx[k], ny[k])) < 0.5f) continue;
+          label[i] = int(regions.size());
+          stack.push_back({nx[k], ny[k]});
+        }
+      }
+      regions.push_back(t);
+    }
+  // Tiles are the large, nearly square regions (labels and the "Front" plate are wide and thin).
+  std::vector<Tile> tiles;
+  for (const Tile& t : regions) {
+    int tw = t.x1 - t.x0 + 1, th = t.y1 - t.y0 + 1;
+    if (tw > 10 && th > 10 && std::abs(tw - th) <= 3) tiles.push_back(t);
+  }
+  return tiles;
+}
+
+// Mean angle (degrees) between the normals of two equally sized tiles, `b` shifted by (dx, dy).
+double mean_angle_deg(const Image& n, const Tile& a, const Tile& b, int dx, int dy) {
+  const int border = 3;
+  int w = std::min(a.x1 - a.x0, b.x1 - b.x0) + 1 - 2 * border, h = std::min(a.y1 - a.y0, b.y1 - b.y0) + 1 - 2 * border;
+  double sum = 0;
+  int count = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      Vec3f na = normalize(normal_at(n, a.x0 + border + x, a.y0 + border + y));
+      Vec3f nb = normalize(normal_at(n, b.x0 + border + x + dx, b.y0 + border + y + dy));
+      sum += std::acos(std::clamp(dot(na, nb), -1.f, 1.f)) * 180.0 / kPi;
+      ++count;
+    }
+  return count ? sum / count : 180.0;
+}
+
+// The tiles' corners are found to ±1 pixel, so the best alignment within ±1 pixel is used.
+double best_mean_angle_deg(const Image& n, const Tile& a, const Tile& b) {
+  double best = 180;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) best = std::min(best, mean_angle_deg(n, a, b, dx, dy));
+  return best;
+}
+
+struct TileComparison {
+  int tiles_found = 0;
+  double worst_mean_angle = 0;
+  std::vector<double> angles;  // per normal-mapped tile
+};
+
+// Layout: 5 rows; each row has `sets` groups of `per_set` tiles, the first of each group geometry.
+TileComparison compare_tiles(const Scene& scene, int sets, int per_set) {
+  RenderSettings rs;
+  rs.width = 640;
+  rs.height = 512;
+  rs.spp = 4;
+  rs.seed = 7;
+  rs.progress = false;
+  rs.path.max_depth = 0;  // only the AOV matters
+  rs.aovs = {Aov::Normal};
+  Camera cam = default_camera(scene.bounds(), float(rs.width) / rs.height);
+  Film film = render(scene, cam, rs);
+  const Image& n = film.aovs[0];
+  std::vector<Tile> tiles = find_tiles(n);
+  TileComparison result;
+  result.tiles_found = int(tiles.size());
+  const int per_row = sets * per_set;
+  if (int(tiles.size()) != 5 * per_row) return result;
+  // Rows from top to bottom, then tiles left to right.
+  std::sort(tiles.begin(), tiles.end(), [](const Tile& a, const Tile& b) { return a.cy() < b.cy(); });
+  for (int row = 0; row < 5; ++row) {
+    auto begin = tiles.begin() + row * per_row;
+    std::sort(begin, begin + per_row, [](const Tile& a, const Tile& b) { return a.cx() < b.cx(); });
+    for (int set = 0; set < sets; ++set) {
+      const Tile& geometry = begin[set * per_set];
+      for (int col = 1; col < per_set; ++col) {
+        double a = best_mean_angle_deg(n, geometry, begin[set * per_set + col]);
+        result.angles.push_back(a);
+        result.worst_mean_angle = std::max(result.worst_mean_angle, a);
+      }
+    }
+  }
+  return result;
+}
+
+std::string mirror_test_path() {
+  std::string root = test::shared_testdata();
+  if (root.empty()) return "";
+  return root + "/gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf";
+}
+
+}  // namespace
+
+TEST(KhronosRender, MirrorTestNormalMappedTilesMatchGeometryTiles) {
+  std::string path = mirror_test_path();
+  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  Scene scene = load_scene(path);
+  TileComparison c = compare_tiles(scene, 2, 4);
+  ASSERT_EQ(c.tiles_found, 40);
+  std::printf("NormalTangentMirrorTest: mean angle to the geometry tile per mapped tile (deg):");
+  for (double a : c.angles) std::printf(" %.2f", a);
+  std::printf("\n  worst %.2f deg (limit %.1f)\n", c.worst_mean_angle, kMeanAngleLimitDeg);
+  EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+}
+
+TEST(KhronosRender, MirrorTestFlippedGreenChannelIsCaught) {
+  std::string path = mirror_test_path();
+  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  Scene scene = load_scene(path);
+  for (Material& m : scene.materials) m.normal_map_y_down = true;  // the DirectX mistake
+  TileComparison c = compare_tiles(scene, 2, 4);
+  ASSERT_EQ(c.tiles_found, 40);
+  std::printf("flipped green: worst mean angle %.2f deg\n", c.worst_mean_angle);
+  EXPECT_GT(c.worst_mean_angle, 2 * kMeanAngleLimitDeg);
+}
+
+TEST(KhronosRender, MirrorTestIgnoredTangentSignIsCaught) {
+  std::string path = mirror_test_path();
+  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  Scene scene = load_scene(path);
+  for (Mesh& m : scene.meshes)
+    for (Vec4f& t : m.tangents) t.w = 1;  // pretend every bitangent is cross(N, T)
+  TileComparison c = compare_tiles(scene, 2, 4);
+  ASSERT_EQ(c.tiles_found, 40);
+  std::printf("ignored sign: worst mean angle %.2f deg\n", c.worst_mean_angle);
+  EXPECT_GT(c.worst_mean_angle, 2 * kMeanAngleLimitDeg);
+}
+
+TEST(KhronosRender, NormalTangentTestLoadsAndRenders) {
+  std::string root = test::shared_testdata();
+  if (root.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentTest";
+  Scene scene = load_scene(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");
+  // 5 rows × 3 sets of (geometry, normal-mapped). Without supplied tangents relief uses
+  // UV-derivative tangents until MikkTSpace lands; the tiles must still match their geometry.
+  TileComparison c = compare_tiles(scene, 3, 2);
+  ASSERT_EQ(c.tiles_found, 30);
+  std::printf("NormalTangentTest (UV-derivative tangents): worst mean angle %.2f deg\n", c.worst_mean_angle);
+  EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+}

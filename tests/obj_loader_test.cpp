@@ -1,0 +1,200 @@
+// OBJ + MTL loader tests; every input is written in code into a temporary folder.
+#include <gtest/gtest.h>
+#include <stb_image_write.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "relief/error.h"
+#include "relief/image/image.h"
+#include "relief/scene/load_scene.h"
+#include "test_support.h"
+
+namespace relief {
+namespace {
+
+using test::TempDir;
+using test::write_text_file;
+
+void write_png(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& pixels) {
+  ASSERT_NE(stbi_write_png(path.c_str(), w, h, channels, pixels.data(), w * channels), 0);
+}
+
+std::string load_error(const std::string& path) {
+  try {
+    load_scene(path);
+  } catch (const Error& e) {
+    std::string m = e.what();
+    if (std::getenv("RELIEF_TEST_SHOW_ERRORS")) std::printf("  error: %s\n", m.c_str());
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
+    return m;
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return {};
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
+
+void expect_near(Vec3f a, Vec3f b, float eps = 1e-5f) {
+  EXPECT_NEAR(a.x, b.x, eps);
+  EXPECT_NEAR(a.y, b.y, eps);
+  EXPECT_NEAR(a.z, b.z, eps);
+}
+
+TEST(ObjLoader, QuadsStayQuadsAndCornersAreWelded) {
+  TempDir dir;
+  write_text_file(dir.file("quad.obj"),
+                  "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\n"
+                  "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.25\n"
+                  "vn 0 0 2\n"
+                  "f 1/1/1 2/2/1 3/3/1 4/4/1\n"
+                  "f 2/2/1 5/5/1 3/3/1\n"      // shares two corners with the quad
+                  "f 2/5/1 5/5/1 3/3/1\n");    // vertex 2 with another vt: a new vertex
+  Scene scene = load_scene(dir.file("quad.obj"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  const Mesh& m = scene.meshes[0];
+  EXPECT_EQ(m.positions.size(), 6u);  // 4 quad corners + vertex 5 + (2, vt 5)
+  EXPECT_EQ(m.face_sizes, (std::vector<uint8_t>{4, 3, 3}));
+  ASSERT_EQ(m.indices.size(), 12u);
+  // Quad (a,b,c,d) -> (a,b,c), (a,c,d).
+  EXPECT_EQ(std::vector<uint32_t>(m.indices.begin(), m.indices.begin() + 6), (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+  EXPECT_EQ(m.indices[6], 1u);  // welded with the quad's second corner
+  EXPECT_EQ(m.indices[8], 2u);
+  EXPECT_NE(m.indices[9], 1u);  // same v, different vt
+  expect_near(m.positions[m.indices[9]], {1, 0, 0});
+  // OBJ v up -> glTF v down: vt (1, 1) becomes uv (1, 0), vt (0.5, 0.25) becomes (0.5, 0.75).
+  ASSERT_EQ(m.uv0.size(), m.positions.size());
+  EXPECT_FLOAT_EQ(m.uv0[2].x, 1.f);
+  EXPECT_FLOAT_EQ(m.uv0[2].y, 0.f);
+  EXPECT_FLOAT_EQ(m.uv0[0].y, 1.f);
+  EXPECT_FLOAT_EQ(m.uv0[m.indices[9]].y, 0.75f);
+  ASSERT_EQ(m.normals.size(), m.positions.size());
+  expect_near(m.normals[0], {0, 0, 1});  // normalised
+}
+
+TEST(ObjLoader, PolygonsAreFanTriangulatedAndMissingAttributesStayEmpty) {
+  TempDir dir;
+  write_text_file(dir.file("penta.obj"), "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n");
+  Scene scene = load_scene(dir.file("penta.obj"));
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  const Mesh& m = scene.meshes[0];
+  EXPECT_EQ(m.face_sizes, (std::vector<uint8_t>{3, 3, 3}));
+  EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
+  EXPECT_TRUE(m.normals.empty());
+  EXPECT_TRUE(m.uv0.empty());
+  EXPECT_TRUE(m.tangents.empty());
+  ASSERT_EQ(scene.materials.size(), 1u);  // the default material
+  EXPECT_EQ(m.material, 0);
+}
+
+TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path / "lib" / "tex");
+  // Textures live next to the MTL (lib/), not next to the OBJ.
+  write_png(dir.file("lib/tex/albedo.png"), 1, 1, 3, {128, 0, 255});
+  write_png(dir.file("lib/tex/normal.png"), 1, 1, 3, {128, 128, 255});
+  write_png(dir.file("lib/glow.png"), 1, 1, 3, {255, 128, 0});
+  write_text_file(dir.file("lib/scene.mtl"),
+                  "newmtl red\nKd 0.8 0.1 0.1\nKs 0 0 0\nNs 98\nmap_Kd tex/albedo.png\nnorm tex/normal.png\n"
+                  "newmtl shiny\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nPr 0\nPm 1\nbump -bm 0.5 tex/normal.png\n"
+                  "newmtl lamp\nKd 0 0 0\nKe 2 3 4\nNs 0\nd 0.5\nmap_Ke glow.png\n");
+  write_text_file(dir.file("scene.obj"),
+                  "mtllib lib/scene.mtl\n"
+                  "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                  "o first\nusemtl red\nf 1 2 3\nusemtl shiny\nf 1 3 4\nusemtl red\nf 1 2 4\n"
+                  "o second\nusemtl lamp\nf 1 2 3 4\n");
+  Scene scene = load_scene(dir.file("scene.obj"));
+  ASSERT_EQ(scene.meshes.size(), 3u);  // (first, red), (first, shiny), (second, lamp)
+  EXPECT_EQ(scene.meshes[0].triangle_count(), 2u);
+  EXPECT_EQ(scene.meshes[1].triangle_count(), 1u);
+  EXPECT_EQ(scene.meshes[2].face_sizes, (std::vector<uint8_t>{4}));
+  ASSERT_EQ(scene.materials.size(), 3u);
+  const Material& red = scene.materials[scene.meshes[0].material];
+  const Material& shiny = scene.materials[scene.meshes[1].material];
+  const Material& lamp = scene.materials[scene.meshes[2].material];
+  EXPECT_EQ(red.name, "red");
+  expect_near(red.base_color, {0.8f, 0.1f, 0.1f});
+  EXPECT_FLOAT_EQ(red.metallic, 0.f);
+  EXPECT_NEAR(red.roughness, std::sqrt(2.f / 100.f), 1e-6f);  // from Ns 98
+  EXPECT_FLOAT_EQ(red.specular, 0.f);                          // Ks 0: no highlight
+  ASSERT_TRUE(red.base_color_texture.valid());
+  ASSERT_TRUE(red.normal_texture.valid());
+  const Texture& albedo = scene.textures[red.base_color_texture.texture];
+  const Texture& normal = scene.textures[red.normal_texture.texture];
+  EXPECT_TRUE(albedo.srgb_source);
+  EXPECT_NEAR(albedo.image.at(0, 0, 0), srgb_to_linear(128 / 255.f), 1e-5f);
+  EXPECT_FALSE(normal.srgb_source);
+  EXPECT_NEAR(normal.image.at(0, 0, 0), 128 / 255.f, 1e-5f);
+
+  EXPECT_FLOAT_EQ(shiny.roughness, 0.f);  // explicit Pr 0 wins over Ns
+  EXPECT_FLOAT_EQ(shiny.metallic, 1.f);
+  EXPECT_FLOAT_EQ(shiny.specular, 1.f);
+  EXPECT_EQ(shiny.normal_texture.texture, red.normal_texture.texture);  // bump, same file: shared
+
+  expect_near(lamp.emissive, {2, 3, 4});
+  EXPECT_FLOAT_EQ(lamp.alpha, 0.5f);
+  EXPECT_FLOAT_EQ(lamp.roughness, 1.f);  // Ns 0 -> sqrt(2/2)
+  ASSERT_TRUE(lamp.emissive_texture.valid());
+  EXPECT_TRUE(scene.textures[lamp.emissive_texture.texture].srgb_source);
+  EXPECT_TRUE(scene.has_emitters());
+  EXPECT_EQ(scene.textures.size(), 3u);
+}
+
+TEST(ObjLoaderErrors, MissingFile) {
+  TempDir dir;
+  std::string path = dir.file("none.obj");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": no such file");
+}
+
+TEST(ObjLoaderErrors, IndexOutOfRange) {
+  TempDir dir;
+  std::string path = dir.file("bad.obj");
+  write_text_file(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": ");
+  EXPECT_CONTAINS(msg, "vertex index 7");
+  EXPECT_CONTAINS(msg, "out of range");
+
+  write_text_file(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/4\n");
+  msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": ");
+  EXPECT_CONTAINS(msg, "texture coordinate index 4");
+}
+
+TEST(ObjLoaderErrors, MissingTexture) {
+  TempDir dir;
+  write_text_file(dir.file("m.mtl"), "newmtl m\nKd 1 1 1\nmap_Kd nowhere.png\n");
+  std::string path = dir.file("tex.obj");
+  write_text_file(path, "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n");
+  std::string msg = load_error(path);
+  EXPECT_CONTAINS(msg, path + ": material 'm' map_Kd: ");
+  EXPECT_CONTAINS(msg, dir.file("nowhere.png"));
+}
+
+TEST(ObjLoaderErrors, NonFiniteVertex) {
+  TempDir dir;
+  std::string path = dir.file("inf.obj");
+  // An overflowing literal is the way to get a non-finite value through tinyobjloader: it reads the
+  // words "nan" and "inf" as 0 (its number parser falls back to the default value).
+  for (const char* bad : {"1e999", "-1e999"}) {
+    write_text_file(path, std::string("v 0 0 0\nv ") + bad + " 0 0\nv 0 1 0\nf 1 2 3\n");
+    std::string msg = load_error(path);
+    EXPECT_CONTAINS(msg, path + ": vertex 2 has a non-finite position") << bad;
+  }
+}
+
+TEST(ObjLoaderErrors, NoTriangles) {
+  TempDir dir;
+  std::string path = dir.file("empty.obj");
+  write_text_file(path, "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  EXPECT_CONTAINS(load_error(path), path + ": no triangle meshes");
+}
+
+}  // namespace
+}  // namespace relief

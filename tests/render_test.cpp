@@ -1,0 +1,205 @@
+// End-to-end renders of small scenes built in code, with fixed seeds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relief/render/camera_rays.h"
+#include "relief/render/renderer.h"
+#include "relief/scene/mesh_shapes.h"
+
+using namespace relief;
+
+namespace {
+
+// A unit sphere at the origin, seen from +Z, with one material.
+Scene sphere_scene(Material mat, Environment env) {
+  Scene s;
+  Mesh m = make_uv_sphere({0, 0, 0}, 1.f, 64, 32);
+  m.material = 0;
+  s.meshes.push_back(std::move(m));
+  s.materials.push_back(mat);
+  s.environment = env;
+  return s;
+}
+
+Environment constant_env(float v) {
+  Environment e;
+  e.kind = Environment::Kind::Constant;
+  e.color = Vec3f(v);
+  return e;
+}
+
+Material diffuse(Vec3f albedo) {
+  Material m;
+  m.base_color = albedo;
+  m.metallic = 0;
+  m.roughness = 1;
+  m.specular = 0;  // KHR_materials_specular 0: pure Lambertian
+  return m;
+}
+
+int add_constant_texture(Scene& s, Vec3f value) {
+  Texture t;
+  t.name = "constant";
+  t.image = Image(4, 4, 3);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 3; ++c) t.image.at(x, y, c) = value[c];
+  s.textures.push_back(t);
+  return int(s.textures.size()) - 1;
+}
+
+RenderSettings small_settings(int spp) {
+  RenderSettings rs;
+  rs.width = 48;
+  rs.height = 48;
+  rs.spp = spp;
+  rs.seed = 1234;
+  rs.progress = false;
+  return rs;
+}
+
+Camera front_camera() {
+  Camera c;
+  c.yfov = 50.f * kPi / 180.f;
+  c.camera_to_world = Mat4::look_at({0, 0, 3}, {0, 0, 0}, {0, 1, 0});
+  return c;
+}
+
+}  // namespace
+
+TEST(Render, FlatNormalMapRendersLikeNoNormalMap) {
+  Material m = diffuse({0.8f, 0.5f, 0.3f});
+  m.specular = 1;
+  m.roughness = 0.4f;
+  Environment sky;
+  sky.kind = Environment::Kind::DefaultSky;
+  Scene plain = sphere_scene(m, sky);
+  Scene mapped = plain;
+  mapped.materials[0].normal_texture.texture = add_constant_texture(mapped, {0.5f, 0.5f, 1.f});
+  RenderSettings rs = small_settings(8);
+  Film a = render(plain, front_camera(), rs);
+  Film b = render(mapped, front_camera(), rs);
+  // (0.5, 0.5, 1) decodes to exactly (0,0,1), so TBN·n is the vertex normal up to one rounding
+  // of the normalisation; paths are then identical except where that last-bit difference flips a
+  // decision. Demand the images agree to 1e-4 on average and 1e-2 in any pixel.
+  double sum = 0, worst = 0;
+  for (size_t i = 0; i < a.radiance.pixels.size(); ++i) {
+    double d = std::fabs(a.radiance.pixels[i] - b.radiance.pixels[i]);
+    sum += d;
+    worst = std::max(worst, d);
+  }
+  EXPECT_LT(sum / a.radiance.pixels.size(), 1e-4);
+  EXPECT_LT(worst, 1e-2);
+}
+
+TEST(Render, RedNormalMapTurnsShadingNormalIntoTangent) {
+  Scene s = sphere_scene(diffuse(Vec3f(0.5f)), constant_env(1));
+  s.materials[0].normal_texture.texture = add_constant_texture(s, {1.f, 0.5f, 0.5f});
+  RenderSettings rs = small_settings(2);
+  rs.aovs = {Aov::Normal, Aov::Tangent};
+  Film f = render(s, front_camera(), rs);
+  int hits = 0;
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      Vec3f n{f.aovs[0].at(x, y, 0), f.aovs[0].at(x, y, 1), f.aovs[0].at(x, y, 2)};
+      Vec3f t{f.aovs[1].at(x, y, 0), f.aovs[1].at(x, y, 1), f.aovs[1].at(x, y, 2)};
+      if (length(t) < 0.5f) continue;  // background or a pixel straddling a silhouette
+      ++hits;
+      EXPECT_LT(length(n - t), 2e-3f) << "pixel " << x << "," << y;
+    }
+  EXPECT_GT(hits, 500);
+}
+
+TEST(Render, WhiteFurnaceSphereIsOneEverywhere) {
+  // Albedo-1 Lambertian sphere under a uniform white sky: every pixel's expected value is exactly 1
+  // (a convex object: each bounce leaves it and sees the sky). Tolerance from the estimator's own
+  // variance: a 1-spp render gives single-sample estimates whose spread σ₁ we measure over the
+  // image (background pixels are exactly 1, which only lowers σ₁ and makes the test stricter);
+  // the N-spp pixel means then have standard error σ₁/√N and the image mean σ₁/√(N·P).
+  Scene s = sphere_scene(diffuse(Vec3f(1)), constant_env(1));
+  RenderSettings one = small_settings(1);
+  one.seed = 99;
+  Film f1 = render(s, front_camera(), one);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (float v : f1.radiance.pixels) {
+    sum += v;
+    sum2 += double(v) * v;
+    ++n;
+  }
+  const double mean1 = sum / n;
+  const double sigma1 = std::sqrt(std::max(sum2 / n - mean1 * mean1, 1e-12));
+  std::printf("white furnace: single-sample sigma %.4f over %d values\n", sigma1, n);
+  ASSERT_GT(sigma1, 0.0);
+
+  const int spp = 64;
+  Film f = render(s, front_camera(), small_settings(spp));
+  const double pixel_tol = 5.5 * sigma1 / std::sqrt(double(spp));  // 5.5σ: < 1e-6 false alarms for 7k values
+  double total = 0;
+  for (float v : f.radiance.pixels) {
+    total += v;
+    EXPECT_NEAR(v, 1.0, pixel_tol);
+  }
+  const double mean = total / f.radiance.pixels.size();
+  EXPECT_NEAR(mean, 1.0, 4.0 * sigma1 / std::sqrt(double(spp) * f.radiance.pixels.size()));
+}
+
+TEST(Render, WhiteFurnaceCatchesEnergyLoss) {
+  // The same measure must notice a 10 % darker albedo: shows the test above can fail.
+  Scene s = sphere_scene(diffuse(Vec3f(0.9f)), constant_env(1));
+  Film f = render(s, front_camera(), small_settings(16));
+  int far = 0;
+  for (float v : f.radiance.pixels) far += v < 0.97f;
+  EXPECT_GT(far, 500);
+}
+
+TEST(Render, SameImageForOneAndTwoThreads) {
+  Material m = diffuse({0.7f, 0.6f, 0.5f});
+  m.specular = 1;
+  m.roughness = 0.3f;
+  Environment sky;
+  sky.kind = Environment::Kind::DefaultSky;
+  Scene s = sphere_scene(m, sky);
+  s.materials[0].normal_texture.texture = add_constant_texture(s, {0.6f, 0.45f, 0.9f});
+  RenderSettings rs = small_settings(4);
+  rs.aovs = {Aov::Normal};
+  rs.threads = 1;
+  Film a = render(s, front_camera(), rs);
+  rs.threads = 2;
+  Film b = render(s, front_camera(), rs);
+  EXPECT_EQ(a.radiance.pixels, b.radiance.pixels);
+  EXPECT_EQ(a.aovs[0].pixels, b.aovs[0].pixels);
+  rs.seed = 4321;
+  Film c = render(s, front_camera(), rs);
+  EXPECT_NE(a.radiance.pixels, c.radiance.pixels);  // the seed matters
+}
+
+TEST(Render, NoLightLeaksUnderAGroundPlane) {
+  // A camera under a floor lit only from above must see black: light from above cannot pass through
+  // the geometric surface, whatever the shading normals say. The floor's normal map tilts strongly.
+  Scene s;
+  Mesh floor = make_floor(50.f, 0.f, 8.f);
+  s.meshes.push_back(floor);
+  Material m = diffuse(Vec3f(0.8f));
+  m.double_sided = false;
+  s.materials.push_back(m);
+  s.materials[0].normal_texture.texture = add_constant_texture(s, {0.95f, 0.5f, 0.6f});
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::Directional;
+  sun.direction = normalize(Vec3f(0.3f, -1, 0.2f));
+  sun.intensity = 5;
+  s.lights.push_back(sun);
+  Camera below;
+  below.yfov = 1.f;
+  below.camera_to_world = Mat4::look_at({0, -1, 0}, {0, 0, 0.001f}, {0, 0, 1});
+  Film f = render(s, below, small_settings(4));
+  for (float v : f.radiance.pixels) EXPECT_EQ(v, 0.f);
+  // And from above the same floor is lit (so the scene is not simply dark).
+  Camera above;
+  above.camera_to_world = Mat4::look_at({0, 2, 0}, {0, 0, 0.001f}, {0, 0, -1});
+  Film g = render(s, above, small_settings(4));
+  double sum = 0;
+  for (float v : g.radiance.pixels) sum += v;
+  EXPECT_GT(sum / g.radiance.pixels.size(), 0.1);
+}
