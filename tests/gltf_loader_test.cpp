@@ -618,9 +618,9 @@ TEST(GltfLoaderErrors, NotGltf) {
   write_bytes(dir.file("junk.glb"), junk);
   write_bytes(dir.file("junk.gltf"), junk);
   std::string msg = load_error(dir.file("junk.glb"));
-  EXPECT_CONTAINS(msg, dir.file("junk.glb") + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, dir.file("junk.glb") + ": cannot load glTF file");
   msg = load_error(dir.file("junk.gltf"));
-  EXPECT_CONTAINS(msg, dir.file("junk.gltf") + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, dir.file("junk.gltf") + ": cannot load glTF file");
   // A GLB whose magic is wrong.
   Gltf g;
   g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
@@ -629,7 +629,7 @@ TEST(GltfLoaderErrors, NotGltf) {
   f.write("gLTF", 4);
   f.close();
   msg = load_error(glb);
-  EXPECT_CONTAINS(msg, glb + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, glb + ": cannot load glTF file");
   EXPECT_CONTAINS(msg, "magic");
 }
 
@@ -638,7 +638,7 @@ TEST(GltfLoaderErrors, MalformedJson) {
   std::string path = dir.file("broken.gltf");
   test::write_text_file(path, "{\n  \"asset\": {\"version\": \"2.0\"},\n  \"nodes\": [ {\"mesh\": 0 ]\n}\n");
   std::string msg = load_error(path);
-  EXPECT_CONTAINS(msg, path + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, path + ": cannot load glTF file");
 }
 
 TEST(GltfLoaderErrors, BufferShorterThanAccessor) {
@@ -659,7 +659,7 @@ TEST(GltfLoaderErrors, MissingBufferFile) {
   std::string path = g.write(dir, "nobin.gltf", "nobin.bin");
   std::filesystem::remove(dir.file("nobin.bin"));
   std::string msg = load_error(path);
-  EXPECT_CONTAINS(msg, path + ": not a valid glTF file");
+  EXPECT_CONTAINS(msg, path + ": cannot load glTF file");
   EXPECT_CONTAINS(msg, "nobin.bin");
 }
 

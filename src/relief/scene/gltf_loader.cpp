@@ -308,7 +308,7 @@ class GltfLoader {
     if (!images_.error.empty()) throw Error(images_.error);  // already "FILE: image N (uri): problem"
     if (!ok) {
       std::string message = one_line(err.empty() ? warnings : err);
-      fail(message.empty() ? "not a valid glTF file" : "not a valid glTF file: " + message);
+      fail(message.empty() ? "cannot load glTF file" : "cannot load glTF file: " + message);
     }
     // Warnings that matter (a missing image file) are turned into errors where the image is used.
     (void)warnings;
