@@ -22,6 +22,8 @@ find_package(benchmark REQUIRED)
 file(GLOB_RECURSE RELIEF_SOURCES CONFIGURE_DEPENDS src/relief/*.cpp)
 list(FILTER RELIEF_SOURCES EXCLUDE REGEX "src/relief/cli/main\\.cpp$")
 add_library(relief_lib STATIC ${RELIEF_SOURCES})
+# MikkTSpace must match the reference bit for bit: plain binary32, no FMA contraction.
+set_source_files_properties(src/relief/mesh/mikktspace.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-fast-math")
 set_target_properties(relief_lib PROPERTIES OUTPUT_NAME relief)
 target_include_directories(relief_lib PUBLIC src)
 target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers)

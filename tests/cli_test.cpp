@@ -1,0 +1,126 @@
+// The relief command line, run as a user would: outputs, AOV files, determinism, and one-line
+// errors with a non-zero exit for bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "relief/image/image.h"
+#include "test_support.h"
+
+using namespace relief;
+using relief::test::run_cli;
+using relief::test::TempDir;
+
+namespace {
+
+const char* kSmall = "--width 32 --height 24 --spp 2 -q";
+
+int line_count(const std::string& s) {
+  int n = int(std::count(s.begin(), s.end(), '\n'));
+  return n + (!s.empty() && s.back() != '\n' ? 1 : 0);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// Expects a failed run with exactly one line that contains every fragment.
+void expect_one_line_error(const test::CommandResult& r, std::initializer_list<std::string> fragments) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  for (const std::string& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << "missing '" << f << "' in: " << r.output;
+}
+
+}  // namespace
+
+TEST(Cli, DemoRendersPngWithAovs) {
+  TempDir dir;
+  auto r = run_cli("render " + std::string(kSmall) + " -o " + dir.file("demo.png") + " --aov normal,uv,depth");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Image img = read_image(dir.file("demo.png"));
+  EXPECT_EQ(img.width, 32);
+  EXPECT_EQ(img.height, 24);
+  for (const char* aov : {"normal", "uv", "depth"}) {
+    Image a = read_image(dir.file(std::string("demo.") + aov + ".png"));
+    EXPECT_EQ(a.width, 32);
+  }
+  // The demo is not black.
+  double sum = 0;
+  for (float v : img.pixels) sum += v;
+  EXPECT_GT(sum / img.pixels.size(), 0.05);
+}
+
+TEST(Cli, ExrOutputHasAovLayers) {
+  TempDir dir;
+  auto r = run_cli("render " + std::string(kSmall) + " -o " + dir.file("demo.exr") + " --aov normal,albedo");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string bytes = read_file(dir.file("demo.exr"));
+  ASSERT_GT(bytes.size(), 100u);
+  EXPECT_NE(bytes.find("normal.R"), std::string::npos);  // channel names are in the header
+  EXPECT_NE(bytes.find("albedo.G"), std::string::npos);
+  EXPECT_NE(bytes.find("relief:spp"), std::string::npos);
+  Image img = read_image(dir.file("demo.exr"));
+  EXPECT_EQ(img.width, 32);
+}
+
+TEST(Cli, SameFileForAnyThreadCount) {
+  TempDir dir;
+  ASSERT_EQ(run_cli("render " + std::string(kSmall) + " --threads 1 -o " + dir.file("a.png")).exit_code, 0);
+  ASSERT_EQ(run_cli("render " + std::string(kSmall) + " --threads 2 -o " + dir.file("b.png")).exit_code, 0);
+  EXPECT_EQ(read_file(dir.file("a.png")), read_file(dir.file("b.png")));
+}
+
+TEST(Cli, NormalMapsOffChangesTheDemo) {
+  TempDir dir;
+  ASSERT_EQ(run_cli("render " + std::string(kSmall) + " -o " + dir.file("on.png")).exit_code, 0);
+  ASSERT_EQ(run_cli("render " + std::string(kSmall) + " --normal-maps off -o " + dir.file("off.png")).exit_code, 0);
+  EXPECT_NE(read_file(dir.file("on.png")), read_file(dir.file("off.png")));
+}
+
+TEST(Cli, InfoDescribesAScene) {
+  TempDir dir;
+  test::write_text_file(dir.file("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  auto r = run_cli("info " + dir.file("tri.obj"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("triangles: 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bounds"), std::string::npos);
+}
+
+TEST(CliErrors, NegativeSpp) { expect_one_line_error(run_cli("render --spp -4 -o /dev/null"), {"--spp"}); }
+
+TEST(CliErrors, UnknownAov) {
+  expect_one_line_error(run_cli("render --aov normal,shininess -o /dev/null"), {"--aov", "shininess"});
+}
+
+TEST(CliErrors, BadVectorValue) {
+  expect_one_line_error(run_cli("render --look-from 1,2 -o /dev/null"), {"--look-from"});
+}
+
+TEST(CliErrors, BadEnvironment) {
+  expect_one_line_error(run_cli("render --env 1,-1,1 -o /dev/null"), {"--env"});
+  expect_one_line_error(run_cli("render --env /nonexistent/sky.hdr -o /dev/null"), {"/nonexistent/sky.hdr"});
+}
+
+TEST(CliErrors, BadOnOff) { expect_one_line_error(run_cli("render --normal-maps maybe -o /dev/null"), {"--normal-maps"}); }
+
+TEST(CliErrors, UnknownCamera) {
+  expect_one_line_error(run_cli("render --camera nope --width 8 --height 8 -o /dev/null"), {"--camera", "nope"});
+}
+
+TEST(CliErrors, MissingSceneFile) {
+  expect_one_line_error(run_cli("render /nonexistent/scene.gltf -o /dev/null"), {"/nonexistent/scene.gltf"});
+}
+
+TEST(CliErrors, UnknownSceneFormat) {
+  TempDir dir;
+  test::write_text_file(dir.file("scene.txt"), "hello");
+  expect_one_line_error(run_cli("render " + dir.file("scene.txt") + " -o /dev/null"), {"scene.txt"});
+}
+
+TEST(CliErrors, UnknownOutputFormat) {
+  TempDir dir;
+  expect_one_line_error(run_cli("render " + std::string(kSmall) + " -o " + dir.file("out.bmp")), {"out.bmp"});
+}
