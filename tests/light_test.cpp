@@ -1,0 +1,160 @@
+// Lights against closed-form answers: a Lambertian floor seen straight down under a point, spot,
+// directional and small area light; and environment maps read through --env.
+#include <gtest/gtest.h>
+
+#include <stb_image_write.h>
+
+#include <cmath>
+
+#include "relief/cli/cli_values.h"
+#include "relief/render/renderer.h"
+#include "relief/scene/mesh_shapes.h"
+#include "test_support.h"
+
+using namespace relief;
+
+namespace {
+
+constexpr float kAlbedo = 0.5f;
+
+Scene lit_floor() {
+  Scene s;
+  s.meshes.push_back(make_floor(20.f, 0.f, 1.f));
+  Material m;
+  m.base_color = Vec3f(kAlbedo);
+  m.metallic = 0;
+  m.specular = 0;  // pure Lambertian: radiance = albedo/π · irradiance
+  s.materials.push_back(m);
+  return s;
+}
+
+// Mean radiance of the central 4×4 pixels seen by a camera 1 unit above the origin looking down.
+float centre_radiance(const Scene& s, int spp, float* spread = nullptr) {
+  RenderSettings rs;
+  rs.width = rs.height = 16;
+  rs.spp = spp;
+  rs.seed = 3;
+  rs.progress = false;
+  rs.path.max_depth = 1;
+  Camera cam;
+  cam.yfov = 0.02f;  // a narrow view: the pixels all look at (almost) the origin
+  cam.camera_to_world = Mat4::look_at({0, 1, 0}, {0, 0, 0}, {0, 0, -1});
+  Film f = render(s, cam, rs);
+  double sum = 0, sum2 = 0;
+  for (int y = 6; y < 10; ++y)
+    for (int x = 6; x < 10; ++x) {
+      float v = f.radiance.at(x, y, 1);
+      sum += v;
+      sum2 += double(v) * v;
+    }
+  if (spread) *spread = float(std::sqrt(std::max(0.0, sum2 / 16 - (sum / 16) * (sum / 16))));
+  return float(sum / 16);
+}
+
+}  // namespace
+
+TEST(Lights, PointLightInverseSquare) {
+  Scene s = lit_floor();
+  PunctualLight l;
+  l.type = PunctualLight::Type::Point;
+  l.position = {0, 2, 0};
+  l.intensity = 8;  // candela: E = I / d² = 2 lux at the origin
+  s.lights.push_back(l);
+  // One delta light, no environment: every sample is the same exact estimate.
+  EXPECT_NEAR(centre_radiance(s, 2), kAlbedo / kPi * 8 / 4, 1e-3f);
+}
+
+TEST(Lights, PointLightRangeWindow) {
+  Scene s = lit_floor();
+  PunctualLight l;
+  l.position = {0, 2, 0};
+  l.intensity = 8;
+  l.range = 1.5f;  // the floor is beyond the range: no light
+  s.lights.push_back(l);
+  EXPECT_EQ(centre_radiance(s, 2), 0.f);
+}
+
+TEST(Lights, SpotLightConeEdges) {
+  Scene s = lit_floor();
+  PunctualLight l;
+  l.type = PunctualLight::Type::Spot;
+  l.position = {0, 2, 0};
+  l.direction = {0, -1, 0};
+  l.intensity = 8;
+  l.inner_cone = 0.2f;
+  l.outer_cone = 0.4f;
+  s.lights.push_back(l);
+  EXPECT_NEAR(centre_radiance(s, 2), kAlbedo / kPi * 2, 1e-3f);  // inside the inner cone: full
+  s.lights[0].direction = normalize(Vec3f(1, -1, 0));             // origin at 45°, outside the cone
+  EXPECT_EQ(centre_radiance(s, 2), 0.f);
+}
+
+TEST(Lights, DirectionalLightCosineLaw) {
+  Scene s = lit_floor();
+  PunctualLight l;
+  l.type = PunctualLight::Type::Directional;
+  l.direction = normalize(Vec3f(0, -1, 1));  // 45° incidence
+  l.intensity = 3;                            // lux perpendicular to the beam
+  s.lights.push_back(l);
+  EXPECT_NEAR(centre_radiance(s, 2), kAlbedo / kPi * 3 * std::sqrt(0.5f), 1e-3f);
+}
+
+TEST(Lights, SmallAreaLightMatchesItsSolidAngle) {
+  // A 0.1 × 0.1 emitter 2 units above the origin facing down: E ≈ Le·A/d² (to (size/d)² ≈ 0.3 %).
+  // Estimates vary between samples (light sample points, MIS with BSDF hits); the tolerance is the
+  // approximation error plus 5 standard errors of the 16-pixel mean, measured from the pixels.
+  Scene s = lit_floor();
+  Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.1f);
+  q.material = 1;
+  s.meshes.push_back(q);
+  Material e;
+  e.base_color = Vec3f(0);
+  e.emissive = Vec3f(400);
+  s.materials.push_back(e);
+  float spread = 0;
+  const int spp = 256;
+  float got = centre_radiance(s, spp, &spread);
+  float expected = kAlbedo / kPi * 400 * 0.01f / 4;
+  EXPECT_NEAR(got, expected, 0.004f * expected + 5 * spread / 4);
+  EXPECT_GT(got, 0.9f * expected);
+}
+
+TEST(Lights, BackOfSingleSidedEmitterIsDark) {
+  Scene s = lit_floor();
+  Mesh q = make_quad({0, 2, 0}, {0, 1, 0}, 0.1f);  // faces away from the floor
+  q.material = 1;
+  s.meshes.push_back(q);
+  Material e;
+  e.base_color = Vec3f(0);
+  e.emissive = Vec3f(400);
+  s.materials.push_back(e);
+  EXPECT_EQ(centre_radiance(s, 16), 0.f);
+  s.materials[1].double_sided = true;  // double-sided emitters light both ways
+  EXPECT_GT(centre_radiance(s, 16), 0.f);
+}
+
+TEST(Environment, HdrFileBecomesLinearMap) {
+  test::TempDir dir;
+  const int w = 8, h = 4;
+  std::vector<float> px(w * h * 3, 0.25f);
+  px[0] = 4.f;  // a bright texel
+  ASSERT_TRUE(stbi_write_hdr(dir.file("sky.hdr").c_str(), w, h, 3, px.data()));
+  Environment env = parse_environment(dir.file("sky.hdr"));
+  EXPECT_EQ(env.kind, Environment::Kind::Map);
+  ASSERT_EQ(env.map.width, w);
+  EXPECT_NEAR(env.map.at(0, 0, 0), 4.f, 0.05f);   // HDR values kept linear, not sRGB-decoded
+  EXPECT_NEAR(env.map.at(3, 2, 1), 0.25f, 0.01f);
+}
+
+TEST(Environment, UniformMapLightsLikeConstant) {
+  // A diffuse floor under a uniform 1.0 environment map sees irradiance π from the upper
+  // hemisphere: radiance = albedo. Importance sampling of the map must not bias that.
+  test::TempDir dir;
+  std::vector<float> px(16 * 8 * 3, 1.f);
+  ASSERT_TRUE(stbi_write_hdr(dir.file("white.hdr").c_str(), 16, 8, 3, px.data()));
+  Scene s = lit_floor();
+  s.environment = parse_environment(dir.file("white.hdr"));
+  float spread = 0;
+  float got = centre_radiance(s, 256, &spread);
+  EXPECT_NEAR(got, kAlbedo, 0.01f + 5 * spread / 4);
+}
