@@ -3,7 +3,7 @@
 // per ray can be read off directly.
 //
 // Plain main() with std::chrono timing (Google Benchmark is linked but not used: one table is
-// printed). Every timed part runs `--reps` times; the table reports the BEST (minimum) time of the
+// printed). Every timed part is repeated (see --reps); the table reports the BEST (minimum) time of the
 // repetitions, and the median in a second column.
 //
 // Options (command line, or environment variables RELIEF_BENCH_<NAME> in upper case, e.g.
@@ -12,7 +12,7 @@
 //   --spp N                samples per pixel of the renders (default 16)
 //   --depth N              PathTracerSettings::max_depth (default 5)
 //   --threads N            worker threads for everything (default 0 = all cores)
-//   --reps N               repetitions of each timed part (default 3)
+//   --reps N               repetitions of each render (default 3; Embree passes: max(N, 7))
 //   --ray-spp N            camera rays per pixel for the raw Embree measurements (default 4)
 //   --seed N               seed of the renders and of the ray sets (default 0)
 #include <tbb/blocked_range.h>
@@ -186,7 +186,8 @@ int main(int argc, char** argv) {
               scene.meshes.size(), triangles, scene_seconds, camera.name.c_str());
   std::printf("image %dx%d, %d spp, max depth %d, %d thread(s), %d repetition(s) per timed part, seed %llu\n",
               opt.width, opt.height, opt.spp, opt.depth, threads, opt.reps, (unsigned long long)opt.seed);
-  std::printf("times: best of the repetitions (median in brackets); rates use the best time\n");
+  std::printf("times: best of the repetitions (median in brackets); rates use the best time; the Embree\n"
+              "       passes are repeated max(reps, 7) times\n");
   std::fflush(stdout);
 
   // --- Renders -------------------------------------------------------------------------------
@@ -271,9 +272,11 @@ int main(int argc, char** argv) {
     incoherent.resize(k);
   }
 
-  const RaySetResult prim = time_rays(accel, primary, opt.reps, false);
-  const RaySetResult inc = time_rays(accel, incoherent, opt.reps, false);
-  const RaySetResult occ = time_rays(accel, incoherent, opt.reps, true);
+  // The Embree passes take milliseconds, so they get a few more repetitions than the renders.
+  const int embree_reps = std::max(opt.reps, 7);
+  const RaySetResult prim = time_rays(accel, primary, embree_reps, false);
+  const RaySetResult inc = time_rays(accel, incoherent, embree_reps, false);
+  const RaySetResult occ = time_rays(accel, incoherent, embree_reps, true);
 
   // --- Table ---------------------------------------------------------------------------------
   rule();

@@ -123,7 +123,7 @@ Vec3f hemisphere_dir(Vec3f n, Random& r, int j) {
 struct Counts {
   uint64_t rays = 0, self_hits = 0;           // offset origin, random barycentric points
   uint64_t real_rays = 0, real_self_hits = 0;  // offset origin, points from Embree primary hits
-  uint64_t primaries = 0, primary_on_target = 0;
+  uint64_t primaries = 0, primary_hits = 0, primary_on_target = 0;
   uint64_t control_rays = 0, control_self_hits = 0;  // origin = p, no offset
   std::vector<std::string> failures;                  // the first few, for the message
 };
@@ -193,6 +193,7 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
         ++c.primaries;
         const RayHit ph = accel.intersect(primary);
         if (!ph.hit) continue;
+        ++c.primary_hits;
         if (ph.triangle == tri) ++c.primary_on_target;
         const SurfaceHit sh = make_surface_hit(scene, primary, ph);
         const Vec3f n_out = sh.front_face ? sh.ng : -sh.ng;
@@ -214,9 +215,9 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
 }
 
 TEST(RayOffset, NoSelfIntersectionFrom1em3To1e5) {
-  std::printf("%8s %-13s %10s %6s %10s %6s %10s %9s %10s\n", "distance", "triangles", "rays", "self", "real rays",
-              "self", "primaries", "on target", "no-offset");
-  uint64_t control_far = 0, total_rays = 0, total_self = 0;
+  std::printf("%8s %-13s %8s %5s %9s %5s %9s %6s %9s %15s\n", "distance", "triangles", "rays", "self",
+              "real rays", "self", "primaries", "hit", "on target", "no-offset self");
+  uint64_t control_far = 0, control_far_rays = 0, total_rays = 0, total_self = 0;
   for (int e = kDecadeLo; e <= kDecadeHi; ++e) {
     const double d = std::pow(10.0, e);
     for (Kind kind : {Kind::Proportional, Kind::Sliver, Kind::FixedUnit, Kind::FixedSmall}) {
@@ -224,27 +225,134 @@ TEST(RayOffset, NoSelfIntersectionFrom1em3To1e5) {
       const Scene scene = make_triangle_scene(d, kind, seed);
       Counts c;
       run_scene(scene, seed, c);
-      std::printf("%8.0e %-13s %10llu %6llu %10llu %6llu %10llu %9llu %4llu/%llu\n", d, kind_name(kind),
+      std::printf("%8.0e %-13s %8llu %5llu %9llu %5llu %9llu %6llu %9llu %9llu/%llu\n", d, kind_name(kind),
                   (unsigned long long)c.rays, (unsigned long long)c.self_hits, (unsigned long long)c.real_rays,
                   (unsigned long long)c.real_self_hits, (unsigned long long)c.primaries,
-                  (unsigned long long)c.primary_on_target, (unsigned long long)c.control_self_hits,
+                  (unsigned long long)c.primary_hits, (unsigned long long)c.primary_on_target, (unsigned long long)c.control_self_hits,
                   (unsigned long long)c.control_rays);
       std::string detail;
       for (const std::string& f : c.failures) detail += "\n  " + f;
       EXPECT_EQ(c.self_hits, 0u) << "distance " << d << ", " << kind_name(kind) << detail;
       EXPECT_EQ(c.real_self_hits, 0u) << "distance " << d << ", " << kind_name(kind) << detail;
-      // The primaries must mostly land (they aim at the triangle; others may be in the way).
-      EXPECT_GT(c.primary_on_target, c.primaries / 2) << "distance " << d << ", " << kind_name(kind);
+      // The primaries aim at the triangle and must mostly land on it where the triangles are apart
+      // (the fixed-size ones overlap near the origin, and size 0.01 is a few ULPs wide at 1e5).
+      if (kind == Kind::Proportional || kind == Kind::Sliver)
+        EXPECT_GT(c.primary_on_target, c.primaries * 9 / 10) << "distance " << d << ", " << kind_name(kind);
       total_rays += c.rays + c.real_rays;
       total_self += c.self_hits + c.real_self_hits;
-      if (e >= 3) control_far += c.control_self_hits;
+      if (e >= 3) {
+        control_far += c.control_self_hits;
+        control_far_rays += c.control_rays;
+      }
     }
   }
-  std::printf("total: %llu offset rays, %llu self-hits; without the offset at distance >= 1e3: %llu self-hits\n",
-              (unsigned long long)total_rays, (unsigned long long)total_self, (unsigned long long)control_far);
+  std::printf("total: %llu offset rays, %llu self-hits; without the offset at distance >= 1e3: %llu of %llu rays "
+              "self-hit\n",
+              (unsigned long long)total_rays, (unsigned long long)total_self, (unsigned long long)control_far,
+              (unsigned long long)control_far_rays);
   // The control: the same rays from the un-offset point do re-hit their triangle far from the origin,
   // so a broken offset would make this test fail.
   EXPECT_GT(control_far, 0u);
+}
+
+// The case the sweep above found (distance 1e4, "sliver"): a large triangle far out along +Y whose
+// plane nearly contains the Y axis, hit near x = z = 0. There |p.x|, |p.z| are tiny, so the per-
+// component ULP step (and the 1/65536 absolute step below 1/32) is ~1e-6..1e-5, and n.y = -0.001
+// truncates to 0 ULPs, while p interpolated from vertices with coordinates ~2650 is off the plane by
+// up to ~ulp(2650) = 2.4e-4. Counts origins that land on or behind the exact plane (in double) and
+// Embree re-hits.
+TEST(RayOffset, LargeTriangleHitNearCoordinateAxis) {
+  Mesh mesh;
+  mesh.positions = {{2649.52f, 9999.22f, -1407.15f}, {-2649.52f, 10000.8f, 1407.15f}, {-0.00778759f, 10030.f, -0.0312662f}};
+  mesh.indices = {0, 1, 2};
+  Scene scene;
+  scene.meshes.push_back(mesh);
+  scene.materials.push_back(Material{});
+  const Accel accel(scene);
+  const Vec3f p0 = mesh.positions[0], p1 = mesh.positions[1], p2 = mesh.positions[2];
+  const Vec3f ng = normalize(cross(p1 - p0, p2 - p0));
+  // The exact plane of the float vertices, in double.
+  const double a[3] = {p0.x, p0.y, p0.z};
+  const double u[3] = {double(p1.x) - a[0], double(p1.y) - a[1], double(p1.z) - a[2]};
+  const double v[3] = {double(p2.x) - a[0], double(p2.y) - a[1], double(p2.z) - a[2]};
+  double N[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
+  for (double& x : N) x /= len;
+  auto plane_dist = [&](Vec3f q) { return (q.x - a[0]) * N[0] + (q.y - a[1]) * N[1] + (q.z - a[2]) * N[2]; };
+
+  Random r(12345);
+  uint64_t origins = 0, behind = 0, rays = 0, self_hits = 0;
+  double worst = 0;
+  RayHit h;
+  for (int i = 0; i < 20000; ++i) {
+    // Points in the band |x| < 0.1 (the band around the axis where the step is smallest).
+    Vec2f b = sample_uniform_triangle(r.vec2());
+    b = {0.5f - 0.5f * b.y + (b.x - 0.5f) * 4e-5f, b.y};  // b1 ≈ b0, so x ≈ z ≈ 0 (up to ±0.1)
+    const float b1 = b.x, b2 = b.y, b0 = 1 - b1 - b2;
+    const Vec3f p = p0 * b0 + p1 * b1 + p2 * b2;
+    for (float side : {1.f, -1.f}) {
+      const Vec3f n = ng * side;
+      const Vec3f o = offset_ray_origin(p, n);
+      const double dist = plane_dist(o) * side;
+      ++origins;
+      if (dist <= 0) ++behind;
+      worst = std::min(worst, dist);
+      for (int j = 0; j < 4; ++j) {
+        const Vec3f dir = hemisphere_dir(n, r, j);
+        ++rays;
+        if (self_hit(accel, o, dir, 0, &h)) ++self_hits;
+      }
+    }
+  }
+  std::printf("near-axis case: %llu of %llu offset origins on/behind the exact plane (worst %.3g); %llu of %llu "
+              "rays re-hit\n",
+              (unsigned long long)behind, (unsigned long long)origins, worst, (unsigned long long)self_hits,
+              (unsigned long long)rays);
+  EXPECT_EQ(behind, 0u);
+  EXPECT_EQ(self_hits, 0u);
+}
+
+// A scene-like version of the same failure: a tilted ground quad (plane y = 0.2 x) of half-size 100,
+// seen by a camera near the origin. Hit points have coordinates ~1..5, so the offset is 256 ULPs of
+// those (~1e-4 at most), while p interpolated from vertices at ±100 carries errors ~ulp(100) = 7.6e-6
+// per product and Embree works with the vertices relative to the origin at the same precision.
+TEST(RayOffset, LargeTiltedGroundQuadSeenFromNearOrigin) {
+  const float half = 100.f, tilt = 0.2f;
+  Mesh mesh;
+  mesh.positions = {{-half, -tilt * half, -half}, {half, tilt * half, -half}, {half, tilt * half, half}, {-half, -tilt * half, half}};
+  mesh.indices = {0, 2, 1, 0, 3, 2};
+  Scene scene;
+  scene.meshes.push_back(mesh);
+  scene.materials.push_back(Material{});
+  const Accel accel(scene);
+  Random r(7);
+  uint64_t primaries = 0, rays = 0, self_hits = 0;
+  RayHit h;
+  for (int i = 0; i < 5000; ++i) {
+    Vec3f target{10 * r() - 5, 0, 10 * r() - 5};
+    target.y = tilt * target.x;
+    Ray primary;
+    primary.origin = {0.3f, 2.f, 8.f};
+    primary.dir = normalize(target - primary.origin);
+    const RayHit ph = accel.intersect(primary);
+    if (!ph.hit) continue;
+    ++primaries;
+    const SurfaceHit sh = make_surface_hit(scene, primary, ph);
+    const Vec3f n_out = sh.front_face ? sh.ng : -sh.ng;
+    for (float side : {1.f, -1.f}) {
+      const Vec3f n = n_out * side;
+      const Vec3f o = offset_ray_origin(sh.p, n);
+      for (int j = 0; j < 4; ++j) {
+        const Vec3f dir = hemisphere_dir(n, r, j);
+        ++rays;
+        if (self_hit(accel, o, dir, ph.triangle, &h)) ++self_hits;
+      }
+    }
+  }
+  std::printf("tilted ground quad (half-size %g): %llu primary hits, %llu of %llu continuation rays re-hit\n", half,
+              (unsigned long long)primaries, (unsigned long long)self_hits, (unsigned long long)rays);
+  EXPECT_EQ(primaries, 5000u);
+  EXPECT_EQ(self_hits, 0u);
 }
 
 }  // namespace

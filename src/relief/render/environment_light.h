@@ -10,8 +10,9 @@
 namespace relief {
 
 // The built-in default sky: a blue-to-white sky over a darker ground with a sharp horizon, the look
-// glTF viewers give unlit assets. An equirectangular image with the horizon on a row boundary.
-Image make_default_sky(int width = 1024, int height = 512);
+// glTF viewers give unlit assets. An equirectangular image with the horizon on a row boundary;
+// it depends on elevation only, so a few columns suffice (and keep lookups in cache).
+Image make_default_sky(int width = 4, int height = 1024);
 
 class EnvironmentLight {
  public:
