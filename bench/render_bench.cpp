@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
       Rng rng(opt.seed ^ 0x5eed, i, 7);
       Vec2f u{rng.uniform(), rng.uniform()};
       Ray r;
-      r.origin = offset_ray_origin(sh.p, n);
+      r.origin = offset_ray_origin(sh.p, sh.p_error, n);
       r.dir = uniform_hemisphere(n, u);
       incoherent[i] = r;
       valid[i] = 1;

@@ -164,7 +164,7 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
       const Vec3f p = p0 * b0 + p1 * b1 + p2 * b2;
       for (float side : {1.f, -1.f}) {
         const Vec3f n = ng * side;
-        const Vec3f o = offset_ray_origin(p, n);
+        const Vec3f o = offset_ray_origin(p, hit_point_error(p0, p1, p2, b0, b1, b2), n);
         for (int j = 0; j < kDirsPerPoint; ++j) {
           const Vec3f dir = hemisphere_dir(n, r, j);
           ++c.rays;
@@ -199,7 +199,7 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
         const Vec3f n_out = sh.front_face ? sh.ng : -sh.ng;
         for (float dir_side : {1.f, -1.f}) {
           const Vec3f n = n_out * dir_side;
-          const Vec3f o = offset_ray_origin(sh.p, n);
+          const Vec3f o = offset_ray_origin(sh.p, sh.p_error, n);
           for (int j = 0; j < kDirsPerPoint; ++j) {
             const Vec3f dir = hemisphere_dir(n, r, j);
             ++c.real_rays;
@@ -292,7 +292,7 @@ TEST(RayOffset, LargeTriangleHitNearCoordinateAxis) {
     const Vec3f p = p0 * b0 + p1 * b1 + p2 * b2;
     for (float side : {1.f, -1.f}) {
       const Vec3f n = ng * side;
-      const Vec3f o = offset_ray_origin(p, n);
+      const Vec3f o = offset_ray_origin(p, hit_point_error(p0, p1, p2, b0, b1, b2), n);
       const double dist = plane_dist(o) * side;
       ++origins;
       if (dist <= 0) ++behind;
@@ -341,7 +341,7 @@ TEST(RayOffset, LargeTiltedGroundQuadSeenFromNearOrigin) {
     const Vec3f n_out = sh.front_face ? sh.ng : -sh.ng;
     for (float side : {1.f, -1.f}) {
       const Vec3f n = n_out * side;
-      const Vec3f o = offset_ray_origin(sh.p, n);
+      const Vec3f o = offset_ray_origin(sh.p, sh.p_error, n);
       for (int j = 0; j < 4; ++j) {
         const Vec3f dir = hemisphere_dir(n, r, j);
         ++rays;

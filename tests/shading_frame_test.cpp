@@ -179,3 +179,31 @@ TEST(Transform, InverseRoundTrips) {
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) EXPECT_NEAR(id.m[r][c], r == c ? 1.f : 0.f, 1e-5f);
 }
+
+TEST(ValidReflection, KeepsNormalsWhoseReflectionIsAbove) {
+  Vec3f ng{0, 0, 1}, ns = normalize(Vec3f(0.2f, 0, 1)), wo{0, 0, 1};
+  expect_near(ensure_valid_reflection(ns, ng, wo), ns, 0);
+}
+
+TEST(ValidReflection, LiftsReflectionAboveTheSurface) {
+  std::mt19937 g(3);
+  int changed = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3f ng{0, 0, 1};
+    Vec3f ns = random_unit(g), wo = random_unit(g);
+    if (ns.z < 0.05f || wo.z < 0.05f) continue;
+    ns = repair_shading_normal(ns, ng, wo);
+    Vec3f r = ensure_valid_reflection(ns, ng, wo);
+    Vec3f refl = r * (2 * dot(r, wo)) - wo;
+    EXPECT_GE(refl.z, std::min(kReflectionMargin, wo.z) - 1e-4f);
+    EXPECT_NEAR(length(r), 1, 1e-5f);
+    if (length(r - ns) > 1e-6f) {
+      ++changed;
+      EXPECT_NEAR(dot(r, normalize(cross(ns, ng))), 0.f, 1e-5f);  // stays in the plane of ns and Ng
+      EXPECT_GT(r.z, ns.z);                                        // only ever tilts toward Ng
+      // Minimal: the reflection sits at the margin, not far above it.
+      EXPECT_LT(refl.z, std::min(kReflectionMargin, wo.z) + 2e-3f);
+    }
+  }
+  EXPECT_GT(changed, 1000);
+}

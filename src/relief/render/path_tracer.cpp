@@ -60,7 +60,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
 
     const Vec3f wo_local = sp.frame.to_local(wo);
     // Offsets go along the geometric normal, to the side the new ray leaves toward.
-    const Vec3f origin_front = offset_ray_origin(sp.p, sp.ng);
+    const Vec3f origin_front = offset_ray_origin(sp.p, sp.p_error, sp.ng);
 
     // --- Next-event estimation ---
     LightSample ls;

@@ -25,6 +25,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   const Material& mat = scene.materials[hit.mesh->material];
   ShadingPoint sp;
   sp.p = hit.p;
+  sp.p_error = hit.p_error;
   sp.uv0 = hit.uv[0];
 
   // --- Material parameters (glTF 2.0 §3.9.2 metallic-roughness: factors times textures) ---
@@ -78,8 +79,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.tangent_aov = tbn.t;
   sp.bitangent_aov = tbn.b;
 
-  // --- Repair shading normals that face away from the viewer (see repair_shading_normal) ---
-  ns = repair_shading_normal(ns, ng, wo);
+  // --- Repair shading normals that face away from the viewer, then keep the mirror direction
+  // above the geometric surface (see repair_shading_normal, ensure_valid_reflection) ---
+  ns = ensure_valid_reflection(repair_shading_normal(ns, ng, wo), ng, wo);
   sp.frame = shading_frame_from(ns, tbn.t);
   return sp;
 }

@@ -15,6 +15,7 @@ struct ShadingOptions {
 
 struct ShadingPoint {
   Vec3f p;
+  Vec3f p_error;     // bound on the error of p, for ray offsets
   Vec3f ng;          // geometric normal turned to the side the ray came from
   Frame frame;       // z = shading normal (after normal map and repair), on the ng side
   Vec3f emission;    // radiance emitted toward the viewer (0 from the back of single-sided emitters)

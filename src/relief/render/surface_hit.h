@@ -4,6 +4,7 @@
 
 #include "relief/math/vec.h"
 #include "relief/render/accel.h"
+#include "relief/render/ray_offset.h"
 #include "relief/scene/scene.h"
 
 namespace relief {
@@ -12,6 +13,7 @@ struct SurfaceHit {
   const Mesh* mesh = nullptr;
   uint32_t triangle = 0;
   Vec3f p;             // from the barycentrics of the triangle's vertices (more exact than o + t·d)
+  Vec3f p_error;       // per-component bound on the error of p (see ray_offset.h)
   Vec3f ng;            // unit geometric normal of the triangle as wound (front side)
   Vec3f n;             // unit interpolated vertex normal (= ng for meshes without normals)
   Vec4f tangent;       // interpolated vertex tangent (unnormalised) and sign; xyz zero if none

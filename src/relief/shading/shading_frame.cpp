@@ -66,6 +66,19 @@ Vec3f repair_shading_normal(Vec3f ns, Vec3f ng, Vec3f wo) {
   return normalize(lerp(mirrored, ng, hi));
 }
 
+Vec3f ensure_valid_reflection(Vec3f ns, Vec3f ng, Vec3f wo) {
+  auto reflection_height = [&](Vec3f n) { return dot(n * (2 * dot(n, wo)) - wo, ng); };
+  const float margin = std::min(kReflectionMargin, dot(wo, ng));  // ng passes with this margin
+  if (reflection_height(ns) >= margin) return ns;
+  float lo = 0, hi = 1;
+  for (int i = 0; i < 24; ++i) {
+    float mid = 0.5f * (lo + hi);
+    if (reflection_height(normalize(lerp(ns, ng, mid))) >= margin) hi = mid;
+    else lo = mid;
+  }
+  return normalize(lerp(ns, ng, hi));
+}
+
 Frame shading_frame_from(Vec3f ns, Vec3f t) {
   Vec3f t_orth = t - ns * dot(ns, t);
   float len = length(t_orth);

@@ -45,6 +45,16 @@ TangentFrame transform_tangent_frame(const TangentFrame& f, const TextureTransfo
 constexpr float kShadingNormalMargin = 1e-3f;
 Vec3f repair_shading_normal(Vec3f ns, Vec3f ng, Vec3f wo);
 
+// The valid-reflection rule, applied after repair_shading_normal: the mirror reflection of wo about
+// ns, r = 2 (ns·wo) ns - wo, must leave on the viewer's side of the geometric surface, at least
+// kReflectionMargin above it (dot(r, ng) >= margin). Otherwise a glossy lobe around r lies below the
+// surface, where the no-leak rule gives it no light, and strongly tilted normal-map texels render
+// as black fringes that the real geometry does not have. ns is tilted toward ng along the great
+// circle from ns to ng (so it stays in their plane) just far enough; ng itself always passes since
+// dot(reflect(wo, ng), ng) = dot(wo, ng) > 0. (The same idea as Cycles' ensure_valid_reflection.)
+constexpr float kReflectionMargin = 0.01f;
+Vec3f ensure_valid_reflection(Vec3f ns, Vec3f ng, Vec3f wo);
+
 // Frame around a shading normal that keeps the tangent direction as close as possible to `t`
 // (so anisotropic-ready and AOV-stable), falling back to an arbitrary basis.
 Frame shading_frame_from(Vec3f ns, Vec3f t);
