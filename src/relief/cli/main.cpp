@@ -2,6 +2,8 @@
 // `relief info SCENE` says what was loaded.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -15,6 +17,14 @@
 
 namespace {
 
+// Set by SIGINT/SIGTERM: the renderer finishes the pass in flight, the image so far is written.
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  g_signal = sig;
+  g_stop.store(true);
+}
+
 struct RenderArgs {
   std::string scene;
   std::string output = "relief.png";
@@ -23,6 +33,8 @@ struct RenderArgs {
   std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp";
   float fov = 0, exposure = 0;
   bool quiet = false;
+  std::string checkpoint, resume;
+  double checkpoint_every = 0;
 };
 
 int run_render(const RenderArgs& a) {
@@ -67,13 +79,37 @@ int run_render(const RenderArgs& a) {
   }
   if (a.fov > 0) cam.yfov = a.fov * kPi / 180.f;
 
+  if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
+  if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
+
+  const uint64_t hash = render_settings_hash(scene, cam, s);
+  Accumulation acc(s.width, s.height, s.aovs, hash);
+  if (!a.resume.empty()) {
+    acc = load_checkpoint(a.resume);
+    if (acc.settings_hash != hash || acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
+      throw file_error(a.resume, "checkpoint was made with another scene, camera, size, seed, depth or AOV list");
+  }
+  RenderControl control;
+  control.cancel = &g_stop;
+  control.checkpoint_path = a.checkpoint;
+  control.checkpoint_every = a.checkpoint_every;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+
   RenderStats stats;
-  Film film = render(scene, cam, s, &stats);
-  std::vector<std::string> files = write_film(film, a.output, out);
+  const bool complete = render_progressive(scene, cam, s, acc, control, &stats);
+  out.samples_per_pixel = acc.samples_done;
+  std::vector<std::string> files;
+  if (acc.samples_done > 0) files = write_film(acc.to_film(), a.output, out);
   if (!a.quiet) {
-    std::fprintf(stderr, "relief: %dx%d, %d spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", a.width, a.height,
-                 a.spp, stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
+    std::fprintf(stderr, "relief: %dx%d, %u spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", a.width, a.height,
+                 acc.samples_done, stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
     for (const std::string& f : files) std::fprintf(stderr, "wrote %s\n", f.c_str());
+  }
+  if (!complete) {
+    std::fprintf(stderr, "relief: interrupted by signal %d after %u of %d samples per pixel%s%s\n", int(g_signal),
+                 acc.samples_done, a.spp, a.checkpoint.empty() ? "" : "; checkpoint in ", a.checkpoint.c_str());
+    return 128 + (g_signal ? int(g_signal) : SIGINT);
   }
   return 0;
 }
@@ -104,6 +140,9 @@ int main(int argc, char** argv) {
   render->add_option("--exposure", ra.exposure, "exposure in stops (PNG)")->capture_default_str();
   render->add_option("--tonemap", ra.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   render->add_flag("-q,--quiet", ra.quiet, "no progress or summary on stderr");
+  render->add_option("--checkpoint", ra.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
+  render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
+  render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
 
   std::string info_scene;
   CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");

@@ -5,20 +5,102 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <memory>
 
+#include "relief/error.h"
+#include "relief/math/rng.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/progress.h"
 
 namespace relief {
 
 namespace {
+
 constexpr int kTile = 16;
+
+struct Hasher {
+  uint64_t h = 0x243f6a8885a308d3ull;
+  void add(uint64_t v) { h = mix64(h ^ v); }
+  void add(float f) { add(uint64_t(std::bit_cast<uint32_t>(f))); }
+  void add(Vec3f v) { add(v.x), add(v.y), add(v.z); }
+  void add(const std::string& s) {
+    for (char c : s) add(uint64_t(uint8_t(c)));
+    add(uint64_t(s.size()));
+  }
+};
+
+// Adds the samples [first, last) of every pixel of one tile to the accumulation.
+void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc,
+                 int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
+  const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+  const int x1 = std::min(x0 + kTile, s.width), y1 = std::min(y0 + kTile, s.height);
+  const bool want_aovs = !s.aovs.empty();
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const uint64_t pixel = uint64_t(y) * s.width + x;
+      float* sum = &acc.radiance[pixel * 3];
+      for (uint32_t i = first; i < last; ++i) {
+        Rng rng(s.seed, pixel, uint64_t(i));
+        // Box filter: a uniform position inside the pixel.
+        const float fx = x + rng.uniform(), fy = y + rng.uniform();
+        FirstHit hit;
+        const Vec3f L = tracer.radiance(camera_rays.generate(fx, fy), rng, want_aovs ? &hit : nullptr, rays);
+        sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
+        if (!want_aovs || !hit.hit) continue;
+        for (size_t a = 0; a < s.aovs.size(); ++a) {
+          Vec3f v;
+          switch (s.aovs[a]) {
+            case Aov::Normal: v = hit.normal; break;
+            case Aov::GeometricNormal: v = hit.geometric_normal; break;
+            case Aov::Tangent: v = hit.tangent; break;
+            case Aov::Bitangent: v = hit.bitangent; break;
+            case Aov::Albedo: v = hit.albedo; break;
+            case Aov::Uv: v = {hit.uv.x, hit.uv.y, 0}; break;
+            case Aov::Depth: v = Vec3f(hit.depth); break;
+          }
+          const int channels = aov_channels(s.aovs[a]);
+          float* dst = &acc.aovs[a][pixel * channels];
+          for (int c = 0; c < channels; ++c) dst[c] += v[c];
+        }
+      }
+    }
 }
 
-Film render(const Scene& scene, const Camera& camera, const RenderSettings& s, RenderStats* stats) {
-  auto start = std::chrono::steady_clock::now();
+}  // namespace
+
+uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const RenderSettings& s) {
+  Hasher h;
+  h.add(scene.source);
+  h.add(uint64_t(scene.meshes.size()));
+  for (const Mesh& m : scene.meshes) {
+    h.add(uint64_t(m.triangle_count()));
+    h.add(uint64_t(m.positions.size()));
+    if (!m.positions.empty()) h.add(m.positions.front()), h.add(m.positions.back());
+  }
+  h.add(uint64_t(scene.materials.size()));
+  h.add(uint64_t(scene.environment.kind));
+  h.add(scene.environment.source);
+  for (const auto& row : camera.camera_to_world.m)
+    for (float v : row) h.add(v);
+  h.add(uint64_t(camera.type));
+  h.add(camera.yfov);
+  h.add(uint64_t(s.width));
+  h.add(uint64_t(s.height));
+  h.add(s.seed);
+  h.add(uint64_t(s.path.max_depth));
+  h.add(uint64_t(s.path.shading.normal_maps));
+  for (Aov a : s.aovs) h.add(uint64_t(a));
+  return h.h;
+}
+
+bool render_progressive(const Scene& scene, const Camera& camera, const RenderSettings& s, Accumulation& acc,
+                        const RenderControl& control, RenderStats* stats) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  if (acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
+    throw Error("checkpoint: image size or AOVs differ from this render");
   std::unique_ptr<tbb::global_control> limit;
   if (s.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, s.threads);
 
@@ -26,67 +108,48 @@ Film render(const Scene& scene, const Camera& camera, const RenderSettings& s, R
   LightSet lights(scene);
   PathTracer tracer(scene, accel, lights, s.path);
   CameraRays camera_rays(camera, s.width, s.height);
-  Film film(s.width, s.height, s.aovs);
-  Progress progress(uint64_t(s.width) * s.height * s.spp, s.progress);
+  const uint32_t target = uint32_t(std::max(s.spp, 0));
+  const uint32_t first_sample = acc.samples_done;
+  Progress progress(uint64_t(s.width) * s.height * (target > first_sample ? target - first_sample : 0), s.progress);
   std::atomic<uint64_t> total_rays{0};
-
   const int tiles_x = (s.width + kTile - 1) / kTile, tiles_y = (s.height + kTile - 1) / kTile;
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& range) {
-    uint64_t rays = 0;
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
-      const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
-      const int x1 = std::min(x0 + kTile, s.width), y1 = std::min(y0 + kTile, s.height);
-      for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) {
-          const uint64_t pixel = uint64_t(y) * s.width + x;
-          Vec3f sum(0.f);
-          FirstHit aov_sum;
-          const bool want_aovs = !s.aovs.empty();
-          for (int i = 0; i < s.spp; ++i) {
-            Rng rng(s.seed, pixel, uint64_t(i));
-            // Box filter: a uniform position inside the pixel.
-            float fx = x + rng.uniform(), fy = y + rng.uniform();
-            FirstHit first;
-            Vec3f L = tracer.radiance(camera_rays.generate(fx, fy), rng, want_aovs ? &first : nullptr, &rays);
-            sum += L;
-            if (want_aovs && first.hit) {
-              aov_sum.normal += first.normal;
-              aov_sum.geometric_normal += first.geometric_normal;
-              aov_sum.tangent += first.tangent;
-              aov_sum.bitangent += first.bitangent;
-              aov_sum.albedo += first.albedo;
-              aov_sum.uv = aov_sum.uv + first.uv;
-              aov_sum.depth += first.depth;
-            }
-          }
-          const float inv = 1.f / float(s.spp);
-          for (int c = 0; c < 3; ++c) film.radiance.at(x, y, c) = sum[c] * inv;
-          for (size_t a = 0; a < s.aovs.size(); ++a) {
-            Image& img = film.aovs[a];
-            Vec3f v;
-            switch (s.aovs[a]) {
-              case Aov::Normal: v = aov_sum.normal * inv; break;
-              case Aov::GeometricNormal: v = aov_sum.geometric_normal * inv; break;
-              case Aov::Tangent: v = aov_sum.tangent * inv; break;
-              case Aov::Bitangent: v = aov_sum.bitangent * inv; break;
-              case Aov::Albedo: v = aov_sum.albedo * inv; break;
-              case Aov::Uv: v = {aov_sum.uv.x * inv, aov_sum.uv.y * inv, 0}; break;
-              case Aov::Depth: v = Vec3f(aov_sum.depth * inv); break;
-            }
-            for (int c = 0; c < img.channels; ++c) img.at(x, y, c) = v[c];
-          }
-        }
-      progress.add(uint64_t(x1 - x0) * (y1 - y0) * s.spp);
+  auto last_checkpoint = clock::now();
+
+  // One sample per pixel per pass: the granularity at which a render can stop or checkpoint.
+  while (acc.samples_done < target) {
+    if (control.cancel && control.cancel->load()) break;
+    const uint32_t pass = acc.samples_done;
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& range) {
+      uint64_t rays = 0;
+      for (int tile = range.begin(); tile != range.end(); ++tile) {
+        render_tile(tracer, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
+        const int tx = tile % tiles_x, ty = tile / tiles_x;
+        progress.add(uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
+      }
+      total_rays += rays;
+    });
+    acc.samples_done = pass + 1;
+    if (!control.checkpoint_path.empty() && control.checkpoint_every > 0 &&
+        std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= control.checkpoint_every) {
+      save_checkpoint(control.checkpoint_path, acc);
+      last_checkpoint = clock::now();
     }
-    total_rays += rays;
-  });
+  }
   progress.finish();
+  const bool complete = acc.samples_done >= target;
+  if (!complete && !control.checkpoint_path.empty()) save_checkpoint(control.checkpoint_path, acc);
   if (stats) {
-    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    stats->samples = uint64_t(s.width) * s.height * s.spp;
+    stats->seconds = std::chrono::duration<double>(clock::now() - start).count();
+    stats->samples = uint64_t(s.width) * s.height * (acc.samples_done - first_sample);
     stats->rays = total_rays.load();
   }
-  return film;
+  return complete;
+}
+
+Film render(const Scene& scene, const Camera& camera, const RenderSettings& s, RenderStats* stats) {
+  Accumulation acc(s.width, s.height, s.aovs, render_settings_hash(scene, camera, s));
+  render_progressive(scene, camera, s, acc, RenderControl{}, stats);
+  return acc.to_film();
 }
 
 }  // namespace relief

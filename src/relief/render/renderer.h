@@ -3,8 +3,11 @@
 // for any thread count.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <string>
 
+#include "relief/render/accumulation.h"
 #include "relief/render/film.h"
 #include "relief/render/path_tracer.h"
 #include "relief/scene/scene.h"
@@ -27,6 +30,24 @@ struct RenderStats {
   uint64_t rays = 0;  // every ray traced: camera, bounce and shadow rays
 };
 
+// Renders the whole image in one go.
 Film render(const Scene& scene, const Camera& camera, const RenderSettings& settings, RenderStats* stats = nullptr);
+
+// Interruption and checkpoints for render_progressive.
+struct RenderControl {
+  const std::atomic<bool>* cancel = nullptr;  // when set (e.g. by SIGINT), stop after the pass in flight
+  std::string checkpoint_path;                // non-empty: save the accumulation here...
+  double checkpoint_every = 0;                // ...every this many seconds (0: only when stopping early)
+};
+
+// A hash of everything that decides the pixels (scene summary, camera, size, seed, depth, options,
+// AOVs; not spp, so a checkpoint can be continued to more samples).
+uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const RenderSettings& settings);
+
+// Renders in passes of one sample per pixel, continuing `acc` (fresh, or loaded from a checkpoint
+// made with the same settings hash) until it has settings.spp samples or control.cancel is set.
+// Returns true when the render completed.
+bool render_progressive(const Scene& scene, const Camera& camera, const RenderSettings& settings, Accumulation& acc,
+                        const RenderControl& control, RenderStats* stats = nullptr);
 
 }  // namespace relief

@@ -1,0 +1,34 @@
+// Accumulation: the running per-pixel sums of a render (radiance and AOVs) and how many samples
+// each pixel has, so a render can stop between passes, be saved as a checkpoint and resumed.
+// Samples are added to a pixel's sums in sample order, whatever the pass boundaries, so a resumed
+// render performs exactly the same float additions as an uninterrupted one: bit-identical.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "relief/render/film.h"
+
+namespace relief {
+
+struct Accumulation {
+  int width = 0, height = 0;
+  std::vector<Aov> aov_kinds;
+  uint32_t samples_done = 0;      // every pixel has this many samples
+  uint64_t settings_hash = 0;     // of everything that decides the image (see render_settings_hash)
+  std::vector<float> radiance;    // 3 floats per pixel: sums
+  std::vector<std::vector<float>> aovs;  // per AOV: aov_channels floats per pixel: sums
+
+  Accumulation() = default;
+  Accumulation(int w, int h, const std::vector<Aov>& kinds, uint64_t hash);
+  // The averages so far (samples_done must be > 0).
+  Film to_film() const;
+};
+
+// Writes atomically (temporary file, then rename). Throws relief::Error on failure.
+void save_checkpoint(const std::string& path, const Accumulation& acc);
+// Throws relief::Error("FILE: problem") if the file is missing, corrupt or truncated.
+Accumulation load_checkpoint(const std::string& path);
+
+}  // namespace relief
