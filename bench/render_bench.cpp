@@ -39,6 +39,9 @@
 #include "relief/render/renderer.h"
 #include "relief/render/surface_hit.h"
 #include "relief/scene/demo_scene.h"
+#include "relief/scene/mesh_shapes.h"
+
+#include <CLI/CLI.hpp>
 
 namespace {
 
@@ -48,62 +51,54 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   int width = 512, height = 512, spp = 16, depth = 5, threads = 0, reps = 3, ray_spp = 4;
   uint64_t seed = 0;
+  std::string scene = "demo";
 };
 
-[[noreturn]] void usage(const char* argv0) {
-  std::fprintf(stderr,
-               "usage: %s [--width W] [--height H] [--spp N] [--depth N] [--threads N] [--reps N] "
-               "[--ray-spp N] [--seed N]\n"
-               "  (or env RELIEF_BENCH_WIDTH, _HEIGHT, _SPP, _DEPTH, _THREADS, _REPS, _RAY_SPP, _SEED)\n",
-               argv0);
-  std::exit(2);
-}
-
-long parse_long(const char* name, const char* s, const char* argv0) {
-  char* end = nullptr;
-  long v = std::strtol(s, &end, 10);
-  if (!*s || *end || v < 0) {
-    std::fprintf(stderr, "%s: bad value '%s'\n", name, s);
-    usage(argv0);
-  }
-  return v;
+// A unit sphere with the demo's wave normal map under the default sky: the scene of the project's
+// comparison bar (Cycles renders a 512x512, 64 spp, depth-5 normal-mapped sphere at 3.3-4.5 M samples/s).
+Scene make_sphere_scene() {
+  Scene s;
+  s.source = "normal-mapped sphere";
+  Texture t;
+  t.name = "procedural waves";
+  t.image = normal_map_from_height(512, height_waves, 1.f);
+  s.textures.push_back(std::move(t));
+  Material m;
+  m.name = "wavy plastic";
+  m.base_color = {0.8f, 0.3f, 0.2f};
+  m.metallic = 0;
+  m.roughness = 0.4f;
+  m.normal_texture.texture = 0;
+  s.materials.push_back(m);
+  s.meshes.push_back(make_uv_sphere({0, 0, 0}, 1.f, 128, 64));
+  s.environment.kind = Environment::Kind::DefaultSky;
+  Camera cam;
+  cam.name = "front";
+  cam.yfov = 40.f * kPi / 180.f;
+  cam.camera_to_world = Mat4::look_at({0, 0, 3.5f}, {0, 0, 0}, {0, 1, 0});
+  s.cameras.push_back(cam);
+  return s;
 }
 
 Options parse_options(int argc, char** argv) {
   Options o;
-  struct Field {
-    const char* flag;
-    const char* env;
-    long* dst;
-  };
   long width = o.width, height = o.height, spp = o.spp, depth = o.depth, threads = o.threads, reps = o.reps,
        ray_spp = o.ray_spp, seed = 0;
-  Field fields[] = {{"--width", "RELIEF_BENCH_WIDTH", &width},       {"--height", "RELIEF_BENCH_HEIGHT", &height},
-                    {"--spp", "RELIEF_BENCH_SPP", &spp},             {"--depth", "RELIEF_BENCH_DEPTH", &depth},
-                    {"--threads", "RELIEF_BENCH_THREADS", &threads}, {"--reps", "RELIEF_BENCH_REPS", &reps},
-                    {"--ray-spp", "RELIEF_BENCH_RAY_SPP", &ray_spp}, {"--seed", "RELIEF_BENCH_SEED", &seed}};
-  for (auto& f : fields)
-    if (const char* e = std::getenv(f.env); e && *e) *f.dst = parse_long(f.env, e, argv[0]);
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "-h" || a == "--help") usage(argv[0]);
-    bool found = false;
-    for (auto& f : fields) {
-      const std::string flag = f.flag;
-      if (a == flag) {
-        if (i + 1 >= argc) usage(argv[0]);
-        *f.dst = parse_long(f.flag, argv[++i], argv[0]);
-        found = true;
-      } else if (a.rfind(flag + "=", 0) == 0) {
-        *f.dst = parse_long(f.flag, a.c_str() + flag.size() + 1, argv[0]);
-        found = true;
-      }
-      if (found) break;
-    }
-    if (!found) {
-      std::fprintf(stderr, "unknown argument '%s'\n", argv[i]);
-      usage(argv[0]);
-    }
+  CLI::App app{"relief_bench: render throughput next to raw Embree rates on the same scene"};
+  app.add_option("--scene", o.scene, "demo (the built-in demo) or sphere (a normal-mapped sphere)")
+      ->check(CLI::IsMember({"demo", "sphere"}))->envname("RELIEF_BENCH_SCENE")->capture_default_str();
+  app.add_option("--width", width)->envname("RELIEF_BENCH_WIDTH")->capture_default_str();
+  app.add_option("--height", height)->envname("RELIEF_BENCH_HEIGHT")->capture_default_str();
+  app.add_option("--spp", spp)->envname("RELIEF_BENCH_SPP")->capture_default_str();
+  app.add_option("--depth", depth, "max path depth")->envname("RELIEF_BENCH_DEPTH")->capture_default_str();
+  app.add_option("--threads", threads, "0 = all cores")->envname("RELIEF_BENCH_THREADS")->capture_default_str();
+  app.add_option("--reps", reps, "repetitions per timed part")->envname("RELIEF_BENCH_REPS")->capture_default_str();
+  app.add_option("--ray-spp", ray_spp, "camera rays per pixel for the Embree passes")->envname("RELIEF_BENCH_RAY_SPP")->capture_default_str();
+  app.add_option("--seed", seed)->envname("RELIEF_BENCH_SEED")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
   }
   o.width = int(std::max(1L, width));
   o.height = int(std::max(1L, height));
@@ -176,14 +171,14 @@ int main(int argc, char** argv) {
   const int threads = opt.threads > 0 ? opt.threads : tbb::this_task_arena::max_concurrency();
 
   auto t_scene = Clock::now();
-  const Scene scene = make_demo_scene();
+  const Scene scene = opt.scene == "sphere" ? make_sphere_scene() : make_demo_scene();
   const double scene_seconds = seconds_since(t_scene);
   const Camera& camera = scene.cameras.at(0);
   size_t triangles = 0;
   for (const Mesh& m : scene.meshes) triangles += m.triangle_count();
 
-  std::printf("relief_bench: demo scene (%zu meshes, %zu triangles; built in %.3f s), camera '%s'\n",
-              scene.meshes.size(), triangles, scene_seconds, camera.name.c_str());
+  std::printf("relief_bench: %s scene (%zu meshes, %zu triangles; built in %.3f s), camera '%s'\n",
+              opt.scene.c_str(), scene.meshes.size(), triangles, scene_seconds, camera.name.c_str());
   std::printf("image %dx%d, %d spp, max depth %d, %d thread(s), %d repetition(s) per timed part, seed %llu\n",
               opt.width, opt.height, opt.spp, opt.depth, threads, opt.reps, (unsigned long long)opt.seed);
   std::printf("times: best of the repetitions (median in brackets); rates use the best time; the Embree\n"
