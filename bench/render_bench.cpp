@@ -40,6 +40,7 @@
 #include "relief/render/surface_hit.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
+#include "mikktspace_bench.h"
 
 #include <CLI/CLI.hpp>
 
@@ -52,6 +53,7 @@ struct Options {
   int width = 512, height = 512, spp = 16, depth = 5, threads = 0, reps = 3, ray_spp = 4;
   uint64_t seed = 0;
   std::string scene = "demo";
+  std::string part = "all";
 };
 
 // A unit sphere with the demo's wave normal map under the default sky: the scene of the project's
@@ -95,6 +97,9 @@ Options parse_options(int argc, char** argv) {
   app.add_option("--reps", reps, "repetitions per timed part")->envname("RELIEF_BENCH_REPS")->capture_default_str();
   app.add_option("--ray-spp", ray_spp, "camera rays per pixel for the Embree passes")->envname("RELIEF_BENCH_RAY_SPP")->capture_default_str();
   app.add_option("--seed", seed)->envname("RELIEF_BENCH_SEED")->capture_default_str();
+  app.add_option("--part", o.part, "render, mikktspace or all")
+      ->check(CLI::IsMember({"render", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-size/--mikk-reps/--mikk-threads belong to the MikkTSpace part
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -163,8 +168,21 @@ void rule() {
 
 }  // namespace
 
+int run_render_bench(const Options& opt);
+
 int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
+  int rc = 0;
+  if (opt.part != "mikktspace") rc = run_render_bench(opt);
+  if (opt.part != "render") {
+    std::printf("\n");
+    std::fflush(stdout);
+    run_mikktspace_bench(argc, argv);
+  }
+  return rc;
+}
+
+int run_render_bench(const Options& opt) {
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);

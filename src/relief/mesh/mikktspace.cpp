@@ -8,10 +8,11 @@
 //  1. Triangle list. Faces are split into triangles in face order; a quad is split along its shorter uv
 //     diagonal (ties: shorter position diagonal, then 0-2), triangles (0,1,2),(0,2,3) or (0,1,3),(1,2,3).
 //  2. Weld. Corners with equal position, normal and uv (C float ==) share one "representative" corner. Which
-//     corner represents a class only matters through the sign of zero (-0 == +0), but to be exact we pick the
-//     same one as the reference: its 2048-cell grid along the longest bounding box axis, then a recursive
-//     median-of-box split inside each cell with its exact swap sequence, and in each leaf the first entry of
-//     the class. Cells are independent, so they run in parallel.
+//     corner represents a class only matters through the sign of zero (-0 == +0). A hash table per grid cell
+//     finds the classes; only in a cell where some class mixes -0 and +0 we pick, to be exact, the same
+//     representative as the reference: its 2048-cell grid along the longest bounding box axis, then a recursive median-of-box
+//     split inside each cell with its exact swap sequence, and in each leaf the first entry of the class.
+//     Cells are independent, so they run in parallel.
 //  3. Triangles whose welded corners have two equal positions are "degenerate" and are left out; the good ones
 //     keep their order. Per good triangle: the first order derivatives of eq. 18/19 of the thesis, sign from the
 //     uv winding, magnitudes; a triangle with zero uv area or a zero derivative is "group with anything".
@@ -37,11 +38,18 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <numbers>
 #include <string>
+#include <type_traits>
+#include <utility>
+
+#include <sys/mman.h>
 
 #include "relief/error.h"
 
@@ -102,6 +110,59 @@ TSpace average_tspace(const TSpace& a, const TSpace& b) {
   return r;
 }
 
+// Uninitialised, trivially copyable scratch array. Large ones ask for transparent huge pages: the phases
+// below touch a few hundred bytes per triangle of fresh memory, and page faults are a visible part of the
+// run time otherwise. Pages never touched cost nothing, so capacities can be generous.
+template <class T>
+class Buffer {
+  static_assert(std::is_trivially_copyable_v<T>);
+
+ public:
+  Buffer() = default;
+  explicit Buffer(size_t n) { allocate(n); }
+  Buffer(Buffer&& o) noexcept : p_(std::exchange(o.p_, nullptr)), n_(std::exchange(o.n_, 0)) {}
+  Buffer& operator=(Buffer&& o) noexcept {
+    if (this != &o) {
+      std::free(p_);
+      p_ = std::exchange(o.p_, nullptr);
+      n_ = std::exchange(o.n_, 0);
+    }
+    return *this;
+  }
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  ~Buffer() { std::free(p_); }
+
+  void allocate(size_t n) {
+    std::free(p_);
+    p_ = nullptr;
+    n_ = n;
+    if (n == 0) return;
+    size_t bytes = n * sizeof(T);
+    constexpr size_t kHuge = size_t(2) << 20;
+    if (bytes >= 2 * kHuge) {
+      bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+      p_ = static_cast<T*>(std::aligned_alloc(kHuge, bytes));
+#ifdef MADV_HUGEPAGE
+      if (p_) madvise(p_, bytes, MADV_HUGEPAGE);
+#endif
+    } else {
+      p_ = static_cast<T*>(std::malloc(bytes));
+    }
+    if (!p_) throw std::bad_alloc();
+  }
+  T* data() { return p_; }
+  const T* data() const { return p_; }
+  size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  T& operator[](size_t i) { return p_[i]; }
+  const T& operator[](size_t i) const { return p_[i]; }
+
+ private:
+  T* p_ = nullptr;
+  size_t n_ = 0;
+};
+
 template <class F>
 void parallel_range(size_t n, size_t grain, F&& body) {
   if (n == 0) return;
@@ -111,6 +172,11 @@ void parallel_range(size_t n, size_t grain, F&& body) {
   }
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
                     [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+}
+
+template <class T>
+void fill_parallel(Buffer<T>& b, T value) {
+  parallel_range(b.size(), 1 << 16, [&](size_t lo, size_t hi) { std::fill(b.data() + lo, b.data() + hi, value); });
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -214,15 +280,50 @@ void weld_cell_entries(const WeldContext& ctx, WeldEntry* e, int count, std::vec
   }
 }
 
-void weld(const MikkTSpaceInput& mesh, std::vector<uint32_t>& rep) {
+// Bitwise identical attributes (stronger than same_corner, which lets -0 and +0 match).
+inline bool identical_corner(const MikkTSpaceInput& m, uint32_t a, uint32_t b) {
+  return std::memcmp(&m.positions[a], &m.positions[b], sizeof(Vec3f)) == 0 &&
+         std::memcmp(&m.normals[a], &m.normals[b], sizeof(Vec3f)) == 0 &&
+         std::memcmp(&m.texcoords[a], &m.texcoords[b], sizeof(Vec2f)) == 0;
+}
+
+// Hash of a corner, consistent with same_corner(): -0 hashes like +0 (NaN never matches anyway).
+inline uint32_t float_key(float v) { return v == 0.0f ? 0u : std::bit_cast<uint32_t>(v); }
+inline size_t corner_hash(const MikkTSpaceInput& mesh, uint32_t c) {
+  const Vec3f p = mesh.positions[c], n = mesh.normals[c];
+  const Vec2f t = mesh.texcoords[c];
+  const uint32_t w[8] = {float_key(p.x), float_key(p.y), float_key(p.z), float_key(n.x),
+                         float_key(n.y), float_key(n.z), float_key(t.x), float_key(t.y)};
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (uint32_t v : w) h = (h ^ v) * 0xFF51AFD7ED558CCDull;
+  return static_cast<size_t>(h ^ (h >> 29));
+}
+
+void weld(const MikkTSpaceInput& mesh, Buffer<uint32_t>& rep) {
   const size_t n = rep.size();
-  // Bounding box over the triangle list, strict comparisons as in the reference.
-  Vec3f mn = mesh.positions[rep[0]], mx = mn;
-  for (size_t i = 1; i < n; ++i) {
-    const Vec3f p = mesh.positions[rep[i]];
-    if (mn.x > p.x) mn.x = p.x; else if (mx.x < p.x) mx.x = p.x;
-    if (mn.y > p.y) mn.y = p.y; else if (mx.y < p.y) mx.y = p.y;
-    if (mn.z > p.z) mn.z = p.z; else if (mx.z < p.z) mx.z = p.z;
+  // Fixed chunks of the triangle list, so that the parallel passes below give the sequential result.
+  const size_t chunks = std::min<size_t>(64, (n + 4095) / 4096);
+  auto chunk_begin = [&](size_t c) { return n * c / chunks; };
+  // Bounding box over the triangle list, strict comparisons as in the reference. Chunk boxes merged in any
+  // order differ from the sequential one at most in the sign of a zero bound, which changes no cell below.
+  std::vector<Vec3f> chunk_lo(chunks), chunk_hi(chunks);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    Vec3f mn = mesh.positions[rep[chunk_begin(c)]], mx = mn;
+    for (size_t i = chunk_begin(c) + 1; i < chunk_begin(c + 1); ++i) {
+      const Vec3f p = mesh.positions[rep[i]];
+      if (mn.x > p.x) mn.x = p.x; else if (mx.x < p.x) mx.x = p.x;
+      if (mn.y > p.y) mn.y = p.y; else if (mx.y < p.y) mx.y = p.y;
+      if (mn.z > p.z) mn.z = p.z; else if (mx.z < p.z) mx.z = p.z;
+    }
+    chunk_lo[c] = mn;
+    chunk_hi[c] = mx;
+  });
+  Vec3f mn = chunk_lo[0], mx = chunk_hi[0];
+  for (size_t c = 1; c < chunks; ++c) {
+    for (int a = 0; a < 3; ++a) {
+      if (mn[a] > chunk_lo[c][a]) mn[a] = chunk_lo[c][a];
+      if (mx[a] < chunk_hi[c][a]) mx[a] = chunk_hi[c][a];
+    }
   }
   const Vec3f dim = sub3(mx, mn);
   int axis = 0;
@@ -236,29 +337,67 @@ void weld(const MikkTSpaceInput& mesh, std::vector<uint32_t>& rep) {
     lo = mn.z;
     hi = mx.z;
   }
+  auto cell_of = [&](size_t i) { return weld_cell(lo, hi, mesh.positions[rep[i]][axis]); };
 
-  std::vector<uint16_t> cell(n);
-  parallel_range(n, 1 << 14, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) cell[i] = static_cast<uint16_t>(weld_cell(lo, hi, mesh.positions[rep[i]][axis]));
+  // Counting sort of the slots into cells; slots enter their cell in triangle list order (per chunk counts,
+  // so chunk c writes after chunks 0..c-1 in every cell).
+  std::vector<uint32_t> counts(chunks * kWeldCells, 0);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* cnt = &counts[c * kWeldCells];
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) ++cnt[cell_of(i)];
   });
   std::vector<uint32_t> start(kWeldCells + 1, 0);
-  for (size_t i = 0; i < n; ++i) ++start[cell[i] + 1];
-  for (int k = 0; k < kWeldCells; ++k) start[k + 1] += start[k];
-  // Slots enter their cell in triangle list order.
-  std::vector<uint32_t> table(n);
-  {
-    std::vector<uint32_t> cursor(start.begin(), start.end() - 1);
-    for (size_t i = 0; i < n; ++i) table[cursor[cell[i]]++] = static_cast<uint32_t>(i);
+  uint32_t sum = 0;
+  for (int k = 0; k < kWeldCells; ++k) {
+    start[k] = sum;
+    for (size_t c = 0; c < chunks; ++c) sum += std::exchange(counts[c * kWeldCells + k], sum);
   }
-  std::vector<uint16_t>().swap(cell);
+  start[kWeldCells] = sum;
+  Buffer<uint32_t> table(n);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t c) {
+    uint32_t* cursor = &counts[c * kWeldCells];
+    for (size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) table[cursor[cell_of(i)]++] = static_cast<uint32_t>(i);
+  });
 
+  // Which corner represents a class matters only through the sign of zero: members of a class compare equal,
+  // so unless a class mixes -0 and +0 its members are bitwise identical and any representative gives the same
+  // result. So each cell is first welded with a hash table (first entry of a class represents it); only a
+  // cell with a class that mixes signs of zero is redone with the reference's box splits.
   const WeldContext ctx{&mesh, rep.data()};
   tbb::parallel_for(tbb::blocked_range<int>(0, kWeldCells, 8), [&](const tbb::blocked_range<int>& r) {
     std::vector<WeldEntry> entries;
     std::vector<std::pair<int, int>> stack;
+    std::vector<uint32_t> hash_table, found;
     for (int k = r.begin(); k < r.end(); ++k) {
       const uint32_t b = start[k], e = start[k + 1];
       if (e - b < 2) continue;
+      size_t size = 16;
+      while (size < 2 * size_t(e - b)) size *= 2;
+      const size_t mask = size - 1;
+      hash_table.assign(size, UINT32_MAX);
+      found.resize(e - b);
+      bool mixed = false;
+      for (uint32_t j = b; j < e; ++j) {
+        const uint32_t corner = rep[table[j]];
+        size_t h = corner_hash(mesh, corner) & mask;
+        for (;; h = (h + 1) & mask) {
+          const uint32_t other = hash_table[h];
+          if (other == UINT32_MAX) {
+            hash_table[h] = corner;
+            found[j - b] = corner;
+            break;
+          }
+          if (same_corner(mesh, corner, other)) {
+            found[j - b] = other;
+            mixed = mixed || !identical_corner(mesh, corner, other);
+            break;
+          }
+        }
+      }
+      if (!mixed) {
+        for (uint32_t j = b; j < e; ++j) rep[table[j]] = found[j - b];
+        continue;
+      }
       entries.resize(e - b);
       for (uint32_t j = b; j < e; ++j) {
         const uint32_t slot = table[j];
@@ -269,6 +408,10 @@ void weld(const MikkTSpaceInput& mesh, std::vector<uint32_t>& rep) {
     }
   });
 }
+
+// Corner order of the triangles a face is split into (phase 1): a triangle, or one half of a quad split
+// along 0-2 or 1-3.
+constexpr uint8_t kPatterns[5][3] = {{0, 1, 2}, {0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}};
 
 // ---------------------------------------------------------------------------------------------------------
 // Phase 6 helpers: the tangent space of a set of triangles around one welded vertex.
@@ -289,11 +432,11 @@ struct GroupScratch {
 struct Mesh {
   const MikkTSpaceInput* in = nullptr;
   // Good triangles, in the reference's order (input order, degenerate ones removed).
-  std::vector<uint32_t> g_rep;     // 3 per triangle: representative corner of each corner
-  std::vector<uint32_t> g_corner;  // 3 per triangle: original corner id
-  std::vector<uint32_t> g_face;
-  std::vector<uint8_t> g_flags;
-  std::vector<TSpace> g_deriv;  // per triangle: os, ot (signed, normalised) and their magnitudes
+  Buffer<uint32_t> g_rep;     // 3 per triangle: representative corner of each corner
+  Buffer<uint32_t> g_face;    // face of the triangle
+  Buffer<uint8_t> g_pattern;  // which corners of the face (kPatterns)
+  Buffer<uint8_t> g_flags;
+  Buffer<TSpace> g_deriv;  // per triangle: os, ot (signed, normalised) and their magnitudes
 };
 
 // Angle weighted average over `subset` (indices into scratch.members, ascending triangle order), as in the
@@ -388,8 +531,8 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
 
   // ---- validation and the triangle list (phase 1)
   const size_t nfaces = in.face_sizes.size();
-  std::vector<uint32_t> face_first(nfaces);
-  std::vector<uint32_t> face_tri(nfaces + 1);
+  Buffer<uint32_t> face_first(nfaces + 1);  // first corner of each face
+  Buffer<uint32_t> face_tri(nfaces + 1);    // first triangle of each face
   uint64_t ncorners64 = 0, ntri64 = 0;
   for (size_t f = 0; f < nfaces; ++f) {
     const unsigned s = in.face_sizes[f];
@@ -400,106 +543,126 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
     face_tri[f] = static_cast<uint32_t>(ntri64);
     ncorners64 += s;
     ntri64 += s == 3 ? 1 : 2;
-    if (ncorners64 >= (uint64_t(1) << 31)) throw Error("MikkTSpace: mesh has too many corners");
+    if (ncorners64 >= (uint64_t(1) << 30)) throw Error("MikkTSpace: mesh has too many corners");
   }
-  face_tri[nfaces] = static_cast<uint32_t>(ntri64);
   if (in.positions.size() != ncorners64 || in.normals.size() != ncorners64 || in.texcoords.size() != ncorners64)
     throw Error("MikkTSpace: face sizes add up to " + std::to_string(ncorners64) + " corners but there are " +
                 std::to_string(in.positions.size()) + " positions, " + std::to_string(in.normals.size()) +
                 " normals and " + std::to_string(in.texcoords.size()) + " texture coordinates");
   const uint32_t ncorners = static_cast<uint32_t>(ncorners64);
   const uint32_t ntri = static_cast<uint32_t>(ntri64);
+  face_first[nfaces] = ncorners;
+  face_tri[nfaces] = ntri;
 
   // The reference's initial space: tangent (1,0,0), orientation false (sign -1).
-  std::vector<CornerTangent> out(ncorners, CornerTangent{Vec3f(1, 0, 0), -1.0f});
+  // The result is large and freshly allocated: ask for huge pages before the first touch (see Buffer).
+  std::vector<CornerTangent> out;
+  out.reserve(ncorners);
+#ifdef MADV_HUGEPAGE
+  if (ncorners * sizeof(CornerTangent) >= (size_t(8) << 20)) {
+    const uintptr_t lo = (reinterpret_cast<uintptr_t>(out.data()) + (size_t(2) << 20) - 1) & ~((uintptr_t(2) << 20) - 1);
+    const uintptr_t hi = (reinterpret_cast<uintptr_t>(out.data() + ncorners)) & ~((uintptr_t(2) << 20) - 1);
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  }
+#endif
+  out.resize(ncorners, CornerTangent{Vec3f(1, 0, 0), -1.0f});
   if (ntri == 0) return out;
 
   const auto& P = in.positions;
   const auto& T = in.texcoords;
-  // Per triangle list slot: the original corner id (later: the representative corner).
-  std::vector<uint32_t> tri_corner(3 * size_t(ntri));
+  // Per triangle list slot: the original corner id, replaced by the representative corner in the weld.
+  Buffer<uint32_t> rep(3 * size_t(ntri));
+  Buffer<uint32_t> tri_face(ntri);
+  Buffer<uint8_t> tri_pattern(ntri);
   parallel_range(nfaces, 1 << 13, [&](size_t b, size_t e) {
     for (size_t f = b; f < e; ++f) {
-      const uint32_t c = face_first[f];
-      uint32_t* dst = &tri_corner[3 * size_t(face_tri[f])];
+      const uint32_t c = face_first[f], t = face_tri[f];
+      tri_face[t] = static_cast<uint32_t>(f);
       if (in.face_sizes[f] == 3) {
-        dst[0] = c; dst[1] = c + 1; dst[2] = c + 2;
-        continue;
-      }
-      // Quad: split along the shorter uv diagonal; uv is taken as (u, v, 1) like the reference does.
-      auto uv_dist = [&](uint32_t a, uint32_t b2) {
-        const Vec3f d = sub3(Vec3f(T[b2].x, T[b2].y, 1.0f), Vec3f(T[a].x, T[a].y, 1.0f));
-        return sq_len3(d);
-      };
-      const float uv02 = uv_dist(c, c + 2), uv13 = uv_dist(c + 1, c + 3);
-      bool diag02;
-      if (uv02 < uv13)
-        diag02 = true;
-      else if (uv13 < uv02)
-        diag02 = false;
-      else
-        diag02 = !(sq_len3(sub3(P[c + 3], P[c + 1])) < sq_len3(sub3(P[c + 2], P[c])));
-      if (diag02) {
-        dst[0] = c; dst[1] = c + 1; dst[2] = c + 2;
-        dst[3] = c; dst[4] = c + 2; dst[5] = c + 3;
+        tri_pattern[t] = 0;
       } else {
-        dst[0] = c; dst[1] = c + 1; dst[2] = c + 3;
-        dst[3] = c + 1; dst[4] = c + 2; dst[5] = c + 3;
+        // Quad: split along the shorter uv diagonal; uv is taken as (u, v, 1) like the reference does. Ties
+        // go to the shorter position diagonal, then to 0-2.
+        auto uv_dist = [&](uint32_t a, uint32_t b2) {
+          return sq_len3(sub3(Vec3f(T[b2].x, T[b2].y, 1.0f), Vec3f(T[a].x, T[a].y, 1.0f)));
+        };
+        const float uv02 = uv_dist(c, c + 2), uv13 = uv_dist(c + 1, c + 3);
+        bool diag02;
+        if (uv02 < uv13)
+          diag02 = true;
+        else if (uv13 < uv02)
+          diag02 = false;
+        else
+          diag02 = !(sq_len3(sub3(P[c + 3], P[c + 1])) < sq_len3(sub3(P[c + 2], P[c])));
+        tri_face[t + 1] = static_cast<uint32_t>(f);
+        tri_pattern[t] = diag02 ? 1 : 3;
+        tri_pattern[t + 1] = diag02 ? 2 : 4;
+        for (int k = 0; k < 3; ++k) rep[3 * size_t(t + 1) + k] = c + kPatterns[tri_pattern[t + 1]][k];
       }
+      for (int k = 0; k < 3; ++k) rep[3 * size_t(t) + k] = c + kPatterns[tri_pattern[t]][k];
     }
   });
-  std::vector<uint32_t> tri_face(ntri);
-  parallel_range(nfaces, 1 << 13, [&](size_t b, size_t e) {
-    for (size_t f = b; f < e; ++f)
-      for (uint32_t t = face_tri[f]; t < face_tri[f + 1]; ++t) tri_face[t] = static_cast<uint32_t>(f);
-  });
+  auto slot_corner = [&](const Buffer<uint32_t>& face, const Buffer<uint8_t>& pattern, size_t tri, int k) {
+    return face_first[face[tri]] + kPatterns[pattern[tri]][k];
+  };
   lap(&MikkTSpacePhaseTimes::setup);
 
   // ---- weld (phase 2)
-  std::vector<uint32_t> rep = tri_corner;
   weld(in, rep);
   lap(&MikkTSpacePhaseTimes::weld);
 
   // ---- degenerate triangles and per-triangle attributes (phase 3)
-  std::vector<uint8_t> tri_flags(ntri, 0);
+  Buffer<uint8_t> tri_flags(ntri);
   parallel_range(ntri, 1 << 14, [&](size_t b, size_t e) {
     for (size_t t = b; t < e; ++t) {
       const Vec3f p0 = P[rep[3 * t]], p1 = P[rep[3 * t + 1]], p2 = P[rep[3 * t + 2]];
-      if (same3(p0, p1) || same3(p0, p2) || same3(p1, p2)) tri_flags[t] = kDegenerate;
+      tri_flags[t] = (same3(p0, p1) || same3(p0, p2) || same3(p1, p2)) ? kDegenerate : 0;
     }
   });
+  size_t ndegen = 0;
+  for (uint32_t t = 0; t < ntri; ++t) ndegen += tri_flags[t] & kDegenerate;
   // Quads with exactly one degenerate triangle get their fourth corner filled at the end.
-  size_t ndegen_quad_one = 0;
-  for (size_t f = 0; f < nfaces; ++f) {
-    if (in.face_sizes[f] != 4) continue;
-    const uint32_t t = face_tri[f];
-    if (((tri_flags[t] ^ tri_flags[t + 1]) & kDegenerate) != 0) {
-      tri_flags[t] |= kQuadOneDegenerate;
-      tri_flags[t + 1] |= kQuadOneDegenerate;
-      ++ndegen_quad_one;
+  size_t nquad_one = 0;
+  if (ndegen > 0)
+    for (size_t f = 0; f < nfaces; ++f) {
+      if (in.face_sizes[f] != 4) continue;
+      const uint32_t t = face_tri[f];
+      if (((tri_flags[t] ^ tri_flags[t + 1]) & kDegenerate) != 0) {
+        tri_flags[t] |= kQuadOneDegenerate;
+        tri_flags[t + 1] |= kQuadOneDegenerate;
+        ++nquad_one;
+      }
     }
-  }
   // Good triangles first in input order (what the reference's reordering amounts to).
-  std::vector<uint32_t> good_tris, degen_tris;
-  good_tris.reserve(ntri);
-  for (uint32_t t = 0; t < ntri; ++t) (tri_flags[t] & kDegenerate ? degen_tris : good_tris).push_back(t);
-  const uint32_t ng = static_cast<uint32_t>(good_tris.size());
-
+  const uint32_t ng = static_cast<uint32_t>(ntri - ndegen);
+  Buffer<uint32_t> good_tris, degen_tris;
   Mesh m;
   m.in = &in;
-  m.g_rep.resize(3 * size_t(ng));
-  m.g_corner.resize(3 * size_t(ng));
-  m.g_face.resize(ng);
-  m.g_flags.resize(ng);
-  m.g_deriv.resize(ng);
+  m.g_flags.allocate(ng);
+  m.g_deriv.allocate(ng);
+  if (ndegen == 0) {
+    m.g_rep = std::move(rep);
+    m.g_face = std::move(tri_face);
+    m.g_pattern = std::move(tri_pattern);
+  } else {
+    good_tris.allocate(ng);
+    degen_tris.allocate(ndegen);
+    size_t a = 0, d = 0;
+    for (uint32_t t = 0; t < ntri; ++t) (tri_flags[t] & kDegenerate ? degen_tris[d++] : good_tris[a++]) = t;
+    m.g_rep.allocate(3 * size_t(ng));
+    m.g_face.allocate(ng);
+    m.g_pattern.allocate(ng);
+    parallel_range(ng, 1 << 13, [&](size_t b, size_t e) {
+      for (size_t g = b; g < e; ++g) {
+        const uint32_t t = good_tris[g];
+        for (int k = 0; k < 3; ++k) m.g_rep[3 * g + k] = rep[3 * size_t(t) + k];
+        m.g_face[g] = tri_face[t];
+        m.g_pattern[g] = tri_pattern[t];
+      }
+    });
+  }
   parallel_range(ng, 1 << 13, [&](size_t b, size_t e) {
     for (size_t g = b; g < e; ++g) {
-      const uint32_t t = good_tris[g];
-      for (int k = 0; k < 3; ++k) {
-        m.g_rep[3 * g + k] = rep[3 * size_t(t) + k];
-        m.g_corner[3 * g + k] = tri_corner[3 * size_t(t) + k];
-      }
-      m.g_face[g] = tri_face[t];
       // First order derivatives (thesis eq. 18 and 19) from the welded corners.
       const uint32_t* r = &m.g_rep[3 * g];
       const Vec3f v1 = P[r[0]], v2 = P[r[1]], v3 = P[r[2]];
@@ -509,7 +672,8 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
       const float area2 = t21x * t31y - t21y * t31x;  // signed uv area times 2
       const Vec3f os = sub3(mul3(t31y, d1), mul3(t21y, d2));
       const Vec3f ot = add3(mul3(-t31x, d1), mul3(t21x, d2));
-      uint8_t flags = (tri_flags[t] & (kDegenerate | kQuadOneDegenerate)) | kGroupWithAny;
+      const uint8_t old = ndegen ? tri_flags[good_tris[g]] : 0;
+      uint8_t flags = (old & kQuadOneDegenerate) | kGroupWithAny;
       if (area2 > 0) flags |= kOrientPreserving;
       TSpace d{{0, 0, 0}, 0, {0, 0, 0}, 0};
       if (nonzero(area2)) {
@@ -542,49 +706,40 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
       if (((fa ^ fb) & kOrientPreserving) == 0) continue;
       const bool keep_first = (fb & kGroupWithAny) != 0 || uv_area(g) >= uv_area(g + 1);
       const size_t src = keep_first ? g : g + 1, dst = keep_first ? g + 1 : g;
-      m.g_flags[dst] = static_cast<uint8_t>((m.g_flags[dst] & ~kOrientPreserving) | (m.g_flags[src] & kOrientPreserving));
+      m.g_flags[dst] =
+          static_cast<uint8_t>((m.g_flags[dst] & ~kOrientPreserving) | (m.g_flags[src] & kOrientPreserving));
     }
   });
-  std::vector<uint32_t>().swap(tri_corner);
   lap(&MikkTSpacePhaseTimes::triangles);
 
   // ---- edge adjacency (phase 4). nbr[3g+e]: good triangle across edge e (corner e -> e+1), or -1.
-  std::vector<int32_t> nbr(3 * size_t(ng), -1);
+  const size_t nslots = 3 * size_t(ng);
+  Buffer<int32_t> nbr(nslots);
+  fill_parallel(nbr, int32_t(-1));
   {
-    struct EdgeEntry {
-      uint32_t hi;    // larger welded endpoint
-      uint32_t edge;  // 3 * triangle + edge number
-    };
-    std::vector<uint32_t> bucket(size_t(ncorners) + 1, 0);
-    for (size_t j = 0; j < 3 * size_t(ng); ++j) {
-      const size_t g = j / 3, e = j % 3;
-      const uint32_t a = m.g_rep[j], b = m.g_rep[3 * g + (e < 2 ? e + 1 : 0)];
-      ++bucket[std::min(a, b) + 1];
-    }
-    for (uint32_t v = 0; v < ncorners; ++v) bucket[v + 1] += bucket[v];
-    std::vector<EdgeEntry> edges(3 * size_t(ng));
-    {
-      std::vector<uint32_t> cursor(bucket.begin(), bucket.end() - 1);
-      for (size_t j = 0; j < 3 * size_t(ng); ++j) {
-        const size_t g = j / 3, e = j % 3;
-        const uint32_t a = m.g_rep[j], b = m.g_rep[3 * g + (e < 2 ? e + 1 : 0)];
-        edges[cursor[std::min(a, b)]++] = EdgeEntry{std::max(a, b), static_cast<uint32_t>(j)};
-      }
-    }
-    auto edge_start = [&](uint32_t j) { return m.g_rep[j]; };
-    auto edge_end = [&](uint32_t j) { return m.g_rep[j - j % 3 + (j % 3 < 2 ? j % 3 + 1 : 0)]; };
+    auto edge_end = [&](size_t j) { return m.g_rep[j % 3 < 2 ? j + 1 : j - 2]; };
+    // Stable counting sort of the edges by their smaller welded endpoint. After the scatter, end[v] is the end
+    // of bucket v and the start of bucket v + 1.
+    Buffer<uint32_t> end(ncorners);
+    fill_parallel(end, uint32_t(0));
+    for (size_t j = 0; j < nslots; ++j) ++end[std::min(m.g_rep[j], edge_end(j))];
+    uint32_t sum = 0;
+    for (uint32_t v = 0; v < ncorners; ++v) sum += std::exchange(end[v], sum);
+    Buffer<uint32_t> edges(nslots);  // edge ids 3 * triangle + edge number
+    for (size_t j = 0; j < nslots; ++j) edges[end[std::min(m.g_rep[j], edge_end(j))]++] = static_cast<uint32_t>(j);
+    // Inside a bucket the entries are in triangle order, as in the reference's (min, max, triangle) order.
+    // Each unpaired edge pairs with the first later unpaired edge of the same endpoints and opposite winding.
     parallel_range(ncorners, 1 << 14, [&](size_t vb, size_t ve) {
       for (size_t v = vb; v < ve; ++v) {
-        const uint32_t b = bucket[v], e = bucket[v + 1];
-        for (uint32_t x = b; x < e; ++x) {
-          const uint32_t ex = edges[x].edge;
+        const uint32_t b = v == 0 ? 0 : end[v - 1], e = end[v];
+        for (uint32_t x = b; x + 1 < e; ++x) {
+          const uint32_t ex = edges[x];
           if (nbr[ex] != -1) continue;
-          const uint32_t sx = edge_start(ex), tx = edge_end(ex);
+          const uint32_t sx = m.g_rep[ex], tx = edge_end(ex);
           for (uint32_t y = x + 1; y < e; ++y) {
-            if (edges[y].hi != edges[x].hi) continue;
-            const uint32_t ey = edges[y].edge;
+            const uint32_t ey = edges[y];
             if (nbr[ey] != -1) continue;
-            if (edge_start(ey) == tx && edge_end(ey) == sx) {
+            if (m.g_rep[ey] == tx && edge_end(ey) == sx) {
               nbr[ex] = static_cast<int32_t>(ey / 3);
               nbr[ey] = static_cast<int32_t>(ex / 3);
               break;
@@ -597,28 +752,26 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
   lap(&MikkTSpacePhaseTimes::neighbors);
 
   // ---- groups (phase 5), sequential depth first in the reference's order.
-  std::vector<int32_t> assigned(3 * size_t(ng), -1);
-  std::vector<uint32_t> grp_rep, grp_first;
-  std::vector<uint8_t> grp_orient;
-  std::vector<uint32_t> members;
-  members.reserve(3 * size_t(ng));
-  grp_rep.reserve(ng);
-  grp_first.reserve(ng + 1);
-  grp_orient.reserve(ng);
+  Buffer<int32_t> assigned(nslots);
+  fill_parallel(assigned, int32_t(-1));
+  // At most one group per good triangle corner; only what is used gets touched.
+  Buffer<uint32_t> grp_rep(nslots), grp_first(nslots + 1), members(nslots);
+  Buffer<uint8_t> grp_orient(nslots);
+  uint32_t ngroups = 0, nmembers = 0;
   {
     std::vector<uint32_t> stack;
     for (uint32_t f = 0; f < ng; ++f) {
       if (m.g_flags[f] & kGroupWithAny) continue;
       for (int i = 0; i < 3; ++i) {
         if (assigned[3 * size_t(f) + i] >= 0) continue;
-        const int32_t gid = static_cast<int32_t>(grp_rep.size());
+        const int32_t gid = static_cast<int32_t>(ngroups++);
         const uint32_t r = m.g_rep[3 * size_t(f) + i];
         const bool orient = (m.g_flags[f] & kOrientPreserving) != 0;
-        grp_rep.push_back(r);
-        grp_orient.push_back(orient);
-        grp_first.push_back(static_cast<uint32_t>(members.size()));
+        grp_rep[gid] = r;
+        grp_orient[gid] = orient;
+        grp_first[gid] = nmembers;
         assigned[3 * size_t(f) + i] = gid;
-        members.push_back(f);
+        members[nmembers++] = f;
         // Neighbours across the two edges at this corner; the one across edge i is visited first.
         stack.clear();
         const int32_t right = nbr[3 * size_t(f) + (i > 0 ? i - 1 : 2)], left = nbr[3 * size_t(f) + i];
@@ -637,7 +790,7 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
           if ((fl & kGroupWithAny) && as[0] < 0 && as[1] < 0 && as[2] < 0)
             fl = static_cast<uint8_t>((fl & ~kOrientPreserving) | (orient ? kOrientPreserving : 0));
           if (((fl & kOrientPreserving) != 0) != orient) continue;
-          members.push_back(t);
+          members[nmembers++] = t;
           as[k] = gid;
           const int32_t r2 = nbr[3 * size_t(t) + (k > 0 ? k - 1 : 2)], l2 = nbr[3 * size_t(t) + k];
           if (r2 >= 0) stack.push_back(static_cast<uint32_t>(r2));
@@ -645,24 +798,21 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
         }
       }
     }
-    grp_first.push_back(static_cast<uint32_t>(members.size()));
+    grp_first[ngroups] = nmembers;
   }
-  std::vector<int32_t>().swap(nbr);
-  const uint32_t ngroups = static_cast<uint32_t>(grp_rep.size());
+  nbr = Buffer<int32_t>();
   lap(&MikkTSpacePhaseTimes::groups);
 
   // ---- one tangent space per group (phase 6)
-  std::vector<TSpace> spaces(ngroups);
-  std::vector<uint8_t> split(ngroups, 0);
+  Buffer<TSpace> spaces(ngroups);
+  Buffer<uint8_t> split(ngroups);
   parallel_range(ngroups, 256, [&](size_t b, size_t e) {
     GroupScratch scratch;
     for (size_t g = b; g < e; ++g) {
       const uint32_t first = grp_first[g], count = grp_first[g + 1] - first;
       const Vec3f n = in.normals[grp_rep[g]];
-      if (!prepare_group(m, n, grp_rep[g], &members[first], count, scratch)) {
-        split[g] = 1;
-        continue;
-      }
+      split[g] = !prepare_group(m, n, grp_rep[g], &members[first], count, scratch);
+      if (split[g]) continue;
       scratch.subset.resize(count);
       for (uint32_t i = 0; i < count; ++i) scratch.subset[i] = i;
       spaces[g] = evaluate_space(m, n, scratch, scratch.subset);
@@ -674,12 +824,12 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
   std::vector<TSpace> extra_spaces;
   std::vector<int32_t> extra_of;  // per good triangle corner: index into extra_spaces, or -1
   {
-    const float cos_threshold =
-        static_cast<float>(std::cos(static_cast<double>((180.0f * static_cast<float>(std::numbers::pi)) / 180.0f)));
+    const float cos_threshold = static_cast<float>(
+        std::cos(static_cast<double>((180.0f * static_cast<float>(std::numbers::pi)) / 180.0f)));
     GroupScratch scratch;
     for (uint32_t g = 0; g < ngroups; ++g) {
       if (!split[g]) continue;
-      if (extra_of.empty()) extra_of.assign(3 * size_t(ng), -1);
+      if (extra_of.empty()) extra_of.assign(nslots, -1);
       const uint32_t first = grp_first[g], count = grp_first[g + 1] - first;
       const Vec3f n = in.normals[grp_rep[g]];
       prepare_group(m, n, grp_rep[g], &members[first], count, scratch);
@@ -707,101 +857,65 @@ std::vector<CornerTangent> compute_mikktspace(const MikkTSpaceInput& in, MikkTSp
   }
   lap(&MikkTSpacePhaseTimes::spaces);
 
-  // ---- output (phase 7). Good triangle indices per face, to visit each face's corners once.
-  std::vector<int32_t> good_of(ntri, -1);
-  for (uint32_t g = 0; g < ng; ++g) good_of[good_tris[g]] = static_cast<int32_t>(g);
-  // Full spaces are only needed where degenerate triangles copy them; otherwise only tangent and sign.
-  const bool need_full = !degen_tris.empty();
-  std::vector<TSpace> full;
-  if (need_full) full.assign(ncorners, TSpace{{1, 0, 0}, 1, {0, 1, 0}, 1});
+  // ---- output (phase 7), one face at a time. Good triangles of a face are consecutive; in the common case
+  // without degenerate triangles good triangle = triangle.
   parallel_range(nfaces, 1 << 12, [&](size_t b, size_t e) {
+    // First good triangle of face b.
+    size_t g = ndegen == 0 ? face_tri[b]
+                           : static_cast<size_t>(std::lower_bound(good_tris.data(), good_tris.data() + ng,
+                                                                  face_tri[b]) - good_tris.data());
     for (size_t f = b; f < e; ++f) {
       TSpace acc[4];
       int hits[4] = {0, 0, 0, 0};
       int32_t last_group[4] = {-1, -1, -1, -1};
-      for (uint32_t t = face_tri[f]; t < face_tri[f + 1]; ++t) {
-        const int32_t g = good_of[t];
-        if (g < 0) continue;
+      for (; g < ng && m.g_face[g] == f; ++g) {
         for (int k = 0; k < 3; ++k) {
-          const size_t j = 3 * size_t(g) + k;
+          const size_t j = 3 * g + k;
           const int32_t gid = assigned[j];
           if (gid < 0) continue;
           const TSpace& s = (!extra_of.empty() && extra_of[j] >= 0) ? extra_spaces[extra_of[j]] : spaces[gid];
-          const int c = static_cast<int>(m.g_corner[j] - face_first[f]);
+          const int c = kPatterns[m.g_pattern[g]][k];
           acc[c] = hits[c] == 0 ? s : average_tspace(acc[c], s);
           ++hits[c];
-          last_group[c] = std::max(last_group[c], gid);  // groups are processed in id order by the reference
+          last_group[c] = std::max(last_group[c], gid);  // the reference writes groups in id order
         }
       }
-      for (int c = 0; c < in.face_sizes[f]; ++c) {
-        if (hits[c] == 0) continue;
-        const size_t corner = face_first[f] + c;
-        out[corner] = CornerTangent{acc[c].os, grp_orient[last_group[c]] ? 1.0f : -1.0f};
-        if (need_full) full[corner] = acc[c];
-      }
+      for (int c = 0; c < in.face_sizes[f]; ++c)
+        if (hits[c] > 0)
+          out[face_first[f] + c] = CornerTangent{acc[c].os, grp_orient[last_group[c]] ? 1.0f : -1.0f};
     }
   });
 
-  if (need_full) {
+  // Degenerate triangles copy whole spaces in the reference; only tangent and sign are output, so copying the
+  // output entries is the same.
+  if (ndegen > 0) {
     // Degenerate triangles (not half of a quad with one good triangle) copy the space of the first good
     // triangle corner, in good triangle order, with the same welded vertex.
-    std::vector<int32_t> first_use(ncorners, -1);
-    for (size_t j = 3 * size_t(ng); j-- > 0;) first_use[m.g_rep[j]] = static_cast<int32_t>(j);
-    for (uint32_t t : degen_tris) {
+    Buffer<int32_t> first_use(ncorners);
+    fill_parallel(first_use, int32_t(-1));
+    for (size_t j = nslots; j-- > 0;) first_use[m.g_rep[j]] = static_cast<int32_t>(j);
+    for (size_t d = 0; d < ndegen; ++d) {
+      const uint32_t t = degen_tris[d];
       if (tri_flags[t] & kQuadOneDegenerate) continue;
       for (int k = 0; k < 3; ++k) {
         const int32_t j = first_use[rep[3 * size_t(t) + k]];
         if (j < 0) continue;
-        const uint32_t src = m.g_corner[j];
-        const uint32_t dst = face_first[tri_face[t]] + static_cast<uint32_t>(
-            // the corner of the degenerate triangle, as an original corner id
-            0);
-        (void)dst;
-        // Original corner id of this slot: rebuild from the face (tri_corner was released).
-        const uint32_t f = tri_face[t];
-        const uint32_t c0 = face_first[f];
-        uint32_t corner_id;
-        if (in.face_sizes[f] == 3) {
-          corner_id = c0 + k;
-        } else {
-          // Reconstruct the split the same way as phase 1.
-          auto uv_dist = [&](uint32_t a, uint32_t b2) {
-            const Vec3f d = sub3(Vec3f(T[b2].x, T[b2].y, 1.0f), Vec3f(T[a].x, T[a].y, 1.0f));
-            return sq_len3(d);
-          };
-          const float uv02 = uv_dist(c0, c0 + 2), uv13 = uv_dist(c0 + 1, c0 + 3);
-          bool diag02;
-          if (uv02 < uv13)
-            diag02 = true;
-          else if (uv13 < uv02)
-            diag02 = false;
-          else
-            diag02 = !(sq_len3(sub3(P[c0 + 3], P[c0 + 1])) < sq_len3(sub3(P[c0 + 2], P[c0])));
-          static constexpr uint8_t kSplit02[2][3] = {{0, 1, 2}, {0, 2, 3}};
-          static constexpr uint8_t kSplit13[2][3] = {{0, 1, 3}, {1, 2, 3}};
-          const int half = static_cast<int>(t - face_tri[f]);
-          corner_id = c0 + (diag02 ? kSplit02[half][k] : kSplit13[half][k]);
-        }
-        full[corner_id] = full[src];
-        out[corner_id] = out[src];
+        out[slot_corner(tri_face, tri_pattern, t, k)] = out[slot_corner(m.g_face, m.g_pattern, j / 3, j % 3)];
       }
     }
     // A quad with one degenerate triangle: its corner outside the good triangle copies the space of a good
     // triangle corner at the same position.
-    if (ndegen_quad_one > 0) {
+    if (nquad_one > 0) {
       for (uint32_t g = 0; g < ng; ++g) {
         if (!(m.g_flags[g] & kQuadOneDegenerate)) continue;
-        const uint32_t f = m.g_face[g];
-        const uint32_t c0 = face_first[f];
-        int present = 0;
-        for (int k = 0; k < 3; ++k) present |= 1 << (m.g_corner[3 * size_t(g) + k] - c0);
+        const uint32_t c0 = face_first[m.g_face[g]];
+        const uint8_t* pat = kPatterns[m.g_pattern[g]];
+        const int present = (1 << pat[0]) | (1 << pat[1]) | (1 << pat[2]);
         const int missing = !(present & 2) ? 1 : (!(present & 4) ? 2 : (!(present & 8) ? 3 : 0));
         const Vec3f target = P[c0 + missing];
         for (int k = 0; k < 3; ++k) {
-          const uint32_t c = m.g_corner[3 * size_t(g) + k];
-          if (same3(P[c], target)) {
-            full[c0 + missing] = full[c];
-            out[c0 + missing] = out[c];
+          if (same3(P[c0 + pat[k]], target)) {
+            out[c0 + missing] = out[c0 + pat[k]];
             break;
           }
         }
