@@ -1,0 +1,28 @@
+// Per-vertex tangents for a Mesh from MikkTSpace: the corner tangents are computed on the mesh's
+// faces (OBJ quads as quads), then vertices are split wherever the corners sharing a vertex got
+// different tangents, so that interpolating per vertex reproduces what the baker saw.
+#pragma once
+
+#include <string>
+
+#include "relief/mesh/mikktspace.h"
+#include "relief/scene/scene.h"
+
+namespace relief {
+
+// Where per-vertex tangents come from (--tangents): the file's (MikkTSpace where absent), always
+// MikkTSpace, or the per-triangle UV-derivative fallback of the shading code.
+enum class TangentSource { File, MikkTSpace, UvDerivative };
+TangentSource parse_tangent_source(const std::string& text);  // throws relief::Error
+
+// The faces of `mesh` as MikkTSpace input: face_sizes (quads stored as (a,b,c),(a,c,d)) or
+// triangles; per-corner normals (face normals where the mesh has none); texcoords of `uv_set`
+// with v flipped to v-up, (u, 1 - v), since glTF and relief put v = 0 at the top of the image
+// while bakers compute tangents with v up.
+MikkTSpaceInput mikktspace_input(const Mesh& mesh, int uv_set);
+
+// Replaces mesh.tangents by MikkTSpace tangents of UV set `uv_set`, splitting vertices as needed.
+// Returns false (mesh unchanged) when the mesh has no such UV set.
+bool add_mikktspace_tangents(Mesh& mesh, int uv_set);
+
+}  // namespace relief
