@@ -16,6 +16,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/load_scene.h"
@@ -179,14 +180,36 @@ TEST(KhronosRender, MirrorTestIgnoredTangentSignIsCaught) {
   EXPECT_GT(c.worst_mean_angle, 2 * kMeanAngleLimitDeg);
 }
 
-TEST(KhronosRender, NormalTangentTestLoadsAndRenders) {
+TEST(KhronosRender, NormalTangentTestWithMikkTSpaceMatchesGeometryTiles) {
   std::string root = test::shared_testdata();
   if (root.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentTest";
+  // The file has no TANGENT: relief generates MikkTSpace tangents (the default, --tangents file).
   Scene scene = load_scene(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");
-  // 5 rows × 3 sets of (geometry, normal-mapped). Without supplied tangents relief uses
-  // UV-derivative tangents until MikkTSpace lands; the tiles must still match their geometry.
+  prepare_tangents(scene, TangentSource::File);
+  ASSERT_FALSE(scene.meshes[0].tangents.empty());
+  EXPECT_TRUE(scene.meshes[0].tangents_generated);
+  // 5 rows × 3 sets of (geometry, normal-mapped).
   TileComparison c = compare_tiles(scene, 3, 2);
   ASSERT_EQ(c.tiles_found, 30);
-  std::printf("NormalTangentTest (UV-derivative tangents): worst mean angle %.2f deg\n", c.worst_mean_angle);
+  std::printf("NormalTangentTest (MikkTSpace tangents): worst mean angle %.2f deg\n", c.worst_mean_angle);
+  EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+
+  // For comparison: the per-triangle UV-derivative fallback.
+  Scene fallback = load_scene(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");
+  prepare_tangents(fallback, TangentSource::UvDerivative);
+  TileComparison f = compare_tiles(fallback, 3, 2);
+  std::printf("NormalTangentTest (UV-derivative tangents): worst mean angle %.2f deg\n", f.worst_mean_angle);
+}
+
+TEST(KhronosRender, MirrorTestMikkTSpaceAgreesWithSuppliedTangents) {
+  std::string path = mirror_test_path();
+  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  // Regenerating the tangents of the mirror test with MikkTSpace renders the tiles as well as the
+  // exporter's own tangents do.
+  Scene scene = load_scene(path);
+  prepare_tangents(scene, TangentSource::MikkTSpace);
+  TileComparison c = compare_tiles(scene, 2, 4);
+  ASSERT_EQ(c.tiles_found, 40);
+  std::printf("NormalTangentMirrorTest (MikkTSpace regenerated): worst mean angle %.2f deg\n", c.worst_mean_angle);
   EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
 }

@@ -9,6 +9,7 @@
 
 #include "relief/cli/cli_values.h"
 #include "relief/error.h"
+#include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/demo_scene.h"
@@ -30,7 +31,7 @@ struct RenderArgs {
   std::string output = "relief.png";
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
   int64_t seed = 0;
-  std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp";
+  std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -61,7 +62,10 @@ int run_render(const RenderArgs& a) {
   out.tone_map = parse_tone_map(a.tonemap);
   out.samples_per_pixel = uint64_t(a.spp);
 
+  const TangentSource tangent_source = parse_tangent_source(a.tangents);
   Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene);
+  for (const std::string& note : prepare_tangents(scene, tangent_source))
+    if (!a.quiet) std::fprintf(stderr, "relief: note: %s\n", note.c_str());
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
   add_default_light_if_unlit(scene);
 
@@ -136,6 +140,8 @@ int main(int argc, char** argv) {
   render->add_option("--up", ra.up, "camera up vector x,y,z");
   render->add_option("--fov", ra.fov, "vertical field of view in degrees");
   render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
+      ->capture_default_str();
   render->add_option("--aov", ra.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
   render->add_option("--exposure", ra.exposure, "exposure in stops (PNG)")->capture_default_str();
   render->add_option("--tonemap", ra.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
@@ -157,6 +163,7 @@ int main(int argc, char** argv) {
     if (render->parsed()) return run_render(ra);
     if (info->parsed()) {
       relief::Scene scene = relief::load_scene(info_scene);
+      relief::prepare_tangents(scene, relief::TangentSource::File);
       std::cout << relief::describe_scene(scene);
       return 0;
     }

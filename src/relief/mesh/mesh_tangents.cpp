@@ -112,4 +112,30 @@ bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
   return true;
 }
 
+std::vector<std::string> prepare_tangents(Scene& scene, TangentSource source) {
+  std::vector<std::string> notes;
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    Mesh& mesh = scene.meshes[i];
+    const Material& mat = scene.materials[mesh.material];
+    if (!mat.normal_texture.valid()) continue;
+    if (source == TangentSource::UvDerivative) {
+      mesh.tangents.clear();
+      mesh.tangents_generated = false;
+      continue;
+    }
+    if (source == TangentSource::File && !mesh.tangents.empty()) continue;
+    const int uv_set = mat.normal_texture.texcoord == 1 ? 1 : 0;
+    const std::string what = scene.source + ": mesh " + std::to_string(i) + " '" + mesh.name + "'";
+    if (mesh.normals.empty()) notes.push_back(what + " has no normals: MikkTSpace uses flat face normals");
+    if (add_mikktspace_tangents(mesh, uv_set)) {
+      mesh.tangents_generated = true;
+    } else {
+      mesh.tangents.clear();
+      notes.push_back(what + " has a normal map but no TEXCOORD_" + std::to_string(uv_set) +
+                      ": no tangent space, the normal map reads one texel");
+    }
+  }
+  return notes;
+}
+
 }  // namespace relief

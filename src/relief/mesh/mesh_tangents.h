@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "relief/mesh/mikktspace.h"
 #include "relief/scene/scene.h"
@@ -20,6 +21,14 @@ TangentSource parse_tangent_source(const std::string& text);  // throws relief::
 // with v flipped to v-up, (u, 1 - v), since glTF and relief put v = 0 at the top of the image
 // while bakers compute tangents with v up.
 MikkTSpaceInput mikktspace_input(const Mesh& mesh, int uv_set);
+
+// The prepare step for tangents, on the loaded (world-space) scene, for every mesh whose material
+// has a normal map: File keeps supplied tangents and generates MikkTSpace ones where absent,
+// MikkTSpace always regenerates, UvDerivative drops them (the shading code then uses the
+// triangle's UV derivatives). Returns notes for the user (e.g. a normal-mapped mesh without UVs).
+// World space equals the file's object space up to rounding for rigid and uniformly scaled nodes;
+// under a non-uniform node scale MikkTSpace of the scaled mesh is what is computed.
+std::vector<std::string> prepare_tangents(Scene& scene, TangentSource source);
 
 // Replaces mesh.tangents by MikkTSpace tangents of UV set `uv_set`, splitting vertices as needed.
 // Returns false (mesh unchanged) when the mesh has no such UV set.

@@ -18,6 +18,7 @@ struct Mesh {
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;    // unit; empty = flat shading from the geometric normal
   std::vector<Vec4f> tangents;   // xyz unit, w = bitangent sign ±1 (glTF TANGENT); empty = derive from UVs
+  bool tangents_generated = false;  // tangents came from MikkTSpace, not from the file
   std::vector<Vec2f> uv0, uv1;   // TEXCOORD_0 / TEXCOORD_1
   std::vector<uint32_t> indices; // 3 per triangle, counter-clockwise = front (after any mirroring fix)
   // Face sizes as the file gave them (OBJ quads stay quads for tangent generation): a face of 4

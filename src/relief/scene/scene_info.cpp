@@ -24,7 +24,9 @@ std::string describe_scene(const Scene& s) {
     const Mesh& m = s.meshes[i];
     o << "  mesh " << i << " '" << m.name << "': " << m.triangle_count() << " triangles, " << m.positions.size()
       << " vertices, material " << m.material << ", normals " << (m.normals.empty() ? "flat" : "supplied")
-      << ", tangents " << (m.tangents.empty() ? "not supplied (UV-derivative tangents)" : "supplied") << ", uv sets "
+      << ", tangents "
+      << (m.tangents.empty() ? "none (UV-derivative tangents)" : m.tangents_generated ? "MikkTSpace (generated)" : "supplied")
+      << ", uv sets "
       << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << "\n";
   }
   o << "materials: " << s.materials.size() << "\n";
