@@ -8,6 +8,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

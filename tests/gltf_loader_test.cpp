@@ -762,6 +762,120 @@ TEST(GltfLoaderErrors, UnknownSceneExtension) {
   EXPECT_CONTAINS(load_error(path), path + ": unknown scene format");
 }
 
+// --- Untrusted paths: uris stay inside the asset's folder ------------------------------------------
+
+std::string load_error_with(const std::string& path, const LoadOptions& options) {
+  try {
+    load_scene(path, options);
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
+    return m;
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return {};
+}
+
+// A glTF in DIR/asset/ whose buffer uri is `uri`; the buffer bytes are written to `bin_path`.
+std::string gltf_with_buffer_uri(const TempDir& dir, const std::string& uri, const std::string& bin_path) {
+  std::filesystem::create_directories(dir.path / "asset");
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  write_bytes(bin_path, g.bin);
+  json d = g.doc;
+  d["buffers"] = json::array({g.buffer_json(uri)});
+  std::string path = (dir.path / "asset" / "scene.gltf").string();
+  test::write_text_file(path, d.dump(1));
+  return path;
+}
+
+TEST(GltfLoaderPaths, ParentFolderBufferIsRefused) {
+  TempDir dir;
+  std::string path = gltf_with_buffer_uri(dir, "../secret.bin", dir.file("secret.bin"));
+  EXPECT_CONTAINS(load_error(path), path + ": buffer 0 uri '../secret.bin' points outside the asset folder "
+                                           "(use --allow-external-paths)");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  EXPECT_EQ(load_scene(path, allow).meshes.size(), 1u);
+}
+
+TEST(GltfLoaderPaths, EscapedParentFolderIsRefused) {
+  TempDir dir;
+  // tinygltf url-decodes uris: %2e%2e is "..".
+  std::string path = gltf_with_buffer_uri(dir, "%2e%2e/secret.bin", dir.file("secret.bin"));
+  EXPECT_CONTAINS(load_error(path), "points outside the asset folder");
+  path = gltf_with_buffer_uri(dir, "../../../../../../etc/passwd", dir.file("unused.bin"));
+  EXPECT_CONTAINS(load_error(path), path + ": buffer 0 uri '../../../../../../etc/passwd' points outside the asset folder");
+}
+
+TEST(GltfLoaderPaths, AbsoluteBufferPathIsRefused) {
+  TempDir dir;
+  std::string secret = dir.file("secret.bin");
+  std::string path = gltf_with_buffer_uri(dir, secret, secret);
+  EXPECT_CONTAINS(load_error(path), path + ": buffer 0 uri '" + secret + "' points outside the asset folder");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  EXPECT_EQ(load_scene(path, allow).meshes.size(), 1u);
+}
+
+TEST(GltfLoaderPaths, SymlinkOutOfTheFolderIsRefused) {
+  TempDir dir;
+  std::string path = gltf_with_buffer_uri(dir, "link.bin", dir.file("secret.bin"));
+  std::filesystem::create_symlink(dir.path / "secret.bin", dir.path / "asset" / "link.bin");
+  EXPECT_CONTAINS(load_error(path), path + ": buffer 0 uri 'link.bin' points outside the asset folder");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  EXPECT_EQ(load_scene(path, allow).meshes.size(), 1u);
+  // A symlink that stays inside the folder is fine.
+  std::filesystem::rename(dir.path / "secret.bin", dir.path / "asset" / "real.bin");
+  std::filesystem::remove(dir.path / "asset" / "link.bin");
+  std::filesystem::create_symlink("real.bin", dir.path / "asset" / "link.bin");
+  EXPECT_EQ(load_scene(path).meshes.size(), 1u);
+}
+
+TEST(GltfLoaderPaths, ImageOutsideTheFolderIsRefused) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path / "asset");
+  std::vector<uint8_t> png = png_bytes(1, 1, 3, {255, 0, 0});
+  write_bytes(dir.file("x.png"), png);
+  Gltf g;
+  g.doc["images"] = {{{"uri", "../x.png"}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  TempDir unused;
+  json d = g.doc;
+  d["buffers"] = json::array({g.buffer_json("data:application/octet-stream;base64," + base64(g.bin))});
+  std::string path = (dir.path / "asset" / "tex.gltf").string();
+  test::write_text_file(path, d.dump());
+  EXPECT_CONTAINS(load_error(path), path + ": image 0 uri '../x.png' points outside the asset folder");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  Scene scene = load_scene(path, allow);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  EXPECT_EQ(scene.textures[0].image.width, 1);
+}
+
+TEST(GltfLoaderLimits, OversizedBufferAndImageAreRefused) {
+  TempDir dir;
+  Gltf g;
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  std::string path = g.write(dir, "tri.gltf", "tri.bin");
+  LoadOptions small;
+  small.max_buffer_bytes = 16;
+  std::string msg = load_error_with(path, small);
+  EXPECT_CONTAINS(msg, path + ": ");
+  EXPECT_CONTAINS(msg, "larger than the limit of 16 bytes");
+  LoadOptions few;
+  few.max_accessor_count = 2;
+  EXPECT_CONTAINS(load_error_with(path, few), path + ": accessor 0 (POSITION of mesh 0) has 3 elements, more than the limit of 2");
+  LoadOptions tris;
+  tris.max_triangles = 0;
+  EXPECT_CONTAINS(load_error_with(path, tris), path + ": the scene has more than 0 triangles");
+}
+
 // --- Khronos sample models ------------------------------------------------------------------------
 
 std::string khronos_model(const std::string& relative) {

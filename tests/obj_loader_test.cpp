@@ -196,5 +196,68 @@ TEST(ObjLoaderErrors, NoTriangles) {
   EXPECT_CONTAINS(load_error(path), path + ": no triangle meshes");
 }
 
+// --- Untrusted paths ---------------------------------------------------------------------------
+
+TEST(ObjLoaderPaths, TextureOutsideTheFolderIsRefused) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path / "asset");
+  write_png(dir.file("x.png"), 1, 1, 3, {0, 255, 0});
+  write_text_file(dir.file("asset/m.mtl"), "newmtl m\nKd 1 1 1\nmap_Kd ../x.png\n");
+  std::string path = dir.file("asset/m.obj");
+  write_text_file(path, "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n");
+  EXPECT_CONTAINS(load_error(path), path + ": material 'm' map_Kd '../x.png' points outside the asset folder "
+                                           "(use --allow-external-paths)");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  Scene scene = load_scene(path, allow);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  // Absolute texture paths too.
+  write_text_file(dir.file("asset/m.mtl"), "newmtl m\nKd 1 1 1\nmap_Kd " + dir.file("x.png") + "\n");
+  EXPECT_CONTAINS(load_error(path), "points outside the asset folder");
+  EXPECT_EQ(load_scene(path, allow).textures.size(), 1u);
+}
+
+TEST(ObjLoaderPaths, MaterialLibraryOutsideTheFolderIsRefused) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path / "asset");
+  write_text_file(dir.file("outside.mtl"), "newmtl m\nKd 1 0 0\n");
+  std::string path = dir.file("asset/m.obj");
+  write_text_file(path, "mtllib ../outside.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n");
+  EXPECT_CONTAINS(load_error(path), path + ": material library '../outside.mtl' points outside the asset folder");
+  LoadOptions allow;
+  allow.allow_external_paths = true;
+  Scene scene = load_scene(path, allow);
+  ASSERT_FALSE(scene.materials.empty());
+  EXPECT_FLOAT_EQ(scene.materials[0].base_color.x, 1.f);
+  // A symlinked library that points out of the folder.
+  write_text_file(path, "mtllib link.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n");
+  std::filesystem::create_symlink(dir.path / "outside.mtl", dir.path / "asset" / "link.mtl");
+  EXPECT_CONTAINS(load_error(path), path + ": material library 'link.mtl' points outside the asset folder");
+}
+
+TEST(ObjLoaderLimits, TriangleCapAndFromMemory) {
+  LoadOptions tris;
+  tris.max_triangles = 1;
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
+  try {
+    load_obj_from_memory(obj, "mem.obj", tris);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_CONTAINS(e.what(), "mem.obj: the scene has more than 1 triangles");
+  }
+  Scene scene = load_obj_from_memory(obj, "mem.obj");
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  EXPECT_EQ(scene.meshes[0].triangle_count(), 2u);
+  // Material libraries from memory.
+  Scene with_mtl = load_obj_from_memory("mtllib a.mtl\nusemtl m\n" + obj, "mem.obj", {},
+                                        [](const std::string& name, std::string* text) {
+                                          if (name != "a.mtl") return false;
+                                          *text = "newmtl m\nKd 0 0 1\n";
+                                          return true;
+                                        });
+  ASSERT_FALSE(with_mtl.materials.empty());
+  EXPECT_FLOAT_EQ(with_mtl.materials[0].base_color.z, 1.f);
+}
+
 }  // namespace
 }  // namespace relief

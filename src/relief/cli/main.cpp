@@ -15,6 +15,7 @@
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
+#include "relief/tools/tangent_tool.h"
 
 namespace {
 
@@ -26,7 +27,19 @@ extern "C" void on_stop_signal(int sig) {
   g_stop.store(true);
 }
 
+// The input caps and the path confinement, shared by every subcommand that reads a scene.
+void add_load_options(CLI::App* app, relief::LoadOptions& o) {
+  app->add_option("--max-image-dimension", o.max_image_dimension, "largest image side accepted")->capture_default_str();
+  app->add_option("--max-image-pixels", o.max_image_pixels, "largest image (width x height) accepted")->capture_default_str();
+  app->add_option("--max-buffer-bytes", o.max_buffer_bytes, "largest file or glTF buffer read")->capture_default_str();
+  app->add_option("--max-accessor-count", o.max_accessor_count, "largest glTF accessor count")->capture_default_str();
+  app->add_option("--max-triangles", o.max_triangles, "most triangles in a scene")->capture_default_str();
+  app->add_flag("--allow-external-paths", o.allow_external_paths,
+                "let buffer/image/texture paths leave the asset's folder (.., absolute paths, symlinks)");
+}
+
 struct RenderArgs {
+  relief::LoadOptions load;
   std::string scene;
   std::string output = "relief.png";
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
@@ -63,7 +76,7 @@ int run_render(const RenderArgs& a) {
   out.samples_per_pixel = uint64_t(a.spp);
 
   const TangentSource tangent_source = parse_tangent_source(a.tangents);
-  Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene);
+  Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene, a.load);
   for (const std::string& note : prepare_tangents(scene, tangent_source))
     if (!a.quiet) std::fprintf(stderr, "relief: note: %s\n", note.c_str());
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
@@ -146,13 +159,24 @@ int main(int argc, char** argv) {
   render->add_option("--exposure", ra.exposure, "exposure in stops (PNG)")->capture_default_str();
   render->add_option("--tonemap", ra.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   render->add_flag("-q,--quiet", ra.quiet, "no progress or summary on stderr");
+  add_load_options(render, ra.load);
   render->add_option("--checkpoint", ra.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
   render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
 
   std::string info_scene;
+  relief::LoadOptions info_load;
   CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");
   info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
+  add_load_options(info, info_load);
+
+  relief::TangentToolOptions tt;
+  CLI::App* tangents = app.add_subcommand("tangents", "MikkTSpace tangents of an asset: write, dump or check them");
+  tangents->add_option("input", tt.input, "scene file (.gltf, .glb, .obj)")->required();
+  tangents->add_option("-o,--output", tt.output, "write the asset with TANGENT added, as .glb");
+  tangents->add_flag("--dump", tt.dump, "print 'face corner tx ty tz sign' per face corner, in the file's order");
+  tangents->add_flag("--check", tt.check, "compare the file's TANGENT with MikkTSpace: angular errors, sign disagreements");
+  add_load_options(tangents, tt.load);
 
   try {
     app.parse(argc, argv);
@@ -162,9 +186,13 @@ int main(int argc, char** argv) {
   try {
     if (render->parsed()) return run_render(ra);
     if (info->parsed()) {
-      relief::Scene scene = relief::load_scene(info_scene);
+      relief::Scene scene = relief::load_scene(info_scene, info_load);
       relief::prepare_tangents(scene, relief::TangentSource::File);
       std::cout << relief::describe_scene(scene);
+      return 0;
+    }
+    if (tangents->parsed()) {
+      relief::run_tangent_tool(tt, std::cout, std::cerr);
       return 0;
     }
   } catch (const relief::Error& e) {

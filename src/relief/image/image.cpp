@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <algorithm>
 
 #include "relief/error.h"
 
@@ -44,11 +46,16 @@ bool has_exr_magic(const unsigned char* data, size_t size) {
   return size >= 4 && data[0] == 0x76 && data[1] == 0x2f && data[2] == 0x31 && data[3] == 0x01;
 }
 
-void check_dimensions(int w, int h, const std::string& name) {
+void check_dimensions(int64_t w, int64_t h, const std::string& name, const ImageLimits& limits) {
   if (w <= 0 || h <= 0) throw file_error(name, "image has no pixels");
-  if (w > kMaxImageDimension || h > kMaxImageDimension)
+  if (w > limits.max_dimension || h > limits.max_dimension)
     throw file_error(name, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", larger than the limit of " +
-                               std::to_string(kMaxImageDimension) + " pixels per side");
+                               std::to_string(limits.max_dimension) + " pixels per side");
+  // w, h < 2^31 here, so the product fits in 64 bits.
+  if (uint64_t(w) * uint64_t(h) > limits.max_pixels)
+    throw file_error(name, "image is " + std::to_string(w) + "x" + std::to_string(h) + " (" +
+                               std::to_string(uint64_t(w) * uint64_t(h)) + " pixels), larger than the limit of " +
+                               std::to_string(limits.max_pixels) + " pixels");
 }
 
 // OpenEXR reads from memory through this stream (the library only offers file streams itself).
@@ -57,7 +64,7 @@ class MemoryIStream : public Imf::IStream {
   MemoryIStream(const unsigned char* data, size_t size, const std::string& name)
       : Imf::IStream(name.c_str()), data_(data), size_(size) {}
   bool read(char c[], int n) override {
-    if (n < 0 || pos_ + size_t(n) > size_) throw file_error(fileName(), "EXR data is truncated");
+    if (n < 0 || pos_ > size_ || size_t(n) > size_ - pos_) throw file_error(fileName(), "EXR data is truncated");
     std::memcpy(c, data_ + pos_, size_t(n));
     pos_ += size_t(n);
     return pos_ < size_;
@@ -72,15 +79,73 @@ class MemoryIStream : public Imf::IStream {
   size_t pos_ = 0;
 };
 
-Image decode_exr(const unsigned char* data, size_t size, const std::string& name) {
+// Walks the EXR header(s) (attribute list: name\0 type\0 int32 size, value; an empty name ends a
+// header; multi-part files have several headers and an empty one after the last) and checks every
+// dataWindow against the limits before OpenEXR sees the file (it sizes its tables from it).
+void check_exr_headers(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  auto truncated = [&]() { return file_error(name, "EXR header is truncated"); };
+  if (size < 8) throw truncated();
+  uint32_t version;
+  std::memcpy(&version, data + 4, 4);
+  const bool multipart = (version & 0x1000) != 0;
+  size_t pos = 8;
+  auto read_string = [&]() {
+    if (pos >= size) throw truncated();
+    const void* end = std::memchr(data + pos, 0, std::min<size_t>(size - pos, 256));
+    if (!end) throw size - pos < 256 ? truncated() : file_error(name, "EXR header has an overlong attribute name");
+    std::string s(reinterpret_cast<const char*>(data + pos));
+    pos = size_t(static_cast<const unsigned char*>(end) - data) + 1;
+    return s;
+  };
+  bool any_window = false;
+  for (int header = 0; header < 1 << 16; ++header) {
+    if (pos >= size) throw truncated();
+    if (multipart && header > 0 && data[pos] == 0) break;  // the empty header after the last part
+    for (;;) {
+      if (pos >= size) throw truncated();
+      std::string attr = read_string();
+      if (attr.empty()) break;
+      std::string type = read_string();
+      if (size - pos < 4) throw truncated();
+      int32_t length;
+      std::memcpy(&length, data + pos, 4);
+      pos += 4;
+      if (length < 0 || size_t(length) > size - pos) throw truncated();
+      if (attr == "dataWindow") {
+        if (type != "box2i" || length != 16) throw file_error(name, "EXR dataWindow is not a box2i");
+        int32_t box[4];
+        std::memcpy(box, data + pos, 16);
+        check_dimensions(int64_t(box[2]) - box[0] + 1, int64_t(box[3]) - box[1] + 1, name, limits);
+        any_window = true;
+      }
+      if (attr == "tiles") {
+        // tiledesc: xSize, ySize (uint32), mode; OpenEXR allocates whole tiles.
+        if (type != "tiledesc" || length != 9) throw file_error(name, "EXR tiles attribute is not a tiledesc");
+        uint32_t tile[2];
+        std::memcpy(tile, data + pos, 8);
+        if (tile[0] == 0 || tile[1] == 0 || tile[0] > uint32_t(limits.max_dimension) ||
+            tile[1] > uint32_t(limits.max_dimension) || uint64_t(tile[0]) * tile[1] > limits.max_pixels)
+          throw file_error(name, "EXR tiles are " + std::to_string(tile[0]) + "x" + std::to_string(tile[1]) +
+                                     ", larger than the limit");
+      }
+      pos += size_t(length);
+    }
+    if (!multipart) break;
+  }
+  if (!any_window) throw file_error(name, "EXR header has no dataWindow");
+}
+
+Image decode_exr(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  check_exr_headers(data, size, name, limits);
   try {
     MemoryIStream stream(data, size, name);
     Imf::RgbaInputFile file(stream);
     Imath::Box2i dw = file.dataWindow();
-    int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
-    check_dimensions(w, h, name);
+    const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
+    check_dimensions(w64, h64, name, limits);
+    const int w = int(w64), h = int(h64);
     Imf::Array2D<Imf::Rgba> px(h, w);
-    file.setFrameBuffer(&px[0][0] - dw.min.x - size_t(dw.min.y) * w, 1, w);
+    file.setFrameBuffer(&px[0][0] - dw.min.x - ptrdiff_t(dw.min.y) * w, 1, size_t(w));
     file.readPixels(dw.min.y, dw.max.y);
     Image img(w, h, 4);
     img.source_bits = 32;
@@ -98,57 +163,153 @@ Image decode_exr(const unsigned char* data, size_t size, const std::string& name
   } catch (const std::exception& e) {
     std::string msg = e.what();
     for (char& c : msg)
-      if (c == '\n') c = ' ';
+      if (c == '\n' || c == '\r') c = ' ';
     throw file_error(name, "cannot decode EXR: " + msg);
   }
 }
 
+// stb_image reads PNG/JPEG/HDR/TGA/BMP for relief; the other formats it knows (GIF, PSD, PIC, PNM)
+// are refused by their magic so that their decoders never see untrusted bytes.
+const char* unsupported_format(const unsigned char* data, size_t size) {
+  auto starts = [&](const char* magic, size_t n) { return size >= n && std::memcmp(data, magic, n) == 0; };
+  if (starts("GIF8", 4)) return "GIF";
+  if (starts("8BPS", 4)) return "PSD";
+  if (starts("\x53\x80\xF6\x34", 4)) return "PIC";
+  if (size >= 2 && data[0] == 'P' && (data[1] == '5' || data[1] == '6')) return "PNM";
+  return nullptr;
+}
+
+// PNG: the IHDR chunk must come first (signature, length 13, "IHDR", width, height, big-endian).
+// Read here because stb_image refuses images over 2^30 bytes without saying how large they are.
+void check_png_header(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (size < 24 || std::memcmp(data, signature, 8) != 0 || std::memcmp(data + 12, "IHDR", 4) != 0) return;
+  auto be32 = [&](size_t at) {
+    return uint32_t(data[at]) << 24 | uint32_t(data[at + 1]) << 16 | uint32_t(data[at + 2]) << 8 | uint32_t(data[at + 3]);
+  };
+  check_dimensions(be32(16), be32(20), name, limits);
+}
+
+// Radiance HDR: stb_image's run-length decoder loops forever on a run of length 0 and on data
+// that ends inside a scanline (it reads zeros past the end). Walks the scanlines the way stb
+// does and refuses both before stb decodes. (The header is tokenised exactly like
+// stbi__hdr_gettoken: lines of up to 1023 characters, the rest of a longer line skipped.)
+void check_hdr_runs(const unsigned char* data, size_t size, int width, int height, const std::string& name) {
+  size_t pos = 0;
+  auto eof = [&]() { return pos >= size; };
+  auto get8 = [&]() -> int { return pos < size ? data[pos++] : 0; };
+  auto token = [&]() {
+    std::string t;
+    char c = char(get8());
+    while (!eof() && c != '\n') {
+      t += c;
+      if (t.size() == 1023) {
+        while (!eof() && get8() != '\n') {
+        }
+        break;
+      }
+      c = char(get8());
+    }
+    return t;
+  };
+  token();  // #?RADIANCE
+  while (!token().empty()) {
+  }
+  token();  // -Y height +X width
+  if (width < 8 || width >= 32768) return;  // flat pixels: stb's loops are bounded
+  for (int j = 0; j < height; ++j) {
+    const int c1 = get8(), c2 = get8(), hi = get8();
+    if (c1 != 2 || c2 != 2 || (hi & 0x80)) return;  // not run-length encoded: flat from here on
+    if (((hi << 8) | get8()) != width) return;      // stb reports the error itself
+    for (int k = 0; k < 4; ++k) {
+      for (int i = 0; i < width;) {
+        if (eof()) throw file_error(name, "HDR data is truncated");
+        int count = get8();
+        const bool run = count > 128;
+        if (run) count -= 128;
+        if (count == 0) throw file_error(name, "HDR data has a run of length 0");
+        if (count > width - i) return;  // stb reports the error itself
+        if (run) get8();
+        else pos += std::min<size_t>(size_t(count), size - pos);  // literal bytes (zeros past the end)
+        i += count;
+      }
+    }
+  }
+}
+
+std::string stb_reason() {
+  const char* r = stbi_failure_reason();
+  return std::string("cannot decode image: ") + (r ? r : "unknown format");
+}
+
 }  // namespace
 
-Image decode_image(const unsigned char* data, size_t size, const std::string& name) {
-  if (size == 0) throw file_error(name, "image data is empty");
-  if (has_exr_magic(data, size)) return decode_exr(data, size, name);
+Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  if (data == nullptr || size == 0) throw file_error(name, "image data is empty");
+  if (has_exr_magic(data, size)) return decode_exr(data, size, name, limits);
   if (size > size_t(INT32_MAX)) throw file_error(name, "image data is larger than 2 GiB");
-  int len = static_cast<int>(size);
+  const int len = static_cast<int>(size);
+  if (const char* format = unsupported_format(data, size))
+    throw file_error(name, std::string("cannot decode image: ") + format + " images are not supported");
+  check_png_header(data, size, name, limits);
   int w = 0, h = 0, comp = 0;
   // Read the header first so that absurd dimensions are refused before any allocation.
-  if (!stbi_info_from_memory(data, len, &w, &h, &comp))
-    throw file_error(name, std::string("cannot decode image: ") + (stbi_failure_reason() ? stbi_failure_reason() : "unknown format"));
-  check_dimensions(w, h, name);
+  if (!stbi_info_from_memory(data, len, &w, &h, &comp)) throw file_error(name, stb_reason());
+  check_dimensions(w, h, name, limits);
+  const bool hdr = stbi_is_hdr_from_memory(data, len) != 0;
+  if (hdr) check_hdr_runs(data, size, w, h, name);
+  if (comp < 1 || comp > 4) throw file_error(name, "image has " + std::to_string(comp) + " channels");
+  // The decoders report the size again; anything but the header's values is refused (the copies
+  // below read exactly w * h * comp values).
+  auto same_shape = [&](int w2, int h2, int c2) {
+    if (w2 != w || h2 != h || c2 != comp) throw file_error(name, "cannot decode image: inconsistent header");
+  };
   Image img;
   img.width = w;
   img.height = h;
   img.channels = comp;
-  img.pixels.resize(size_t(w) * h * comp);
-  if (stbi_is_hdr_from_memory(data, len)) {
-    float* p = stbi_loadf_from_memory(data, len, &w, &h, &comp, 0);
-    if (!p) throw file_error(name, std::string("cannot decode image: ") + stbi_failure_reason());
-    std::memcpy(img.pixels.data(), p, img.pixels.size() * sizeof(float));
-    stbi_image_free(p);
+  const size_t values = size_t(w) * size_t(h) * size_t(comp);
+  int w2 = 0, h2 = 0, c2 = 0;
+  if (hdr) {
+    float* p = stbi_loadf_from_memory(data, len, &w2, &h2, &c2, 0);
+    if (!p) throw file_error(name, stb_reason());
+    std::unique_ptr<float, void (*)(void*)> hold(p, stbi_image_free);
+    same_shape(w2, h2, c2);
+    img.pixels.assign(p, p + values);
     img.source_bits = 32;
   } else if (stbi_is_16_bit_from_memory(data, len)) {
-    stbi_us* p = stbi_load_16_from_memory(data, len, &w, &h, &comp, 0);
-    if (!p) throw file_error(name, std::string("cannot decode image: ") + stbi_failure_reason());
-    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = p[i] / 65535.f;
-    stbi_image_free(p);
+    stbi_us* p = stbi_load_16_from_memory(data, len, &w2, &h2, &c2, 0);
+    if (!p) throw file_error(name, stb_reason());
+    std::unique_ptr<stbi_us, void (*)(void*)> hold(p, stbi_image_free);
+    same_shape(w2, h2, c2);
+    img.pixels.resize(values);
+    for (size_t i = 0; i < values; ++i) img.pixels[i] = p[i] / 65535.f;
     img.source_bits = 16;
   } else {
-    stbi_uc* p = stbi_load_from_memory(data, len, &w, &h, &comp, 0);
-    if (!p) throw file_error(name, std::string("cannot decode image: ") + stbi_failure_reason());
-    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = p[i] / 255.f;
-    stbi_image_free(p);
+    stbi_uc* p = stbi_load_from_memory(data, len, &w2, &h2, &c2, 0);
+    if (!p) throw file_error(name, stb_reason());
+    std::unique_ptr<stbi_uc, void (*)(void*)> hold(p, stbi_image_free);
+    same_shape(w2, h2, c2);
+    img.pixels.resize(values);
+    for (size_t i = 0; i < values; ++i) img.pixels[i] = p[i] / 255.f;
     img.source_bits = 8;
   }
   return img;
 }
 
-Image read_image(const std::string& path) {
+Image read_image(const std::string& path, const ImageLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw file_error(path, "no such file");
+  const uintmax_t bytes_on_disk = std::filesystem::file_size(path, ec);
+  if (ec) throw file_error(path, "cannot read file size");
+  if (bytes_on_disk > limits.max_file_bytes)
+    throw file_error(path, "file is " + std::to_string(bytes_on_disk) + " bytes, larger than the limit of " +
+                               std::to_string(limits.max_file_bytes) + " bytes");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw file_error(path, "cannot open file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  return decode_image(bytes.data(), bytes.size(), path);
+  if (bytes.size() > limits.max_file_bytes) throw file_error(path, "file grew while being read");
+  return decode_image(bytes.data(), bytes.size(), path, limits);
 }
 
 namespace {

@@ -29,11 +29,20 @@ struct Image {
 // Largest image dimension accepted on input (checked before any pixel allocation).
 constexpr int kMaxImageDimension = 32768;
 
+// Caps on decoded images, checked against the file header (stb_image's info, EXR dataWindow)
+// before any pixel is allocated.
+struct ImageLimits {
+  int max_dimension = kMaxImageDimension;     // per side
+  uint64_t max_pixels = uint64_t(1) << 28;    // width * height
+  uint64_t max_file_bytes = uint64_t(1) << 31;  // read_image: larger files are refused unread
+};
+
 // Decodes PNG/JPEG/HDR/TGA/BMP (stb_image) or EXR (OpenEXR) from a file or memory. 8/16-bit values
 // are mapped to [0,1] exactly as stored (no colour conversion: callers decide sRGB vs linear).
-// Throws relief::Error "NAME: problem" on failure; `name` is used only for messages.
-Image read_image(const std::string& path);
-Image decode_image(const unsigned char* data, size_t size, const std::string& name);
+// Throws relief::Error "NAME: problem" on failure (also for images over `limits`); `name` is used
+// only for messages.
+Image read_image(const std::string& path, const ImageLimits& limits = {});
+Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits = {});
 
 // sRGB transfer function (IEC 61966-2-1).
 float srgb_to_linear(float v);

@@ -18,10 +18,14 @@
 #include <tuple>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 #include "relief/error.h"
 #include "relief/image/image.h"
 #include "relief/scene/gltf_textures.h"
+#include "relief/scene/input_limits.h"
 #include "relief/scene/load_scene.h"
+#include "relief/scene/gltf_model.h"
 
 namespace relief {
 
@@ -37,9 +41,16 @@ using scene_detail::warn;
 
 constexpr int kModePoints = 0, kModeLineStrip = 3, kModeTriangles = 4, kModeTriangleStrip = 5, kModeTriangleFan = 6;
 
-// Sanity limit on accessor.count before anything is allocated (a bufferView-less accessor is all
-// zeros of any length, §3.6.2.3, so the byte-size checks alone do not bound it).
-constexpr size_t kMaxAccessorCount = size_t(1) << 28;
+namespace fs = std::filesystem;
+
+// LoadOptions::max_accessor_count limits accessor.count before anything is allocated (a
+// bufferView-less accessor is all zeros of any length, §3.6.2.3, so the byte-size checks alone do
+// not bound it). Fixed limits on the JSON and the node graph (no valid asset comes near them; past
+// them the parsers' or the loader's recursion could exhaust the stack, or a node DAG could expand
+// exponentially):
+constexpr int kMaxJsonDepth = 128;
+constexpr int kMaxNodeDepth = 1024;
+constexpr size_t kMaxNodeInstances = size_t(1) << 22;
 
 // ---------------------------------------------------------------------------------------------
 // Images: tinygltf hands every image's encoded bytes (external file, data: URI or buffer view,
@@ -47,6 +58,8 @@ constexpr size_t kMaxAccessorCount = size_t(1) << 28;
 
 struct ImageStore {
   std::string file;
+  ImageLimits limits;
+  const tinygltf::Model* model = nullptr;  // the model being parsed (buffers and views come first)
   std::map<int, Image> decoded;  // glTF image index -> decoded pixels
   std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
 };
@@ -68,8 +81,22 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
   auto* store = static_cast<ImageStore*>(user);
   const std::string label = image_label(store->file, index, *image);
   try {
+    // tinygltf hands over &buffer.data[view.byteOffset] and view.byteLength without checking that
+    // the view lies inside its buffer: check here, before reading a byte.
+    if (image->bufferView >= 0 && store->model) {
+      const auto& views = store->model->bufferViews;
+      const auto& buffers = store->model->buffers;
+      if (size_t(image->bufferView) >= views.size()) throw Error(label + ": no such buffer view");
+      const tinygltf::BufferView& v = views[image->bufferView];
+      if (v.buffer < 0 || size_t(v.buffer) >= buffers.size()) throw Error(label + ": no such buffer");
+      const size_t have = buffers[v.buffer].data.size();
+      if (v.byteOffset > have || v.byteLength > have - v.byteOffset || v.byteLength > size_t(INT32_MAX))
+        throw Error(label + ": buffer view " + std::to_string(image->bufferView) + " spans bytes " +
+                    std::to_string(v.byteOffset) + "+" + std::to_string(v.byteLength) + " but buffer " +
+                    std::to_string(v.buffer) + " has " + std::to_string(have) + " bytes");
+    }
     if (bytes == nullptr || size <= 0) throw Error(label + ": image data is empty");
-    Image decoded = decode_image(bytes, size_t(size), label);
+    Image decoded = decode_image(bytes, size_t(size), label, store->limits);
     // tinygltf's own pixel vector stays empty: relief keeps only its float copy.
     image->width = decoded.width;
     image->height = decoded.height;
@@ -82,6 +109,136 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
     if (err) *err += std::string(e.what()) + "\n";
     return false;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// File access for tinygltf: only files inside the asset's folder (unless allowed), never larger
+// than the cap, never written. tinygltf looks a uri up as "BASEDIR/uri" and then "./uri"; the first
+// refusal is recorded and reported in place of tinygltf's "File not found".
+
+struct FsGuard {
+  std::string file;        // the scene file, for messages
+  fs::path folder;         // asset folder (absolute, canonical)
+  std::string base_dir;    // as passed to tinygltf
+  bool allow_external = false;
+  uint64_t max_bytes = 0;
+  std::string error;       // first refusal, a complete "FILE: problem" line
+};
+
+bool fs_allowed(FsGuard* g, const std::string& path) {
+  if (g->allow_external || scene_detail::path_inside(g->folder, path)) return true;
+  if (g->error.empty()) g->error = g->file + ": file '" + path + "'" + scene_detail::outside_folder_text();
+  return false;
+}
+
+bool fs_file_exists(const std::string& path, void* user) {
+  auto* g = static_cast<FsGuard*>(user);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  return fs_allowed(g, path);
+}
+
+// tinygltf joins an absolute uri onto the base folder ("BASE//abs"); give it back its own path
+// (fs_allowed still decides whether it may be read). No ~ or variable expansion.
+std::string fs_expand_file_path(const std::string& path, void* user) {
+  auto* g = static_cast<FsGuard*>(user);
+  for (const std::string& prefix : {g->base_dir + "/", std::string("./")})
+    if (path.size() > prefix.size() + 1 && path.compare(0, prefix.size(), prefix) == 0 && path[prefix.size()] == '/')
+      return path.substr(prefix.size());
+  return path;
+}
+
+bool fs_read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  auto* g = static_cast<FsGuard*>(user);
+  if (!fs_allowed(g, path)) {
+    if (err) *err += "refused";
+    return false;
+  }
+  try {
+    *out = scene_detail::read_file_capped(path, g->max_bytes, path);
+    return true;
+  } catch (const Error& e) {
+    if (g->error.empty()) g->error = g->file + ": " + e.what();
+    if (err) *err += e.what();
+    return false;
+  }
+}
+
+bool fs_write_whole_file(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "relief never writes through the glTF loader";
+  return false;
+}
+
+// dlib::urldecode as tinygltf applies it to external uris.
+std::string url_decode(const std::string& s) {
+  auto hex = [](unsigned char c) -> unsigned {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return 0;
+  };
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') out += ' ';
+    else if (s[i] == '%' && s.size() > i + 2) {
+      out += char((hex(s[i + 1]) << 4) | hex(s[i + 2]));
+      i += 2;
+    } else out += s[i];
+  }
+  return out;
+}
+
+// A non-negative integer JSON value (the only kind tinygltf accepts for sizes and offsets).
+bool json_u64(const nlohmann::json& object, const char* key, uint64_t* out) {
+  if (!object.is_object()) return false;
+  auto it = object.find(key);
+  if (it == object.end()) return false;
+  if (it->is_number_unsigned()) {
+    *out = it->get<uint64_t>();
+    return true;
+  }
+  if (it->is_number_integer()) {
+    int64_t v = it->get<int64_t>();
+    if (v < 0) return false;
+    *out = uint64_t(v);
+    return true;
+  }
+  if (it->is_number_float()) {
+    double v = it->get<double>();
+    if (!(v >= 0 && v < 1.8e19) || v != std::floor(v)) return false;
+    *out = uint64_t(v);
+    return true;
+  }
+  return false;
+}
+
+// A GLB container (§4.4): header, JSON chunk, optional BIN chunk. tinygltf 2.7 checks the BIN
+// chunk's length against the file without its 8-byte chunk header (and so reads past the end for a
+// lying length): the whole layout is checked here first. Returns the JSON chunk.
+std::string_view glb_json_chunk(const unsigned char* data, size_t size, const std::string& file) {
+  auto bad = [&](const std::string& why) { return file_error(file, "cannot load glTF file: not a valid GLB file: " + why); };
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, data + at, 4);
+    return v;
+  };
+  if (size < 20) throw bad("shorter than the 20-byte header");
+  if (std::memcmp(data, "glTF", 4) != 0) throw bad("no glTF magic");
+  if (size > UINT32_MAX) throw bad("larger than 4 GiB");
+  const uint64_t length = u32(8), json_length = u32(12);
+  if (u32(4) != 2) throw bad("version " + std::to_string(u32(4)) + ", expected 2");
+  if (length > size) throw bad("header says " + std::to_string(length) + " bytes but the file has " + std::to_string(size));
+  if (u32(16) != 0x4E4F534A) throw bad("the first chunk is not JSON");
+  if (json_length == 0 || 20 + json_length > length)
+    throw bad("JSON chunk of " + std::to_string(json_length) + " bytes does not fit in " + std::to_string(length));
+  const uint64_t bin_at = 20 + json_length;
+  if (bin_at < length) {
+    if (bin_at + 8 > length) throw bad("truncated BIN chunk header");
+    const uint64_t bin_length = u32(size_t(bin_at));
+    if (bin_at + 8 + bin_length > length)
+      throw bad("BIN chunk of " + std::to_string(bin_length) + " bytes does not fit in " + std::to_string(length));
+  }
+  return {reinterpret_cast<const char*>(data + 20), size_t(json_length)};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -216,10 +373,12 @@ uint32_t read_index(const unsigned char* p, int component_type) {
 
 // What an attribute accessor may contain (§3.7.2.1, "Meshes": the attribute table).
 struct AttributeFormat {
-  int components;               // 1 (indices), 2, 3, 4
+  int components;               // 1 (indices), 2, 3, 4; 0 = whatever the accessor has
   bool allow_float = true;
   bool allow_normalized_u8_u16 = false;  // TEXCOORD_n
   bool indices = false;         // unsigned byte/short/int, never normalised
+  bool any_component_type = false;  // tools: accept every type, values as stored unless `normalize`
+  bool normalize = true;            // with any_component_type: apply the accessor's normalized flag
 };
 
 // Decoded accessor: `count` elements of `components` floats (attributes) or indices.
@@ -251,10 +410,40 @@ struct TextureKey {
 
 class GltfLoader {
  public:
-  explicit GltfLoader(std::string path) : path_(std::move(path)) { images_.file = path_; }
+  GltfLoader(std::string path, const LoadOptions& options) : path_(std::move(path)), options_(options) {
+    images_.file = path_;
+    images_.limits = options_.image_limits();
+    images_.model = &model_;
+  }
 
-  Scene load() {
-    parse();
+  Scene load_file() {
+    const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
+    return load(bytes.data(), bytes.size());
+  }
+
+  // The parsed model alone, for tools (relief tangents).
+  tinygltf::Model& parse_only() {
+    const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
+    parse(bytes.data(), bytes.size());
+    check_required_extensions();
+    return model_;
+  }
+
+  std::vector<float> accessor_floats(int index, bool normalize, const std::string& role) const {
+    AttributeFormat f{0};
+    f.any_component_type = true;
+    f.normalize = normalize;
+    return read_accessor(index, f, role, -1).floats;
+  }
+
+  std::vector<uint32_t> accessor_indices(int index, const std::string& role) const {
+    AttributeFormat f{1};
+    f.indices = true;
+    return read_accessor(index, f, role, -1).indices;
+  }
+
+  Scene load(const unsigned char* data, size_t size) {
+    parse(data, size);
     check_required_extensions();
     scene_.source = path_;
     load_materials();
@@ -268,6 +457,7 @@ class GltfLoader {
 
  private:
   const std::string path_;
+  const LoadOptions options_;
   tinygltf::Model model_;
   ImageStore images_;
   Scene scene_;
@@ -275,41 +465,125 @@ class GltfLoader {
   std::vector<TextureKey> texture_keys_;     // in scene_.textures order
   int default_material_ = -1;
   std::map<std::pair<int, int>, LocalPrimitive> primitives_;  // (mesh, primitive) -> decoded data
+  uint64_t triangles_ = 0;       // in scene_.meshes so far
+  size_t node_instances_ = 0;    // nodes visited so far
 
   [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
 
   // --- Parsing --------------------------------------------------------------------------------
 
-  void parse() {
-    std::error_code ec;
-    if (!std::filesystem::exists(path_, ec)) fail("no such file");
-    if (!std::filesystem::is_regular_file(path_, ec)) fail("not a regular file");
-    {
-      std::ifstream probe(path_, std::ios::binary);
-      if (!probe) fail("cannot open file");
+  // Checks what tinygltf would allocate or open on the JSON's word alone: buffer byteLength
+  // against the cap, buffer and image uris against the asset folder, image buffer views against
+  // their buffers. Malformed JSON is left to tinygltf to report.
+  void prescan(std::string_view text, const fs::path& folder) const {
+    if (scene_detail::json_nesting_depth(text.data(), text.size(), kMaxJsonDepth) > kMaxJsonDepth)
+      fail("JSON is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    const nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
+    if (doc.is_discarded() || !doc.is_object()) return;
+    auto check_uri = [&](const nlohmann::json& item, const std::string& what) {
+      if (options_.allow_external_paths || !item.is_object()) return;
+      auto it = item.find("uri");
+      if (it == item.end() || !it->is_string()) return;
+      const std::string uri = it->get<std::string>();
+      if (uri.compare(0, 5, "data:") == 0) return;
+      const std::string decoded = url_decode(uri);
+      // tinygltf looks in BASE/uri (an absolute uri included) and then ./uri (the current folder).
+      const fs::path candidate = fs::path(decoded).is_absolute() ? fs::path(decoded) : folder / decoded;
+      std::error_code ec;
+      const bool outside_cwd = !fs::exists(candidate, ec) && fs::exists(fs::path(".") / decoded, ec) &&
+                               !scene_detail::path_inside(folder, fs::path(".") / decoded);
+      if (!scene_detail::path_inside(folder, candidate) || outside_cwd)
+        fail(what + " uri '" + uri + "'" + scene_detail::outside_folder_text());
+    };
+    // tinygltf silently reads a negative or fractional size/offset as absent (0): refuse them.
+    auto check_unsigned = [&](const char* array, const char* label, std::initializer_list<const char*> keys) {
+      auto a = doc.find(array);
+      if (a == doc.end() || !a->is_array()) return;
+      for (size_t i = 0; i < a->size(); ++i) {
+        const nlohmann::json& item = (*a)[i];
+        if (!item.is_object()) continue;
+        for (const char* key : keys) {
+          auto it = item.find(key);
+          uint64_t v;
+          if (it != item.end() && !json_u64(item, key, &v))
+            fail(std::string(label) + " " + std::to_string(i) + " " + key + " " + it->dump() +
+                 " is not a non-negative integer");
+        }
+      }
+    };
+    check_unsigned("buffers", "buffer", {"byteLength"});
+    check_unsigned("bufferViews", "buffer view", {"buffer", "byteOffset", "byteLength", "byteStride"});
+    check_unsigned("accessors", "accessor", {"bufferView", "byteOffset", "count"});
+    std::vector<uint64_t> buffer_lengths;
+    if (auto b = doc.find("buffers"); b != doc.end() && b->is_array()) {
+      for (size_t i = 0; i < b->size(); ++i) {
+        const nlohmann::json& buffer = (*b)[i];
+        uint64_t length = 0;
+        const bool known = json_u64(buffer, "byteLength", &length);
+        if (known && length > options_.max_buffer_bytes)
+          fail("buffer " + std::to_string(i) + " byteLength " + std::to_string(length) + " is larger than the limit of " +
+               std::to_string(options_.max_buffer_bytes) + " bytes");
+        buffer_lengths.push_back(known ? length : 0);
+        check_uri(buffer, "buffer " + std::to_string(i));
+      }
     }
-    // A .glb is binary by definition; a .gltf that starts with the GLB magic is accepted as binary
-    // too (GLB header, §4.4.2: magic 0x46546C67 "glTF").
-    std::string ext = std::filesystem::path(path_).extension().string();
+    const nlohmann::json* views = nullptr;
+    if (auto v = doc.find("bufferViews"); v != doc.end() && v->is_array()) views = &*v;
+    if (auto im = doc.find("images"); im != doc.end() && im->is_array()) {
+      for (size_t i = 0; i < im->size(); ++i) {
+        const nlohmann::json& image = (*im)[i];
+        check_uri(image, "image " + std::to_string(i));
+        uint64_t view = 0, buffer = 0, offset = 0, length = 0;
+        if (!views || !json_u64(image, "bufferView", &view) || view >= views->size()) continue;
+        const nlohmann::json& bv = (*views)[size_t(view)];
+        if (!json_u64(bv, "buffer", &buffer) || buffer >= buffer_lengths.size()) continue;
+        json_u64(bv, "byteOffset", &offset);
+        json_u64(bv, "byteLength", &length);
+        if (offset > buffer_lengths[buffer] || length > buffer_lengths[buffer] - offset)
+          fail("image " + std::to_string(i) + " uses buffer view " + std::to_string(view) + " (bytes " +
+               std::to_string(offset) + "+" + std::to_string(length) + ") but buffer " + std::to_string(buffer) +
+               " has " + std::to_string(buffer_lengths[buffer]) + " bytes");
+      }
+    }
+  }
+
+  void parse(const unsigned char* data, size_t size) {
+    // A .glb is binary by definition; any input that starts with the GLB magic is accepted as
+    // binary too (GLB header, §4.4.2: magic 0x46546C67 "glTF").
+    std::string ext = fs::path(path_).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    bool binary = ext == ".glb";
-    if (!binary) {
-      std::ifstream probe(path_, std::ios::binary);
-      char magic[4] = {};
-      probe.read(magic, 4);
-      binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
-    }
+    const bool binary = ext == ".glb" || (size >= 4 && std::memcmp(data, "glTF", 4) == 0);
+    if (size == 0) fail("file is empty");
+    if (size > UINT32_MAX) fail("file is larger than 4 GiB");
+
+    FsGuard guard;
+    guard.file = path_;
+    guard.folder = scene_detail::asset_folder(path_);
+    guard.base_dir = guard.folder.string();
+    guard.allow_external = options_.allow_external_paths;
+    guard.max_bytes = options_.max_buffer_bytes;
+
+    const std::string_view json_text =
+        binary ? glb_json_chunk(data, size, path_) : std::string_view(reinterpret_cast<const char*>(data), size);
+    prescan(json_text, guard.folder);
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&decode_image_callback, &images_);
+    loader.SetFsCallbacks({&fs_file_exists, &fs_expand_file_path, &fs_read_whole_file, &fs_write_whole_file, &guard});
     std::string err, warnings;
-    bool ok = binary ? loader.LoadBinaryFromFile(&model_, &err, &warnings, path_)
-                     : loader.LoadASCIIFromFile(&model_, &err, &warnings, path_);
+    bool ok = binary ? loader.LoadBinaryFromMemory(&model_, &err, &warnings, data, unsigned(size), guard.base_dir)
+                     : loader.LoadASCIIFromString(&model_, &err, &warnings, reinterpret_cast<const char*>(data),
+                                                  unsigned(size), guard.base_dir);
+    if (!guard.error.empty()) throw Error(guard.error);      // a refused file: "FILE: problem"
     if (!images_.error.empty()) throw Error(images_.error);  // already "FILE: image N (uri): problem"
     if (!ok) {
       std::string message = one_line(err.empty() ? warnings : err);
       fail(message.empty() ? "cannot load glTF file" : "cannot load glTF file: " + message);
     }
+    for (size_t i = 0; i < model_.buffers.size(); ++i)
+      if (model_.buffers[i].data.size() > options_.max_buffer_bytes)
+        fail("buffer " + std::to_string(i) + " has " + std::to_string(model_.buffers[i].data.size()) +
+             " bytes, more than the limit of " + std::to_string(options_.max_buffer_bytes));
     // Warnings that matter (a missing image file) are turned into errors where the image is used.
     (void)warnings;
   }
@@ -501,22 +775,26 @@ class GltfLoader {
   }
 
   AccessorValues read_accessor(int index, const AttributeFormat& format, const std::string& role, int mesh) const {
-    const std::string who = "accessor " + std::to_string(index) + " (" + role + " of mesh " + std::to_string(mesh) + ")";
+    const std::string who =
+        "accessor " + std::to_string(index) + " (" + role + (mesh >= 0 ? " of mesh " + std::to_string(mesh) : "") + ")";
     if (index < 0 || size_t(index) >= model_.accessors.size())
       fail(role + " of mesh " + std::to_string(mesh) + " uses accessor " + std::to_string(index) +
            " but the file has only " + std::to_string(model_.accessors.size()));
     const tinygltf::Accessor& a = model_.accessors[index];
     const int components = type_components(a.type);
     const size_t csize = component_size(a.componentType);
-    if (components != format.components)
+    if (format.components != 0 && components != format.components)
       fail(who + " has " + std::to_string(components) + " components per element, expected " +
            type_name(format.components));
     if (csize == 0) fail(who + " has an invalid component type " + std::to_string(a.componentType));
+    if (components == 0) fail(who + " has an invalid type " + std::to_string(a.type));
     const bool is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
     const bool is_unsigned_int = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
                                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    if (format.indices) {
+    if (format.any_component_type) {
+      // Tools read every accessor as it is.
+    } else if (format.indices) {
       // §3.7.2.1: indices are unsigned byte, unsigned short or unsigned int.
       if (!is_unsigned_int) fail(who + " has component type " + component_name(a.componentType) + "; indices must be unsigned integers");
     } else {
@@ -529,7 +807,9 @@ class GltfLoader {
              component_name(a.componentType) +
              (format.allow_normalized_u8_u16 ? "; expected float or normalized unsigned byte/short" : "; expected float"));
     }
-    if (a.count > kMaxAccessorCount) fail(who + " has " + std::to_string(a.count) + " elements, more than relief accepts");
+    if (a.count > options_.max_accessor_count)
+      fail(who + " has " + std::to_string(a.count) + " elements, more than the limit of " +
+           std::to_string(options_.max_accessor_count));
 
     AccessorValues out;
     out.count = a.count;
@@ -543,7 +823,9 @@ class GltfLoader {
       for (int c = 0; c < components; ++c) {
         const unsigned char* q = p + size_t(c) * csize;
         if (format.indices) out.indices[element * components + c] = read_index(q, a.componentType);
-        else out.floats[element * components + c] = read_component(q, a.componentType, a.normalized);
+        else
+          out.floats[element * components + c] =
+              read_component(q, a.componentType, a.normalized && (!format.any_component_type || format.normalize));
       }
     };
 
@@ -736,7 +1018,12 @@ class GltfLoader {
 
   // One world-space relief Mesh for a primitive instantiated by a node (§3.7.4).
   void instantiate(const LocalPrimitive& lp, const Mat4& world, int node) {
-    if (!lp.usable) return;
+    if (!lp.usable || lp.indices.size() < 3) return;  // nothing to hit: not even an empty mesh
+    const uint64_t triangles = lp.indices.size() / 3;
+    if (triangles > options_.max_triangles || triangles_ > options_.max_triangles - triangles)
+      fail("the scene has more than " + std::to_string(options_.max_triangles) +
+           " triangles (after instancing by node " + std::to_string(node) + "), the limit");
+    triangles_ += triangles;
     Mesh m;
     m.name = lp.name;
     m.material = lp.material;
@@ -858,7 +1145,11 @@ class GltfLoader {
     scene_.lights.push_back(std::move(l));
   }
 
-  void visit(int node_index, const Mat4& parent, std::vector<char>& on_path) {
+  void visit(int node_index, const Mat4& parent, std::vector<char>& on_path, int depth) {
+    if (depth > kMaxNodeDepth) fail("the node hierarchy is deeper than " + std::to_string(kMaxNodeDepth) + " levels");
+    // §3.5.2 forbids a node with two parents; a DAG of them would expand exponentially.
+    if (++node_instances_ > kMaxNodeInstances)
+      fail("the node hierarchy expands to more than " + std::to_string(kMaxNodeInstances) + " node instances");
     if (node_index < 0 || size_t(node_index) >= model_.nodes.size())
       fail("node " + std::to_string(node_index) + " does not exist (the file has " + std::to_string(model_.nodes.size()) +
            " nodes)");
@@ -877,7 +1168,7 @@ class GltfLoader {
     }
     if (node.camera >= 0) add_camera(node, node_index, world);
     add_light(node, node_index, world);
-    for (int child : node.children) visit(child, world, on_path);
+    for (int child : node.children) visit(child, world, on_path, depth + 1);
     on_path[node_index] = 0;
   }
 
@@ -901,12 +1192,41 @@ class GltfLoader {
         if (!is_child[i]) roots.push_back(int(i));
     }
     std::vector<char> on_path(model_.nodes.size(), 0);
-    for (int r : roots) visit(r, Mat4::identity(), on_path);
+    for (int r : roots) visit(r, Mat4::identity(), on_path, 0);
   }
 };
 
 }  // namespace
 
-Scene load_gltf(const std::string& path) { return GltfLoader(path).load(); }
+namespace scene_detail {
+
+struct GltfFile::Impl {
+  GltfLoader loader;
+  tinygltf::Model* model = nullptr;
+  Impl(const std::string& path, const LoadOptions& options) : loader(path, options) {}
+};
+
+GltfFile::GltfFile(const std::string& path, const LoadOptions& options) : impl_(std::make_unique<Impl>(path, options)) {
+  impl_->model = &impl_->loader.parse_only();
+}
+GltfFile::~GltfFile() = default;
+const tinygltf::Model& GltfFile::model() const { return *impl_->model; }
+std::vector<float> GltfFile::values(int accessor, const std::string& what) const {
+  return impl_->loader.accessor_floats(accessor, false, what);
+}
+std::vector<float> GltfFile::floats(int accessor, const std::string& what) const {
+  return impl_->loader.accessor_floats(accessor, true, what);
+}
+std::vector<uint32_t> GltfFile::indices(int accessor, const std::string& what) const {
+  return impl_->loader.accessor_indices(accessor, what);
+}
+
+}  // namespace scene_detail
+
+Scene load_gltf(const std::string& path, const LoadOptions& options) { return GltfLoader(path, options).load_file(); }
+
+Scene load_gltf_from_memory(const unsigned char* data, size_t size, const std::string& name, const LoadOptions& options) {
+  return GltfLoader(name, options).load(data, size);
+}
 
 }  // namespace relief

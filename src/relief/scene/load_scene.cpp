@@ -8,11 +8,11 @@
 
 namespace relief {
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".gltf" || ext == ".glb") return load_gltf(path);
-  if (ext == ".obj") return load_obj(path);
+  if (ext == ".gltf" || ext == ".glb") return load_gltf(path, options);
+  if (ext == ".obj") return load_obj(path, options);
   throw file_error(path, "unknown scene format '" + ext + "' (expected .gltf, .glb or .obj)");
 }
 

@@ -7,6 +7,8 @@
 // - OBJ texture coordinates have v pointing up; glTF's (and relief's) have v pointing down from the
 //   top row of the image, so uv = (u, 1 - v).
 // - Texture paths are relative to the folder of the MTL file that names them.
+// - Material libraries and textures must lie inside the OBJ's folder unless
+//   LoadOptions::allow_external_paths; every file is read under LoadOptions::max_buffer_bytes.
 
 #include <tiny_obj_loader.h>
 
@@ -23,6 +25,7 @@
 #include "relief/error.h"
 #include "relief/image/image.h"
 #include "relief/scene/gltf_textures.h"
+#include "relief/scene/input_limits.h"
 #include "relief/scene/load_scene.h"
 
 namespace relief {
@@ -49,25 +52,49 @@ bool starts_with_keyword(const std::string& line, const char* keyword) {
 // file (folder) each material came from plus which PBR keywords it set explicitly.
 class MtlReader : public tinyobj::MaterialReader {
  public:
-  explicit MtlReader(fs::path obj_folder) : obj_folder_(std::move(obj_folder)) {}
+  MtlReader(std::string obj_file, fs::path obj_folder, const LoadOptions& options, const MtlSource& source)
+      : obj_file_(std::move(obj_file)), obj_folder_(std::move(obj_folder)), options_(options), source_(source) {
+    asset_folder_ = scene_detail::asset_folder(obj_file_);
+  }
 
   bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                   std::map<std::string, int>* names, std::string* warning, std::string* err) override {
+    std::string content;
     fs::path path = obj_folder_ / name;
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) {
-      std::string alt = name;
-      std::replace(alt.begin(), alt.end(), '\\', '/');  // files written on Windows
-      path = obj_folder_ / alt;
+    if (source_) {
+      if (!source_(name, &content)) {
+        if (warning) *warning += "material library " + name + " not found; using a default material\n";
+        return false;
+      }
+      if (content.size() > options_.max_buffer_bytes) {
+        record(obj_file_ + ": material library '" + name + "' is larger than the limit of " +
+               std::to_string(options_.max_buffer_bytes) + " bytes");
+        return false;
+      }
+    } else {
+      std::error_code ec;
+      if (!fs::is_regular_file(path, ec)) {
+        std::string alt = name;
+        std::replace(alt.begin(), alt.end(), '\\', '/');  // files written on Windows
+        path = obj_folder_ / alt;
+      }
+      if (!options_.allow_external_paths && !scene_detail::path_inside(asset_folder_, path)) {
+        record(obj_file_ + ": material library '" + name + "'" + scene_detail::outside_folder_text());
+        return false;
+      }
+      if (!fs::is_regular_file(path, ec)) {
+        if (warning) *warning += "material library " + path.string() + " not found; using a default material\n";
+        return false;
+      }
+      try {
+        std::vector<unsigned char> bytes = scene_detail::read_file_capped(path.string(), options_.max_buffer_bytes, path.string());
+        content.assign(bytes.begin(), bytes.end());
+      } catch (const Error& e) {
+        record(obj_file_ + ": material library: " + e.what());
+        return false;
+      }
     }
-    std::ifstream f(path, std::ios::binary);
-    if (!f) {
-      if (warning) *warning += "material library " + path.string() + " not found; using a default material\n";
-      return false;
-    }
-    std::stringstream text;
-    text << f.rdbuf();
-    const std::string content = text.str();
+
 
     // Which materials set Pr / Pm explicitly.
     std::set<std::string> with_pr, with_pm;
@@ -105,10 +132,20 @@ class MtlReader : public tinyobj::MaterialReader {
 
   // Per material index (same order as tinyobjloader's materials vector).
   const std::vector<MtlInfo>& info() const { return info_; }
+  // The first refused material library, a complete "FILE: problem" line (empty if none).
+  const std::string& error() const { return error_; }
 
  private:
-  fs::path obj_folder_;
+  std::string obj_file_;
+  fs::path obj_folder_, asset_folder_;
+  const LoadOptions& options_;
+  const MtlSource& source_;
   std::vector<MtlInfo> info_;
+  std::string error_;
+
+  void record(const std::string& message) {
+    if (error_.empty()) error_ = message;
+  }
 };
 
 struct CornerKey {
@@ -134,19 +171,26 @@ struct MeshBuilder {
 
 class ObjLoader {
  public:
-  explicit ObjLoader(std::string path) : path_(std::move(path)) {}
+  ObjLoader(std::string path, const LoadOptions& options, const MtlSource& read_mtl = {})
+      : path_(std::move(path)), options_(options), read_mtl_(read_mtl) {
+    asset_folder_ = scene_detail::asset_folder(path_);
+  }
 
-  Scene load() {
-    std::error_code ec;
-    if (!fs::exists(path_, ec)) fail("no such file");
-    if (!fs::is_regular_file(path_, ec)) fail("not a regular file");
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) fail("cannot open file");
+  Scene load_file() {
+    const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
+    return load(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  }
 
-    MtlReader mtl(fs::path(path_).parent_path());
+  Scene load(std::string_view text) {
+    if (text.size() > options_.max_buffer_bytes)
+      fail("file is " + std::to_string(text.size()) + " bytes, larger than the limit of " +
+           std::to_string(options_.max_buffer_bytes) + " bytes");
+    std::istringstream in{std::string(text)};
+    MtlReader mtl(path_, fs::path(path_).parent_path(), options_, read_mtl_);
     std::string warnings, err;
     // triangulate = false keeps quads; no vertex-colour fallback.
     bool ok = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warnings, &err, &in, &mtl, false, false);
+    if (!mtl.error().empty()) throw Error(mtl.error());
     if (!ok) fail(one_line(err.empty() ? "cannot parse OBJ" : err));
     mtl_info_ = mtl.info();
 
@@ -164,6 +208,10 @@ class ObjLoader {
 
  private:
   const std::string path_;
+  const LoadOptions options_;
+  const MtlSource& read_mtl_;
+  fs::path asset_folder_;
+  uint64_t triangles_ = 0;
   tinyobj::attrib_t attrib_;
   std::vector<tinyobj::shape_t> shapes_;
   std::vector<tinyobj::material_t> materials_;
@@ -187,13 +235,16 @@ class ObjLoader {
       std::replace(alt.begin(), alt.end(), '\\', '/');
       file = folder / alt;
     }
+    if (!options_.allow_external_paths && !scene_detail::path_inside(asset_folder_, file))
+      fail("material '" + materials_[material].name + "' " + keyword + " '" + texname + "'" +
+           scene_detail::outside_folder_text());
     auto key = std::make_pair(file.lexically_normal().string(), srgb);
     auto it = texture_cache_.find(key);
     if (it != texture_cache_.end()) return it->second;
     Texture t;
     t.name = texname;
     try {
-      t.image = read_image(file.string());
+      t.image = read_image(file.string(), options_.image_limits());
     } catch (const Error& e) {
       fail("material '" + materials_[material].name + "' " + keyword + ": " + e.what());
     }
@@ -292,14 +343,16 @@ class ObjLoader {
     auto [it, inserted] = b.weld.emplace(key, uint32_t(b.mesh.positions.size()));
     if (!inserted) return it->second;
     const auto& v = attrib_.vertices;
-    Vec3f p{float(v[3 * idx.vertex_index]), float(v[3 * idx.vertex_index + 1]), float(v[3 * idx.vertex_index + 2])};
+    const size_t vi = size_t(idx.vertex_index);
+    Vec3f p{float(v[3 * vi]), float(v[3 * vi + 1]), float(v[3 * vi + 2])};
     if (!is_finite(p))
       fail("vertex " + std::to_string(idx.vertex_index + 1) + " has a non-finite position (used by " + where() + ")");
     b.mesh.positions.push_back(p);
     Vec3f n{0, 0, 0};
     if (idx.normal_index >= 0) {
       const auto& vn = attrib_.normals;
-      n = {float(vn[3 * idx.normal_index]), float(vn[3 * idx.normal_index + 1]), float(vn[3 * idx.normal_index + 2])};
+      const size_t ni = size_t(idx.normal_index);
+      n = {float(vn[3 * ni]), float(vn[3 * ni + 1]), float(vn[3 * ni + 2])};
       if (!is_finite(n)) fail("normal " + std::to_string(idx.normal_index + 1) + " is not finite (used by " + where() + ")");
       n = normalize(n);
     }
@@ -307,7 +360,8 @@ class ObjLoader {
     Vec2f uv{0, 0};
     if (idx.texcoord_index >= 0) {
       const auto& vt = attrib_.texcoords;
-      float u = float(vt[2 * idx.texcoord_index]), w = float(vt[2 * idx.texcoord_index + 1]);
+      const size_t ti = size_t(idx.texcoord_index);
+      float u = float(vt[2 * ti]), w = float(vt[2 * ti + 1]);
       if (!std::isfinite(u) || !std::isfinite(w))
         fail("texture coordinate " + std::to_string(idx.texcoord_index + 1) + " is not finite (used by " + where() + ")");
       uv = {u, 1.f - w};  // OBJ v up -> glTF v down
@@ -325,7 +379,12 @@ class ObjLoader {
       size_t offset = 0;
       for (size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
         const size_t n = sm.num_face_vertices[f];
-        if (offset + n > sm.indices.size()) fail("face " + std::to_string(f + 1) + " is truncated");
+        if (n > sm.indices.size() || offset > sm.indices.size() - n) fail("face " + std::to_string(f + 1) + " is truncated");
+        if (n >= 3) {
+          if (n - 2 > options_.max_triangles || triangles_ > options_.max_triangles - (n - 2))
+            fail("the scene has more than " + std::to_string(options_.max_triangles) + " triangles, the limit");
+          triangles_ += n - 2;
+        }
         int mat = f < sm.material_ids.size() ? sm.material_ids[f] : -1;
         if (mat >= int(materials_.size())) mat = -1;
         auto [git, created] = groups.try_emplace(mat);
@@ -377,6 +436,11 @@ class ObjLoader {
 
 }  // namespace
 
-Scene load_obj(const std::string& path) { return ObjLoader(path).load(); }
+Scene load_obj(const std::string& path, const LoadOptions& options) { return ObjLoader(path, options).load_file(); }
+
+Scene load_obj_from_memory(std::string_view obj_text, const std::string& name, const LoadOptions& options,
+                           const MtlSource& read_mtl) {
+  return ObjLoader(name, options, read_mtl).load(obj_text);
+}
 
 }  // namespace relief

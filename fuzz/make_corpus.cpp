@@ -1,0 +1,304 @@
+// Writes the fuzz seed corpus: small VALID inputs for every target, made by relief's own writers and
+// this file's glTF builder. Usage: relief_make_corpus DIR  ->  DIR/<target>/seed_*.
+// Every seed is checked to load before it is written (a seed that fails would teach nothing).
+#include <stb_image_write.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "relief/error.h"
+#include "relief/image/image.h"
+#include "relief/scene/load_scene.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Bytes = std::vector<uint8_t>;
+
+fs::path root;
+
+void put(const std::string& target, const std::string& name, const void* data, size_t size) {
+  fs::create_directories(root / target);
+  std::ofstream f(root / target / name, std::ios::binary);
+  f.write(static_cast<const char*>(data), std::streamsize(size));
+  std::printf("  %s/%s (%zu bytes)\n", target.c_str(), name.c_str(), size);
+}
+void put(const std::string& target, const std::string& name, const Bytes& b) { put(target, name, b.data(), b.size()); }
+void put(const std::string& target, const std::string& name, const std::string& s) { put(target, name, s.data(), s.size()); }
+
+void append(void* ctx, void* data, int size) {
+  auto* v = static_cast<Bytes*>(ctx);
+  v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+}
+
+Bytes pixels(int w, int h, int c) {
+  Bytes p(size_t(w) * h * c);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = uint8_t((i * 37) ^ (i >> 3));
+  return p;
+}
+
+Bytes png(int w, int h, int c) {
+  Bytes out, px = pixels(w, h, c);
+  stbi_write_png_to_func(append, &out, w, h, c, px.data(), w * c);
+  return out;
+}
+
+std::string base64(const Bytes& data) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < data.size(); i += 3) {
+    uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
+    for (int s = 18; s >= 0; s -= 6) out += t[(v >> s) & 63];
+  }
+  if (i + 1 == data.size()) {
+    uint32_t v = data[i] << 16;
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == data.size()) {
+    uint32_t v = (data[i] << 16) | (data[i + 1] << 8);
+    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+struct Gltf {
+  json doc = {{"asset", {{"version", "2.0"}}}};
+  Bytes bin;
+
+  int view(const void* data, size_t size, size_t stride = 0) {
+    while (bin.size() % 4) bin.push_back(0);
+    size_t offset = bin.size();
+    bin.insert(bin.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + size);
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}};
+    if (stride) v["byteStride"] = stride;
+    doc["bufferViews"].push_back(v);
+    return int(doc["bufferViews"].size()) - 1;
+  }
+  template <typename T>
+  int accessor(const std::vector<T>& v, int type, const char* kind, int comps, bool normalized = false) {
+    json a = {{"bufferView", view(v.data(), v.size() * sizeof(T))}, {"componentType", type},
+              {"count", v.size() / comps}, {"type", kind}};
+    if (normalized) a["normalized"] = true;
+    doc["accessors"].push_back(a);
+    return int(doc["accessors"].size()) - 1;
+  }
+  std::string gltf() const {
+    json d = doc;
+    d["buffers"] = {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}};
+    return d.dump();
+  }
+  Bytes glb() const {
+    json d = doc;
+    Bytes b = bin;
+    while (b.size() % 4) b.push_back(0);
+    d["buffers"] = {{{"byteLength", bin.size()}}};
+    std::string text = d.dump();
+    while (text.size() % 4) text += ' ';
+    Bytes out;
+    auto u32 = [&](uint32_t v) {
+      for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+    };
+    u32(0x46546C67);
+    u32(2);
+    u32(uint32_t(28 + text.size() + b.size()));
+    u32(uint32_t(text.size()));
+    u32(0x4E4F534A);
+    out.insert(out.end(), text.begin(), text.end());
+    u32(uint32_t(b.size()));
+    u32(0x004E4942);
+    out.insert(out.end(), b.begin(), b.end());
+    return out;
+  }
+};
+
+constexpr int kFloat = 5126, kUByte = 5121, kUShort = 5123, kUInt = 5125;
+
+// An indexed quad with normals, tangents, UVs and a textured material (image in a buffer view).
+Gltf textured_quad() {
+  Gltf g;
+  int pos = g.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, kFloat, "VEC3", 3);
+  int nrm = g.accessor(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, kFloat, "VEC3", 3);
+  int tan = g.accessor(std::vector<float>{1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, -1, 1, 0, 0, 1}, kFloat, "VEC4", 4);
+  int uv = g.accessor(std::vector<uint16_t>{0, 65535, 65535, 65535, 65535, 0, 0, 0}, kUShort, "VEC2", 2, true);
+  int idx = g.accessor(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, kUShort, "SCALAR", 1);
+  Bytes image = png(4, 4, 3);
+  int iv = g.view(image.data(), image.size());
+  g.doc["images"] = {{{"bufferView", iv}, {"mimeType", "image/png"}}};
+  g.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33648}, {"magFilter", 9728}}};
+  g.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+  g.doc["materials"] = {{{"pbrMetallicRoughness",
+                          {{"baseColorTexture",
+                            {{"index", 0},
+                             {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0}}, {"rotation", 0.3}, {"scale", {2, 2}}}}}}}},
+                           {"metallicRoughnessTexture", {{"index", 0}}},
+                           {"baseColorFactor", {1, 0.5, 0.5, 1}}}},
+                         {"normalTexture", {{"index", 0}, {"scale", 0.5}}},
+                         {"emissiveTexture", {{"index", 0}}},
+                         {"emissiveFactor", {1, 1, 1}},
+                         {"doubleSided", true},
+                         {"extensions",
+                          {{"KHR_materials_emissive_strength", {{"emissiveStrength", 2}}},
+                           {"KHR_materials_specular", {{"specularFactor", 0.5}, {"specularColorFactor", {1, 0.9, 0.8}}}}}}}};
+  g.doc["extensionsUsed"] = {"KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_materials_specular"};
+  g.doc["meshes"] = {{{"name", "quad"},
+                      {"primitives",
+                       {{{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}, {"TANGENT", tan}, {"TEXCOORD_0", uv}}},
+                         {"indices", idx},
+                         {"material", 0}}}}}};
+  const double s = 0.7071067811865476;
+  g.doc["nodes"] = {{{"mesh", 0}, {"translation", {0, 0, -2}}, {"rotation", {0, 0, s, s}}, {"scale", {1, -1, 1}}}};
+  g.doc["scenes"] = {{{"nodes", {0}}}};
+  g.doc["scene"] = 0;
+  return g;
+}
+
+// Strips and fans, a sparse accessor, a bufferView-less accessor, interleaved data, lights and
+// cameras in a node hierarchy.
+Gltf topologies() {
+  Gltf g;
+  std::vector<float> interleaved = {0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0, 0, 1};
+  int v = g.view(interleaved.data(), interleaved.size() * 4, 24);
+  g.doc["accessors"].push_back({{"bufferView", v}, {"componentType", kFloat}, {"count", 4}, {"type", "VEC3"}});
+  g.doc["accessors"].push_back(
+      {{"bufferView", v}, {"byteOffset", 12}, {"componentType", kFloat}, {"count", 4}, {"type", "VEC3"}});
+  std::vector<uint8_t> strip = {0, 1, 2, 3};
+  int sv = g.view(strip.data(), strip.size());
+  g.doc["accessors"].push_back({{"bufferView", sv}, {"componentType", kUByte}, {"count", 4}, {"type", "SCALAR"}});
+  std::vector<uint32_t> sparse_idx = {1};
+  std::vector<float> sparse_val = {2, 0, 0};
+  int si = g.view(sparse_idx.data(), 4), sval = g.view(sparse_val.data(), 12);
+  g.doc["accessors"].push_back({{"componentType", kFloat},
+                                {"count", 3},
+                                {"type", "VEC3"},
+                                {"sparse",
+                                 {{"count", 1},
+                                  {"indices", {{"bufferView", si}, {"componentType", kUInt}}},
+                                  {"values", {{"bufferView", sval}}}}}});
+  g.doc["meshes"] = {{{"primitives",
+                       {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"indices", 2}, {"mode", 5}},
+                        {{"attributes", {{"POSITION", 0}}}, {"mode", 6}},
+                        {{"attributes", {{"POSITION", 3}}}},
+                        {{"attributes", {{"POSITION", 0}}}, {"mode", 1}}}}}};
+  g.doc["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"aspectRatio", 1.5}}}},
+                      {{"type", "orthographic"}, {"orthographic", {{"xmag", 2}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}}};
+  g.doc["extensions"] = {{"KHR_lights_punctual",
+                          {{"lights",
+                            {{{"type", "point"}, {"intensity", 5}, {"color", {1, 1, 1}}, {"range", 10}},
+                             {{"type", "spot"}, {"spot", {{"innerConeAngle", 0.1}, {"outerConeAngle", 0.5}}}},
+                             {{"type", "directional"}, {"intensity", 2}}}}}}};
+  g.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  g.doc["nodes"] = {{{"children", {1, 2, 3}}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 2, 3, 1}}},
+                    {{"mesh", 0}},
+                    {{"camera", 0}, {"translation", {0, 0, 5}}},
+                    {{"camera", 1}, {"children", {4}}},
+                    {{"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}}};
+  return g;  // no "scenes": every root node is shown
+}
+
+void check_scene(const std::string& name, const void* data, size_t size) {
+  relief::load_gltf_from_memory(static_cast<const unsigned char*>(data), size, "/nonexistent-relief-fuzz/" + name);
+}
+
+void gltf_seeds() {
+  for (auto& [name, g] : {std::pair{std::string("quad"), textured_quad()}, std::pair{std::string("topologies"), topologies()}}) {
+    std::string text = g.gltf();
+    check_scene(name + ".gltf", text.data(), text.size());
+    put("gltf", "seed_" + name + ".gltf", text);
+    Bytes glb = g.glb();
+    check_scene(name + ".glb", glb.data(), glb.size());
+    put("glb", "seed_" + name + ".glb", glb);
+  }
+}
+
+void obj_seeds() {
+  const std::string mtl =
+      "newmtl red\nKd 0.8 0.1 0.1\nKs 0 0 0\nNs 98\nd 0.5\n"
+      "newmtl shiny\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nPr 0.2\nPm 1\nKe 1 1 1\n";
+  const std::string objs[] = {
+      "mtllib scene.mtl\no first\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\n"
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\nvn 0 1 0\n"
+      "usemtl red\nf 1/1/1 2/2/1 3/3/1 4/4/1\nusemtl shiny\nf 1/1/2 2/2/2 5/3/2\n"
+      "o second\ng grp\nusemtl red\nf -5 -4 -3 -2 -1\nf 1//1 3//1 5//1\nl 1 2\n",
+      "# no materials, relative indices, polygons\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 0.5\nv 2 2 2\n"
+      "f -6 -5 -4\nf 1 2 3 4 5 6\nf 1 2\ns 1\nf 4 5 6\n"};
+  int n = 0;
+  for (const std::string& obj : objs) {
+    relief::load_obj_from_memory(obj, "/nonexistent-relief-fuzz/seed.obj", {}, [&](const std::string&, std::string* t) {
+      *t = mtl;
+      return true;
+    });
+    std::string seed = obj;
+    seed += '\0';
+    seed += mtl;
+    put("obj", "seed_" + std::to_string(n++) + ".obj", seed);
+  }
+}
+
+void image_seeds() {
+  put("image", "seed_rgb.png", png(8, 8, 3));
+  put("image", "seed_gray_alpha.png", png(5, 3, 2));
+  put("image", "seed_rgba.png", png(16, 4, 4));
+  Bytes px = pixels(8, 8, 3), out;
+  stbi_write_jpg_to_func(append, &out, 8, 8, 3, px.data(), 80);
+  put("image", "seed.jpg", out);
+  out.clear();
+  stbi_write_bmp_to_func(append, &out, 4, 4, 3, px.data());
+  put("image", "seed.bmp", out);
+  out.clear();
+  stbi_write_tga_to_func(append, &out, 4, 4, 4, pixels(4, 4, 4).data());
+  put("image", "seed.tga", out);
+  std::vector<float> f(16 * 4 * 3);
+  for (size_t i = 0; i < f.size(); ++i) f[i] = float(i % 11) * 0.7f;
+  out.clear();
+  stbi_write_hdr_to_func(append, &out, 16, 4, 3, f.data());  // width >= 8: run-length encoded
+  put("image", "seed_rle.hdr", out);
+  out.clear();
+  stbi_write_hdr_to_func(append, &out, 4, 2, 3, f.data());  // flat
+  put("image", "seed_flat.hdr", out);
+  relief::Image img(6, 4, 3);
+  for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 7) * 0.3f;
+  fs::path tmp = fs::temp_directory_path() / "relief_make_corpus_seed.exr";
+  relief::write_exr(tmp.string(), {{"", &img}});
+  std::ifstream in(tmp, std::ios::binary);
+  Bytes exr((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::remove(tmp);
+  put("image", "seed.exr", exr);
+  for (const auto& e : fs::directory_iterator(root / "image")) {
+    std::ifstream f2(e.path(), std::ios::binary);
+    Bytes b((std::istreambuf_iterator<char>(f2)), std::istreambuf_iterator<char>());
+    relief::decode_image(b.data(), b.size(), e.path().string());
+  }
+}
+
+void cli_seeds() {
+  const std::pair<char, const char*> seeds[] = {
+      {0, "1,2.5,-3"}, {0, "0,0,1e-3"}, {1, "on"}, {1, "False"}, {2, "0.5,0.5,1"}, {2, "0,0,0"},
+      {3, "normal,uv,depth"}, {3, "albedo,tangent,bitangent,geometric_normal"}, {4, "aces"}, {4, "reinhard"}};
+  int n = 0;
+  for (const auto& [which, text] : seeds) put("cli_values", "seed_" + std::to_string(n++), std::string(1, which) + text);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s DIR  (writes DIR/<target>/seed_*)\n", argv[0]);
+    return 2;
+  }
+  root = argv[1];
+  try {
+    gltf_seeds();
+    obj_seeds();
+    image_seeds();
+    cli_seeds();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_corpus: a seed does not load: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
