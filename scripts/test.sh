@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds relief (Release) and runs the whole test suite with ctest; then the
 # same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
-# RELIEF_SKIP_SANITIZE=1 skips the second pass (for a quick local run).
+# Last, every libFuzzer target runs for RELIEF_FUZZ_SECONDS (default 60) with the project's seed
+# corpus (fuzz/run). RELIEF_SKIP_SANITIZE=1 skips the sanitizer pass, RELIEF_FUZZ_SECONDS=0 the fuzzing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -18,4 +19,10 @@ if [ "${RELIEF_SKIP_SANITIZE:-0}" != "1" ]; then
   cmake --build build-asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 600
+fi
+
+fuzz_seconds="${RELIEF_FUZZ_SECONDS:-60}"
+if [ "$fuzz_seconds" != "0" ]; then
+  echo "== fuzzing every reader for ${fuzz_seconds}s each (fuzz/run)"
+  bash fuzz/run all "$fuzz_seconds"
 fi
