@@ -48,23 +48,11 @@ Bytes png(int w, int h, int c) {
   return out;
 }
 
-std::string base64(const Bytes& data) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  size_t i = 0;
-  for (; i + 2 < data.size(); i += 3) {
-    uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
-    for (int s = 18; s >= 0; s -= 6) out += t[(v >> s) & 63];
-  }
-  if (i + 1 == data.size()) {
-    uint32_t v = data[i] << 16;
-    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == data.size()) {
-    uint32_t v = (data[i] << 16) | (data[i + 1] << 8);
-    out += {t[(v >> 18) & 63], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
-  }
-  return out;
+// tinygltf's encoder (in its implementation, not declared by its header).
+namespace tinygltf {
+std::string base64_encode(unsigned char const* bytes, unsigned int length);
 }
+std::string base64(const Bytes& data) { return tinygltf::base64_encode(data.data(), unsigned(data.size())); }
 
 struct Gltf {
   json doc = {{"asset", {{"version", "2.0"}}}};

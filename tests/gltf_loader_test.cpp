@@ -27,31 +27,7 @@ using test::TempDir;
 
 constexpr int kFloat = 5126, kUByte = 5121, kUShort = 5123, kUInt = 5125;
 
-std::string base64(const std::vector<uint8_t>& data) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  size_t i = 0;
-  for (; i + 2 < data.size(); i += 3) {
-    uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += table[(v >> 6) & 63];
-    out += table[v & 63];
-  }
-  if (i + 1 == data.size()) {
-    uint32_t v = data[i] << 16;
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += "==";
-  } else if (i + 2 == data.size()) {
-    uint32_t v = (data[i] << 16) | (data[i + 1] << 8);
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += table[(v >> 6) & 63];
-    out += '=';
-  }
-  return out;
-}
+using test::base64;
 
 void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
   std::ofstream f(path, std::ios::binary);
@@ -174,21 +150,7 @@ void expect_near(Vec3f a, Vec3f b, float eps = 1e-5f) {
 }
 
 // Runs the loader, expecting an error; returns its message.
-std::string load_error(const std::string& path) {
-  try {
-    load_scene(path);
-  } catch (const Error& e) {
-    std::string m = e.what();
-    if (std::getenv("RELIEF_TEST_SHOW_ERRORS")) std::printf("  error: %s\n", m.c_str());
-    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
-    return m;
-  }
-  ADD_FAILURE() << "no error for " << path;
-  return {};
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
+using test::load_error;
 
 // ---------------------------------------------------------------------------------------------
 

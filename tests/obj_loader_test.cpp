@@ -24,21 +24,7 @@ void write_png(const std::string& path, int w, int h, int channels, const std::v
   ASSERT_NE(stbi_write_png(path.c_str(), w, h, channels, pixels.data(), w * channels), 0);
 }
 
-std::string load_error(const std::string& path) {
-  try {
-    load_scene(path);
-  } catch (const Error& e) {
-    std::string m = e.what();
-    if (std::getenv("RELIEF_TEST_SHOW_ERRORS")) std::printf("  error: %s\n", m.c_str());
-    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
-    return m;
-  }
-  ADD_FAILURE() << "no error for " << path;
-  return {};
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
+using test::load_error;
 
 void expect_near(Vec3f a, Vec3f b, float eps = 1e-5f) {
   EXPECT_NEAR(a.x, b.x, eps);

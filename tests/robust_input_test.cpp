@@ -328,28 +328,7 @@ TEST(RobustGltf, ImageHeaderClaimingHugeDimensionsIsAnError) {
   Bytes png = png_header_claiming(100000, 100000);
   json d = a.doc;
   // The image now lives in a data: URI (a .gltf, the rest of the buffer as another data URI).
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  auto b64 = [&](const Bytes& data) {
-    std::string out;
-    size_t i = 0;
-    for (; i + 2 < data.size(); i += 3) {
-      uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
-      for (int s = 18; s >= 0; s -= 6) out += table[(v >> s) & 63];
-    }
-    if (i + 1 == data.size()) {
-      uint32_t v = data[i] << 16;
-      out += table[(v >> 18) & 63];
-      out += table[(v >> 12) & 63];
-      out += "==";
-    } else if (i + 2 == data.size()) {
-      uint32_t v = (data[i] << 16) | (data[i + 1] << 8);
-      out += table[(v >> 18) & 63];
-      out += table[(v >> 12) & 63];
-      out += table[(v >> 6) & 63];
-      out += '=';
-    }
-    return out;
-  };
+  auto b64 = [](const Bytes& data) { return test::base64(data); };
   d["images"] = {{{"uri", "data:image/png;base64," + b64(png)}}};
   d["buffers"] = json::array({{{"byteLength", a.bin.size()}, {"uri", "data:application/octet-stream;base64," + b64(a.bin)}}});
   std::string text = d.dump();

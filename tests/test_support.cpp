@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,7 +10,19 @@
 #include <fstream>
 #include <random>
 
+#include "relief/error.h"
+#include "relief/scene/load_scene.h"
+
+// tinygltf's encoder: exported by libtinygltf, but its header declares it only in the implementation part.
+namespace tinygltf {
+std::string base64_encode(unsigned char const* bytes, unsigned int length);
+}
+
 namespace relief::test {
+
+std::string base64(const std::vector<unsigned char>& bytes) {
+  return tinygltf::base64_encode(bytes.data(), unsigned(bytes.size()));
+}
 
 TempDir::TempDir() {
   std::random_device rd;
@@ -44,6 +58,19 @@ CommandResult run_cli(const std::string& args) {
 void write_text_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
+}
+
+std::string load_error(const std::string& path) {
+  try {
+    load_scene(path);
+  } catch (const Error& e) {
+    std::string m = e.what();
+    if (std::getenv("RELIEF_TEST_SHOW_ERRORS")) std::printf("  error: %s\n", m.c_str());
+    EXPECT_EQ(m.find('\n'), std::string::npos) << "message is not one line: " << m;
+    return m;
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return {};
 }
 
 }  // namespace relief::test

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace relief::test {
 
@@ -25,5 +26,15 @@ struct CommandResult {
 CommandResult run_cli(const std::string& args);
 
 void write_text_file(const std::string& path, const std::string& text);
+
+// Base64 (for data: URIs), by tinygltf's own encoder.
+std::string base64(const std::vector<unsigned char>& bytes);
+
+// The relief::Error message of load_scene(path) (a test failure if it loads, or if the message is
+// not one line). RELIEF_TEST_SHOW_ERRORS=1 prints each message.
+std::string load_error(const std::string& path);
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
 
 }  // namespace relief::test
