@@ -6,7 +6,7 @@ packages=(
   build-essential cmake pkg-config
   libembree-dev libtbb-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
-  libopenexr-dev libtinyobjloader-dev libcli11-dev
+  libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
 )

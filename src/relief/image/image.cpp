@@ -10,8 +10,10 @@
 #include <ImfRgbaFile.h>
 #include <ImfStringAttribute.h>
 #include <stb_image.h>
+#include <turbojpeg.h>
 #include <stb_image_write.h>
 
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -237,6 +239,36 @@ void check_hdr_runs(const unsigned char* data, size_t size, int width, int heigh
   }
 }
 
+bool has_jpeg_magic(const unsigned char* data, size_t size) {
+  return size >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF;
+}
+
+// JPEG goes through libjpeg-turbo rather than stb_image: the fuzzer found stb's baseline Huffman
+// decoder reading outside its tables on a corrupt file (tests/regressions/stb_jpeg_huffman_overflow.jpg).
+// Warnings (corrupt data that libjpeg would paper over) are errors: never a silent wrong picture.
+Image decode_jpeg(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
+  if (!tj) throw file_error(name, "cannot decode JPEG: libjpeg-turbo failed to start");
+  int w = 0, h = 0, subsampling = 0, colorspace = 0;
+  if (size > ULONG_MAX ||
+      tjDecompressHeader3(tj.get(), data, (unsigned long)size, &w, &h, &subsampling, &colorspace) != 0)
+    throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
+  check_dimensions(w, h, name, limits);
+  const int channels = colorspace == TJCS_GRAY ? 1 : 3;
+  std::vector<unsigned char> pixels(size_t(w) * size_t(h) * size_t(channels));
+  if (tjDecompress2(tj.get(), data, (unsigned long)size, pixels.data(), w, 0, h, channels == 1 ? TJPF_GRAY : TJPF_RGB,
+                    TJFLAG_ACCURATEDCT | TJFLAG_STOPONWARNING) != 0)
+    throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
+  Image img;
+  img.width = w;
+  img.height = h;
+  img.channels = channels;
+  img.source_bits = 8;
+  img.pixels.resize(pixels.size());
+  for (size_t i = 0; i < pixels.size(); ++i) img.pixels[i] = pixels[i] / 255.f;
+  return img;
+}
+
 std::string stb_reason() {
   const char* r = stbi_failure_reason();
   return std::string("cannot decode image: ") + (r ? r : "unknown format");
@@ -247,6 +279,7 @@ std::string stb_reason() {
 Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   if (data == nullptr || size == 0) throw file_error(name, "image data is empty");
   if (has_exr_magic(data, size)) return decode_exr(data, size, name, limits);
+  if (has_jpeg_magic(data, size)) return decode_jpeg(data, size, name, limits);
   if (size > size_t(INT32_MAX)) throw file_error(name, "image data is larger than 2 GiB");
   const int len = static_cast<int>(size);
   if (const char* format = unsupported_format(data, size))
