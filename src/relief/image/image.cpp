@@ -215,7 +215,11 @@ void check_hdr_runs(const unsigned char* data, size_t size, int width, int heigh
     return t;
   };
   token();  // #?RADIANCE
-  while (!token().empty()) {
+  // stb reads tokens as C strings: a line that starts with a NUL byte ends the header as an empty
+  // line does (tests/regressions/hdr_nul_header_line.hdr).
+  for (;;) {
+    const std::string t = token();
+    if (t.empty() || t[0] == '\0') break;
   }
   token();  // -Y height +X width
   if (width < 8 || width >= 32768) return;  // flat pixels: stb's loops are bounded
