@@ -190,6 +190,17 @@ void check_png_header(const unsigned char* data, size_t size, const std::string&
     return uint32_t(data[at]) << 24 | uint32_t(data[at + 1]) << 16 | uint32_t(data[at + 2]) << 8 | uint32_t(data[at + 3]);
   };
   check_dimensions(be32(16), be32(20), name, limits);
+  // Every chunk must fit in the file (PNG spec §5.3: length, type, data, CRC). stb_image trusts an
+  // IDAT's length and grows its buffer to it before reading: a 343-byte file claiming a 1 GiB
+  // IDAT asked for 2 GiB (tests/regressions/png_idat_length_overflow.png).
+  for (size_t at = 8; at + 12 <= size;) {
+    const uint64_t length = be32(at);
+    if (length > size - at - 12)
+      throw file_error(name, "PNG chunk at byte " + std::to_string(at) + " claims " + std::to_string(length) +
+                                 " bytes but the file ends before that");
+    if (std::memcmp(data + at + 4, "IEND", 4) == 0) break;
+    at += 12 + size_t(length);
+  }
 }
 
 // Radiance HDR: stb_image's run-length decoder loops forever on a run of length 0 and on data
