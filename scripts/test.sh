@@ -24,5 +24,7 @@ fi
 fuzz_seconds="${RELIEF_FUZZ_SECONDS:-60}"
 if [ "$fuzz_seconds" != "0" ]; then
   echo "== fuzzing every reader for ${fuzz_seconds}s each (fuzz/run)"
-  bash fuzz/run all "$fuzz_seconds"
+  # Fixed seed and at most 200000 executions per target (about 60 s here): CI replays the same
+  # inputs every time, so a red run means a change broke a reader, not that the dice were new.
+  RELIEF_FUZZ_RUNS="${RELIEF_FUZZ_RUNS:-200000}" bash fuzz/run all "$fuzz_seconds"
 fi
