@@ -282,6 +282,16 @@ TEST(RobustGltf, HugeCountsAndOffsetsAreErrors) {
     EXPECT_CONTAINS(gltf_error(d, defaults), "more than the limit of 268435456");
   }
   {
+    // Under the accessor-count cap but without a buffer view: the zeros it stands for
+    // (2^24 × 3 floats = 192 MiB) must still respect the buffer cap (64 MiB in test_options).
+    json d = a.doc;
+    d["accessors"][0]["count"] = uint64_t(1) << 24;
+    d["accessors"][0].erase("bufferView");
+    LoadOptions o = test_options();
+    o.max_accessor_count = uint64_t(1) << 28;
+    EXPECT_CONTAINS(gltf_error(d, o), "has no buffer view and 16777216 elements");
+  }
+  {
     json d = a.doc;
     d["accessors"][3]["count"] = uint64_t(1) << 62;  // indices: count * 2 overflows 63 bits
     d["bufferViews"][3]["byteStride"] = 4;

@@ -816,6 +816,11 @@ class GltfLoader {
     out.components = components;
     const size_t element_size = csize * size_t(components);
     const size_t n = a.count * size_t(components);
+    // The decoded values must fit the buffer cap too: an accessor without a bufferView reads as
+    // zeros (§3.6.2.3) and would otherwise cost count × element size with no bytes in the file.
+    if (a.bufferView < 0 && uint64_t(n) * 4 > options_.max_buffer_bytes)
+      fail(who + " has no buffer view and " + std::to_string(a.count) + " elements: " + std::to_string(uint64_t(n) * 4) +
+           " bytes of zeros, more than the limit of " + std::to_string(options_.max_buffer_bytes));
     if (format.indices) out.indices.assign(n, 0);
     else out.floats.assign(n, 0.f);  // §3.6.2.3: without a bufferView the accessor starts as zeros
 
