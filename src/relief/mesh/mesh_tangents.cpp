@@ -54,12 +54,8 @@ MikkTSpaceInput mikktspace_input(const Mesh& mesh, int uv_set) {
   return in;
 }
 
-bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
-  const std::vector<Vec2f>& uv = uv_set == 1 ? mesh.uv1 : mesh.uv0;
-  if (uv.empty() || mesh.indices.empty()) return false;
-  const std::vector<CornerTangent> corners = compute_mikktspace(mikktspace_input(mesh, uv_set));
-
-  // Split: one output vertex per distinct (input vertex, tangent bits, sign).
+TangentVertexSplit split_vertices_by_tangent(const std::vector<uint32_t>& corner_vertex,
+                                             const std::vector<CornerTangent>& corners) {
   struct Key {
     uint32_t vertex, tx, ty, tz;
     bool negative;
@@ -72,26 +68,39 @@ bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
       return size_t(h ^ (k.negative ? 0x9e3779b97f4a7c15ull : 0));
     }
   };
+  TangentVertexSplit out;
   std::unordered_map<Key, uint32_t, KeyHash> remap;
-  remap.reserve(mesh.positions.size() * 2);
-  std::vector<uint32_t> source;  // output vertex -> input vertex
-  std::vector<Vec4f> tangents;
-  auto output_vertex = [&](uint32_t v, const CornerTangent& ct) {
-    Key k{v, std::bit_cast<uint32_t>(ct.tangent.x), std::bit_cast<uint32_t>(ct.tangent.y),
-          std::bit_cast<uint32_t>(ct.tangent.z), ct.sign < 0};
-    auto [it, inserted] = remap.try_emplace(k, uint32_t(source.size()));
+  remap.reserve(corner_vertex.size());
+  out.corner_output.reserve(corner_vertex.size());
+  for (size_t c = 0; c < corner_vertex.size(); ++c) {
+    const CornerTangent& ct = corners[c];
+    const Key k{corner_vertex[c], std::bit_cast<uint32_t>(ct.tangent.x), std::bit_cast<uint32_t>(ct.tangent.y),
+                std::bit_cast<uint32_t>(ct.tangent.z), ct.sign < 0};
+    auto [it, inserted] = remap.try_emplace(k, uint32_t(out.source.size()));
     if (inserted) {
-      source.push_back(v);
-      tangents.push_back({ct.tangent, ct.sign < 0 ? -1.f : 1.f});
+      out.source.push_back(corner_vertex[c]);
+      out.tangents.push_back({ct.tangent, ct.sign < 0 ? -1.f : 1.f});
     }
-    return it->second;
-  };
+    out.corner_output.push_back(it->second);
+  }
+  return out;
+}
+
+bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
+  const std::vector<Vec2f>& uv = uv_set == 1 ? mesh.uv1 : mesh.uv0;
+  if (uv.empty() || mesh.indices.empty()) return false;
+  const std::vector<CornerTangent> corners = compute_mikktspace(mikktspace_input(mesh, uv_set));
+
+  std::vector<uint32_t> corner_vertex;
+  corner_vertex.reserve(corners.size());
+  for_each_face(mesh, [&](int size, const std::array<uint32_t, 4>& v) { corner_vertex.insert(corner_vertex.end(), v.begin(), v.begin() + size); });
+  TangentVertexSplit split = split_vertices_by_tangent(corner_vertex, corners);
+  const std::vector<uint32_t>& source = split.source;
   std::vector<uint32_t> indices;
   indices.reserve(mesh.indices.size());
   size_t corner = 0;
-  for_each_face(mesh, [&](int size, const std::array<uint32_t, 4>& v) {
-    uint32_t out[4];
-    for (int c = 0; c < size; ++c) out[c] = output_vertex(v[c], corners[corner + c]);
+  for_each_face(mesh, [&](int size, const std::array<uint32_t, 4>&) {
+    const uint32_t* out = &split.corner_output[corner];
     corner += size_t(size);
     indices.insert(indices.end(), {out[0], out[1], out[2]});
     if (size == 4) indices.insert(indices.end(), {out[0], out[2], out[3]});
@@ -107,7 +116,7 @@ bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
   gather(mesh.normals);
   gather(mesh.uv0);
   gather(mesh.uv1);
-  mesh.tangents = std::move(tangents);
+  mesh.tangents = std::move(split.tangents);
   mesh.indices = std::move(indices);
   return true;
 }

@@ -30,6 +30,16 @@ MikkTSpaceInput mikktspace_input(const Mesh& mesh, int uv_set);
 // under a non-uniform node scale MikkTSpace of the scaled mesh is what is computed.
 std::vector<std::string> prepare_tangents(Scene& scene, TangentSource source);
 
+// The vertex split for per-corner tangents: one output vertex per distinct (input vertex, tangent
+// bits, sign), numbered in order of first use. Shared by the renderer's meshes and the GLB writer.
+struct TangentVertexSplit {
+  std::vector<uint32_t> source;         // output vertex -> input vertex
+  std::vector<Vec4f> tangents;          // per output vertex: tangent, sign ±1
+  std::vector<uint32_t> corner_output;  // per corner: its output vertex
+};
+TangentVertexSplit split_vertices_by_tangent(const std::vector<uint32_t>& corner_vertex,
+                                             const std::vector<CornerTangent>& corners);
+
 // Replaces mesh.tangents by MikkTSpace tangents of UV set `uv_set`, splitting vertices as needed.
 // Returns false (mesh unchanged) when the mesh has no such UV set.
 bool add_mikktspace_tangents(Mesh& mesh, int uv_set);

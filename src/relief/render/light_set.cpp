@@ -88,7 +88,7 @@ bool LightSet::sample(Vec3f p, float u_select, Vec2f u, LightSample* out) const 
   Vec2f b = sample_uniform_triangle(u);
   float b0 = b.x, b1 = b.y, b2 = 1 - b.x - b.y;
   Vec3f q = m.positions[i0] * b0 + m.positions[i1] * b1 + m.positions[i2] * b2;
-  Vec3f ng = normalize(cross(m.positions[i1] - m.positions[i0], m.positions[i2] - m.positions[i0]));
+  const Vec3f ng = m.geometric_normal(em.triangle);
   Vec3f d = q - p;
   float d2 = dot(d, d);
   if (!(d2 > 0) || !(em.area > 0)) return false;
@@ -115,8 +115,7 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f hit
   int e = emitter_index_offset_[mesh] + int(triangle);
   const Emitter& em = emitters_[e];
   const Mesh& m = scene_.meshes[mesh];
-  Vec3f ng = normalize(cross(m.positions[m.indices[3 * triangle + 1]] - m.positions[m.indices[3 * triangle]],
-                             m.positions[m.indices[3 * triangle + 2]] - m.positions[m.indices[3 * triangle]]));
+  const Vec3f ng = m.geometric_normal(triangle);
   Vec3f d = hit_p - p;
   float d2 = dot(d, d);
   float cos_l = std::fabs(dot(ng, normalize(d)));

@@ -20,7 +20,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   const Vec3f p0 = m.positions[i0], p1 = m.positions[i1], p2 = m.positions[i2];
   s.p = p0 * b0 + p1 * b1 + p2 * b2;
   s.p_error = hit_point_error(p0, p1, p2, b0, b1, b2);
-  s.ng = normalize(cross(p1 - p0, p2 - p0));
+  s.ng = m.geometric_normal(hit.triangle);
   s.front_face = dot(s.ng, ray.dir) < 0;
   if (!m.normals.empty()) {
     Vec3f n = normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);

@@ -26,6 +26,12 @@ struct Mesh {
   std::vector<uint8_t> face_sizes;
   int material = 0;              // index into Scene::materials
   size_t triangle_count() const { return indices.size() / 3; }
+  Vec3f vertex(uint32_t triangle, int corner) const { return positions[indices[3 * triangle + corner]]; }
+  // Unit geometric normal of a triangle as wound: cross(p1 - p0, p2 - p0), counter-clockwise = front.
+  Vec3f geometric_normal(uint32_t triangle) const {
+    const Vec3f p0 = vertex(triangle, 0);
+    return normalize(cross(vertex(triangle, 1) - p0, vertex(triangle, 2) - p0));
+  }
 };
 
 // glTF pbrMetallicRoughness plus the extensions relief supports. Factors multiply textures.

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "relief/error.h"
+#include "relief/mesh/mesh_tangents.h"
 #include "relief/mesh/mikktspace.h"
 #include "relief/scene/gltf_model.h"
 #include "relief/scene/input_limits.h"
@@ -357,22 +358,15 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
     const ToolPrimitive& tp = prims[p];
     tinygltf::Primitive& prim = m.meshes[size_t(tp.mesh)].primitives[size_t(tp.primitive)];
     if (prim.attributes.count("TANGENT") && prim.attributes.count("NORMAL")) continue;  // the file has them
-    // Split: one output vertex per distinct (input vertex, tangent bits, sign).
-    std::map<std::tuple<uint32_t, uint32_t, uint32_t, uint32_t, bool>, uint32_t> remap;
-    std::vector<uint32_t> source, indices;
+    const TangentVertexSplit split = split_vertices_by_tangent(tp.corner_vertex, result[p]);
+    const std::vector<uint32_t>& source = split.source;
+    const std::vector<uint32_t>& indices = split.corner_output;
     std::vector<float> tangents;
-    for (size_t c = 0; c < tp.corner_vertex.size(); ++c) {
-      const CornerTangent& ct = result[p][c];
-      auto key = std::make_tuple(tp.corner_vertex[c], std::bit_cast<uint32_t>(ct.tangent.x),
-                                 std::bit_cast<uint32_t>(ct.tangent.y), std::bit_cast<uint32_t>(ct.tangent.z), ct.sign < 0);
-      auto [it, inserted] = remap.try_emplace(key, uint32_t(source.size()));
-      if (inserted) {
-        source.push_back(tp.corner_vertex[c]);
-        // A zero tangent (the reference's result for degenerate corners) is not a valid TANGENT.
-        Vec3f t = is_black(ct.tangent) ? Vec3f(1, 0, 0) : ct.tangent;
-        tangents.insert(tangents.end(), {t.x, t.y, t.z, ct.sign < 0 ? -1.f : 1.f});
-      }
-      indices.push_back(it->second);
+    tangents.reserve(split.tangents.size() * 4);
+    for (const Vec4f& t : split.tangents) {
+      // A zero tangent (the reference's result for degenerate corners) is not a valid TANGENT.
+      const Vec3f xyz = is_black(t.xyz()) ? Vec3f(1, 0, 0) : t.xyz();
+      tangents.insert(tangents.end(), {xyz.x, xyz.y, xyz.z, t.w});
     }
     std::map<std::string, int> attributes;
     for (const auto& [name, accessor] : prim.attributes) {
