@@ -51,7 +51,7 @@ foreach(test_source ${RELIEF_TESTS})
   target_include_directories(${test_name} PRIVATE tests)
   target_link_libraries(${test_name} PRIVATE relief_lib GTest::gtest GTest::gtest_main)
   target_compile_definitions(${test_name} PRIVATE
-    RELIEF_SHARED_TESTDATA="${CMAKE_SOURCE_DIR}/../shared/testdata"
+    RELIEF_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     RELIEF_CLI_PATH="$<TARGET_FILE:relief>")
   add_dependencies(${test_name} relief)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)

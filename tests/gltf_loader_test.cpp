@@ -1,5 +1,5 @@
 // glTF loader tests: every input is built in code (JSON with data: URIs or external files, GLB),
-// plus the two Khronos sample models in ../shared/testdata/gltf when present.
+// plus the two Khronos sample models in tests/data/gltf.
 #include <gtest/gtest.h>
 #include <stb_image_write.h>
 
@@ -595,6 +595,35 @@ TEST(GltfLoaderErrors, NotGltf) {
   EXPECT_CONTAINS(msg, "magic");
 }
 
+TEST(GltfLoaderErrors, AssetVersionOtherThan2IsRejected) {
+  // glTF 2.0 §3.2: a loader must not load a major version it does not support; minVersion is the
+  // least version needed. 2.0 and 2.1 (a newer minor of the same major) load.
+  TempDir dir;
+  auto with_asset = [&](json asset, const std::string& name) {
+    Gltf g;
+    g.doc["asset"] = asset;
+    g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+    return g.write(dir, name);
+  };
+  EXPECT_NO_THROW(load_scene(with_asset({{"version", "2.0"}}, "v20.gltf")));
+  EXPECT_NO_THROW(load_scene(with_asset({{"version", "2.1"}}, "v21.gltf")));
+  EXPECT_NO_THROW(load_scene(with_asset({{"version", "2.1"}, {"minVersion", "2.0"}}, "min20.gltf")));
+  std::string path = with_asset({{"version", "3.0"}}, "v30.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": glTF version 3.0 is not supported");
+  path = with_asset({{"version", "1.0"}}, "v10.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": glTF version 1.0 is not supported");
+  path = with_asset({{"version", "2.2"}, {"minVersion", "2.1"}}, "min21.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": asset.minVersion 2.1 is above 2.0");
+  path = with_asset({{"version", "two"}}, "words.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": asset.version 'two' is not of the form MAJOR.MINOR");
+  // The same rule holds for GLB.
+  Gltf g;
+  g.doc["asset"] = {{"version", "3.0"}};
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  const std::string glb = g.write_glb(dir, "v30.glb");
+  EXPECT_CONTAINS(load_error(glb), glb + ": glTF version 3.0 is not supported");
+}
+
 TEST(GltfLoaderErrors, MalformedJson) {
   TempDir dir;
   std::string path = dir.file("broken.gltf");
@@ -840,16 +869,11 @@ TEST(GltfLoaderLimits, OversizedBufferAndImageAreRefused) {
 
 // --- Khronos sample models ------------------------------------------------------------------------
 
-std::string khronos_model(const std::string& relative) {
-  std::string root = test::shared_testdata();
-  if (root.empty()) return {};
-  std::filesystem::path p = std::filesystem::path(root) / "gltf" / relative;
-  return std::filesystem::is_regular_file(p) ? p.string() : std::string();
-}
+std::string khronos_model(const std::string& relative) { return test::test_data("gltf/" + relative); }
 
 TEST(GltfKhronos, NormalTangentMirrorTestHasSuppliedTangents) {
   std::string path = khronos_model("NormalTangentMirrorTest/NormalTangentMirrorTest.gltf");
-  if (path.empty()) GTEST_SKIP() << "../shared/testdata/gltf/NormalTangentMirrorTest is not available";
+  ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
   ASSERT_FALSE(scene.meshes.empty());
   size_t vertices = 0, triangles = 0, negative = 0;
@@ -873,7 +897,7 @@ TEST(GltfKhronos, NormalTangentMirrorTestHasSuppliedTangents) {
 
 TEST(GltfKhronos, NormalTangentTestHasNoTangents) {
   std::string path = khronos_model("NormalTangentTest/NormalTangentTest.glb");
-  if (path.empty()) GTEST_SKIP() << "../shared/testdata/gltf/NormalTangentTest is not available";
+  ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
   size_t triangles = 0;
   for (const Mesh& m : scene.meshes) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <thread>
 
 #include "relief/error.h"
@@ -29,9 +30,9 @@ std::string read_bytes(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-// Starts the CLI in the background (output discarded); returns its pid.
-pid_t spawn_cli(const std::string& args) {
-  std::string cmd = std::string("exec '") + RELIEF_CLI_PATH + "' " + args + " >/dev/null 2>&1";
+// Starts the CLI in the background, stdout and stderr to `log` (discarded by default); returns its pid.
+pid_t spawn_cli(const std::string& args, const std::string& log = "/dev/null") {
+  std::string cmd = std::string("exec '") + RELIEF_CLI_PATH + "' " + args + " >'" + log + "' 2>&1";
   const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
   pid_t pid = -1;
   if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) return -1;
@@ -111,26 +112,42 @@ TEST(Checkpoint, BrokenFilesAreErrors) {
   EXPECT_THROW(load_checkpoint(dir.file("missing")), Error);
 }
 
+// Waits until `path` exists (the render is under way), at most `seconds`.
+bool wait_for_file(const std::string& path, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!std::filesystem::exists(path)) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
 TEST(Interrupt, SigintWritesImageSoFarAndResumeMatches) {
   TempDir dir;
-  const std::string common = "render --width 48 --height 36 --spp 400 --seed 3 -q ";
-  pid_t pid = spawn_cli(common + "--checkpoint " + dir.file("ck") + " -o " + dir.file("part.exr"));
+  // The interrupted render asks for far more samples than it can take before the signal, so it is
+  // always interrupted; its first periodic checkpoint shows that rendering (and the handler) is on.
+  const std::string common = "render --width 48 --height 36 --seed 3 -q ";
+  pid_t pid = spawn_cli(common + "--spp 1000000 --checkpoint " + dir.file("ck") +
+                        " --checkpoint-every 0.05 -o " + dir.file("part.exr"));
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ASSERT_TRUE(wait_for_file(dir.file("ck"), 60)) << "no checkpoint appeared";
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   kill(pid, SIGINT);
   int code = wait_exit_code(pid);
-  if (code == 0) GTEST_SKIP() << "SKIPPED: the render finished before the signal arrived (machine too fast)";
   EXPECT_EQ(code, 128 + SIGINT);
   ASSERT_TRUE(std::filesystem::exists(dir.file("part.exr")));
   EXPECT_NE(read_bytes(dir.file("part.exr")).find("relief:spp"), std::string::npos);
   ASSERT_TRUE(std::filesystem::exists(dir.file("ck")));
   Accumulation acc = load_checkpoint(dir.file("ck"));
   EXPECT_GT(acc.samples_done, 0u);
-  EXPECT_LT(acc.samples_done, 400u);
+  EXPECT_LT(acc.samples_done, 1000000u);
+  // Continue to a few passes more than were done, and compare with an uninterrupted render of that
+  // many samples (spp is not part of the settings hash, so the checkpoint continues).
+  const std::string target = "--spp " + std::to_string(acc.samples_done + 8) + " ";
 
-  auto resumed = test::run_cli(common + "--resume " + dir.file("ck") + " -o " + dir.file("resumed.png"));
+  auto resumed = test::run_cli(common + target + "--resume " + dir.file("ck") + " -o " + dir.file("resumed.png"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  auto full = test::run_cli(common + "-o " + dir.file("full.png"));
+  auto full = test::run_cli(common + target + "-o " + dir.file("full.png"));
   ASSERT_EQ(full.exit_code, 0) << full.output;
   EXPECT_EQ(read_bytes(dir.file("resumed.png")), read_bytes(dir.file("full.png")));
 
@@ -139,6 +156,31 @@ TEST(Interrupt, SigintWritesImageSoFarAndResumeMatches) {
                              " -o " + dir.file("x.png"));
   EXPECT_NE(other.exit_code, 0);
   EXPECT_NE(other.output.find(dir.file("ck")), std::string::npos) << other.output;
+}
+
+TEST(Interrupt, SigintAnswersWithinASecondAt4K) {
+  // A 4K pass takes seconds; the stop is honoured between 16×16 tiles, so the process must exit
+  // within 1 s of the signal, dropping the partial pass. Without tile-level stopping the exit waits
+  // for the pass in flight (about 4 s per pass at 3840×2160 on two cores, more with sanitizers).
+  TempDir dir;
+  const std::string log = dir.file("log.txt");
+  pid_t pid = spawn_cli("render --width 3840 --height 2160 --spp 1000 -o " + dir.file("4k.exr"), log);
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // scene set up, first pass running
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, SIGINT);
+  const int code = wait_exit_code(pid);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string output = read_bytes(log);
+  EXPECT_EQ(code, 128 + SIGINT) << output;
+  // The handler ran (not the default action, which would also exit at once): relief says so.
+  EXPECT_NE(output.find("interrupted by signal 2 after"), std::string::npos) << output;
+  std::printf("4K render: exited %.3f s after SIGINT (%s)\n", seconds, output.c_str());
+  EXPECT_LT(seconds, 1.0);
+  // Whole passes only: the pass in flight was dropped, and an image was written iff a pass completed.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(output, m, std::regex("after ([0-9]+) of 1000"))) << output;
+  EXPECT_EQ(std::filesystem::exists(dir.file("4k.exr")), std::stoi(m[1]) > 0);
 }
 
 TEST(Interrupt, KilledRenderNeverLeavesHalfWrittenImage) {

@@ -1,4 +1,4 @@
-// Renders of the Khronos normal-map test models in ../shared/testdata/gltf, face-on.
+// Renders of the Khronos normal-map test models in tests/data/gltf, face-on.
 //
 // Measure: NormalTangentMirrorTest has 5 rows × 2 sets × 4 tiles; in each row and set the first
 // tile is real geometry (a hemispherical bump) and the other three fake it with a normal map
@@ -137,17 +137,13 @@ TileComparison compare_tiles(const Scene& scene, int sets, int per_set) {
   return result;
 }
 
-std::string mirror_test_path() {
-  std::string root = test::shared_testdata();
-  if (root.empty()) return "";
-  return root + "/gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf";
-}
+std::string mirror_test_path() { return test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf"); }
 
 }  // namespace
 
 TEST(KhronosRender, MirrorTestNormalMappedTilesMatchGeometryTiles) {
   std::string path = mirror_test_path();
-  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
   TileComparison c = compare_tiles(scene, 2, 4);
   ASSERT_EQ(c.tiles_found, 40);
@@ -159,7 +155,7 @@ TEST(KhronosRender, MirrorTestNormalMappedTilesMatchGeometryTiles) {
 
 TEST(KhronosRender, MirrorTestFlippedGreenChannelIsCaught) {
   std::string path = mirror_test_path();
-  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
   for (Material& m : scene.materials) m.normal_map_y_down = true;  // the DirectX mistake
   TileComparison c = compare_tiles(scene, 2, 4);
@@ -170,7 +166,7 @@ TEST(KhronosRender, MirrorTestFlippedGreenChannelIsCaught) {
 
 TEST(KhronosRender, MirrorTestIgnoredTangentSignIsCaught) {
   std::string path = mirror_test_path();
-  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
   for (Mesh& m : scene.meshes)
     for (Vec4f& t : m.tangents) t.w = 1;  // pretend every bitangent is cross(N, T)
@@ -181,8 +177,8 @@ TEST(KhronosRender, MirrorTestIgnoredTangentSignIsCaught) {
 }
 
 TEST(KhronosRender, NormalTangentTestWithMikkTSpaceMatchesGeometryTiles) {
-  std::string root = test::shared_testdata();
-  if (root.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentTest";
+  std::string root = test::test_data_dir();
+  ASSERT_TEST_DATA(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");
   // The file has no TANGENT: relief generates MikkTSpace tangents (the default, --tangents file).
   Scene scene = load_scene(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");
   prepare_tangents(scene, TangentSource::File);
@@ -203,7 +199,7 @@ TEST(KhronosRender, NormalTangentTestWithMikkTSpaceMatchesGeometryTiles) {
 
 TEST(KhronosRender, MirrorTestMikkTSpaceAgreesWithSuppliedTangents) {
   std::string path = mirror_test_path();
-  if (path.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata is absent, cannot read NormalTangentMirrorTest";
+  ASSERT_TEST_DATA(path);
   // Regenerating the tangents of the mirror test with MikkTSpace renders the tiles as well as the
   // exporter's own tangents do.
   Scene scene = load_scene(path);

@@ -1,4 +1,4 @@
-// MikkTSpace: bit identity with the reference vectors in shared/testdata/mikktspace, properties on generated
+// MikkTSpace: bit identity with the reference vectors in tests/data/mikktspace, properties on generated
 // meshes, bad input.
 #include "relief/mesh/mikktspace.h"
 
@@ -112,10 +112,8 @@ std::vector<RefCorner> parse_reference(const std::string& path) {
 bool bits_equal(float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }
 
 TEST(MikkTSpace, MatchesReferenceVectorsBitForBit) {
-  const std::string root = relief::test::shared_testdata();
-  if (root.empty()) GTEST_SKIP() << "SKIPPED: ../shared/testdata absent";
-  const std::filesystem::path dir = std::filesystem::path(root) / "mikktspace";
-  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "SKIPPED: ../shared/testdata/mikktspace absent";
+  const std::filesystem::path dir = relief::test::test_data("mikktspace");
+  ASSERT_TEST_DATA(dir);
   std::vector<std::filesystem::path> objs;
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     if (entry.path().extension() == ".obj") objs.push_back(entry.path());

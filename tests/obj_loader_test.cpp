@@ -166,13 +166,30 @@ TEST(ObjLoaderErrors, MissingTexture) {
 TEST(ObjLoaderErrors, NonFiniteVertex) {
   TempDir dir;
   std::string path = dir.file("inf.obj");
-  // An overflowing literal is the way to get a non-finite value through tinyobjloader: it reads the
-  // words "nan" and "inf" as 0 (its number parser falls back to the default value).
-  for (const char* bad : {"1e999", "-1e999"}) {
+  // tinyobjloader reads the words "nan" and "inf" (and any other unparsable field) as 0 without a
+  // word; relief checks every number field before it and names the line.
+  for (const char* bad : {"1e999", "-1e999", "nan", "inf", "zzz", "1.5x", "--1"}) {
     write_text_file(path, std::string("v 0 0 0\nv ") + bad + " 0 0\nv 0 1 0\nf 1 2 3\n");
     std::string msg = load_error(path);
-    EXPECT_CONTAINS(msg, path + ": vertex 2 has a non-finite position") << bad;
+    EXPECT_CONTAINS(msg, path + ": line 2: vertex field '" + bad + "' is not a finite number") << bad;
   }
+}
+
+TEST(ObjLoaderErrors, UnparsableNormalUvOrMissingFieldNamesTheLine) {
+  TempDir dir;
+  std::string path = dir.file("bad.obj");
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  write_text_file(path, tri + "vn nan 0 1\nf 1//1 2//1 3//1\n");
+  EXPECT_CONTAINS(load_error(path), path + ": line 4: normal field 'nan' is not a finite number");
+  write_text_file(path, tri + "vt 0.5 zzz\nf 1/1 2/1 3/1\n");
+  EXPECT_CONTAINS(load_error(path), path + ": line 4: texture coordinate field 'zzz' is not a finite number");
+  write_text_file(path, "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_CONTAINS(load_error(path), path + ": line 1: vertex has 2 numbers, needs 3");
+  // Valid forms still load: signs, exponents, tabs, CRLF, a w coordinate, vertex colours, comments.
+  write_text_file(path, "v +0 -0 0e0\r\nv\t1.0\t0\t0 1\nv 0 1 0 0.5 0.5 0.5 # colour\nvt .5 1e-1\nf 1 2 3\n");
+  Scene scene = load_scene(path);
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  EXPECT_EQ(scene.meshes[0].positions.size(), 3u);
 }
 
 TEST(ObjLoaderErrors, NoTriangles) {

@@ -501,7 +501,7 @@ TEST(RobustImage, DimensionCaps) {
 
 TEST(RobustRegressions, CommittedInputsGiveErrorsNotCrashes) {
   std::filesystem::path folder = std::filesystem::path(__FILE__).parent_path() / "regressions";
-  if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no " << folder;
+  ASSERT_TEST_DATA(folder);
   int n = 0;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     const std::string path = entry.path().string(), ext = entry.path().extension().string();

@@ -37,10 +37,9 @@ TempDir::~TempDir() {
   std::filesystem::remove_all(path, ec);
 }
 
-std::string shared_testdata() {
-  std::filesystem::path p(RELIEF_SHARED_TESTDATA);
-  return std::filesystem::is_directory(p) ? p.string() : std::string();
-}
+std::string test_data_dir() { return RELIEF_TEST_DATA; }
+
+std::string test_data(const std::string& relative) { return (std::filesystem::path(RELIEF_TEST_DATA) / relative).string(); }
 
 CommandResult run_cli(const std::string& args) {
   CommandResult r;

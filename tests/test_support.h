@@ -1,4 +1,4 @@
-// Helpers shared by the tests: temporary folders, running the CLI, the shared test data location.
+// Helpers shared by the tests: temporary folders, running the CLI, the test data location (tests/data).
 #pragma once
 
 #include <filesystem>
@@ -15,8 +15,14 @@ struct TempDir {
   std::string file(const std::string& name) const { return (path / name).string(); }
 };
 
-// ../shared/testdata as seen from the source tree; empty string if absent.
-std::string shared_testdata();
+// The project's test data (tests/data, see tests/data/SOURCES.md): the folder, and a file in it.
+std::string test_data_dir();
+std::string test_data(const std::string& relative);
+
+// A test whose data is missing fails with a message naming the file; it never skips.
+#define ASSERT_TEST_DATA(path)                                                                        \
+  ASSERT_TRUE(std::filesystem::exists(path)) << "test data missing: " << (path)                      \
+                                             << " (tests/data ships with the repository; see tests/data/SOURCES.md)"
 
 struct CommandResult {
   int exit_code = -1;

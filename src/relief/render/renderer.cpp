@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -30,6 +31,28 @@ struct Hasher {
     add(uint64_t(s.size()));
   }
 };
+
+struct PixelRect {
+  int x0, y0, x1, y1;  // [x0, x1) × [y0, y1)
+};
+
+PixelRect tile_rect(int tile, int tiles_x, int width, int height) {
+  const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+  return {x0, y0, std::min(x0 + kTile, width), std::min(y0 + kTile, height)};
+}
+
+// Copies the sums (radiance and every AOV) of the pixels in `r` from one accumulation to another of
+// the same size.
+void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
+  auto copy_rows = [&](const std::vector<float>& src, std::vector<float>& dst, int channels) {
+    for (int y = r.y0; y < r.y1; ++y) {
+      const size_t begin = (size_t(y) * from.width + r.x0) * channels, count = size_t(r.x1 - r.x0) * channels;
+      std::copy_n(src.begin() + begin, count, dst.begin() + begin);
+    }
+  };
+  copy_rows(from.radiance, to.radiance, 3);
+  for (size_t a = 0; a < from.aovs.size(); ++a) copy_rows(from.aovs[a], to.aovs[a], aov_channels(from.aov_kinds[a]));
+}
 
 // Adds the samples [first, last) of every pixel of one tile to the accumulation.
 void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc,
@@ -115,19 +138,43 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   const int tiles_x = (s.width + kTile - 1) / kTile, tiles_y = (s.height + kTile - 1) / kTile;
   auto last_checkpoint = clock::now();
 
-  // One sample per pixel per pass: the granularity at which a render can stop or checkpoint.
+  // A stop request is honoured between tiles, so a large image answers within a tile's time, not a
+  // pass's. The sums of the tiles already done in the stopped pass are put back from `before` (a
+  // copy taken just before each tile adds its sample): the partial pass is dropped and the image,
+  // checkpoint and resume all see whole passes only.
+  const bool can_stop = control.cancel != nullptr;
+  Accumulation before = can_stop ? Accumulation(acc.width, acc.height, acc.aov_kinds, acc.settings_hash) : Accumulation();
+  std::vector<char> tile_ran(size_t(tiles_x) * tiles_y);
+  auto cancelled = [&] { return can_stop && control.cancel->load(std::memory_order_relaxed); };
+
+  // One sample per pixel per pass: the granularity at which a render can checkpoint.
   while (acc.samples_done < target) {
-    if (control.cancel && control.cancel->load()) break;
+    if (cancelled()) break;
     const uint32_t pass = acc.samples_done;
+    std::atomic<bool> stopped_in_pass{false};
+    std::fill(tile_ran.begin(), tile_ran.end(), char(0));
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& range) {
       uint64_t rays = 0;
       for (int tile = range.begin(); tile != range.end(); ++tile) {
+        if (stopped_in_pass.load(std::memory_order_relaxed) || cancelled()) {
+          stopped_in_pass = true;
+          break;
+        }
+        if (can_stop) {
+          copy_tile(acc, before, tile_rect(tile, tiles_x, s.width, s.height));
+          tile_ran[tile] = 1;  // one writer per tile; read after the parallel_for joins
+        }
         render_tile(tracer, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
         const int tx = tile % tiles_x, ty = tile / tiles_x;
         progress.add(uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
       }
       total_rays += rays;
     });
+    if (stopped_in_pass) {
+      for (int tile = 0; tile < tiles_x * tiles_y; ++tile)
+        if (tile_ran[tile]) copy_tile(before, acc, tile_rect(tile, tiles_x, s.width, s.height));
+      break;
+    }
     acc.samples_done = pass + 1;
     if (!control.checkpoint_path.empty() && control.checkpoint_every > 0 &&
         std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= control.checkpoint_every) {

@@ -19,6 +19,7 @@
 #include <utility>
 
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "relief/error.h"
 #include "relief/image/image.h"
@@ -62,6 +63,10 @@ struct ImageStore {
   const tinygltf::Model* model = nullptr;  // the model being parsed (buffers and views come first)
   std::map<int, Image> decoded;  // glTF image index -> decoded pixels
   std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
+  // For tools that rewrite the file (relief tangents): the encoded bytes of data-URI images, which
+  // tinygltf decodes without keeping the uri, so they can be embedded again.
+  bool keep_data_uri_bytes = false;
+  std::map<int, std::vector<unsigned char>> data_uri_bytes;
 };
 
 std::string describe_image(const tinygltf::Image& image) {
@@ -103,6 +108,8 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
     image->component = decoded.channels;
     image->bits = decoded.source_bits;
     store->decoded[index] = std::move(decoded);
+    if (store->keep_data_uri_bytes && image->bufferView < 0 && image->uri.empty())
+      store->data_uri_bytes[index].assign(bytes, bytes + size);
     return true;
   } catch (const std::exception& e) {
     if (store->error.empty()) store->error = e.what();
@@ -421,10 +428,17 @@ class GltfLoader {
     return load(bytes.data(), bytes.size());
   }
 
+  const std::vector<unsigned char>* data_uri_image_bytes(int image) const {
+    auto it = images_.data_uri_bytes.find(image);
+    return it == images_.data_uri_bytes.end() ? nullptr : &it->second;
+  }
+
   // The parsed model alone, for tools (relief tangents).
   tinygltf::Model& parse_only() {
+    images_.keep_data_uri_bytes = true;
     const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
     parse(bytes.data(), bytes.size());
+    check_asset_version();
     check_required_extensions();
     return model_;
   }
@@ -444,6 +458,7 @@ class GltfLoader {
 
   Scene load(const unsigned char* data, size_t size) {
     parse(data, size);
+    check_asset_version();
     check_required_extensions();
     scene_.source = path_;
     load_materials();
@@ -586,6 +601,27 @@ class GltfLoader {
              " bytes, more than the limit of " + std::to_string(options_.max_buffer_bytes));
     // Warnings that matter (a missing image file) are turned into errors where the image is used.
     (void)warnings;
+  }
+
+  // §3.2 (Asset): "version" is "<major>.<minor>"; a loader must not load a major version it does
+  // not support, and "minVersion" is the least version a loader needs: above 2.0 is not for us.
+  void check_asset_version() const {
+    auto parse = [&](const std::string& text, const char* what) {
+      static const std::regex pattern("^([0-9]{1,6})\\.([0-9]{1,6})$");
+      std::smatch m;
+      if (!std::regex_match(text, m, pattern))
+        fail(std::string("asset.") + what + " '" + text + "' is not of the form MAJOR.MINOR");
+      return std::pair<int, int>(std::stoi(m[1].str()), std::stoi(m[2].str()));
+    };
+    const auto [major, minor] = parse(model_.asset.version, "version");
+    if (major != 2)
+      fail("glTF version " + model_.asset.version + " is not supported (relief reads glTF 2.x)");
+    (void)minor;
+    if (!model_.asset.minVersion.empty()) {
+      const auto [min_major, min_minor] = parse(model_.asset.minVersion, "minVersion");
+      if (min_major > 2 || (min_major == 2 && min_minor > 0))
+        fail("asset.minVersion " + model_.asset.minVersion + " is above 2.0, the version relief reads");
+    }
   }
 
   // §3.12: "If a required extension is not supported, the asset MUST NOT be loaded".
@@ -1224,6 +1260,9 @@ std::vector<float> GltfFile::floats(int accessor, const std::string& what) const
 }
 std::vector<uint32_t> GltfFile::indices(int accessor, const std::string& what) const {
   return impl_->loader.accessor_indices(accessor, what);
+}
+const std::vector<unsigned char>* GltfFile::data_uri_image_bytes(int image) const {
+  return impl_->loader.data_uri_image_bytes(image);
 }
 
 }  // namespace scene_detail

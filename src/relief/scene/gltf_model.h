@@ -25,6 +25,9 @@ class GltfFile {
   std::vector<float> floats(int accessor, const std::string& what) const;
   // An index accessor (unsigned byte/short/int).
   std::vector<uint32_t> indices(int accessor, const std::string& what) const;
+  // The encoded bytes of image `image` when it came from a data: URI (tinygltf keeps no uri for
+  // those), else nullptr.
+  const std::vector<unsigned char>* data_uri_image_bytes(int image) const;
 
  private:
   struct Impl;

@@ -13,6 +13,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -35,6 +36,50 @@ namespace {
 namespace fs = std::filesystem;
 using scene_detail::one_line;
 using scene_detail::warn;
+
+// tinyobjloader reads a number field it cannot parse ("zzz", "nan", "inf") as 0 without a word, so
+// every `v`, `vn` and `vt` line is checked first: each field must be a finite decimal number and a
+// position or normal needs three. Returns an empty string, or the problem with its line number.
+std::string check_vertex_lines(std::string_view text) {
+  size_t line_number = 0, pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+    auto next_word = [&](std::string_view& rest) {
+      size_t b = 0;
+      while (b < rest.size() && is_space(rest[b])) ++b;
+      size_t e = b;
+      while (e < rest.size() && !is_space(rest[e])) ++e;
+      std::string_view word = rest.substr(b, e - b);
+      rest.remove_prefix(e);
+      return word;
+    };
+    std::string_view rest = line;
+    const std::string_view keyword = next_word(rest);
+    if (keyword != "v" && keyword != "vn" && keyword != "vt") continue;
+    const char* what = keyword == "v" ? "vertex" : keyword == "vn" ? "normal" : "texture coordinate";
+    int fields = 0;
+    for (std::string_view word = next_word(rest); !word.empty(); word = next_word(rest)) {
+      if (word[0] == '#') break;  // a trailing comment
+      std::string_view digits = word[0] == '+' ? word.substr(1) : word;
+      float value = 0;
+      const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+      if (ec != std::errc() || ptr != digits.data() + digits.size() || !std::isfinite(value))
+        return "line " + std::to_string(line_number) + ": " + what + " field '" + std::string(word) +
+               "' is not a finite number";
+      ++fields;
+    }
+    const int needed = keyword == "vt" ? 1 : 3;
+    if (fields < needed)
+      return "line " + std::to_string(line_number) + ": " + what + " has " + std::to_string(fields) +
+             " numbers, needs " + std::to_string(needed);
+  }
+  return {};
+}
 
 // What relief needs to know about each loaded MTL material beyond tinyobjloader's material_t.
 struct MtlInfo {
@@ -185,6 +230,7 @@ class ObjLoader {
     if (text.size() > options_.max_buffer_bytes)
       fail("file is " + std::to_string(text.size()) + " bytes, larger than the limit of " +
            std::to_string(options_.max_buffer_bytes) + " bytes");
+    if (std::string problem = check_vertex_lines(text); !problem.empty()) fail(problem);
     std::istringstream in{std::string(text)};
     MtlReader mtl(path_, fs::path(path_).parent_path(), options_, read_mtl_);
     std::string warnings, err;

@@ -303,7 +303,8 @@ int append_accessor(tinygltf::Model& m, const std::vector<T>& values, int compon
 
 // Moves every buffer's bytes into buffer 0 and every file image into a buffer view, so the model
 // can be written as one self-contained GLB.
-void make_self_contained(tinygltf::Model& m, const std::string& path, const LoadOptions& options) {
+void make_self_contained(tinygltf::Model& m, const scene_detail::GltfFile& file, const std::string& path,
+                         const LoadOptions& options) {
   if (m.buffers.empty()) m.buffers.emplace_back();
   std::vector<size_t> base(m.buffers.size(), 0);
   for (size_t b = 1; b < m.buffers.size(); ++b) {
@@ -320,14 +321,15 @@ void make_self_contained(tinygltf::Model& m, const std::string& path, const Load
   const fs::path folder = fs::path(path).parent_path();
   for (size_t i = 0; i < m.images.size(); ++i) {
     tinygltf::Image& img = m.images[i];
-    if (img.bufferView >= 0 || img.uri.empty()) continue;
+    if (img.bufferView >= 0) continue;
     std::vector<unsigned char> bytes;
     std::string mime;
-    if (tinygltf::IsDataURI(img.uri)) {
-      std::string uri = img.uri;
-      if (!tinygltf::DecodeDataURI(&bytes, mime, uri, 0, false))
-        throw file_error(path, "image " + std::to_string(i) + ": cannot decode its data uri");
-      if (mime.empty()) mime = uri.find("image/jpeg") != std::string::npos ? "image/jpeg" : "image/png";
+    if (img.uri.empty()) {
+      // A data: URI image: tinygltf decoded it and kept no uri; GltfFile kept its bytes.
+      const std::vector<unsigned char>* data = file.data_uri_image_bytes(int(i));
+      if (!data) throw file_error(path, "image " + std::to_string(i) + " has no data");
+      bytes = *data;
+      mime = img.mimeType.empty() ? "image/png" : img.mimeType;
     } else {
       const fs::path file = folder / img.uri;
       if (!options.allow_external_paths && !scene_detail::path_inside(scene_detail::asset_folder(path), file))
@@ -352,7 +354,7 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
                          const std::vector<std::vector<CornerTangent>>& result, const TangentToolOptions& options,
                          std::ostream& notes) {
   tinygltf::Model m = file.model();
-  make_self_contained(m, in, options.load);
+  make_self_contained(m, file, in, options.load);
   size_t written = 0;
   for (size_t p = 0; p < prims.size(); ++p) {
     const ToolPrimitive& tp = prims[p];
@@ -368,9 +370,8 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
       const Vec3f xyz = is_black(t.xyz()) ? Vec3f(1, 0, 0) : t.xyz();
       tangents.insert(tangents.end(), {xyz.x, xyz.y, xyz.z, t.w});
     }
-    std::map<std::string, int> attributes;
-    for (const auto& [name, accessor] : prim.attributes) {
-      if (name == "TANGENT") continue;
+    // A per-vertex accessor rewritten for the split vertices: output vertex i takes source[i]'s value.
+    auto split_accessor = [&](int accessor, const std::string& name) {
       const tinygltf::Accessor& a = m.accessors[size_t(accessor)];
       // Values come from the file as loaded (accessor indices are unchanged in the copy).
       std::vector<float> values = file.values(accessor, name);
@@ -378,7 +379,26 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
       std::vector<float> split;
       split.reserve(source.size() * comps);
       for (uint32_t v : source) split.insert(split.end(), values.begin() + long(v * comps), values.begin() + long((v + 1) * comps));
-      attributes[name] = append_accessor(m, split, a.componentType, a.type, a.normalized, TINYGLTF_TARGET_ARRAY_BUFFER);
+      return append_accessor(m, split, a.componentType, a.type, a.normalized, TINYGLTF_TARGET_ARRAY_BUFFER);
+    };
+    std::map<std::string, int> attributes;
+    for (const auto& [name, accessor] : prim.attributes)
+      if (name != "TANGENT") attributes[name] = split_accessor(accessor, name);
+    // Morph targets (glTF 2.0 §3.7.2.2) are per-vertex deltas: each is split with the same vertex map
+    // so it stays aligned with the rewritten vertices. A target without TANGENT deltas is valid and
+    // leaves the new tangents as they are; TANGENT deltas would displace tangents that this tool
+    // replaces, so such a file is refused rather than written with deltas that mean nothing.
+    const std::string where = "mesh " + std::to_string(tp.mesh) + " primitive " + std::to_string(tp.primitive);
+    std::vector<std::map<std::string, int>> targets;
+    for (size_t t = 0; t < prim.targets.size(); ++t) {
+      std::map<std::string, int> split_target;
+      for (const auto& [name, accessor] : prim.targets[t]) {
+        if (name == "TANGENT")
+          throw file_error(in, where + ": morph target " + std::to_string(t) +
+                                   " has TANGENT deltas for tangents this tool would replace: not written");
+        split_target[name] = split_accessor(accessor, where + " morph target " + std::to_string(t) + " " + name);
+      }
+      targets.push_back(std::move(split_target));
     }
     if (!prim.attributes.count("NORMAL")) {
       // The tangents were made with flat face normals: store those normals too, or TANGENT is ignored.
@@ -398,7 +418,7 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
     prim.indices = append_accessor(m, indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, false,
                                    TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     prim.attributes = attributes;
-    prim.targets.clear();  // morph targets would need the same split; relief does not render them
+    prim.targets = targets;
     ++written;
   }
   const std::string tmp = options.output + ".partial";
