@@ -12,16 +12,25 @@
 //   --spp N                samples per pixel of the renders (default 16)
 //   --depth N              PathTracerSettings::max_depth (default 5)
 //   --threads N            worker threads for everything (default 0 = all cores)
-//   --reps N               repetitions of each render (default 3; Embree passes: max(N, 7))
+//   --reps N               repetitions (default 3): each runs both renders, then each Embree pass set
+//                          for about --embree-seconds, so that both see the same machine load
 //   --ray-spp N            camera rays per pixel for the raw Embree measurements (default 4)
 //   --seed N               seed of the renders and of the ray sets (default 0)
+//   --sampler S            independent or sobol (RenderSettings::sampler; default sobol)
+//   --embree-seconds S     how long each Embree pass set runs per repetition (default 0.5)
+//   --part P               render, efficiency, mikktspace or all (all = render + mikktspace; the
+//                          efficiency part renders references and takes minutes, see
+//                          efficiency_bench.cpp for its own options)
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -40,6 +49,8 @@
 #include "relief/render/surface_hit.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
+#include "bench_common.h"
+#include "efficiency_bench.h"
 #include "mikktspace_bench.h"
 
 #include <CLI/CLI.hpp>
@@ -52,13 +63,24 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   int width = 512, height = 512, spp = 16, depth = 5, threads = 0, reps = 3, ray_spp = 4;
   uint64_t seed = 0;
+  double embree_seconds = 0.5;
   std::string scene = "demo";
   std::string part = "all";
+  std::string sampler = "sobol";
 };
+
+// Process CPU time (all threads, user + system).
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+}  // namespace
 
 // A unit sphere with the demo's wave normal map under the default sky: the scene of the project's
 // comparison bar (Cycles renders a 512x512, 64 spp, depth-5 normal-mapped sphere at 3.3-4.5 M samples/s).
-Scene make_sphere_scene() {
+Scene relief_bench::make_sphere_scene() {
   Scene s;
   s.source = "normal-mapped sphere";
   Texture t;
@@ -82,6 +104,10 @@ Scene make_sphere_scene() {
   return s;
 }
 
+namespace {
+
+using relief_bench::make_sphere_scene;
+
 Options parse_options(int argc, char** argv) {
   Options o;
   long width = o.width, height = o.height, spp = o.spp, depth = o.depth, threads = o.threads, reps = o.reps,
@@ -97,9 +123,13 @@ Options parse_options(int argc, char** argv) {
   app.add_option("--reps", reps, "repetitions per timed part")->envname("RELIEF_BENCH_REPS")->capture_default_str();
   app.add_option("--ray-spp", ray_spp, "camera rays per pixel for the Embree passes")->envname("RELIEF_BENCH_RAY_SPP")->capture_default_str();
   app.add_option("--seed", seed)->envname("RELIEF_BENCH_SEED")->capture_default_str();
-  app.add_option("--part", o.part, "render, mikktspace or all")
-      ->check(CLI::IsMember({"render", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
-  app.allow_extras();  // --mikk-size/--mikk-reps/--mikk-threads belong to the MikkTSpace part
+  app.add_option("--sampler", o.sampler, "independent or sobol")
+      ->check(CLI::IsMember({"independent", "sobol"}))->envname("RELIEF_BENCH_SAMPLER")->capture_default_str();
+  app.add_option("--embree-seconds", o.embree_seconds, "seconds of Embree passes per set and repetition")
+      ->envname("RELIEF_BENCH_EMBREE_SECONDS")->capture_default_str();
+  app.add_option("--part", o.part, "render, efficiency, mikktspace or all (render + mikktspace)")
+      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-*, --eff-* belong to the MikkTSpace and efficiency parts
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -172,6 +202,7 @@ int run_render_bench(const Options& opt);
 
 int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
+  if (opt.part == "efficiency") return relief_bench::run_efficiency_bench(argc, argv);
   int rc = 0;
   if (opt.part != "mikktspace") rc = run_render_bench(opt);
   if (opt.part != "render") {
@@ -199,42 +230,11 @@ int run_render_bench(const Options& opt) {
               opt.scene.c_str(), scene.meshes.size(), triangles, scene_seconds, camera.name.c_str());
   std::printf("image %dx%d, %d spp, max depth %d, %d thread(s), %d repetition(s) per timed part, seed %llu\n",
               opt.width, opt.height, opt.spp, opt.depth, threads, opt.reps, (unsigned long long)opt.seed);
-  std::printf("times: best of the repetitions (median in brackets); rates use the best time; the Embree\n"
-              "       passes are repeated max(reps, 7) times\n");
+  std::printf("times: best of the repetitions (median in brackets); rates use the best time, except\n"
+              "       M rays/cpu-s: rays per second of process CPU time (all threads), median\n");
   std::fflush(stdout);
 
-  // --- Renders -------------------------------------------------------------------------------
-  struct RenderRow {
-    const char* name;
-    Timing t;
-    uint64_t samples = 0, rays = 0;
-  };
-  std::vector<RenderRow> renders;
-  for (bool normal_maps : {true, false}) {
-    RenderSettings s;
-    s.width = opt.width;
-    s.height = opt.height;
-    s.spp = opt.spp;
-    s.seed = opt.seed;
-    s.threads = opt.threads;
-    s.path.max_depth = opt.depth;
-    s.path.shading.normal_maps = normal_maps;
-    s.progress = false;
-    RenderRow row{normal_maps ? "render, normal maps on" : "render, normal maps off"};
-    std::vector<double> times;
-    for (int r = 0; r < opt.reps; ++r) {
-      RenderStats stats;
-      Film film = render(scene, camera, s, &stats);
-      (void)film;
-      times.push_back(stats.seconds);
-      row.samples = stats.samples;
-      row.rays = stats.rays;  // deterministic: the same for every repetition
-    }
-    row.t = summarize(times);
-    renders.push_back(row);
-  }
-
-  // --- Raw Embree ----------------------------------------------------------------------------
+  // --- Ray sets for the raw Embree passes -----------------------------------------------------
   std::vector<double> build_times;
   for (int r = 0; r < opt.reps; ++r) {
     auto t0 = Clock::now();
@@ -244,7 +244,7 @@ int run_render_bench(const Options& opt) {
   const Timing build = summarize(build_times);
   const Accel accel(scene);
 
-  // (a) primary rays: the renderer's own jittered camera rays (same per-sample RNG streams).
+  // (a) primary rays: jittered camera rays, ray_spp per pixel, in pixel order (as the renderer).
   const CameraRays camera_rays(camera, opt.width, opt.height);
   const size_t npix = size_t(opt.width) * opt.height;
   std::vector<Ray> primary(npix * opt.ray_spp);
@@ -285,50 +285,125 @@ int run_render_bench(const Options& opt) {
     incoherent.resize(k);
   }
 
-  // The Embree passes take milliseconds, so they get a few more repetitions than the renders.
-  const int embree_reps = std::max(opt.reps, 7);
-  const RaySetResult prim = time_rays(accel, primary, embree_reps, false);
-  const RaySetResult inc = time_rays(accel, incoherent, embree_reps, false);
-  const RaySetResult occ = time_rays(accel, incoherent, embree_reps, true);
+  // --- Interleaved repetitions ---------------------------------------------------------------
+  // This machine is shared: a long render and a millisecond Embree pass measured minutes apart see
+  // different loads (a best-of-7 of 50 ms passes catches a quiet moment that a 2 s render never
+  // gets), which made the ratio read low. So every repetition runs both renders and then the three
+  // Embree passes, each Embree pass repeated until it has run about as long as a render
+  // (--embree-seconds), and the ratio is taken within each repetition, from wall time and from
+  // process CPU time (which does not count time the threads spent descheduled).
+  struct RenderRow {
+    std::string name;
+    bool normal_maps;
+    std::vector<double> wall, cpu;
+    uint64_t samples = 0, rays = 0;
+  };
+  std::vector<RenderRow> renders = {{"render, normal maps on", true, {}, {}}, {"render, normal maps off", false, {}, {}}};
+  struct EmbreeRow {
+    const char* name;
+    const std::vector<Ray>* rays;
+    bool occlusion;
+    std::vector<double> wall, cpu;  // per ray set (one pass)
+    uint64_t hits = 0;
+    int passes = 1;
+  };
+  EmbreeRow embree[] = {{"embree intersect, primary", &primary, false, {}, {}},
+                        {"embree intersect, incoherent", &incoherent, false, {}, {}},
+                        {"embree occluded, incoherent", &incoherent, true, {}, {}}};
+  auto render_settings = [&](bool normal_maps) {
+    RenderSettings s;
+    s.width = opt.width;
+    s.height = opt.height;
+    s.spp = opt.spp;
+    s.seed = opt.seed;
+    s.threads = opt.threads;
+    s.path.max_depth = opt.depth;
+    s.path.shading.normal_maps = normal_maps;
+    s.progress = false;
+#if RELIEF_BENCH_HAS_SAMPLER
+    s.sampler = opt.sampler == "independent" ? SamplerKind::Independent : SamplerKind::Sobol;
+#endif
+    return s;
+  };
+  // Calibrate the number of Embree passes per repetition from one pass of each set.
+  for (EmbreeRow& e : embree) {
+    const RaySetResult one = time_rays(accel, *e.rays, 1, e.occlusion);
+    e.passes = std::max(1, int(std::lround(opt.embree_seconds / std::max(one.t.best, 1e-6))));
+  }
+  std::vector<double> ratio_wall[2], ratio_cpu[2];
+  for (int r = 0; r < opt.reps; ++r) {
+    for (RenderRow& row : renders) {
+      RenderStats stats;
+      const double c0 = cpu_seconds();
+      Film film = render(scene, camera, render_settings(row.normal_maps), &stats);
+      (void)film;
+      row.cpu.push_back(cpu_seconds() - c0);
+      row.wall.push_back(stats.seconds);
+      row.samples = stats.samples;
+      row.rays = stats.rays;  // deterministic: the same for every repetition
+    }
+    for (EmbreeRow& e : embree) {
+      const double c0 = cpu_seconds();
+      const RaySetResult res = time_rays(accel, *e.rays, e.passes, e.occlusion);
+      e.cpu.push_back((cpu_seconds() - c0) / e.passes);
+      // The median pass of this repetition (the best would favour Embree over the renders).
+      e.wall.push_back(res.t.median);
+      e.hits = res.hits;
+    }
+    const EmbreeRow& inc = embree[1];
+    for (int k = 0; k < 2; ++k) {
+      const RenderRow& row = renders[size_t(k)];
+      const double n_inc = double(inc.rays->size());
+      ratio_wall[k].push_back((row.rays / row.wall.back()) / (n_inc / inc.wall.back()));
+      ratio_cpu[k].push_back((row.rays / row.cpu.back()) / (n_inc / inc.cpu.back()));
+    }
+  }
 
   // --- Table ---------------------------------------------------------------------------------
   rule();
-  std::printf("%-34s %18s %12s %12s %10s\n", "part", "seconds [median]", "M samples/s", "M rays/s", "rays");
+  std::printf("%-30s %16s %11s %10s %12s %9s\n", "part", "seconds [median]", "M samples/s", "M rays/s",
+              "M rays/cpu-s", "rays");
   rule();
   for (const RenderRow& r : renders) {
+    const Timing t = summarize(r.wall), c = summarize(r.cpu);
     char secs[64];
-    std::snprintf(secs, sizeof secs, "%.3f [%.3f]", r.t.best, r.t.median);
-    std::printf("%-34s %18s %12.3f %12.3f %10.3gM\n", r.name, secs, r.samples / r.t.best * 1e-6,
-                r.rays / r.t.best * 1e-6, r.rays * 1e-6);
+    std::snprintf(secs, sizeof secs, "%.3f [%.3f]", t.best, t.median);
+    std::printf("%-30s %16s %11.3f %10.3f %12.3f %8.3gM\n", r.name.c_str(), secs, r.samples / t.best * 1e-6,
+                r.rays / t.best * 1e-6, r.rays / c.median * 1e-6, r.rays * 1e-6);
   }
-  struct EmbreeRow {
-    const char* name;
-    const RaySetResult* res;
-    size_t n;
-  };
-  const EmbreeRow rows[] = {{"embree intersect, primary", &prim, primary.size()},
-                            {"embree intersect, incoherent", &inc, incoherent.size()},
-                            {"embree occluded, incoherent", &occ, incoherent.size()}};
-  for (const EmbreeRow& r : rows) {
+  for (const EmbreeRow& e : embree) {
+    const Timing t = summarize(e.wall), c = summarize(e.cpu);
     char secs[64];
-    std::snprintf(secs, sizeof secs, "%.4f [%.4f]", r.res->t.best, r.res->t.median);
-    std::printf("%-34s %18s %12s %12.3f %10.3gM\n", r.name, secs, "-", r.n / r.res->t.best * 1e-6, r.n * 1e-6);
+    std::snprintf(secs, sizeof secs, "%.4f [%.4f]", t.best, t.median);
+    const double n = double(e.rays->size());
+    std::printf("%-30s %16s %11s %10.3f %12.3f %8.3gM\n", e.name, secs, "-", n / t.best * 1e-6, n / c.median * 1e-6,
+                n * 1e-6);
   }
   rule();
-  const double inc_rate = incoherent.size() / inc.t.best;
-  for (const RenderRow& r : renders)
-    std::printf("%-34s renderer rays/s / embree incoherent intersect rays/s = %.3f\n", r.name,
-                (r.rays / r.t.best) / inc_rate);
+  const double inc_n = double(incoherent.size());
+  const Timing inc_t = summarize(embree[1].wall);
+  for (int k = 0; k < 2; ++k) {
+    const RenderRow& r = renders[size_t(k)];
+    const Timing t = summarize(r.wall);
+    std::printf("%-30s renderer rays/s / embree incoherent intersect rays/s:\n", r.name.c_str());
+    std::printf("    %.3f (best / best), %.3f (median of per-repetition wall ratios), %.3f (median, CPU time)\n",
+                (r.rays / t.best) / (inc_n / inc_t.best), summarize(ratio_wall[k]).median,
+                summarize(ratio_cpu[k]).median);
+  }
   rule();
-  std::printf("renderer: %.2f rays per sample (normal maps on), %.2f (off); times include render()'s own Accel\n",
-              double(renders[0].rays) / renders[0].samples, double(renders[1].rays) / renders[1].samples);
-  std::printf("          build, light set and film setup; Accel build alone: %.4f s best [%.4f median]\n", build.best,
-              build.median);
+  std::printf("renderer: %.2f rays per sample (normal maps on), %.2f (off); sampler %s; times include render()'s\n",
+              double(renders[0].rays) / renders[0].samples, double(renders[1].rays) / renders[1].samples,
+              opt.sampler.c_str());
+  std::printf("          own Accel build, light set and film setup; Accel build alone: %.4f s best [%.4f median]\n",
+              build.best, build.median);
   std::printf("embree:   %d camera ray(s)/pixel; primary hit %.1f%%; incoherent set = primary hits, offset by\n",
-              opt.ray_spp, 100.0 * prim.hits / primary.size());
+              opt.ray_spp, 100.0 * embree[0].hits / primary.size());
   std::printf("          offset_ray_origin along ng, uniform hemisphere dirs; they hit %.1f%% (intersect), %.1f%% "
               "(occluded)\n",
-              100.0 * inc.hits / std::max<size_t>(1, incoherent.size()),
-              100.0 * occ.hits / std::max<size_t>(1, incoherent.size()));
+              100.0 * embree[1].hits / std::max<size_t>(1, incoherent.size()),
+              100.0 * embree[2].hits / std::max<size_t>(1, incoherent.size()));
+  std::printf("          %d/%d/%d passes per repetition (about %.2f s each, --embree-seconds); seconds = one pass,\n"
+              "          best [median] over repetitions of each repetition's median pass\n",
+              embree[0].passes, embree[1].passes, embree[2].passes, opt.embree_seconds);
   return 0;
 }

@@ -64,19 +64,48 @@ TEST(Checkpoint, ResumedRenderIsBitIdentical) {
   const Camera cam = scene.cameras[0];
   // Uninterrupted: 6 samples per pixel.
   Film full = render(scene, cam, small(6));
-  // Interrupted after 2 samples (saved), then resumed from the file to 6.
-  RenderSettings first = small(2);
+  // Interrupted after 2 of the 6 samples (saved), then resumed from the file to 6.
+  RenderSettings first = small(6);
   Accumulation acc(first.width, first.height, first.aovs, render_settings_hash(scene, cam, first));
-  ASSERT_TRUE(render_progressive(scene, cam, first, acc, RenderControl{}));
+  RenderControl stop_early;
+  stop_early.stop_at_samples = 2;
+  ASSERT_FALSE(render_progressive(scene, cam, first, acc, stop_early));
   save_checkpoint(dir.file("ck"), acc);
   Accumulation loaded = load_checkpoint(dir.file("ck"));
   EXPECT_EQ(loaded.samples_done, 2u);
   EXPECT_EQ(loaded.settings_hash, acc.settings_hash);
+  EXPECT_EQ(loaded.sample_budget_log2, 3u);  // Sobol' laid out for 6 → 8 samples per pixel
   ASSERT_TRUE(render_progressive(scene, cam, small(6), loaded, RenderControl{}));
   Film resumed = loaded.to_film();
   EXPECT_EQ(resumed.radiance.pixels, full.radiance.pixels);
   EXPECT_EQ(resumed.aovs[0].pixels, full.aovs[0].pixels);
   EXPECT_EQ(resumed.aovs[1].pixels, full.aovs[1].pixels);
+}
+
+TEST(Checkpoint, FinishedRenderContinuesToMoreSamples) {
+  // A finished 2-spp render continued to 6: accepted (spp is not in the settings hash), the Sobol'
+  // budget of the first render is kept, so samples 2..5 are new epochs of independently scrambled
+  // 2-sample sets; the image is a valid 6-spp estimate, close to (not identical with) a fresh one.
+  Scene scene = make_demo_scene();
+  const Camera cam = scene.cameras[0];
+  RenderSettings two = small(2);
+  two.aovs.clear();
+  Accumulation acc(two.width, two.height, two.aovs, render_settings_hash(scene, cam, two));
+  ASSERT_TRUE(render_progressive(scene, cam, two, acc, RenderControl{}));
+  RenderSettings six = two;
+  six.spp = 6;
+  ASSERT_EQ(render_settings_hash(scene, cam, six), acc.settings_hash);
+  ASSERT_TRUE(render_progressive(scene, cam, six, acc, RenderControl{}));
+  EXPECT_EQ(acc.samples_done, 6u);
+  EXPECT_EQ(acc.sample_budget_log2, 1u);
+  const Film continued = acc.to_film(), fresh = render(scene, cam, six);
+  double diff = 0, mean = 0;
+  for (size_t i = 0; i < fresh.radiance.pixels.size(); ++i) {
+    diff += std::fabs(double(continued.radiance.pixels[i]) - fresh.radiance.pixels[i]);
+    mean += fresh.radiance.pixels[i];
+  }
+  EXPECT_NE(continued.radiance.pixels, fresh.radiance.pixels);
+  EXPECT_LT(std::fabs(diff), 0.5 * mean);  // two 6-spp estimates of one image: same scale
 }
 
 TEST(Checkpoint, CancelStopsBetweenPassesAndSaves) {
@@ -124,10 +153,10 @@ bool wait_for_file(const std::string& path, double seconds) {
 
 TEST(Interrupt, SigintWritesImageSoFarAndResumeMatches) {
   TempDir dir;
-  // The interrupted render asks for far more samples than it can take before the signal, so it is
-  // always interrupted; its first periodic checkpoint shows that rendering (and the handler) is on.
-  const std::string common = "render --width 48 --height 36 --seed 3 -q ";
-  pid_t pid = spawn_cli(common + "--spp 1000000 --checkpoint " + dir.file("ck") +
+  // 2500 spp of 32×24 pixels take about a second on two cores, many times the ~0.15 s after which
+  // the signal comes: the first periodic checkpoint shows that rendering (and the handler) is on.
+  const std::string common = "render --width 32 --height 24 --spp 2500 --max-depth 2 --seed 3 -q ";
+  pid_t pid = spawn_cli(common + "--checkpoint " + dir.file("ck") +
                         " --checkpoint-every 0.05 -o " + dir.file("part.exr"));
   ASSERT_GT(pid, 0);
   ASSERT_TRUE(wait_for_file(dir.file("ck"), 60)) << "no checkpoint appeared";
@@ -140,19 +169,16 @@ TEST(Interrupt, SigintWritesImageSoFarAndResumeMatches) {
   ASSERT_TRUE(std::filesystem::exists(dir.file("ck")));
   Accumulation acc = load_checkpoint(dir.file("ck"));
   EXPECT_GT(acc.samples_done, 0u);
-  EXPECT_LT(acc.samples_done, 1000000u);
-  // Continue to a few passes more than were done, and compare with an uninterrupted render of that
-  // many samples (spp is not part of the settings hash, so the checkpoint continues).
-  const std::string target = "--spp " + std::to_string(acc.samples_done + 8) + " ";
+  EXPECT_LT(acc.samples_done, 2500u);
 
-  auto resumed = test::run_cli(common + target + "--resume " + dir.file("ck") + " -o " + dir.file("resumed.png"));
+  auto resumed = test::run_cli(common + "--resume " + dir.file("ck") + " -o " + dir.file("resumed.png"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  auto full = test::run_cli(common + target + "-o " + dir.file("full.png"));
+  auto full = test::run_cli(common + "-o " + dir.file("full.png"));
   ASSERT_EQ(full.exit_code, 0) << full.output;
   EXPECT_EQ(read_bytes(dir.file("resumed.png")), read_bytes(dir.file("full.png")));
 
   // A checkpoint from other settings is refused with a message naming it.
-  auto other = test::run_cli("render --width 48 --height 36 --spp 400 --seed 4 -q --resume " + dir.file("ck") +
+  auto other = test::run_cli("render --width 32 --height 24 --spp 2500 --max-depth 2 --seed 4 -q --resume " + dir.file("ck") +
                              " -o " + dir.file("x.png"));
   EXPECT_NE(other.exit_code, 0);
   EXPECT_NE(other.output.find(dir.file("ck")), std::string::npos) << other.output;

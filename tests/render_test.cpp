@@ -203,3 +203,71 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
   for (float v : g.radiance.pixels) sum += v;
   EXPECT_GT(sum / g.radiance.pixels.size(), 0.1);
 }
+
+TEST(Render, EachSamplerGivesTheSameImageForOneAndTwoThreads) {
+  // Long paths (Russian roulette from bounce 3) under the sky, with a normal map: both samplers are
+  // deterministic per (seed, pixel, sample), and they give different images.
+  Material m = diffuse({0.8f, 0.7f, 0.6f});
+  m.specular = 1;
+  m.roughness = 0.5f;
+  Environment sky;
+  sky.kind = Environment::Kind::DefaultSky;
+  Scene s = sphere_scene(m, sky);
+  s.materials[0].normal_texture.texture = add_constant_texture(s, {0.6f, 0.45f, 0.9f});
+  s.meshes.push_back(make_floor(5.f, -1.f, 2.f));
+  std::vector<float> per_kind[2];
+  for (SamplerKind kind : {SamplerKind::Independent, SamplerKind::Sobol}) {
+    RenderSettings rs = small_settings(3);
+    rs.sampler = kind;
+    rs.threads = 1;
+    Film a = render(s, front_camera(), rs);
+    rs.threads = 2;
+    Film b = render(s, front_camera(), rs);
+    EXPECT_EQ(a.radiance.pixels, b.radiance.pixels) << sampler_kind_name(kind);
+    per_kind[int(kind)] = a.radiance.pixels;
+  }
+  EXPECT_NE(per_kind[0], per_kind[1]);
+}
+
+TEST(Render, SobolHasLowerErrorThanIndependentAtEqualSamples) {
+  // A Lambertian floor under a square area light with an occluder (a soft shadow: a discontinuous
+  // integrand), direct light only. 16 spp of each sampler against a 2048-spp reference (Sobol',
+  // another seed, so its scrambles are independent of the test renders'); the reference's own
+  // error is about 1/11 of a 16-spp independent render's, too small to change the verdict. With a
+  // fixed seed this is deterministic; it fails if the Sobol' points were not stratified.
+  Scene s;
+  s.meshes.push_back(make_floor(3.f, 0.f, 1.f));
+  s.materials.push_back(diffuse(Vec3f(0.5f)));
+  Mesh light = make_quad({0, 1.5f, 0}, {0, -1, 0}, 0.6f);
+  light.material = 1;
+  s.meshes.push_back(light);
+  Material e = diffuse(Vec3f(0));
+  e.emissive = Vec3f(4);
+  s.materials.push_back(e);
+  Mesh blocker = make_quad({0.25f, 0.5f, 0.1f}, {0, 1, 0}, 0.4f);
+  blocker.material = 0;
+  s.meshes.push_back(blocker);
+  Camera cam;
+  cam.yfov = 45.f * kPi / 180.f;
+  cam.camera_to_world = Mat4::look_at({0, 1.2f, 2.5f}, {0, 0.2f, 0}, {0, 1, 0});
+  auto render_with = [&](SamplerKind kind, int spp, uint64_t seed) {
+    RenderSettings rs = small_settings(spp);
+    rs.width = rs.height = 32;
+    rs.path.max_depth = 1;
+    rs.sampler = kind;
+    rs.seed = seed;
+    return render(s, cam, rs).radiance.pixels;
+  };
+  const std::vector<float> ref = render_with(SamplerKind::Sobol, 2048, 777);
+  auto rmse = [&](const std::vector<float>& img) {
+    double sum = 0;
+    for (size_t i = 0; i < img.size(); ++i) sum += (double(img[i]) - ref[i]) * (double(img[i]) - ref[i]);
+    return std::sqrt(sum / img.size());
+  };
+  const double sobol = rmse(render_with(SamplerKind::Sobol, 16, 1));
+  const double independent = rmse(render_with(SamplerKind::Independent, 16, 1));
+  std::printf("16 spp RMSE against 2048 spp: sobol %.5f, independent %.5f (ratio %.2f)\n", sobol, independent,
+              independent / sobol);
+  EXPECT_GT(independent, 0.0);
+  EXPECT_LT(sobol, independent);
+}

@@ -12,6 +12,7 @@
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/renderer.h"
+#include "relief/render/sampler.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
@@ -45,6 +46,7 @@ struct RenderArgs {
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
   int64_t seed = 0;
   std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
+  std::string sampler = "sobol";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -68,6 +70,7 @@ int run_render(const RenderArgs& a) {
   s.threads = a.threads;
   s.path.max_depth = a.max_depth;
   s.path.shading.normal_maps = parse_on_off("--normal-maps", a.normal_maps);
+  s.sampler = parse_sampler_kind(a.sampler);
   s.aovs = parse_aov_list(a.aovs);
   s.progress = !a.quiet;
   OutputOptions out;
@@ -104,7 +107,7 @@ int run_render(const RenderArgs& a) {
   if (!a.resume.empty()) {
     acc = load_checkpoint(a.resume);
     if (acc.settings_hash != hash || acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
-      throw file_error(a.resume, "checkpoint was made with another scene, camera, size, seed, depth or AOV list");
+      throw file_error(a.resume, "checkpoint was made with another scene, camera, size, seed, depth, sampler or AOV list");
   }
   RenderControl control;
   control.cancel = &g_stop;
@@ -146,6 +149,8 @@ int main(int argc, char** argv) {
   render->add_option("--max-depth", ra.max_depth, "maximum path length in bounces")->capture_default_str();
   render->add_option("--seed", ra.seed, "random seed (same seed, same image, any thread count)")->capture_default_str();
   render->add_option("--threads", ra.threads, "worker threads (0 = all cores)")->capture_default_str();
+  render->add_option("--sampler", ra.sampler, "sobol|independent: Owen-scrambled Sobol' (Z-order) or independent random numbers")
+      ->capture_default_str();
   render->add_option("--env", ra.env, "environment: FILE.hdr|FILE.exr or a constant colour r,g,b");
   render->add_option("--camera", ra.camera, "the scene's camera to use, by name or index");
   render->add_option("--look-from", ra.look_from, "camera position x,y,z");

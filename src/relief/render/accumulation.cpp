@@ -10,7 +10,7 @@ namespace relief {
 
 namespace {
 constexpr char kMagic[8] = {'R', 'E', 'L', 'I', 'E', 'F', 'C', 'K'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the sampler budget after the hash
 constexpr int kMaxSide = 65536;
 
 template <class T>
@@ -48,6 +48,7 @@ void save_checkpoint(const std::string& path, const Accumulation& acc) {
     put(o, int32_t(acc.height));
     put(o, acc.samples_done);
     put(o, acc.settings_hash);
+    put(o, acc.sample_budget_log2);
     put(o, uint32_t(acc.aov_kinds.size()));
     for (Aov a : acc.aov_kinds) put(o, uint32_t(a));
     o.write(reinterpret_cast<const char*>(acc.radiance.data()), std::streamsize(acc.radiance.size() * sizeof(float)));
@@ -69,9 +70,12 @@ Accumulation load_checkpoint(const std::string& path) {
   Accumulation acc;
   if (!i.read(magic, 8) || std::memcmp(magic, kMagic, 8) != 0) throw file_error(path, "not a relief checkpoint");
   if (!get(i, version) || version != kVersion) throw file_error(path, "unsupported checkpoint version");
-  if (!get(i, w) || !get(i, h) || !get(i, acc.samples_done) || !get(i, acc.settings_hash) || !get(i, aov_count))
+  uint32_t budget = 0;
+  if (!get(i, w) || !get(i, h) || !get(i, acc.samples_done) || !get(i, acc.settings_hash) || !get(i, budget) ||
+      !get(i, aov_count))
     throw file_error(path, "checkpoint header is truncated");
-  if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide || aov_count > 16) throw file_error(path, "checkpoint header is corrupt");
+  if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide || aov_count > 16 || budget > 32)
+    throw file_error(path, "checkpoint header is corrupt");
   std::vector<Aov> kinds;
   for (uint32_t k = 0; k < aov_count; ++k) {
     uint32_t a = 0;
@@ -82,6 +86,7 @@ Accumulation load_checkpoint(const std::string& path) {
   uint64_t hash = acc.settings_hash;
   acc = Accumulation(w, h, kinds, hash);
   acc.samples_done = done;
+  acc.sample_budget_log2 = budget;
   auto read_floats = [&](std::vector<float>& v) {
     if (!i.read(reinterpret_cast<char*>(v.data()), std::streamsize(v.size() * sizeof(float))))
       throw file_error(path, "checkpoint data is truncated");

@@ -17,6 +17,9 @@ struct Accumulation {
   std::vector<Aov> aov_kinds;
   uint32_t samples_done = 0;      // every pixel has this many samples
   uint64_t settings_hash = 0;     // of everything that decides the image (see render_settings_hash)
+  // log2 of the per-pixel sample budget the Sobol' sampler laid its sequence out for: set from the
+  // planned spp when the first pass starts, kept by checkpoints (render/zsobol_sampler.h).
+  uint32_t sample_budget_log2 = 0;
   std::vector<float> radiance;    // 3 floats per pixel: sums
   std::vector<std::vector<float>> aovs;  // per AOV: aov_channels floats per pixel: sums
 

@@ -1,13 +1,24 @@
 // LightSet: every source of light next-event estimation can aim at — emissive triangles (area
 // lights), KHR_lights_punctual lights, and the environment — with one-sample selection among them.
-// Selection is uniform over the sources (the emissive triangles count as one source, inside which
-// a triangle is picked by area × emitted luminance).
+//
+// Selection, in two stages from one uniform number:
+//   1. infinite lights (the environment, directional lights) against the finite ones: each
+//      infinite light and the finite lights as a whole get one equal share (an infinite light's
+//      power has no common scale with a triangle's without a scene size, so no power split);
+//   2. among the finite lights (emissive triangles, point and spot lights): a light tree
+//      (render/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
+//      shading point, or, for comparison, by power alone (LightSelection::Power).
+// An emissive triangle is then sampled uniformly in solid angle (render/spherical_triangle.*, Arvo
+// 1995) where it subtends a solid angle in [kMinSphericalSolidAngle, kMaxSphericalSolidAngle] from
+// the shading point, and uniformly by area otherwise; pdf_emitter() makes the same choice.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "relief/math/distribution.h"
 #include "relief/render/environment_light.h"
+#include "relief/render/light_tree.h"
 #include "relief/scene/scene.h"
 
 namespace relief {
@@ -18,34 +29,73 @@ struct LightSample {
   Vec3f radiance;      // arriving radiance (punctual: the irradiance factor, see `delta`)
   float pdf = 0;       // solid-angle pdf including the selection probability; for delta lights the selection probability
   bool delta = false;  // punctual light: no MIS, `radiance` already includes the 1/d² falloff
+  int32_t mesh = -1;   // emissive triangle sampled: its mesh and triangle (-1: another kind of light)
+  uint32_t triangle = 0;
 };
+
+enum class LightSelection {
+  Tree,   // light tree: power × orientation / distance² at the shading point (the default)
+  Power,  // by power alone, independent of the shading point (the former scheme; for comparisons)
+};
+
+// Solid-angle range (steradians) in which an emissive triangle is sampled by solid angle rather
+// than by area. Below 3e-4 sr (about 1° across) the area density d²/(A cos θ_l) is within a few
+// per cent of constant over the triangle, so uniform solid angle buys nothing for its trigonometry;
+// above 2π − 0.06 the shading point lies almost in the triangle's plane, inside it, where Arvo's
+// inversion degenerates (all three angles → π, sin α → 0 in its denominator). The double-precision
+// sampler still passes its uniformity test at 6.24 sr (spherical_triangle_test), so this is a
+// margin, not the edge; area sampling is well defined there (the BSDF sample covers that case
+// well anyway: the light fills the hemisphere).
+constexpr float kMinSphericalSolidAngle = 3e-4f;
+constexpr float kMaxSphericalSolidAngle = 6.22f;
 
 class LightSet {
  public:
-  explicit LightSet(const Scene& scene);
+  explicit LightSet(const Scene& scene, LightSelection selection = LightSelection::Tree);
 
-  bool empty() const { return source_count_ == 0; }
-  // p: the shading point; u: three uniform numbers.
-  bool sample(Vec3f p, float u_select, Vec2f u, LightSample* out) const;
-  // Solid-angle pdf with which sample() would have produced the direction that hit emissive
-  // triangle (mesh, triangle) at point `hit_p` from `p` (for MIS on BSDF-sampled hits).
-  float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f hit_p) const;
+  bool empty() const { return infinite_count_ == 0 && !has_finite_; }
+  // p: the shading point; n: its geometric normal turned to the side being shaded (lights wholly
+  // below that side's horizon are not chosen), or Vec3f(0) when unknown; u_select and u: uniform
+  // numbers (u_select alone makes every discrete choice).
+  bool sample(Vec3f p, Vec3f n, float u_select, Vec2f u, LightSample* out) const;
+  // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
+  // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
+  float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
   float pdf_environment(Vec3f dir) const;
   const EnvironmentLight& environment() const { return environment_; }
-  size_t emissive_triangle_count() const { return emitters_.size(); }
+  size_t emissive_triangle_count() const { return emissive_count_; }
+
+  // For tests and benchmarks: the finite lights (index = position in the tree), the probability of
+  // choosing finite light i at (p, n), and the light tree.
+  size_t finite_light_count() const { return finite_.size(); }
+  float finite_selection_pmf(int finite_light, Vec3f p, Vec3f n) const;
+  int finite_light_of_triangle(uint32_t mesh, uint32_t triangle) const;
+  const LightTree& tree() const { return tree_; }
 
  private:
-  struct Emitter {
-    uint32_t mesh, triangle;
+  struct FiniteLight {
+    int32_t mesh;        // emissive triangle: mesh index; -1: punctual light `index`
+    uint32_t index;      // triangle in the mesh, or index into Scene::lights
     float area;
   };
   const Scene& scene_;
   EnvironmentLight environment_;
-  std::vector<Emitter> emitters_;
-  Distribution1D emitter_distribution_;
-  std::vector<int> emitter_index_offset_;  // per mesh: index of its first triangle in emitters_, or -1
-  int source_count_ = 0;                   // environment (0/1) + punctual lights + (emitters ? 1 : 0)
-  float selection_pdf() const { return 1.f / float(source_count_); }
+  LightSelection selection_;
+  std::vector<FiniteLight> finite_;
+  LightTree tree_;
+  Distribution1D power_distribution_;       // LightSelection::Power
+  std::vector<int> emitter_index_offset_;   // per mesh: index in finite_ of its first triangle, or -1
+  std::vector<uint32_t> directional_;       // indices into Scene::lights
+  size_t emissive_count_ = 0;
+  int infinite_count_ = 0;                  // environment (0/1) + directional lights
+  bool has_finite_ = false;
+  float infinite_share_ = 0;                // probability of stage 1 choosing an infinite light
+  float infinite_pick_ = 0;                 // infinite_share_ / infinite_count_
+  float finite_share_ = 0;                  // 1 - infinite_share_
+
+  int select_finite(Vec3f p, Vec3f n, float u, float* pmf) const;
+  bool sample_punctual(const PunctualLight& l, Vec3f p, float sel, LightSample* out) const;
+  bool sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f u, LightSample* out) const;
 };
 
 }  // namespace relief

@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "relief/render/independent_sampler.h"
 #include "relief/render/ray_offset.h"
+#include "relief/render/zsobol_sampler.h"
 
 namespace relief {
 
@@ -17,12 +19,14 @@ bool finite_nonneg(Vec3f v) { return is_finite(v) && v.x >= 0 && v.y >= 0 && v.z
 
 }  // namespace
 
-Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uint64_t* rays) const {
+template <PixelSampler S>
+Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const {
   Vec3f L(0.f), beta(1.f);
   Ray ray = camera_ray;
   float prev_bsdf_pdf = 0;   // solid-angle pdf of the BSDF sample that made `ray`
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
+  Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
 
   for (int bounce = 0;; ++bounce) {
     RayHit rh = accel_.intersect(ray);
@@ -53,7 +57,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     // Emission reached by the camera or a BSDF sample.
     if (!is_black(sp.emission)) {
       float w = 1;
-      if (!prev_was_camera) w = power_heuristic(prev_bsdf_pdf, lights_.pdf_emitter(rh.mesh, rh.triangle, prev_p, sp.p));
+      if (!prev_was_camera) w = power_heuristic(prev_bsdf_pdf, lights_.pdf_emitter(rh.mesh, rh.triangle, prev_p, prev_ng, sp.p));
       L += beta * sp.emission * w;
     }
     if (bounce >= settings_.max_depth) break;
@@ -64,20 +68,21 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
 
     // --- Next-event estimation ---
     LightSample ls;
-    float u_sel = rng.uniform();
-    Vec2f u_light{rng.uniform(), rng.uniform()};
-    if (lights_.sample(sp.p, u_sel, u_light, &ls) && !is_black(ls.radiance)) {
+    float u_sel = sampler.get_1d(sample_dim::light_choice(bounce));
+    Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
+    if (lights_.sample(sp.p, sp.ng, u_sel, u_light, &ls) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
       // no light even when the shading normal says it would.
       if (dot(ls.wi, sp.ng) > 0) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
-        Vec3f f = bsdf_eval(sp.bsdf, wo_local, wi_local);
+        float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
+        Vec3f f = bsdf_eval_pdf(sp.bsdf, wo_local, wi_local, &f_pdf);
         if (!is_black(f)) {
           Ray shadow{origin_front, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
-            float w = ls.delta ? 1.f : power_heuristic(ls.pdf, bsdf_pdf(sp.bsdf, wo_local, wi_local));
+            float w = ls.delta ? 1.f : power_heuristic(ls.pdf, f_pdf);
             Vec3f contrib = beta * f * ls.radiance * (cos_i * w / ls.pdf);
             if (finite_nonneg(contrib)) L += contrib;
           }
@@ -86,7 +91,9 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     }
 
     // --- BSDF sampling for the next vertex ---
-    Vec3f u_bsdf{rng.uniform(), rng.uniform(), rng.uniform()};
+    const float u_lobe = sampler.get_1d(sample_dim::bsdf_lobe(bounce));
+    const Vec2f u_dir = sampler.get_2d(sample_dim::bsdf_direction(bounce));
+    Vec3f u_bsdf{u_lobe, u_dir.x, u_dir.y};
     std::optional<BsdfSample> bs = bsdf_sample(sp.bsdf, wo_local, u_bsdf);
     if (!bs || !(bs->pdf > 0)) break;
     Vec3f wi = sp.frame.to_world(bs->wi);
@@ -96,16 +103,20 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     prev_bsdf_pdf = bs->pdf;
     prev_was_camera = false;
     prev_p = sp.p;
+    prev_ng = sp.ng;
     ray = Ray{origin_front, normalize(wi), INFINITY};
 
     // Russian roulette (after 3 bounces): survive with probability max(β), at most 0.95.
     if (bounce >= 3) {
       float q = std::min(0.95f, max_component(beta));
-      if (rng.uniform() >= q) break;
+      if (sampler.get_1d(sample_dim::roulette(bounce)) >= q) break;
       beta = beta / q;
     }
   }
   return L;
 }
+
+template Vec3f PathTracer::radiance<IndependentSampler>(const Ray&, IndependentSampler&, FirstHit*, uint64_t*) const;
+template Vec3f PathTracer::radiance<ZSobolSampler>(const Ray&, ZSobolSampler&, FirstHit*, uint64_t*) const;
 
 }  // namespace relief

@@ -5,9 +5,9 @@
 
 #include <cstdint>
 
-#include "relief/math/rng.h"
 #include "relief/render/accel.h"
 #include "relief/render/light_set.h"
+#include "relief/render/sampler.h"
 #include "relief/render/shading_point.h"
 
 namespace relief {
@@ -31,7 +31,10 @@ class PathTracer {
       : scene_(scene), accel_(accel), lights_(lights), settings_(settings) {}
 
   // Radiance along the camera ray. `rays` is incremented by every ray traced (closest-hit and shadow).
-  Vec3f radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uint64_t* rays) const;
+  // Every random number comes from `sampler` (already started on this pixel sample) through the
+  // fixed dimension layout of render/sampler.h. Instantiated for IndependentSampler and ZSobolSampler.
+  template <PixelSampler S>
+  Vec3f radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const;
 
  private:
   const Scene& scene_;

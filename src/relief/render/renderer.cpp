@@ -13,7 +13,9 @@
 #include "relief/error.h"
 #include "relief/math/rng.h"
 #include "relief/render/camera_rays.h"
+#include "relief/render/independent_sampler.h"
 #include "relief/render/progress.h"
+#include "relief/render/zsobol_sampler.h"
 
 namespace relief {
 
@@ -54,9 +56,11 @@ void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
   for (size_t a = 0; a < from.aovs.size(); ++a) copy_rows(from.aovs[a], to.aovs[a], aov_channels(from.aov_kinds[a]));
 }
 
-// Adds the samples [first, last) of every pixel of one tile to the accumulation.
-void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc,
-                 int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
+// Adds the samples [first, last) of every pixel of one tile to the accumulation, with the numbers
+// of `sampler` (a copy per tile), started on each (pixel, sample) in turn.
+template <PixelSampler Sampler>
+void render_tile_with(Sampler sampler, const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s,
+                      Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
   const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
   const int x1 = std::min(x0 + kTile, s.width), y1 = std::min(y0 + kTile, s.height);
   const bool want_aovs = !s.aovs.empty();
@@ -65,11 +69,12 @@ void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const 
       const uint64_t pixel = uint64_t(y) * s.width + x;
       float* sum = &acc.radiance[pixel * 3];
       for (uint32_t i = first; i < last; ++i) {
-        Rng rng(s.seed, pixel, uint64_t(i));
+        sampler.start_pixel_sample(x, y, uint64_t(i));
         // Box filter: a uniform position inside the pixel.
-        const float fx = x + rng.uniform(), fy = y + rng.uniform();
+        const Vec2f u = sampler.get_2d(sample_dim::kPixel);
+        const float fx = x + u.x, fy = y + u.y;
         FirstHit hit;
-        const Vec3f L = tracer.radiance(camera_rays.generate(fx, fy), rng, want_aovs ? &hit : nullptr, rays);
+        const Vec3f L = tracer.radiance(camera_rays.generate(fx, fy), sampler, want_aovs ? &hit : nullptr, rays);
         sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
         if (!want_aovs || !hit.hit) continue;
         for (size_t a = 0; a < s.aovs.size(); ++a) {
@@ -89,6 +94,18 @@ void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const 
         }
       }
     }
+}
+
+// render_tile_with the sampler that settings.sampler names.
+void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc,
+                 int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
+  switch (s.sampler) {
+    case SamplerKind::Independent:
+      return render_tile_with(IndependentSampler(s.seed, s.width), tracer, camera_rays, s, acc, tile, tiles_x, first, last, rays);
+    case SamplerKind::Sobol:
+      return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), tracer, camera_rays, s, acc, tile,
+                              tiles_x, first, last, rays);
+  }
 }
 
 }  // namespace
@@ -114,6 +131,9 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   h.add(s.seed);
   h.add(uint64_t(s.path.max_depth));
   h.add(uint64_t(s.path.shading.normal_maps));
+  // The sampler (Sobol's per-pixel budget is fixed by the first pass and travels in the
+  // Accumulation). Independent adds nothing, so older checkpoints still resume with it.
+  if (s.sampler == SamplerKind::Sobol) h.add(uint64_t(s.sampler) << 32);
   for (Aov a : s.aovs) h.add(uint64_t(a));
   return h.h;
 }
@@ -133,6 +153,9 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   CameraRays camera_rays(camera, s.width, s.height);
   const uint32_t target = uint32_t(std::max(s.spp, 0));
   const uint32_t first_sample = acc.samples_done;
+  // The Sobol' sampler lays a pixel's samples out for the planned count; a resumed render keeps
+  // the budget it started with, so it continues exactly (render/zsobol_sampler.h).
+  if (acc.samples_done == 0) acc.sample_budget_log2 = uint32_t(sample_budget_log2_for(target));
   Progress progress(uint64_t(s.width) * s.height * (target > first_sample ? target - first_sample : 0), s.progress);
   std::atomic<uint64_t> total_rays{0};
   const int tiles_x = (s.width + kTile - 1) / kTile, tiles_y = (s.height + kTile - 1) / kTile;
@@ -148,7 +171,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   auto cancelled = [&] { return can_stop && control.cancel->load(std::memory_order_relaxed); };
 
   // One sample per pixel per pass: the granularity at which a render can checkpoint.
-  while (acc.samples_done < target) {
+  while (acc.samples_done < target && (control.stop_at_samples == 0 || acc.samples_done < control.stop_at_samples)) {
     if (cancelled()) break;
     const uint32_t pass = acc.samples_done;
     std::atomic<bool> stopped_in_pass{false};

@@ -20,6 +20,7 @@ struct RenderSettings {
   uint64_t seed = 0;
   int threads = 0;  // 0 = all cores
   PathTracerSettings path;
+  SamplerKind sampler = SamplerKind::Sobol;  // where the random numbers come from (render/sampler.h)
   std::vector<Aov> aovs;
   bool progress = true;
 };
@@ -38,10 +39,13 @@ struct RenderControl {
   const std::atomic<bool>* cancel = nullptr;  // when set (e.g. by SIGINT), stop after the pass in flight
   std::string checkpoint_path;                // non-empty: save the accumulation here...
   double checkpoint_every = 0;                // ...every this many seconds (0: only when stopping early)
+  // Stop (as if interrupted) once this many samples per pixel are done; 0: run to settings.spp.
+  // The samples are those of the full settings.spp render, e.g. for a render split into parts.
+  uint32_t stop_at_samples = 0;
 };
 
 // A hash of everything that decides the pixels (scene summary, camera, size, seed, depth, options,
-// AOVs; not spp, so a checkpoint can be continued to more samples).
+// sampler, AOVs; not spp, so a checkpoint can be continued to more samples).
 uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const RenderSettings& settings);
 
 // Renders in passes of one sample per pixel, continuing `acc` (fresh, or loaded from a checkpoint

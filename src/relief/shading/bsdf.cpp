@@ -157,15 +157,20 @@ Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2) {
   return normalize(Vec3f(alpha * nh.x, alpha * nh.y, std::max(0.f, nh.z)));
 }
 
-Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi) {
-  if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  const Lobes l = lobes(p);
+namespace {
+
+// f(wo, wi) and, when `pdf` is given, bsdf_pdf(wo, wi) in one go: the half vector, D(h), the lobe
+// parameters and the lobe selection probability are computed once and shared. Every value is the
+// same expression, in the same order, as the separate functions compute it, so the results are
+// bit-identical to calling bsdf_eval and bsdf_pdf (performance only). `ps` < 0: compute it here.
+Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, float ps, float* pdf) {
   const float alpha = ggx_alpha(p.roughness);
   const Vec3f h = normalize(wo + wi);
   const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
   const float a2 = alpha * alpha;
+  const float d = ggx_d(h, alpha);
   // Microfacet specular_brdf without Fresnel: D G2 / (4 |wo.z| |wi.z|).
-  const float spec = ggx_d(h, alpha) * smith_visibility(wo, wi, a2);
+  const float spec = d * smith_visibility(wo, wi, a2);
 
   Vec3f f(0.f);
   if (l.metallic < 1.f) {
@@ -179,7 +184,34 @@ Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi) {
     const Vec3f metal = fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h) * spec;
     f += metal * l.metallic;
   }
+  if (pdf) {
+    if (ps < 0.f) ps = specular_probability(p, l, wo);
+    float density = 0.f;
+    if (ps > 0.f) {
+      // specular_pdf(wo, wi, alpha) = ggx_vndf_pdf(wo, h, alpha) / (4 wo·h), with D(h) shared.
+      float spdf = 0.f;
+      if (v_dot_h > 0) spdf = ggx_g1(wo, alpha) * v_dot_h * d / wo.z / (4.f * v_dot_h);
+      density += ps * spdf;
+    }
+    if (ps < 1.f) density += (1.f - ps) * cosine_hemisphere_pdf(wi.z);
+    *pdf = density;
+  }
   return f;
+}
+
+}  // namespace
+
+Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi) {
+  if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
+  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, nullptr);
+}
+
+Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf) {
+  if (!(wo.z > 0) || !(wi.z > 0)) {
+    *pdf = 0.f;
+    return Vec3f(0.f);
+  }
+  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, pdf);
 }
 
 float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi) {
@@ -204,13 +236,15 @@ std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u) {
     wi = sample_cosine_hemisphere(u.y, u.z);
   }
   if (!(wi.z > 0)) return std::nullopt;
-  // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does.
-  const float pdf = bsdf_pdf(p, wo, wi);
+  // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does, and f computed
+  // exactly as bsdf_eval does, sharing the lobe parameters, ps, the half vector and D(h).
+  float pdf = 0.f;
+  const Vec3f f = eval_and_pdf(p, l, wo, wi, ps, &pdf);
   if (!(pdf > 0) || !std::isfinite(pdf)) return std::nullopt;
   BsdfSample s;
   s.wi = wi;
   s.pdf = pdf;
-  s.value = bsdf_eval(p, wo, wi) * (wi.z / pdf);
+  s.value = f * (wi.z / pdf);
   return s;
 }
 

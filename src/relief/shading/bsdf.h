@@ -31,6 +31,8 @@ struct BsdfSample {
 Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi);
 // Solid-angle density with which bsdf_sample picks wi given wo.
 float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi);
+// bsdf_eval and bsdf_pdf together (bit-identical to the two calls, about half the work of both).
+Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf);
 // Picks wi: the diffuse lobe by cosine sampling, the specular lobe by GGX visible normals
 // (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"). u in [0,1)^3.
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u);

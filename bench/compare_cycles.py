@@ -1,0 +1,360 @@
+#!/usr/bin/env python3
+"""relief next to Blender Cycles at equal time (issue 8, "Equal-quality speed").
+
+  python3 bench/compare_cycles.py [--relief build-bench/relief] [--blender blender]
+      [--size 256] [--ref-spp 1024] [--spp 64] [--depth 5] [--threads 2]
+      [--scenes lambert,nmsphere] [--cache bench/.cache/cycles] [--refresh]
+
+For each scene it writes a glTF file (plain JSON + a binary buffer, made here: the same file goes
+to both renderers), renders a converged reference with each renderer (--ref-spp, cached), renders
+with Cycles at --spp measuring its render time, renders relief with the sample count that takes
+about as long, and prints
+
+  scene | relief samples/s / Cycles' | RMSE at Cycles' 64-spp time: relief | Cycles
+
+Each renderer's RMSE is against its OWN reference (their materials differ: Cycles' Principled v1
+diffuse is Burley's, relief's is Lambert's), so the table compares convergence, not looks.
+Times: Cycles' is the bpy render call (sync + BVH + sampling, not Blender's start-up or the glTF
+import); relief's is its render loop as `relief render` reports it (Accel build + sampling, not the
+glTF load). When relief's measured time misses Cycles' by more than 3%, its RMSE is moved to
+Cycles' time with RMSE ∝ time^-1/2 (the table says so).
+
+Scenes:
+  lambert   a Lambert sphere on a Lambert floor under one small quad light (emissive triangles), no
+            environment
+  nmsphere  a glossy sphere with a wave normal map (the bench's normal-mapped sphere) under a
+            constant white environment
+  emitters  a floor and a sphere under a 16x16 grid of small emissive quads (512 triangles), no
+            environment
+"""
+import argparse
+import base64
+import json
+import math
+import os
+import re
+import struct
+import subprocess
+import sys
+import time
+import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+# --- glTF writing -------------------------------------------------------------------------------
+
+class Gltf:
+    def __init__(self):
+        self.doc = {"asset": {"version": "2.0", "generator": "relief bench/compare_cycles.py"},
+                    "scene": 0, "scenes": [{"nodes": []}], "nodes": [], "meshes": [], "materials": [],
+                    "accessors": [], "bufferViews": [], "buffers": [],
+                    "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"]}
+        self.bin = bytearray()
+
+    def _view(self, data, target):
+        while len(self.bin) % 4:
+            self.bin.append(0)
+        self.doc["bufferViews"].append({"buffer": 0, "byteOffset": len(self.bin), "byteLength": len(data),
+                                        "target": target})
+        self.bin += data
+        return len(self.doc["bufferViews"]) - 1
+
+    def _accessor(self, values, kind, ncomp):
+        if kind == "index":
+            data = struct.pack("<%dI" % len(values), *values)
+            view = self._view(data, 34963)
+            acc = {"bufferView": view, "componentType": 5125, "count": len(values), "type": "SCALAR"}
+        else:
+            flat = [c for v in values for c in v]
+            data = struct.pack("<%df" % len(flat), *flat)
+            view = self._view(data, 34962)
+            acc = {"bufferView": view, "componentType": 5126, "count": len(values),
+                   "type": {2: "VEC2", 3: "VEC3"}[ncomp]}
+            if kind == "position":
+                acc["min"] = [min(v[i] for v in values) for i in range(3)]
+                acc["max"] = [max(v[i] for v in values) for i in range(3)]
+        self.doc["accessors"].append(acc)
+        return len(self.doc["accessors"]) - 1
+
+    def material(self, name, base=(0.8, 0.8, 0.8), metallic=0.0, roughness=1.0, emissive=None, specular=None,
+                 normal_texture=None):
+        m = {"name": name, "pbrMetallicRoughness": {"baseColorFactor": list(base) + [1.0], "metallicFactor": metallic,
+                                                    "roughnessFactor": roughness}}
+        ext = {}
+        if emissive is not None:
+            peak = max(emissive)
+            m["emissiveFactor"] = [c / peak for c in emissive]
+            ext["KHR_materials_emissive_strength"] = {"emissiveStrength": peak}
+        if specular is not None:
+            ext["KHR_materials_specular"] = {"specularFactor": specular}
+        if ext:
+            m["extensions"] = ext
+        if normal_texture is not None:
+            m["normalTexture"] = {"index": normal_texture}
+        self.doc["materials"].append(m)
+        return len(self.doc["materials"]) - 1
+
+    def texture(self, uri):
+        self.doc.setdefault("images", []).append({"uri": uri})
+        self.doc.setdefault("samplers", [{"magFilter": 9729, "minFilter": 9729, "wrapS": 10497, "wrapT": 10497}])
+        self.doc.setdefault("textures", []).append({"source": len(self.doc["images"]) - 1, "sampler": 0})
+        return len(self.doc["textures"]) - 1
+
+    def mesh(self, name, mesh, material):
+        pos, nrm, uv, idx = mesh
+        prim = {"attributes": {"POSITION": self._accessor(pos, "position", 3),
+                               "NORMAL": self._accessor(nrm, "normal", 3),
+                               "TEXCOORD_0": self._accessor(uv, "uv", 2)},
+                "indices": self._accessor(idx, "index", 1), "material": material}
+        self.doc["meshes"].append({"name": name, "primitives": [prim]})
+        self.doc["nodes"].append({"name": name, "mesh": len(self.doc["meshes"]) - 1})
+        self.doc["scenes"][0]["nodes"].append(len(self.doc["nodes"]) - 1)
+
+    def camera(self, eye, target, yfov_deg, aspect):
+        f = normalize(sub(target, eye))  # camera looks down its -Z
+        z = [-c for c in f]
+        x = normalize(cross((0.0, 1.0, 0.0), z))
+        y = cross(z, x)
+        self.doc["cameras"] = [{"type": "perspective", "perspective": {
+            "yfov": math.radians(yfov_deg), "aspectRatio": aspect, "znear": 0.01, "zfar": 1000.0}}]
+        # Column-major 4x4 camera-to-world matrix.
+        matrix = list(x) + [0.0] + list(y) + [0.0] + list(z) + [0.0] + list(eye) + [1.0]
+        self.doc["nodes"].append({"name": "camera", "camera": 0, "matrix": matrix})
+        self.doc["scenes"][0]["nodes"].append(len(self.doc["nodes"]) - 1)
+
+    def write(self, path):
+        bin_name = os.path.splitext(os.path.basename(path))[0] + ".bin"
+        self.doc["buffers"] = [{"uri": bin_name, "byteLength": len(self.bin)}]
+        with open(os.path.join(os.path.dirname(path), bin_name), "wb") as f:
+            f.write(self.bin)
+        with open(path, "w") as f:
+            json.dump(self.doc, f, indent=1)
+
+
+def sub(a, b):
+    return [a[i] - b[i] for i in range(3)]
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def normalize(a):
+    n = math.sqrt(sum(c * c for c in a))
+    return [c / n for c in a]
+
+
+def grid_mesh(fn, nu, nv, normal_fn):
+    """(positions, normals, uvs, indices) of a parametric grid, triangles wound so that their
+    normal agrees with normal_fn; degenerate triangles (poles) are dropped."""
+    pos, nrm, uv = [], [], []
+    for j in range(nv + 1):
+        for i in range(nu + 1):
+            u, v = i / nu, j / nv
+            pos.append(fn(u, v))
+            nrm.append(normal_fn(u, v))
+            uv.append((u, v))
+    idx = []
+    for j in range(nv):
+        for i in range(nu):
+            a, b, c, d = j * (nu + 1) + i, j * (nu + 1) + i + 1, (j + 1) * (nu + 1) + i, (j + 1) * (nu + 1) + i + 1
+            for t in ((a, c, b), (b, c, d)):
+                e = cross(sub(pos[t[1]], pos[t[0]]), sub(pos[t[2]], pos[t[0]]))
+                if sum(x * x for x in e) <= 1e-20:
+                    continue
+                navg = [nrm[t[0]][k] + nrm[t[1]][k] + nrm[t[2]][k] for k in range(3)]
+                if sum(e[k] * navg[k] for k in range(3)) < 0:
+                    t = (t[0], t[2], t[1])
+                idx.extend(t)
+    return pos, nrm, uv, idx
+
+
+def sphere(center, radius, nu=96, nv=48):
+    def dirn(u, v):
+        phi, theta = 2 * math.pi * u, math.pi * v
+        return (math.sin(theta) * math.cos(phi), math.cos(theta), -math.sin(theta) * math.sin(phi))
+    return grid_mesh(lambda u, v: tuple(center[k] + radius * dirn(u, v)[k] for k in range(3)), nu, nv, dirn)
+
+
+def plane(center, half, normal_down=False):
+    """A square in the y = center.y plane, normal +Y (or -Y)."""
+    cx, cy, cz = center
+    if normal_down:
+        fn = lambda u, v: (cx - half + 2 * half * u, cy, cz + half - 2 * half * v)
+        nf = lambda u, v: (0.0, -1.0, 0.0)
+    else:
+        fn = lambda u, v: (cx - half + 2 * half * u, cy, cz - half + 2 * half * v)
+        nf = lambda u, v: (0.0, 1.0, 0.0)
+    return grid_mesh(fn, 1, 1, nf)
+
+
+def merge(meshes):
+    pos, nrm, uv, idx = [], [], [], []
+    for p, n, t, i in meshes:
+        base = len(pos)
+        pos += p
+        nrm += n
+        uv += t
+        idx += [base + k for k in i]
+    return pos, nrm, uv, idx
+
+
+def write_png_rgb(path, w, h, rows):
+    raw = b"".join(b"\x00" + bytes(r) for r in rows)
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xffffffff)
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+    with open(path, "wb") as f:
+        f.write(png)
+
+
+def wave_normal_map(path, size=512):
+    """relief's procedural 'waves' normal map (scene/demo_scene.cpp, height_waves, strength 1)."""
+    def height(x, y):
+        return 0.012 * (math.sin(2 * math.pi * (8 * x + 2 * math.sin(2 * math.pi * y))) + 0.5 * math.sin(2 * math.pi * 6 * y))
+    d = 1.0 / size
+    fract = lambda x: x - math.floor(x)
+    rows = []
+    for y in range(size):
+        row = []
+        for x in range(size):
+            fx, fy = (x + 0.5) * d, (y + 0.5) * d
+            dhdx = (height(fract(fx + d), fy) - height(fract(fx - d + 1), fy)) / (2 * d)
+            dhdy = (height(fx, fract(fy + d)) - height(fx, fract(fy - d + 1))) / (2 * d)
+            n = normalize((-dhdx, dhdy, 1.0))
+            row += [max(0, min(255, int(round((c * 0.5 + 0.5) * 255)))) for c in n]
+        rows.append(row)
+    write_png_rgb(path, size, size, rows)
+
+
+def make_scene(name, folder, aspect):
+    """Writes folder/NAME.gltf (+ .bin, textures); returns (path, environment r,g,b for both renderers)."""
+    g = Gltf()
+    env = "0,0,0"
+    if name == "lambert":
+        g.mesh("floor", plane((0, 0, 0), 3.0), g.material("lambert floor", (0.6, 0.6, 0.6), specular=0.0))
+        g.mesh("sphere", sphere((0, 0.8, 0), 0.8), g.material("lambert sphere", (0.75, 0.3, 0.2), specular=0.0))
+        g.mesh("light", plane((0.6, 2.8, 0.4), 0.2, normal_down=True),
+               g.material("light", (0, 0, 0), emissive=(40.0, 38.0, 34.0), specular=0.0))
+        g.camera((0, 1.6, 4.6), (0, 0.7, 0), 40.0, aspect)
+    elif name == "nmsphere":
+        wave_normal_map(os.path.join(folder, "waves.png"))
+        g.mesh("sphere", sphere((0, 0, 0), 1.0, 128, 64),
+               g.material("wavy plastic", (0.8, 0.3, 0.2), 0.0, 0.4, normal_texture=g.texture("waves.png")))
+        g.camera((0, 0, 3.5), (0, 0, 0), 40.0, aspect)
+        env = "1,1,1"
+    elif name == "emitters":
+        g.mesh("floor", plane((0, 0, 0), 4.0), g.material("lambert floor", (0.5, 0.5, 0.5), specular=0.0))
+        g.mesh("glossy sphere", sphere((-0.9, 0.7, 0), 0.7), g.material("glossy", (0.2, 0.4, 0.8), 0.0, 0.3))
+        g.mesh("diffuse sphere", sphere((0.9, 0.6, 0.3), 0.6), g.material("diffuse", (0.8, 0.7, 0.3), specular=0.0))
+        n = 16
+        quads = [plane((-3 + 6 * (i + 0.5) / n, 3.0, -3 + 6 * (j + 0.5) / n), 0.06, normal_down=True)
+                 for j in range(n) for i in range(n)]
+        g.mesh("lamp grid", merge(quads), g.material("lamps", (0, 0, 0), emissive=(30.0, 28.0, 25.0), specular=0.0))
+        g.camera((0, 1.8, 5.0), (0, 0.6, 0), 45.0, aspect)
+    else:
+        raise SystemExit("compare_cycles: unknown scene %r" % name)
+    path = os.path.join(folder, name + ".gltf")
+    g.write(path)
+    return path, env
+
+
+# --- running the renderers ----------------------------------------------------------------------
+
+def run(cmd):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if p.returncode != 0:
+        sys.stderr.write(p.stdout)
+        raise SystemExit("compare_cycles: failed (%d): %s" % (p.returncode, " ".join(cmd)))
+    return p.stdout
+
+
+def blender_cmd(a, *args):
+    return [a.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", os.path.join(HERE, "cycles_compare.py"), "--"] + list(args)
+
+
+def cycles_render(a, scene, env, out, spp, seed=0):
+    text = run(blender_cmd(a, "render", scene, out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
+                           "--depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env))
+    return float(re.search(r"cycles_render_seconds ([0-9.eE+-]+)", text).group(1))
+
+
+def relief_render(a, scene, env, out, spp, seed=0):
+    text = run([a.relief, "render", scene, "-o", out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
+                "--max-depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env])
+    m = re.search(r"relief: \d+x\d+, \d+ spp in [0-9.]+ s \(([0-9.]+) M samples/s", text)
+    return a.size * a.size * spp / (float(m.group(1)) * 1e6)
+
+
+def rmse(a, x, y):
+    text = run(blender_cmd(a, "rmse", x, y))
+    return float(re.search(r"rmse ([0-9.eE+-]+)", text).group(1))
+
+
+def cached(path, refresh, make):
+    if refresh or not os.path.exists(path):
+        t0 = time.time()
+        make(path)
+        print("  rendered %s (%.0f s)" % (os.path.basename(path), time.time() - t0), flush=True)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--relief", default=os.path.join(ROOT, "build-bench", "relief"))
+    p.add_argument("--blender", default="blender")
+    p.add_argument("--size", type=int, default=256, help="image width = height (default 256)")
+    p.add_argument("--ref-spp", type=int, default=1024)
+    p.add_argument("--spp", type=int, default=64, help="Cycles' measured sample count (default 64)")
+    p.add_argument("--depth", type=int, default=5, help="relief --max-depth (Cycles: max_bounces = depth - 1)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--scenes", default="lambert,nmsphere")
+    p.add_argument("--cache", default=os.environ.get("RELIEF_BENCH_CACHE_CYCLES", os.path.join(HERE, ".cache", "cycles")))
+    p.add_argument("--refresh", action="store_true", help="re-render the references")
+    a = p.parse_args()
+    a.relief = os.path.abspath(a.relief)
+    os.makedirs(a.cache, exist_ok=True)
+    tag = "%dpx_d%d" % (a.size, a.depth)
+    rows = []
+    for name in a.scenes.split(","):
+        folder = os.path.join(a.cache, name)
+        os.makedirs(folder, exist_ok=True)
+        scene, env = make_scene(name, folder, 1.0)
+        print("%s: %s (env %s)" % (name, scene, env), flush=True)
+        # References: a seed no measured render uses, so their noise is independent of the renders'.
+        ref_r = os.path.join(folder, "ref_relief_%s_%dspp.exr" % (tag, a.ref_spp))
+        ref_c = os.path.join(folder, "ref_cycles_%s_%dspp.exr" % (tag, a.ref_spp))
+        cached(ref_r, a.refresh, lambda out: relief_render(a, scene, env, out, a.ref_spp, seed=7919))
+        cached(ref_c, a.refresh, lambda out: cycles_render(a, scene, env, out, a.ref_spp, seed=7919))
+        # Cycles at --spp, timed.
+        out_c = os.path.join(folder, "cycles_%s_%dspp.exr" % (tag, a.spp))
+        t_c = cycles_render(a, scene, env, out_c, a.spp)
+        e_c = rmse(a, out_c, ref_c)
+        # relief: calibrate its rate at a quarter of the budget, then match Cycles' time.
+        out_r = os.path.join(folder, "relief_%s_calibrate.exr" % tag)
+        t16 = relief_render(a, scene, env, out_r, 16)
+        spp_r = max(1, int(round(16 * t_c / t16)))
+        out_r = os.path.join(folder, "relief_%s_matched.exr" % tag)
+        t_r = relief_render(a, scene, env, out_r, spp_r)
+        e_r_measured = rmse(a, out_r, ref_r)
+        adjusted = abs(t_r / t_c - 1) > 0.03
+        e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
+        rate_r = a.size * a.size * spp_r / t_r
+        rate_c = a.size * a.size * a.spp / t_c
+        print("  cycles %d spp %.2f s (%.3f M samples/s) RMSE %.5f; relief %d spp %.2f s (%.3f M samples/s) RMSE %.5f%s"
+              % (a.spp, t_c, rate_c * 1e-6, e_c, spp_r, t_r, rate_r * 1e-6, e_r_measured,
+                 " -> %.5f at Cycles' time" % e_r if adjusted else ""), flush=True)
+        rows.append((name, rate_r / rate_c, e_r, e_c, adjusted))
+    print()
+    print("%dx%d, relief --max-depth %d (Cycles max_bounces %d), %d threads, references %d spp each"
+          % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp))
+    print("| scene | relief samples/s ÷ Cycles' | RMSE at Cycles' %d-spp time: relief | Cycles |" % a.spp)
+    print("| --- | --- | --- | --- |")
+    for name, ratio, e_r, e_c, adjusted in rows:
+        print("| %s | %.3f | %.5f%s | %.5f |" % (name, ratio, e_r, " (t^-1/2 adjusted)" if adjusted else "", e_c))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,78 @@
+// LightTree: importance-driven choice of one light among many, after Conty Estevez & Kulla 2018,
+// "Importance Sampling of Many Lights with Adaptive Tree Splitting" (Proc. ACM CGIT 1(2)). A binary
+// tree over the finite lights (emissive triangles, point and spot lights); every node bounds its
+// lights by a box, a normal cone (axis, θ_o: normals lie within θ_o of the axis; θ_e: emission
+// reaches θ_e beyond the normals) and a total intensity φ. Choosing a light is one stochastic walk
+// from the root, taking each child with probability proportional to its importance at the shading
+// point (no splitting); pmf() recomputes the same product of child probabilities by following the
+// light's stored bit trail from the root, so it equals sample()'s pmf bit for bit. Where both
+// children of a node the walk reached have zero importance, they are weighed by φ instead, so the
+// pmf over all lights always sums to one (unless the root itself has zero importance: no light).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "relief/math/vec.h"
+
+namespace relief {
+
+// What the tree knows about one light.
+struct LightBounds {
+  Bounds3f box;
+  Vec3f axis{0, 0, 1};  // unit
+  float theta_o = 0;    // radians, [0, π]
+  float theta_e = 0;    // radians, [0, π/2]
+  float phi = 0;        // intensity scale (luminance); lights with phi <= 0 are never chosen
+};
+
+class LightTree {
+ public:
+  LightTree() = default;
+  // Builds over lights[0..n). Light i keeps its index i in sample()/pmf().
+  explicit LightTree(const std::vector<LightBounds>& lights);
+
+  bool empty() const { return nodes_.empty(); }
+  // p: the shading point; n: unit normal of the side being shaded, or Vec3f(0) for no receiver
+  // cosine; u in [0,1), rescaled at every node to the chosen child's interval, so this one number
+  // drives the whole walk. Returns the chosen light's index and its probability, or -1 where the
+  // root has no importance at p (nothing in the tree can light it).
+  int sample(Vec3f p, Vec3f n, float u, float* pmf) const;
+  // The probability that sample(p, n, ·) returns `light` (0 for a light not in the tree).
+  float pmf(int light, Vec3f p, Vec3f n) const;
+
+  size_t node_count() const { return nodes_.size(); }
+  int max_depth() const { return max_depth_; }
+
+  // Conty & Kulla's importance of a cluster (box, cone, φ) at p with receiver normal n (0 = none):
+  //   φ · cos θ'_i · cos θ' / d²,  θ' = max(0, θ − θ_o − θ_u), zero if θ' ≥ θ_e,
+  // θ the angle between the axis and the direction from the box centre to p, θ_u the half-angle
+  // of the box's bounding sphere seen from p, θ'_i = max(0, θ_i − θ_u) for the angle θ_i between n
+  // and the direction to the centre (zero if θ'_i ≥ π/2), d² = max(|p − centre|², r²). Besides, a
+  // box wholly on or below the receiver's plane, or (for a cluster of one facing, θ_o = 0) one that
+  // p sees only from behind, scores 0 — exact where the sphere bounds are loose: a large emissive
+  // surface is not chosen from points on itself, nor from inside its bounding sphere.
+  static float importance(const LightBounds& b, Vec3f p, Vec3f n);
+
+  struct Node {
+    Vec3f center;      // of the box
+    float radius2;     // squared radius of the box's bounding sphere (half its diagonal)
+    Vec3f half;        // half the box's extent per axis
+    Vec3f axis;
+    float cos_o, sin_o, cos_e;
+    float phi;
+    int32_t right;     // interior: index of the right child (the left child is this + 1)
+    int32_t light;     // leaf: the light's index; -1 for interior nodes
+  };
+
+ private:
+  struct Trail {
+    uint64_t bits = 0;  // bit k: the branch taken at depth k (1 = right)
+    int8_t depth = -1;  // -1: not in the tree
+  };
+  std::vector<Node> nodes_;
+  std::vector<Trail> trails_;  // per input light
+  int max_depth_ = 0;
+};
+
+}  // namespace relief

@@ -1,0 +1,148 @@
+// Spherical triangle sampling (render/spherical_triangle.*): the closed-form solid angle against
+// Monte Carlo, sampled directions inside the triangle, and their uniformity over its solid angle.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "relief/math/distribution.h"
+#include "relief/math/rng.h"
+#include "relief/render/spherical_triangle.h"
+
+using namespace relief;
+
+namespace {
+
+struct Tri {
+  Vec3f a, b, c;
+};
+
+// Möller–Trumbore in double: does the ray from p along d hit the triangle? `slack` widens the
+// barycentric bounds (relative), for directions that lie on an edge up to rounding.
+bool hits(Vec3f p, Vec3f d, const Tri& t, double slack = 0) {
+  auto sub = [](Vec3f x, Vec3f y) { return std::array<double, 3>{double(x.x) - y.x, double(x.y) - y.y, double(x.z) - y.z}; };
+  auto crs = [](std::array<double, 3> x, std::array<double, 3> y) {
+    return std::array<double, 3>{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
+  };
+  auto dt = [](std::array<double, 3> x, std::array<double, 3> y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  const std::array<double, 3> dd{d.x, d.y, d.z};
+  const auto e1 = sub(t.b, t.a), e2 = sub(t.c, t.a);
+  const auto pv = crs(dd, e2);
+  const double det = dt(e1, pv);
+  if (det == 0) return false;
+  const auto tv = sub(p, t.a);
+  const double u = dt(tv, pv) / det;
+  const auto qv = crs(tv, e1);
+  const double v = dt(dd, qv) / det;
+  const double dist = dt(e2, qv) / det;
+  return u >= -slack && v >= -slack && u + v <= 1 + slack && dist > 0;
+}
+
+// A few triangles and viewpoints: small and far, large and near (solid angle close to 2π), thin,
+// seen edge-on-ish, and the octant triangle whose solid angle is exactly 4π/8.
+struct Case {
+  const char* name;
+  Vec3f p;
+  Tri t;
+};
+std::vector<Case> cases() {
+  return {
+      {"octant", {0, 0, 0}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+      {"medium", {0.1f, -0.2f, 0.3f}, {{-1, 2, -1}, {1.5f, 2, -0.5f}, {0, 2.5f, 1}}},
+      {"near_large", {0.f, 0.05f, 0.f}, {{-10, 0, -10}, {10, 0, -10}, {0, 0, 15}}},
+      {"thin", {0, 0, 0}, {{-1, 1, 0}, {1, 1, 0.02f}, {1, 1.01f, 0.f}}},
+      {"grazing", {0, 0.1f, 0}, {{1, 0, -1}, {3, 0, -1}, {2, 0, 1}}},
+      {"small", {0, 0, 0}, {{0, 5, 0}, {0.1f, 5, 0}, {0, 5, 0.1f}}},
+  };
+}
+
+}  // namespace
+
+TEST(SphericalTriangle, OctantIsAnEighthOfTheSphere) {
+  EXPECT_NEAR(spherical_triangle_solid_angle({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}), 0.5f * kPi, 1e-6f);
+  // Orientation and winding do not matter; degenerate ones give 0.
+  EXPECT_NEAR(spherical_triangle_solid_angle({0, 0, 0}, {0, 0, 2}, {0, 3, 0}, {1, 0, 0}), 0.5f * kPi, 1e-6f);
+  EXPECT_EQ(spherical_triangle_solid_angle({0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 0, 1}), 0.f);
+  Vec3f d;
+  EXPECT_FALSE(sample_spherical_triangle({0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {0.5f, 0.5f}, &d));
+}
+
+// The closed form against the fraction of uniform sphere directions that hit the triangle. That
+// fraction is binomial: with N directions and hit probability f = Ω/4π, the estimate 4π·k/N has
+// standard deviation 4π·sqrt(f(1−f)/N); the test allows 5 of those.
+TEST(SphericalTriangle, SolidAngleAgreesWithMonteCarlo) {
+  const int n = 400000;
+  for (const Case& c : cases()) {
+    Rng rng(7, 0, 0);
+    int k = 0;
+    for (int i = 0; i < n; ++i) {
+      Vec3f d = sample_uniform_sphere({rng.uniform(), rng.uniform()});
+      k += hits(c.p, d, c.t);
+    }
+    const double omega = spherical_triangle_solid_angle(c.p, c.t.a, c.t.b, c.t.c);
+    const double f = omega / (4 * M_PI);
+    const double sigma = 4 * M_PI * std::sqrt(f * (1 - f) / n);
+    const double estimate = 4 * M_PI * k / n;
+    EXPECT_NEAR(estimate, omega, 5 * sigma + 1e-6) << c.name;
+    std::printf("%-10s solid angle %.6f sr, Monte Carlo %.6f ± %.6f\n", c.name, omega, estimate, sigma);
+  }
+}
+
+// Samples land in the triangle, report the same solid angle, and are uniform over it: the triangle
+// is split twice at its edge midpoints into 16 sub-triangles, each of which should receive the
+// fraction Ω_k / Ω of the samples. Counts are binomial; each must be within 5 standard deviations
+// (plus 3 for the discreteness of small counts), and Pearson's χ² over the 16 cells (15 degrees of
+// freedom) must stay below 50 (p ≈ 1e-5).
+TEST(SphericalTriangle, SamplesAreInsideAndUniform) {
+  const int n = 200000;
+  for (const Case& c : cases()) {
+    std::vector<Tri> sub{c.t};
+    for (int level = 0; level < 2; ++level) {
+      std::vector<Tri> next;
+      for (const Tri& t : sub) {
+        Vec3f ab = (t.a + t.b) * 0.5f, bc = (t.b + t.c) * 0.5f, ca = (t.c + t.a) * 0.5f;
+        next.push_back({t.a, ab, ca});
+        next.push_back({ab, t.b, bc});
+        next.push_back({ca, bc, t.c});
+        next.push_back({ab, bc, ca});
+      }
+      sub = next;
+    }
+    const float omega = spherical_triangle_solid_angle(c.p, c.t.a, c.t.b, c.t.c);
+    std::vector<double> expected(sub.size());
+    double total = 0;
+    for (size_t k = 0; k < sub.size(); ++k) total += expected[k] = spherical_triangle_solid_angle(c.p, sub[k].a, sub[k].b, sub[k].c);
+    EXPECT_NEAR(total, omega, 1e-5 * omega) << c.name;
+    std::vector<int> count(sub.size(), 0);
+    Rng rng(11, 0, 0);
+    int outside = 0, unassigned = 0;
+    for (int i = 0; i < n; ++i) {
+      Vec3f d;
+      float om = -1;
+      ASSERT_TRUE(sample_spherical_triangle(c.p, c.t.a, c.t.b, c.t.c, {rng.uniform(), rng.uniform()}, &d, &om)) << c.name;
+      ASSERT_EQ(om, omega) << c.name;  // bit for bit: the pdf is 1/Ω in sampling and evaluation alike
+      ASSERT_NEAR(length(d), 1.f, 1e-5f);
+      if (!hits(c.p, d, c.t, 1e-4)) ++outside;
+      size_t k = 0;
+      while (k < sub.size() && !hits(c.p, d, sub[k])) ++k;
+      if (k == sub.size()) {
+        ++unassigned;  // on a shared edge up to rounding
+        continue;
+      }
+      ++count[k];
+    }
+    EXPECT_EQ(outside, 0) << c.name;
+    EXPECT_LE(unassigned, n / 10000) << c.name;
+    double chi2 = 0;
+    for (size_t k = 0; k < sub.size(); ++k) {
+      const double f = expected[k] / total, mean = n * f, sd = std::sqrt(n * f * (1 - f));
+      EXPECT_NEAR(count[k], mean, 5 * sd + 3) << c.name << " sub-triangle " << k;
+      chi2 += (count[k] - mean) * (count[k] - mean) / mean;
+    }
+    EXPECT_LT(chi2, 50) << c.name;
+    EXPECT_FLOAT_EQ(spherical_triangle_pdf(omega), 1 / omega);
+    std::printf("%-10s chi2 %.1f (15 dof), %d on edges\n", c.name, chi2, unassigned);
+  }
+}
