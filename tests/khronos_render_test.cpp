@@ -10,6 +10,8 @@
 // bump differ a little, most on the left set); a flipped green channel or an ignored tangent sign
 // tilts half of every bump the wrong way and gives ~24°, which the negative controls below check
 // (they must exceed 10°), so the limit sits between the two with room on both sides.
+// The positive tests run in every --shading-normals mode: the mode changes how the normal acts on
+// the BSDF, never the normal itself (the AOV is the mapped normal before any rule).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -103,8 +105,10 @@ struct TileComparison {
 };
 
 // Layout: 5 rows; each row has `sets` groups of `per_set` tiles, the first of each group geometry.
-TileComparison compare_tiles(const Scene& scene, int sets, int per_set) {
+TileComparison compare_tiles(const Scene& scene, int sets, int per_set,
+                             ShadingNormalMode mode = kDefaultShadingNormalMode) {
   RenderSettings rs;
+  rs.path.shading.shading_normals = mode;
   rs.width = 640;
   rs.height = 512;
   rs.spp = 4;
@@ -137,6 +141,9 @@ TileComparison compare_tiles(const Scene& scene, int sets, int per_set) {
   return result;
 }
 
+constexpr ShadingNormalMode kAllModes[] = {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip,
+                                           ShadingNormalMode::Chiang, ShadingNormalMode::Estevez};
+
 std::string mirror_test_path() { return test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf"); }
 
 }  // namespace
@@ -145,12 +152,15 @@ TEST(KhronosRender, MirrorTestNormalMappedTilesMatchGeometryTiles) {
   std::string path = mirror_test_path();
   ASSERT_TEST_DATA(path);
   Scene scene = load_scene(path);
-  TileComparison c = compare_tiles(scene, 2, 4);
-  ASSERT_EQ(c.tiles_found, 40);
-  std::printf("NormalTangentMirrorTest: mean angle to the geometry tile per mapped tile (deg):");
-  for (double a : c.angles) std::printf(" %.2f", a);
-  std::printf("\n  worst %.2f deg (limit %.1f)\n", c.worst_mean_angle, kMeanAngleLimitDeg);
-  EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+  for (ShadingNormalMode mode : kAllModes) {
+    TileComparison c = compare_tiles(scene, 2, 4, mode);
+    ASSERT_EQ(c.tiles_found, 40);
+    std::printf("NormalTangentMirrorTest (%s): mean angle to the geometry tile per mapped tile (deg):",
+                shading_normal_mode_name(mode));
+    for (double a : c.angles) std::printf(" %.2f", a);
+    std::printf("\n  worst %.2f deg (limit %.1f)\n", c.worst_mean_angle, kMeanAngleLimitDeg);
+    EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg) << shading_normal_mode_name(mode);
+  }
 }
 
 TEST(KhronosRender, MirrorTestFlippedGreenChannelIsCaught) {
@@ -185,10 +195,13 @@ TEST(KhronosRender, NormalTangentTestWithMikkTSpaceMatchesGeometryTiles) {
   ASSERT_FALSE(scene.meshes[0].tangents.empty());
   EXPECT_TRUE(scene.meshes[0].tangents_generated);
   // 5 rows × 3 sets of (geometry, normal-mapped).
-  TileComparison c = compare_tiles(scene, 3, 2);
-  ASSERT_EQ(c.tiles_found, 30);
-  std::printf("NormalTangentTest (MikkTSpace tangents): worst mean angle %.2f deg\n", c.worst_mean_angle);
-  EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+  for (ShadingNormalMode mode : kAllModes) {
+    TileComparison c = compare_tiles(scene, 3, 2, mode);
+    ASSERT_EQ(c.tiles_found, 30);
+    std::printf("NormalTangentTest (MikkTSpace tangents, %s): worst mean angle %.2f deg\n",
+                shading_normal_mode_name(mode), c.worst_mean_angle);
+    EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg) << shading_normal_mode_name(mode);
+  }
 
   // For comparison: the per-triangle UV-derivative fallback.
   Scene fallback = load_scene(root + "/gltf/NormalTangentTest/NormalTangentTest.glb");

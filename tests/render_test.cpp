@@ -178,30 +178,40 @@ TEST(Render, SameImageForOneAndTwoThreads) {
 TEST(Render, NoLightLeaksUnderAGroundPlane) {
   // A camera under a floor lit only from above must see black: light from above cannot pass through
   // the geometric surface, whatever the shading normals say. The floor's normal map tilts strongly.
-  Scene s;
-  Mesh floor = make_floor(50.f, 0.f, 8.f);
-  s.meshes.push_back(floor);
-  Material m = diffuse(Vec3f(0.8f));
-  m.double_sided = false;
-  s.materials.push_back(m);
-  s.materials[0].normal_texture.texture = add_constant_texture(s, {0.95f, 0.5f, 0.6f});
-  PunctualLight sun;
-  sun.type = PunctualLight::Type::Directional;
-  sun.direction = normalize(Vec3f(0.3f, -1, 0.2f));
-  sun.intensity = 5;
-  s.lights.push_back(sun);
-  Camera below;
-  below.yfov = 1.f;
-  below.camera_to_world = Mat4::look_at({0, -1, 0}, {0, 0, 0.001f}, {0, 0, 1});
-  Film f = render(s, below, small_settings(4));
-  for (float v : f.radiance.pixels) EXPECT_EQ(v, 0.f);
-  // And from above the same floor is lit (so the scene is not simply dark).
-  Camera above;
-  above.camera_to_world = Mat4::look_at({0, 2, 0}, {0, 0, 0.001f}, {0, 0, -1});
-  Film g = render(s, above, small_settings(4));
-  double sum = 0;
-  for (float v : g.radiance.pixels) sum += v;
-  EXPECT_GT(sum / g.radiance.pixels.size(), 0.1);
+  // Every shading-normal mode, with the sun on either side of the tilt.
+  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
+                                 ShadingNormalMode::Estevez}) {
+    double lit = 0;
+    for (Vec3f sun_dir : {Vec3f(0.3f, -1, 0.2f), Vec3f(-0.3f, -1, -0.2f)}) {
+      Scene s;
+      Mesh floor = make_floor(50.f, 0.f, 8.f);
+      s.meshes.push_back(floor);
+      Material m = diffuse(Vec3f(0.8f));
+      m.double_sided = false;
+      s.materials.push_back(m);
+      s.materials[0].normal_texture.texture = add_constant_texture(s, {0.95f, 0.5f, 0.6f});
+      PunctualLight sun;
+      sun.type = PunctualLight::Type::Directional;
+      sun.direction = normalize(sun_dir);
+      sun.intensity = 5;
+      s.lights.push_back(sun);
+      RenderSettings rs = small_settings(4);
+      rs.path.shading.shading_normals = mode;
+      Camera below;
+      below.yfov = 1.f;
+      below.camera_to_world = Mat4::look_at({0, -1, 0}, {0, 0, 0.001f}, {0, 0, 1});
+      Film f = render(s, below, rs);
+      for (float v : f.radiance.pixels) ASSERT_EQ(v, 0.f) << shading_normal_mode_name(mode);
+      // And from above the same floor is lit (so the scene is not simply dark). (In microfacet mode
+      // the 77°-tilted facets face away from one of the two suns, directly and by way of the
+      // mirror facet, and that floor is black: the model's answer, hence the sum over both suns.)
+      Camera above;
+      above.camera_to_world = Mat4::look_at({0, 2, 0}, {0, 0, 0.001f}, {0, 0, -1});
+      Film g = render(s, above, rs);
+      for (float v : g.radiance.pixels) lit += v / g.radiance.pixels.size();
+    }
+    EXPECT_GT(lit, 0.1) << shading_normal_mode_name(mode);
+  }
 }
 
 TEST(Render, EachSamplerGivesTheSameImageForOneAndTwoThreads) {

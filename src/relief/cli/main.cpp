@@ -16,6 +16,8 @@
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
+#include "relief/shading/shading_normal_mode.h"
+#include "relief/tools/furnace_tool.h"
 #include "relief/tools/tangent_tool.h"
 
 namespace {
@@ -47,6 +49,7 @@ struct RenderArgs {
   int64_t seed = 0;
   std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
   std::string sampler = "sobol";
+  std::string shading_normals = "microfacet";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -71,6 +74,7 @@ int run_render(const RenderArgs& a) {
   s.path.max_depth = a.max_depth;
   s.path.shading.normal_maps = parse_on_off("--normal-maps", a.normal_maps);
   s.sampler = parse_sampler_kind(a.sampler);
+  s.path.shading.shading_normals = parse_shading_normal_mode(a.shading_normals);
   s.aovs = parse_aov_list(a.aovs);
   s.progress = !a.quiet;
   OutputOptions out;
@@ -158,6 +162,9 @@ int main(int argc, char** argv) {
   render->add_option("--up", ra.up, "camera up vector x,y,z");
   render->add_option("--fov", ra.fov, "vertical field of view in degrees");
   render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  render->add_option("--shading-normals", ra.shading_normals,
+                     "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
+      ->capture_default_str();
   render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
       ->capture_default_str();
   render->add_option("--aov", ra.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
@@ -183,6 +190,14 @@ int main(int argc, char** argv) {
   tangents->add_flag("--check", tt.check, "compare the file's TANGENT with MikkTSpace: angular errors, sign disagreements");
   add_load_options(tangents, tt.load);
 
+  relief::FurnaceOptions fo;
+  std::string furnace_mode = relief::shading_normal_mode_name(fo.mode);
+  CLI::App* furnace = app.add_subcommand("furnace", "white furnace of the shading-normal modes: mean, p5, min, pixels off by >2%");
+  furnace->add_option("--shading-normals", furnace_mode, "microfacet|flip|chiang|estevez")->capture_default_str();
+  furnace->add_option("--spp", fo.spp, "samples per pixel")->capture_default_str();
+  furnace->add_option("--seed", fo.seed, "random seed")->capture_default_str();
+  furnace->add_option("--threads", fo.threads, "worker threads (0 = all cores)")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -194,6 +209,12 @@ int main(int argc, char** argv) {
       relief::Scene scene = relief::load_scene(info_scene, info_load);
       relief::prepare_tangents(scene, relief::TangentSource::File);
       std::cout << relief::describe_scene(scene);
+      return 0;
+    }
+    if (furnace->parsed()) {
+      fo.mode = relief::parse_shading_normal_mode(furnace_mode);
+      if (fo.spp <= 0) throw relief::Error("--spp: must be a positive number of samples per pixel");
+      relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
       return 0;
     }
     if (tangents->parsed()) {

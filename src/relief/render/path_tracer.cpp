@@ -76,7 +76,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
       if (dot(ls.wi, sp.ng) > 0) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
-        Vec3f f = bsdf_eval_pdf(sp.bsdf, wo_local, wi_local, &f_pdf);
+        Vec3f f = surface_bsdf_eval_pdf(sp.bsdf, sp.normals, wo_local, wi_local, &f_pdf);
         if (!is_black(f)) {
           Ray shadow{origin_front, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
@@ -94,14 +94,18 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     const float u_lobe = sampler.get_1d(sample_dim::bsdf_lobe(bounce));
     const Vec2f u_dir = sampler.get_2d(sample_dim::bsdf_direction(bounce));
     Vec3f u_bsdf{u_lobe, u_dir.x, u_dir.y};
-    std::optional<BsdfSample> bs = bsdf_sample(sp.bsdf, wo_local, u_bsdf);
-    if (!bs || !(bs->pdf > 0)) break;
+    // The microfacet walk's numbers are only drawn in that mode (the other modes' layout is unchanged).
+    const Vec2f u_walk = sp.normals.mode == ShadingNormalMode::Microfacet && !sp.normals.micro.flat
+                             ? sampler.get_2d(sample_dim::shading_walk(bounce))
+                             : Vec2f(0.f, 0.f);
+    std::optional<BsdfSample> bs = surface_bsdf_sample(sp.bsdf, sp.normals, wo_local, u_bsdf, u_walk);
+    if (!bs || !(bs->delta || bs->pdf > 0)) break;
     Vec3f wi = sp.frame.to_world(bs->wi);
     if (dot(wi, sp.ng) <= 0) break;  // below the geometric surface: the path carries nothing
     beta *= bs->value;
     if (!finite_nonneg(beta) || is_black(beta)) break;
     prev_bsdf_pdf = bs->pdf;
-    prev_was_camera = false;
+    prev_was_camera = bs->delta;  // after a Dirac event, as after the camera, no MIS: weight 1
     prev_p = sp.p;
     prev_ng = sp.ng;
     ray = Ray{origin_front, normalize(wi), INFINITY};

@@ -131,6 +131,9 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   h.add(s.seed);
   h.add(uint64_t(s.path.max_depth));
   h.add(uint64_t(s.path.shading.normal_maps));
+  // The shading-normal mode (flip, the rule before modes existed, adds nothing: its checkpoints resume).
+  if (s.path.shading.shading_normals != ShadingNormalMode::Flip)
+    h.add(uint64_t(0x53480000u) | uint64_t(s.path.shading.shading_normals));
   // The sampler (Sobol's per-pixel budget is fixed by the first pass and travels in the
   // Accumulation). Independent adds nothing, so older checkpoints still resume with it.
   if (s.sampler == SamplerKind::Sobol) h.add(uint64_t(s.sampler) << 32);

@@ -57,6 +57,11 @@ constexpr uint32_t light_point(int bounce) { return bounce_base(bounce) + 1; }  
 constexpr uint32_t bsdf_lobe(int bounce) { return bounce_base(bounce) + 3; }       // 1D
 constexpr uint32_t bsdf_direction(int bounce) { return bounce_base(bounce) + 4; }  // 2D
 constexpr uint32_t roulette(int bounce) { return bounce_base(bounce) + 6; }        // 1D
+// The microfacet normal-mapping walk (shading/microfacet_normal_mapping.h): first facet, escape.
+// Outside the per-bounce blocks (so the other modes' layout is untouched); requested after the
+// BSDF direction, only in that mode and only where the surface is normal-mapped.
+inline constexpr uint32_t kShadingWalkBase = 0x40000000u;
+constexpr uint32_t shading_walk(int bounce) { return kShadingWalkBase + 2 * uint32_t(bounce); }  // 2D
 }  // namespace sample_dim
 
 // What PathTracer::radiance and the renderer need of a sampler.

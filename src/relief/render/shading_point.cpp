@@ -81,8 +81,19 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
 
   // --- Repair shading normals that face away from the viewer, then keep the mirror direction
   // above the geometric surface (see repair_shading_normal, ensure_valid_reflection) ---
+  sp.normals.mode = options.shading_normals;
+  if (options.shading_normals == ShadingNormalMode::Microfacet) {
+    // The rules act on the unperturbed normal, which becomes the frame; the perturbed normal is
+    // the microsurface's facet (microfacet_normal_mapping.h), with the same perturbation relative
+    // to the repaired normal as the map gives relative to the interpolated one.
+    const Vec3f nb = ensure_valid_reflection(repair_shading_normal(tbn.n, ng, wo), ng, wo);
+    sp.frame = shading_frame_from(nb, tbn.t);
+    if (has_normal_map) sp.normals.micro = make_microfacet_surface(shading_frame_from(tbn.n, tbn.t).to_local(ns));
+    return sp;
+  }
   ns = ensure_valid_reflection(repair_shading_normal(ns, ng, wo), ng, wo);
   sp.frame = shading_frame_from(ns, tbn.t);
+  sp.normals.ng = sp.frame.to_local(ng);
   return sp;
 }
 

@@ -6,20 +6,24 @@
 #include "relief/math/frame.h"
 #include "relief/render/surface_hit.h"
 #include "relief/shading/bsdf.h"
+#include "relief/shading/surface_bsdf.h"
 
 namespace relief {
 
 struct ShadingOptions {
   bool normal_maps = true;  // --normal-maps off ignores every normalTexture
+  ShadingNormalMode shading_normals = kDefaultShadingNormalMode;  // --shading-normals
 };
 
 struct ShadingPoint {
   Vec3f p;
   Vec3f p_error;     // bound on the error of p, for ray offsets
   Vec3f ng;          // geometric normal turned to the side the ray came from
-  Frame frame;       // z = shading normal (after normal map and repair), on the ng side
+  Frame frame;       // z = shading normal (after normal map and repair), on the ng side; in microfacet
+                     // mode the unperturbed normal, the perturbed one being in `normals.micro`
   Vec3f emission;    // radiance emitted toward the viewer (0 from the back of single-sided emitters)
   BsdfParams bsdf;
+  ShadingNormalModel normals;  // how the shading normal acts on bsdf (surface_bsdf.h)
   // For AOVs: the shading normal before the viewer-facing repair, the tangent frame used.
   Vec3f normal_aov, tangent_aov, bitangent_aov;
   Vec2f uv0;

@@ -163,7 +163,8 @@ namespace {
 // parameters and the lobe selection probability are computed once and shared. Every value is the
 // same expression, in the same order, as the separate functions compute it, so the results are
 // bit-identical to calling bsdf_eval and bsdf_pdf (performance only). `ps` < 0: compute it here.
-Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, float ps, float* pdf) {
+Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, float ps, float* pdf,
+                   Vec3f* diffuse = nullptr) {
   const float alpha = ggx_alpha(p.roughness);
   const Vec3f h = normalize(wo + wi);
   const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
@@ -179,6 +180,9 @@ Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, floa
     const Vec3f fr = fresnel_schlick(l.f0, l.f90, v_dot_h);
     const Vec3f dielectric = p.base_color * kInvPi * (1.f - max_component(fr)) + fr * spec;
     f = l.metallic > 0.f ? dielectric * (1.f - l.metallic) : dielectric;
+    if (diffuse) *diffuse = p.base_color * kInvPi * (1.f - max_component(fr)) * (1.f - l.metallic);
+  } else if (diffuse) {
+    *diffuse = Vec3f(0.f);
   }
   if (l.metallic > 0.f) {
     const Vec3f metal = fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h) * spec;
@@ -212,6 +216,15 @@ Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf) {
     return Vec3f(0.f);
   }
   return eval_and_pdf(p, lobes(p), wo, wi, -1.f, pdf);
+}
+
+Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf, Vec3f* diffuse) {
+  if (!(wo.z > 0) || !(wi.z > 0)) {
+    *pdf = 0.f;
+    *diffuse = Vec3f(0.f);
+    return Vec3f(0.f);
+  }
+  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, pdf, diffuse);
 }
 
 float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi) {

@@ -25,6 +25,7 @@ struct BsdfSample {
   Vec3f wi;     // local frame
   Vec3f value;  // f(wo, wi) * |cos θi| / pdf: the path throughput factor
   float pdf = 0;
+  bool delta = false;  // a specular (Dirac) event: `pdf` is meaningless, `value` is the weight
 };
 
 // f(wo, wi), without the cosine. Zero when wo or wi is below the shading hemisphere (z <= 0).
@@ -33,6 +34,9 @@ Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi);
 float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi);
 // bsdf_eval and bsdf_pdf together (bit-identical to the two calls, about half the work of both).
 Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf);
+// bsdf_eval_pdf, and the Lambertian (diffuse) part of f in `diffuse` (f minus the specular lobes),
+// for shading terms that act on the diffuse lobe only (shadow_terminator.h).
+Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf, Vec3f* diffuse);
 // Picks wi: the diffuse lobe by cosine sampling, the specular lobe by GGX visible normals
 // (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"). u in [0,1)^3.
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u);

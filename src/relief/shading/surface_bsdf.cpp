@@ -1,0 +1,53 @@
+#include "relief/shading/surface_bsdf.h"
+
+#include <cmath>
+
+#include "relief/shading/shadow_terminator.h"
+
+namespace relief {
+
+namespace {
+
+// flip + a shadowing term: chiang scales the diffuse lobe only, estevez the whole BSDF.
+Vec3f shadowed_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {
+  if (m.mode == ShadingNormalMode::Chiang) {
+    Vec3f diffuse;
+    const Vec3f f = bsdf_eval_pdf_diffuse(p, wo, wi, pdf, &diffuse);
+    if (is_black(diffuse)) return f;
+    return f - diffuse * (1.f - chiang_shadowing(m.ng, wi));
+  }
+  return bsdf_eval_pdf(p, wo, wi, pdf) * estevez_shadowing(m.ng, wi);
+}
+
+}  // namespace
+
+Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {
+  switch (m.mode) {
+    case ShadingNormalMode::Microfacet: return microfacet_eval_pdf(p, m.micro, wo, wi, pdf);
+    case ShadingNormalMode::Flip: return bsdf_eval_pdf(p, wo, wi, pdf);
+    case ShadingNormalMode::Chiang:
+    case ShadingNormalMode::Estevez: return shadowed_eval_pdf(p, m, wo, wi, pdf);
+  }
+  *pdf = 0.f;
+  return Vec3f(0.f);
+}
+
+std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk) {
+  switch (m.mode) {
+    case ShadingNormalMode::Microfacet: return microfacet_sample(p, m.micro, wo, u, u_walk);
+    case ShadingNormalMode::Flip: return bsdf_sample(p, wo, u);
+    case ShadingNormalMode::Chiang:
+    case ShadingNormalMode::Estevez: {
+      std::optional<BsdfSample> s = bsdf_sample(p, wo, u);
+      if (!s) return s;
+      // Same direction and pdf; the value carries the shadowing term.
+      float pdf = 0.f;
+      const Vec3f f = shadowed_eval_pdf(p, m, wo, s->wi, &pdf);
+      s->value = f * (s->wi.z / s->pdf);
+      return s;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace relief

@@ -1,0 +1,30 @@
+// The glTF BSDF together with the shading-normal mode that decides how the shading normal acts on
+// it (shading_normal_mode.h): ShadingNormalModel is what a shading point knows about its normals. The one interface the path tracer uses for evaluation,
+// pdf and sampling; it dispatches on the mode with a switch (no virtual calls).
+//
+// Frames: for microfacet, the local frame is that of the unperturbed (interpolated, repaired)
+// surface normal and `micro` holds the perturbed normal in it; for flip, chiang and estevez it is
+// the frame of the repaired shading normal, and `ng` is the geometric normal in it.
+#pragma once
+
+#include <optional>
+
+#include "relief/shading/bsdf.h"
+#include "relief/shading/microfacet_normal_mapping.h"
+#include "relief/shading/shading_normal_mode.h"
+
+namespace relief {
+
+struct ShadingNormalModel {
+  ShadingNormalMode mode = kDefaultShadingNormalMode;
+  MicrofacetSurface micro;  // microfacet mode
+  Vec3f ng{0, 0, 1};        // chiang, estevez: unit geometric normal (viewer's side) in the local frame
+};
+
+// f(wo, wi) (no cosine) and the solid-angle density with which surface_bsdf_sample draws wi's
+// continuous part.
+Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf);
+// u: lobe + direction numbers; u_walk: the microfacet walk's two numbers (unused by other modes).
+std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk);
+
+}  // namespace relief

@@ -1,0 +1,336 @@
+// Microfacet-based normal mapping (src/relief/shading/microfacet_normal_mapping.*): energy, reciprocity,
+// sampling vs. pdf (chi-square, as for the GGX BSDF in bsdf_test), finite values at grazing angles.
+#include "relief/shading/microfacet_normal_mapping.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "relief/shading/surface_bsdf.h"
+
+namespace relief {
+namespace {
+
+constexpr double kPiD = 3.14159265358979323846;
+
+struct Rng {
+  std::mt19937 gen;
+  std::uniform_real_distribution<float> dist{0.f, 1.f};
+  explicit Rng(unsigned seed) : gen(seed) {}
+  float next() { return std::min(dist(gen), 0x1.fffffep-1f); }
+  Vec3f next3() {
+    float a = next(), b = next(), c = next();
+    return {a, b, c};
+  }
+  Vec2f next2() {
+    float a = next(), b = next();
+    return {a, b};
+  }
+};
+
+Vec3f spherical(double theta, double phi) {
+  return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta))};
+}
+
+// Upper-tail standard normal quantile, and the Wilson-Hilferty chi-square critical value.
+double normal_upper_quantile(double p) {
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 200; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+double chi_square_critical(int dof, double significance) {
+  const double k = dof, z = normal_upper_quantile(significance);
+  const double c = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
+  return k * c * c * c;
+}
+
+// Pearson's chi-square with cells of expected count < 5 pooled.
+struct ChiSquare {
+  double statistic = 0, critical = 0;
+  int dof = 0;
+  bool sample_where_pdf_is_zero = false;
+};
+ChiSquare chi_square(const std::vector<double>& observed, const std::vector<double>& expected, double significance) {
+  ChiSquare r;
+  std::vector<double> obs, exp;
+  double pool_o = 0, pool_e = 0;
+  for (size_t i = 0; i < observed.size(); ++i) {
+    if (expected[i] <= 0 && observed[i] > 0) r.sample_where_pdf_is_zero = true;
+    if (expected[i] < 5) {
+      pool_o += observed[i];
+      pool_e += std::max(expected[i], 0.0);
+    } else {
+      obs.push_back(observed[i]);
+      exp.push_back(expected[i]);
+    }
+  }
+  if (pool_e >= 5) {
+    obs.push_back(pool_o);
+    exp.push_back(pool_e);
+  } else if ((pool_e > 0 || pool_o > 0) && !exp.empty()) {
+    size_t k = size_t(std::min_element(exp.begin(), exp.end()) - exp.begin());
+    obs[k] += pool_o;
+    exp[k] += pool_e;
+  }
+  for (size_t i = 0; i < obs.size(); ++i) r.statistic += (obs[i] - exp[i]) * (obs[i] - exp[i]) / exp[i];
+  r.dof = std::max(1, int(obs.size()) - 1);
+  r.critical = chi_square_critical(r.dof, significance);
+  return r;
+}
+
+template <typename F>
+double integrate_hemisphere(F f, int n_theta, int n_phi) {
+  const double dt = 0.5 * kPiD / n_theta, dp = 2 * kPiD / n_phi;
+  double sum = 0;
+  for (int i = 0; i < n_theta; ++i) {
+    const double t = (i + 0.5) * dt, st = std::sin(t);
+    double row = 0;
+    for (int j = 0; j < n_phi; ++j) row += f(spherical(t, (j + 0.5) * dp));
+    sum += row * st;
+  }
+  return sum * dt * dp;
+}
+
+BsdfParams lambert() {
+  BsdfParams p;
+  p.base_color = Vec3f(1.f);
+  p.specular = 0;
+  p.roughness = 1;
+  return p;
+}
+BsdfParams plastic(float r) {
+  BsdfParams p;
+  p.base_color = {0.6f, 0.3f, 0.2f};
+  p.roughness = r;
+  return p;
+}
+BsdfParams conductor(float r) {  // F = 1
+  BsdfParams p;
+  p.base_color = Vec3f(1.f);
+  p.metallic = 1;
+  p.roughness = r;
+  return p;
+}
+
+// Perturbed normals tilted 30°, 60° and 80° from ωg, at an azimuth away from the test's axes.
+const double kTilt[] = {0.52, 1.05, 1.40};
+
+// An albedo-1 Lambertian BSDF on the microsurface reflects everything: ∫ f <ωi,ωg> dωi plus the
+// mirror lobe's weight is 1 for every ωo. Midpoint quadrature on 1024 × 1024 (θ, φ) cells; f has
+// kinks (where G1 stops being 1) but no singularities, so the quadrature error is below 1e-3
+// (measured: the worst case printed); the tolerance 3e-3 fails for a lost term (each carries
+// 5-50% of the energy for these normals).
+TEST(MicrofacetNormalMapping, LambertianAlbedoIsOne) {
+  const BsdfParams p = lambert();
+  double worst = 0;
+  for (double tilt : kTilt) {
+    const MicrofacetSurface s = make_microfacet_surface(spherical(tilt, 0.3));
+    for (double t : {0.0, 0.6, 1.2, 1.5}) {
+      for (double phi : {0.3, 0.3 + kPiD, 2.0}) {  // toward ωp, toward ωt, across
+        const Vec3f wo = spherical(t, phi);
+        const double albedo = integrate_hemisphere(
+                                  [&](Vec3f wi) {
+                                    float pdf;
+                                    return double(microfacet_eval_pdf(p, s, wo, wi, &pdf).x) * wi.z;
+                                  },
+                                  1024, 1024) +
+                              microfacet_mirror_weight(s, wo);
+        worst = std::max(worst, std::fabs(albedo - 1));
+        EXPECT_NEAR(albedo, 1.0, 3e-3) << "tilt " << tilt << " wo theta " << t << " phi " << phi;
+      }
+    }
+  }
+  std::printf("microfacet Lambertian albedo: worst |albedo - 1| = %.2e\n", worst);
+}
+
+// The continuous pdf integrates to the probability that a sample is continuous (not the mirror
+// lobe, not rejected by the wrapped BSDF).
+TEST(MicrofacetNormalMapping, PdfIntegratesToContinuousSampleProbability) {
+  Rng rng(7);
+  const int n = 100000;
+  for (const BsdfParams& p : {lambert(), plastic(0.5f), conductor(0.4f)}) {
+    for (double tilt : kTilt) {
+      const MicrofacetSurface s = make_microfacet_surface(spherical(tilt, 0.3));
+      for (double t : {0.2, 1.0, 1.4}) {
+        const Vec3f wo = spherical(t, 0.3 + 2.3);
+        const double integral = integrate_hemisphere(
+            [&](Vec3f wi) {
+              float pdf;
+              microfacet_eval_pdf(p, s, wo, wi, &pdf);
+              return double(pdf);
+            },
+            1024, 512);
+        int continuous = 0;
+        for (int i = 0; i < n; ++i) {
+          auto smp = microfacet_sample(p, s, wo, rng.next3(), rng.next2());
+          continuous += smp && !smp->delta;
+        }
+        const double q = double(continuous) / n, se = std::sqrt(std::max(q * (1 - q), 1e-12) / n);
+        EXPECT_NEAR(integral, q, 4 * se + 4e-3) << "tilt " << tilt << " wo theta " << t;
+      }
+    }
+  }
+}
+
+// Reciprocity, f(ωo, ωi) = f(ωi, ωo), on random direction pairs and random perturbed normals.
+// float arithmetic: relative 1e-3 (a wrong pairing of the ωt terms is off by tens of percent).
+TEST(MicrofacetNormalMapping, Reciprocity) {
+  Rng rng(2024);
+  int checked = 0;
+  double worst = 0;
+  for (const BsdfParams& p : {lambert(), plastic(0.3f), conductor(0.5f)}) {
+    for (int i = 0; i < 20000; ++i) {
+      const MicrofacetSurface s = make_microfacet_surface(spherical(std::acos(0.15 + 0.85 * rng.next()), 2 * kPiD * rng.next()));
+      const Vec3f wo = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+      const Vec3f wi = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+      float pa, pb;
+      const Vec3f a = microfacet_eval_pdf(p, s, wo, wi, &pa), b = microfacet_eval_pdf(p, s, wi, wo, &pb);
+      for (int c = 0; c < 3; ++c) {
+        const double scale = std::max({double(a[c]), double(b[c]), 1e-3});
+        const double rel = std::fabs(a[c] - b[c]) / scale;
+        worst = std::max(worst, rel);
+        ASSERT_LT(rel, 1e-3) << "pair " << i << " channel " << c << ": " << a[c] << " vs " << b[c];
+      }
+      checked += a.x > 0;
+    }
+  }
+  std::printf("microfacet reciprocity: worst relative difference %.2e over %d nonzero pairs\n", worst, checked);
+  EXPECT_GT(checked, 30000);
+}
+
+// Histogram of sampled directions over (cos θ, φ) cells against the integrated pdf, with a cell for
+// mirror-lobe samples (expected: its weight) and one for rejected samples; Pearson's chi-square
+// at significance 1e-3, as bsdf_test's SamplesMatchPdfChiSquare.
+TEST(MicrofacetNormalMapping, SamplesMatchPdfChiSquare) {
+  const int n_cos = 10, n_phi = 20, n_samples = 200000;
+  const int sub_t = 48, sub_p = 24;
+  Rng rng(42);
+  for (const BsdfParams& p : {lambert(), plastic(0.5f), conductor(0.5f)}) {
+    for (double tilt : kTilt) {
+      const MicrofacetSurface s = make_microfacet_surface(spherical(tilt, 0.3));
+      for (double t : {0.0, 0.8, 1.3})
+      for (double phi : {0.3, 0.3 + 2.3}) {  // toward ωp; mostly toward ωt (seeing both facets or only ωt)
+        const Vec3f wo = spherical(t, phi);
+        std::vector<double> expected(n_cos * n_phi + 2, 0.0), observed(n_cos * n_phi + 2, 0.0);
+        double total_p = 0;
+        for (int i = 0; i < n_cos; ++i) {
+          const double ta = std::acos(1.0 - double(i) / n_cos), tb = std::acos(1.0 - double(i + 1) / n_cos);
+          const double dt = (tb - ta) / sub_t;
+          for (int j = 0; j < n_phi; ++j) {
+            const double pa = 2 * kPiD * j / n_phi, dp = 2 * kPiD / n_phi / sub_p;
+            double sum = 0;
+            for (int a = 0; a < sub_t; ++a) {
+              const double th = ta + (a + 0.5) * dt, st = std::sin(th);
+              for (int b = 0; b < sub_p; ++b) {
+                float pdf;
+                microfacet_eval_pdf(p, s, wo, spherical(th, pa + (b + 0.5) * dp), &pdf);
+                sum += st * pdf;
+              }
+            }
+            expected[i * n_phi + j] = sum * dt * dp * n_samples;
+            total_p += sum * dt * dp;
+          }
+        }
+        const double mirror = microfacet_mirror_weight(s, wo);
+        expected[n_cos * n_phi] = mirror * n_samples;
+        expected[n_cos * n_phi + 1] = std::max(0.0, 1.0 - total_p - mirror) * n_samples;
+        for (int k = 0; k < n_samples; ++k) {
+          auto smp = microfacet_sample(p, s, wo, rng.next3(), rng.next2());
+          if (!smp) {
+            observed[n_cos * n_phi + 1] += 1;
+            continue;
+          }
+          if (smp->delta) {
+            observed[n_cos * n_phi] += 1;
+            continue;
+          }
+          const Vec3f wi = smp->wi;
+          int i = std::clamp(int((1.0 - wi.z) * n_cos), 0, n_cos - 1);
+          double phi = std::atan2(double(wi.y), double(wi.x));
+          if (phi < 0) phi += 2 * kPiD;
+          int j = std::clamp(int(phi / (2 * kPiD) * n_phi), 0, n_phi - 1);
+          observed[i * n_phi + j] += 1;
+        }
+        ChiSquare cs = chi_square(observed, expected, 1e-3);
+        std::printf("chi2 roughness %.1f metallic %.0f tilt %.2f wo (%.1f, %.1f) mirror %.3f: statistic %8.2f dof %3d "
+                    "critical %7.2f\n", p.roughness, p.metallic, tilt, t, phi, mirror, cs.statistic, cs.dof, cs.critical);
+        EXPECT_FALSE(cs.sample_where_pdf_is_zero);
+        EXPECT_LT(cs.statistic, cs.critical) << "tilt " << tilt << " wo theta " << t;
+      }
+    }
+  }
+}
+
+// A sample's value is f <ωi,ωg> / pdf with the pdf of microfacet_eval_pdf (what MIS uses).
+TEST(MicrofacetNormalMapping, SampleValueIsEvalCosOverPdf) {
+  Rng rng(5);
+  const BsdfParams p = plastic(0.4f);
+  for (int i = 0; i < 20000; ++i) {
+    const MicrofacetSurface s = make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
+    const Vec3f wo = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+    auto smp = microfacet_sample(p, s, wo, rng.next3(), rng.next2());
+    if (!smp || smp->delta) continue;
+    float pdf;
+    const Vec3f f = microfacet_eval_pdf(p, s, wo, smp->wi, &pdf);
+    ASSERT_NEAR(smp->pdf, pdf, 1e-5f * std::max(1.f, pdf));
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(smp->value[c], f[c] * smp->wi.z / pdf, 1e-4f * std::max(1.f, smp->value[c]));
+  }
+}
+
+// Grazing views and grazing perturbed normals: every value finite and non-negative, through the
+// SurfaceBsdf dispatch the path tracer uses.
+TEST(MicrofacetNormalMapping, FiniteAtGrazingAngles) {
+  Rng rng(11);
+  const float zs[] = {0.f, 1e-8f, 1e-6f, 1e-4f, 1e-2f};
+  int samples = 0;
+  for (const BsdfParams& p : {lambert(), plastic(0.01f), conductor(0.f), conductor(1.f)}) {
+    for (float zp : zs) {
+      for (float zo : zs) {
+        ShadingNormalModel m;
+        m.mode = ShadingNormalMode::Microfacet;
+        m.micro = make_microfacet_surface(normalize(Vec3f(std::sqrt(std::max(0.f, 1 - zp * zp)), 0.f, zp)));
+        for (int k = 0; k < 200; ++k) {
+          const float phi = 2 * kPi * rng.next();
+          const float so = std::sqrt(std::max(0.f, 1 - zo * zo));
+          const Vec3f wo{so * std::cos(phi), so * std::sin(phi), zo};
+          const Vec3f wi = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+          float pdf = -1;
+          const Vec3f f = surface_bsdf_eval_pdf(p, m, wo, wi, &pdf);
+          ASSERT_TRUE(is_finite(f) && f.x >= 0 && f.y >= 0 && f.z >= 0) << zp << " " << zo;
+          ASSERT_TRUE(std::isfinite(pdf) && pdf >= 0);
+          auto smp = surface_bsdf_sample(p, m, wo, rng.next3(), rng.next2());
+          if (!smp) continue;
+          ++samples;
+          ASSERT_TRUE(is_finite(smp->value) && is_finite(smp->wi) && std::isfinite(smp->pdf));
+          ASSERT_TRUE(smp->value.x >= 0 && smp->wi.z > 0);
+        }
+      }
+    }
+  }
+  EXPECT_GT(samples, 5000);
+}
+
+// Without a perturbation the wrapper is the plain BSDF, bit for bit.
+TEST(MicrofacetNormalMapping, FlatSurfaceIsThePlainBsdf) {
+  const MicrofacetSurface s = make_microfacet_surface({0, 0, 1});
+  EXPECT_TRUE(s.flat);
+  const BsdfParams p = plastic(0.3f);
+  Rng rng(3);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3f wo = spherical(std::acos(rng.next()), 6.28 * rng.next()), wi = spherical(std::acos(rng.next()), 6.28 * rng.next());
+    float a, b;
+    const Vec3f fa = microfacet_eval_pdf(p, s, wo, wi, &a), fb = bsdf_eval_pdf(p, wo, wi, &b);
+    ASSERT_EQ(a, b);
+    ASSERT_TRUE(fa == fb);
+  }
+}
+
+}  // namespace
+}  // namespace relief
