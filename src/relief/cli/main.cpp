@@ -49,7 +49,7 @@ struct RenderArgs {
   int64_t seed = 0;
   std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
   std::string sampler = "sobol";
-  std::string shading_normals = "microfacet";
+  std::string shading_normals = "microfacet", terminator_offset = "on";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -75,6 +75,7 @@ int run_render(const RenderArgs& a) {
   s.path.shading.normal_maps = parse_on_off("--normal-maps", a.normal_maps);
   s.sampler = parse_sampler_kind(a.sampler);
   s.path.shading.shading_normals = parse_shading_normal_mode(a.shading_normals);
+  s.path.terminator_offset = parse_on_off("--terminator-offset", a.terminator_offset);
   s.aovs = parse_aov_list(a.aovs);
   s.progress = !a.quiet;
   OutputOptions out;
@@ -164,6 +165,9 @@ int main(int argc, char** argv) {
   render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
   render->add_option("--shading-normals", ra.shading_normals,
                      "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
+      ->capture_default_str();
+  render->add_option("--terminator-offset", ra.terminator_offset,
+                     "on|off: shadow rays of smooth-normal meshes leave from the vertex tangent planes (Hanika 2021)")
       ->capture_default_str();
   render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
       ->capture_default_str();

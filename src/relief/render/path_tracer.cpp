@@ -5,6 +5,7 @@
 #include "relief/render/independent_sampler.h"
 #include "relief/render/ray_offset.h"
 #include "relief/render/zsobol_sampler.h"
+#include "relief/shading/terminator_offset.h"
 
 namespace relief {
 
@@ -72,13 +73,21 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
     if (lights_.sample(sp.p, sp.ng, u_sel, u_light, &ls) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
-      // no light even when the shading normal says it would.
-      if (dot(ls.wi, sp.ng) > 0) {
+      // no light even when the shading normal says it would. With the terminator offset, a smooth
+      // mesh's surface is the one its vertex normals describe: the light counts above the
+      // interpolated normal's horizon too, and the shadow ray (from the lifted point) decides.
+      const bool smooth = settings_.terminator_offset && !hit.mesh->normals.empty();
+      const Vec3f n_smooth = hit.front_face ? hit.n : -hit.n;
+      if (dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0)) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
         Vec3f f = surface_bsdf_eval_pdf(sp.bsdf, sp.normals, wo_local, wi_local, &f_pdf);
         if (!is_black(f)) {
-          Ray shadow{origin_front, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
+          const Vec3f origin_shadow =
+              smooth ? offset_ray_origin(terminator_offset_point(*hit.mesh, hit.triangle, rh.b1, rh.b2, sp.p, hit.front_face),
+                                         sp.p_error, sp.ng)
+                     : origin_front;
+          Ray shadow{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);

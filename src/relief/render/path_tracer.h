@@ -15,6 +15,10 @@ namespace relief {
 struct PathTracerSettings {
   int max_depth = 8;  // maximum number of scattering events (bounces) on a path
   ShadingOptions shading;
+  // --terminator-offset: shadow rays of smooth-normal meshes leave from the point lifted toward the
+  // vertex tangent planes (shading/terminator_offset.h), and a light above the smooth normal's
+  // horizon but below the flat triangle's is traced rather than dropped.
+  bool terminator_offset = true;
 };
 
 // What the first hit of a camera path looked like, for AOVs. Zero where the ray escaped.

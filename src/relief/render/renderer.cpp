@@ -132,6 +132,7 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   h.add(uint64_t(s.path.max_depth));
   h.add(uint64_t(s.path.shading.normal_maps));
   // The shading-normal mode (flip, the rule before modes existed, adds nothing: its checkpoints resume).
+  if (s.path.terminator_offset) h.add(uint64_t(0x544f0001u));  // (renders before it existed had it off)
   if (s.path.shading.shading_normals != ShadingNormalMode::Flip)
     h.add(uint64_t(0x53480000u) | uint64_t(s.path.shading.shading_normals));
   // The sampler (Sobol's per-pixel budget is fixed by the first pass and travels in the
