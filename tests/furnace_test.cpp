@@ -111,3 +111,34 @@ TEST(Furnace, SummaryStatistics) {
   // |v - 1| > 0.02: i <= 39 (v <= 0.9785) or i >= 60 (v >= 1.0205).
   EXPECT_NEAR(r.fraction_off, 0.80, 1e-9);
 }
+
+// No NaN or Inf in any pixel or AOV at grazing angles, in every mode: the bump-mapped plane seen
+// at 1° above its surface (and the sphere, whose silhouette is grazing everywhere), rough
+// conductor and Lambertian, every AOV.
+TEST(Furnace, NoNanOrInfAtGrazingAngles) {
+  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
+                                 ShadingNormalMode::Estevez}) {
+    for (FurnaceShape shape : {FurnaceShape::Plane, FurnaceShape::Sphere}) {
+      for (FurnaceMaterial material : {FurnaceMaterial::Diffuse, FurnaceMaterial::Conductor}) {
+        FurnaceOptions o;
+        o.mode = mode;
+        o.shape = shape;
+        o.material = material;
+        o.roughness = 0.05f;
+        const Scene scene = make_furnace_scene(o);
+        Camera cam = furnace_camera(o);
+        if (shape == FurnaceShape::Plane) cam.camera_to_world = Mat4::look_at({0, -2.9f, 0.05f}, {0, 0, 0}, {0, 0, 1});
+        RenderSettings rs;
+        rs.width = rs.height = 48;
+        rs.spp = 4;
+        rs.progress = false;
+        rs.path.shading.shading_normals = mode;
+        rs.aovs = {Aov::Normal, Aov::GeometricNormal, Aov::Tangent, Aov::Bitangent, Aov::Albedo, Aov::Uv, Aov::Depth};
+        const Film f = render(scene, cam, rs);
+        for (float v : f.radiance.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0) << shading_normal_mode_name(mode);
+        for (const Image& a : f.aovs)
+          for (float v : a.pixels) ASSERT_TRUE(std::isfinite(v)) << shading_normal_mode_name(mode);
+      }
+    }
+  }
+}
