@@ -144,6 +144,55 @@ TileComparison compare_tiles(const Scene& scene, int sets, int per_set,
 constexpr ShadingNormalMode kAllModes[] = {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip,
                                            ShadingNormalMode::Chiang, ShadingNormalMode::Estevez};
 
+// Under a uniform white sky, the mean radiance of every normal-mapped tile of NormalTangentMirrorTest
+// relative to its geometry tile's: |mapped / geometry - 1| per tile, worst and mean.
+struct RadianceComparison {
+  double worst = 0, mean = 0;
+  int tiles = 0;
+};
+RadianceComparison compare_tile_radiance(const Scene& scene_in, ShadingNormalMode mode) {
+  Scene scene = scene_in;
+  scene.environment.kind = Environment::Kind::Constant;
+  scene.environment.color = Vec3f(1.f);
+  RenderSettings rs;
+  rs.width = 640;
+  rs.height = 512;
+  rs.spp = 8;
+  rs.seed = 7;
+  rs.progress = false;
+  rs.path.shading.shading_normals = mode;
+  rs.aovs = {Aov::Normal};
+  Camera cam = default_camera(scene.bounds(), float(rs.width) / rs.height);
+  Film film = render(scene, cam, rs);
+  std::vector<Tile> tiles = find_tiles(film.aovs[0]);
+  RadianceComparison r;
+  if (tiles.size() != 40) return r;
+  auto tile_mean = [&](const Tile& t) {
+    double sum = 0;
+    int n = 0;
+    for (int y = t.y0 + 3; y <= t.y1 - 3; ++y)
+      for (int x = t.x0 + 3; x <= t.x1 - 3; ++x, ++n)
+        sum += film.radiance.at(x, y, 0) + film.radiance.at(x, y, 1) + film.radiance.at(x, y, 2);
+    return sum / std::max(n, 1);
+  };
+  std::sort(tiles.begin(), tiles.end(), [](const Tile& a, const Tile& b) { return a.cy() < b.cy(); });
+  for (int row = 0; row < 5; ++row) {
+    auto begin = tiles.begin() + row * 8;
+    std::sort(begin, begin + 8, [](const Tile& a, const Tile& b) { return a.cx() < b.cx(); });
+    for (int set = 0; set < 2; ++set) {
+      const double g = tile_mean(begin[set * 4]);
+      for (int col = 1; col < 4; ++col) {
+        const double d = std::fabs(tile_mean(begin[set * 4 + col]) / g - 1);
+        r.worst = std::max(r.worst, d);
+        r.mean += d;
+        ++r.tiles;
+      }
+    }
+  }
+  r.mean /= std::max(r.tiles, 1);
+  return r;
+}
+
 std::string mirror_test_path() { return test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf"); }
 
 }  // namespace
@@ -221,4 +270,23 @@ TEST(KhronosRender, MirrorTestMikkTSpaceAgreesWithSuppliedTangents) {
   ASSERT_EQ(c.tiles_found, 40);
   std::printf("NormalTangentMirrorTest (MikkTSpace regenerated): worst mean angle %.2f deg\n", c.worst_mean_angle);
   EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg);
+}
+
+// The tiles also match in radiance: under a uniform white sky each normal-mapped tile's mean is
+// close to its geometry tile's, in every mode.
+TEST(KhronosRender, MirrorTestTileRadianceUnderWhiteSkyPerMode) {
+  std::string path = mirror_test_path();
+  ASSERT_TEST_DATA(path);
+  Scene scene = load_scene(path);
+  for (ShadingNormalMode mode : kAllModes) {
+    RadianceComparison c = compare_tile_radiance(scene, mode);
+    ASSERT_EQ(c.tiles, 30);
+    std::printf("NormalTangentMirrorTest under a white sky (%s): |mapped/geometry - 1| mean %.3f worst %.3f\n",
+                shading_normal_mode_name(mode), c.mean, c.worst);
+    // Measured (8 spp; a tile mean's noise is below 0.5%): microfacet 0.034 / 0.050, flip 0.015 /
+    // 0.023, chiang 0.033 / 0.059, estevez 0.019 / 0.037. A white tangent-facet mirror (the
+    // paper's) gave 0.094 / 0.137 and fails.
+    EXPECT_LT(c.mean, 0.05) << shading_normal_mode_name(mode);
+    EXPECT_LT(c.worst, 0.08) << shading_normal_mode_name(mode);
+  }
 }

@@ -46,6 +46,23 @@ Vec3f on_facet(const BsdfParams& p, const MicrofacetSurface& s, Vec3f w_in, Vec3
   return f * std::max(b.z, 0.f);
 }
 
+// The colour of the light that leaves by the tangent facet's mirror: the paper's facet is a white
+// mirror, which makes the flanks of bumps on dark or coloured materials reflect the environment
+// unfiltered (bright rims). relief filters it by the wrapped material's reflectance at that angle,
+// estimated from its lobe weights: (1 - metallic) (base (1 - max F_d) + F_d) + metallic F_m with
+// the Schlick terms at c = <ωo,ωt> (bsdf.cpp's Fresnel model). 1 for a white Lambertian or an
+// F = 1 conductor (the furnaces are unchanged); it depends on ωo only through <ωo,ωt>, which the
+// mirror preserves, so the Dirac lobe stays reciprocal.
+Vec3f mirror_tint(const BsdfParams& p, float c) {
+  const float m = std::clamp(p.metallic, 0.f, 1.f), sp = std::clamp(p.specular, 0.f, 1.f);
+  const float t = std::pow(1.f - std::clamp(c, 0.f, 1.f), 5.f);
+  const Vec3f f0d = vmin(p.specular_color * 0.04f, Vec3f(1.f)) * sp;
+  const Vec3f fd = f0d + (Vec3f(sp) - f0d) * t;
+  const Vec3f dielectric = p.base_color * (1.f - max_component(fd)) + fd;
+  const Vec3f fm = p.base_color + (Vec3f(1.f) - p.base_color) * t;
+  return vmin(vmax(dielectric * (1.f - m) + fm * m, Vec3f(0.f)), Vec3f(1.f));
+}
+
 }  // namespace
 
 MicrofacetSurface make_microfacet_surface(Vec3f wp) {
@@ -137,7 +154,7 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
     BsdfSample d;
     d.wi = normalize(s.wt * (2.f * dot(wo, s.wt)) - wo);
     if (!(d.wi.z > 0)) return std::nullopt;
-    d.value = Vec3f(1.f);
+    d.value = mirror_tint(p, dot(wo, s.wt));
     d.pdf = 0.f;
     d.delta = true;
     return d;

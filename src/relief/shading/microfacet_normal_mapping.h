@@ -15,7 +15,8 @@
 //   ωo → p → t → ωi                 λp(ωo) f(ωo, ωi') <ωi',ωp> (1 - G1(ωi'))
 //   ωo → t → p → ωi                 λt(ωo) r(ωo) f(ωo', ωi) <ωi,ωp> G1(ωi)
 //   ωo → t → p → t → ωi             λt(ωo) r(ωo) f(ωo', ωi') <ωi',ωp> (1 - G1(ωi'))
-//   ωo → t → (mirror) → reflect(ωo, ωt)   weight λt(ωo) (1 - r(ωo)): a Dirac lobe
+//   ωo → t → (mirror) → reflect(ωo, ωt)   weight λt(ωo) (1 - r(ωo)): a Dirac lobe (its colour:
+//                                          the material's reflectance estimate, see mirror_tint)
 // (each divided by <ωi,ωg> to make f), where ω' = ω - 2<ω,ωt>ωt is ω mirrored by the tangent facet
 // (an involution with unit Jacobian). A ray leaving ωp either escapes (probability G1) or meets ωt,
 // after which it cannot meet ωp again (its ωp component is unchanged and positive); a ray reflected
@@ -65,7 +66,8 @@ float microfacet_mirror_weight(const MicrofacetSurface& s, Vec3f wo);
 Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f wi, float* pdf);
 
 // The random walk. u: the wrapped BSDF's three numbers; u_walk: (first facet, escape).
-// A Dirac event comes back with delta = true, value 1 (the mirror is white).
+// A Dirac event comes back with delta = true and the mirror's colour as its value: 1 for white
+// materials (the paper's white mirror), otherwise filtered by the material (see mirror_tint).
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
                                             Vec2f u_walk);
 
