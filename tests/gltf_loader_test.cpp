@@ -918,5 +918,97 @@ TEST(GltfKhronos, NormalTangentTestHasNoTangents) {
   EXPECT_TRUE(scene.textures[mat.base_color_texture.texture].srgb_source);
 }
 
+// --- RELIEF_materials_height -------------------------------------------------------------------------
+
+// A textured triangle whose material 0 has the given RELIEF_materials_height object.
+std::string height_gltf(TempDir& dir, Gltf& g, const json& ext, bool required, const std::string& image = "h.png") {
+  g.doc["extensionsUsed"] = {"RELIEF_materials_height"};
+  if (required) g.doc["extensionsRequired"] = {"RELIEF_materials_height"};
+  g.doc["images"] = {{{"uri", image}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {{{"extensions", {{"RELIEF_materials_height", ext}}}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  prim["attributes"]["TEXCOORD_0"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  return g.write(dir, "height.gltf");
+}
+
+TEST(GltfHeight, ExtensionGivesHeightTextureScaleMidlevelAndMode) {
+  TempDir dir;
+  write_bytes(dir.file("h.png"), png_bytes(2, 1, 3, {0, 0, 0, 255, 255, 255}));
+  Gltf g;
+  json ext = {{"heightTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"scale", {2, 2}}}}}}}},
+              {"scale", 0.05},
+              {"midlevel", 0.25},
+              {"mode", "both"}};
+  Scene scene = load_scene(height_gltf(dir, g, ext, /*required=*/true));
+  const Material& m = scene.materials.at(0);
+  ASSERT_TRUE(m.height_texture.valid());
+  EXPECT_EQ(m.height_mode, HeightMode::Both);
+  EXPECT_FLOAT_EQ(m.bump_scale, 0.05f);
+  EXPECT_FLOAT_EQ(m.displacement_scale, 0.05f);
+  EXPECT_FLOAT_EQ(m.height_midlevel, 0.25f);
+  EXPECT_FLOAT_EQ(m.height_texture.transform.scale.x, 2.f);
+  const Texture& t = scene.textures[m.height_texture.texture];
+  EXPECT_FALSE(t.srgb_source);  // data, not colour
+  EXPECT_NEAR(t.image.at(1, 0, 0), 1.f, 1e-6f);
+  EXPECT_TRUE(gltf_extension_supported("RELIEF_materials_height"));
+}
+
+TEST(GltfHeight, DefaultsAreBumpScaleOneMidlevelHalf) {
+  TempDir dir;
+  write_bytes(dir.file("h.png"), png_bytes(1, 1, 3, {10, 10, 10}));
+  Gltf g;
+  Scene scene = load_scene(height_gltf(dir, g, {{"heightTexture", {{"index", 0}}}}, false));
+  const Material& m = scene.materials.at(0);
+  EXPECT_EQ(m.height_mode, HeightMode::Bump);
+  EXPECT_FLOAT_EQ(m.bump_scale, 1.f);
+  EXPECT_FLOAT_EQ(m.height_midlevel, 0.5f);
+}
+
+TEST(GltfHeight, BadExtensionObjectsAreErrors) {
+  TempDir dir;
+  write_bytes(dir.file("h.png"), png_bytes(1, 1, 3, {10, 10, 10}));
+  struct Case {
+    json ext;
+    std::string message;
+  } cases[] = {
+      {{{"scale", 1}}, "material 0 RELIEF_materials_height has no heightTexture object"},
+      {{{"heightTexture", {{"index", 0}}}, {"mode", "sideways"}}, "mode 'sideways' is not bump, displacement or both"},
+      {{{"heightTexture", {{"index", 0}}}, {"scale", "big"}}, "RELIEF_materials_height scale is not a finite number"},
+      {{{"heightTexture", {{"texCoord", 0}}}}, "heightTexture has no valid index"},
+      {{{"heightTexture", {{"index", 3}}}}, "uses texture 3 but the file has only 1"},
+  };
+  for (const Case& c : cases) {
+    Gltf g;
+    std::string path = height_gltf(dir, g, c.ext, false);
+    std::string msg = load_error(path);
+    EXPECT_CONTAINS(msg, path + ": ");
+    EXPECT_CONTAINS(msg, c.message);
+  }
+}
+
+TEST(GltfHeight, MissingOrCorruptHeightMapIsAnError) {
+  TempDir dir;
+  test::write_text_file(dir.file("corrupt.png"), "\x89PNG\r\n\x1a\n not really a png");
+  for (const char* image : {"missing.png", "corrupt.png"}) {
+    Gltf g;
+    std::string path = height_gltf(dir, g, {{"heightTexture", {{"index", 0}}}}, true, image);
+    std::string msg = load_error(path);
+    EXPECT_CONTAINS(msg, path + ": image 0 (" + image + ")");
+  }
+}
+
+TEST(GltfHeight, UnknownRequiredExtensionStillFails) {
+  TempDir dir;
+  write_bytes(dir.file("h.png"), png_bytes(1, 1, 3, {10, 10, 10}));
+  Gltf g;
+  std::string path = height_gltf(dir, g, {{"heightTexture", {{"index", 0}}}}, true);
+  g.doc["extensionsRequired"] = {"RELIEF_materials_height", "RELIEF_materials_unknown"};
+  path = g.write(dir, "height2.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": unsupported required extension RELIEF_materials_unknown");
+}
+
 }  // namespace
 }  // namespace relief

@@ -120,7 +120,11 @@ TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
   EXPECT_FLOAT_EQ(shiny.roughness, 0.f);  // explicit Pr 0 wins over Ns
   EXPECT_FLOAT_EQ(shiny.metallic, 1.f);
   EXPECT_FLOAT_EQ(shiny.specular, 1.f);
-  EXPECT_EQ(shiny.normal_texture.texture, red.normal_texture.texture);  // bump, same file: shared
+  // `bump` is a height map (not a normal map), -bm its scale; the same file as red's `norm`: shared.
+  EXPECT_FALSE(shiny.normal_texture.valid());
+  EXPECT_EQ(shiny.height_texture.texture, red.normal_texture.texture);
+  EXPECT_EQ(shiny.height_mode, HeightMode::Bump);
+  EXPECT_FLOAT_EQ(shiny.bump_scale, 0.5f);
 
   expect_near(lamp.emissive, {2, 3, 4});
   EXPECT_FLOAT_EQ(lamp.alpha, 0.5f);
@@ -260,6 +264,58 @@ TEST(ObjLoaderLimits, TriangleCapAndFromMemory) {
                                         });
   ASSERT_FALSE(with_mtl.materials.empty());
   EXPECT_FLOAT_EQ(with_mtl.materials[0].base_color.z, 1.f);
+}
+
+// --- Height maps: bump / map_Bump and disp -------------------------------------------------------
+
+std::string height_obj(const TempDir& dir, const std::string& mtl_lines) {
+  write_text_file(dir.file("h.mtl"), "newmtl m\nKd 0.5 0.5 0.5\n" + mtl_lines);
+  write_text_file(dir.file("h.obj"), "mtllib h.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n");
+  return dir.file("h.obj");
+}
+
+TEST(ObjHeight, BumpDispAndBoth) {
+  TempDir dir;
+  write_png(dir.file("h.png"), 1, 1, 3, {200, 200, 200});
+  write_png(dir.file("n.png"), 1, 1, 3, {128, 128, 255});
+  {
+    Scene s = load_scene(height_obj(dir, "map_Bump -bm 0.02 h.png\nnorm n.png\n"));
+    const Material& m = s.materials.at(0);
+    ASSERT_TRUE(m.height_texture.valid());
+    ASSERT_TRUE(m.normal_texture.valid());  // `norm` stays the normal map
+    EXPECT_NE(m.height_texture.texture, m.normal_texture.texture);
+    EXPECT_EQ(m.height_mode, HeightMode::Bump);
+    EXPECT_FLOAT_EQ(m.bump_scale, 0.02f);
+    EXPECT_NEAR(s.textures[m.height_texture.texture].image.at(0, 0, 0), 200 / 255.f, 1e-6f);  // linear
+  }
+  {
+    Scene s = load_scene(height_obj(dir, "disp -bm 0.1 h.png\n"));
+    const Material& m = s.materials.at(0);
+    EXPECT_EQ(m.height_mode, HeightMode::Displacement);
+    EXPECT_FLOAT_EQ(m.displacement_scale, 0.1f);
+    EXPECT_FLOAT_EQ(m.height_midlevel, 0.f);
+  }
+  {
+    Scene s = load_scene(height_obj(dir, "bump -bm 0.5 h.png\ndisp -bm 0.1 h.png\n"));
+    const Material& m = s.materials.at(0);
+    EXPECT_EQ(m.height_mode, HeightMode::Both);
+    EXPECT_FLOAT_EQ(m.bump_scale, 0.5f);
+    EXPECT_FLOAT_EQ(m.displacement_scale, 0.1f);
+  }
+}
+
+TEST(ObjHeight, Errors) {
+  TempDir dir;
+  write_png(dir.file("h.png"), 1, 1, 3, {200, 200, 200});
+  write_png(dir.file("g.png"), 1, 1, 3, {100, 100, 100});
+  write_text_file(dir.file("corrupt.png"), "not a png at all");
+  std::string path = height_obj(dir, "bump h.png\ndisp g.png\n");
+  EXPECT_CONTAINS(load_error(path), path + ": material 'm' has bump 'h.png' and disp 'g.png': relief uses one height map");
+  path = height_obj(dir, "bump missing.png\n");
+  EXPECT_CONTAINS(load_error(path), path + ": material 'm' bump: ");
+  EXPECT_CONTAINS(load_error(path), "missing.png");
+  path = height_obj(dir, "disp corrupt.png\n");
+  EXPECT_CONTAINS(load_error(path), path + ": material 'm' disp: ");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "relief/render/shading_point.h"
 
+#include "relief/shading/bump_map.h"
 #include "relief/shading/shading_frame.h"
 
 namespace relief {
@@ -11,6 +12,21 @@ Vec4f lookup(const Scene& scene, const TextureRef& ref, const Vec2f uv[2]) {
   Vec2f st = uv[ref.texcoord == 1 ? 1 : 0];
   if (!ref.transform.identity()) st = ref.transform.apply(st);
   return sample_texture(tex, st);
+}
+
+// The bump of the material's height texture on top of shading normal ns (shading/bump_map.h).
+Vec3f bumped_normal(const Scene& scene, const Material& mat, const SurfaceHit& hit, const TangentFrame& tbn, Vec3f ns,
+                    float sign) {
+  const TextureRef& ref = mat.height_texture;
+  const Mesh& m = *hit.mesh;
+  const auto& uvs = ref.texcoord == 1 ? m.uv1 : m.uv0;
+  if (uvs.empty()) return ns;
+  const uint32_t* idx = &m.indices[3 * hit.triangle];
+  const Vec3f p[3] = {m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]]};
+  const Vec2f uv[3] = {uvs[idx[0]], uvs[idx[1]], uvs[idx[2]]};
+  const Texture& tex = scene.textures[ref.texture];
+  const Vec2f grad = height_gradient(tex, ref, hit.uv[ref.texcoord == 1 ? 1 : 0]);
+  return apply_bump(tbn, ns, bump_tangent_space_normal(grad, uv_lengths(p, uv, hit.n), mat.bump_scale), sign);
 }
 
 }  // namespace
@@ -48,7 +64,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
 
   // --- Tangent frame at the hit, on the front side of the surface ---
   const bool has_normal_map = options.normal_maps && mat.normal_texture.valid();
-  const int uv_set = mat.normal_texture.valid() ? mat.normal_texture.texcoord : 0;
+  const int uv_set = mat.normal_texture.valid()   ? mat.normal_texture.texcoord
+                     : mat.height_texture.valid() ? mat.height_texture.texcoord
+                                                  : 0;
   Vec4f tangent = hit.tangent;
   if (is_black(tangent.xyz())) tangent = uv_derivative_tangent(*hit.mesh, hit.triangle, uv_set, hit.n);
   TangentFrame tbn = make_tangent_frame(hit.n, tangent.xyz(), tangent.w);
@@ -62,6 +80,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     ns = apply_tangent_space_normal(
         tex_tbn, decode_normal_texel(texel, tex.image.channels, mat.normal_scale, mat.normal_map_y_down));
   }
+  // --- Bump: after the normal map, in the normal-mapped frame (mode Displacement has none) ---
+  if (mat.height_texture.valid() && mat.height_mode != HeightMode::Displacement)
+    ns = bumped_normal(scene, mat, hit, tbn, ns, tangent.w);
 
   // --- Sidedness: the back face gets the whole frame reversed (glTF 2.0 §3.9.6 doubleSided:
   // "the back-face MUST have its normals reversed"); reversing T, B and N together makes the

@@ -32,7 +32,7 @@ namespace relief {
 
 bool gltf_extension_supported(const std::string& name) {
   return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
-         name == "KHR_materials_specular" || name == "KHR_texture_transform";
+         name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height";
 }
 
 namespace {
@@ -713,10 +713,51 @@ class GltfLoader {
         double c[3];
         if (numbers(*sp, "specularColorFactor", 3, c)) m.specular_color = {float(c[0]), float(c[1]), float(c[2])};
       }
+      if (const tinygltf::Value* hx = find_extension(g.extensions, "RELIEF_materials_height")) load_height(*hx, where, m);
       // §3.9.5 double sided.
       m.double_sided = g.doubleSided;
       scene_.materials.push_back(std::move(m));
     }
+  }
+
+  // RELIEF_materials_height (README "RELIEF_materials_height"): heightTexture (a textureInfo, with
+  // KHR_texture_transform), scale, midlevel, mode "bump" | "displacement" | "both".
+  void load_height(const tinygltf::Value& x, const std::string& where, Material& m) {
+    const std::string ext = where + " RELIEF_materials_height";
+    if (!x.Has("heightTexture") || !x.Get("heightTexture").IsObject()) fail(ext + " has no heightTexture object");
+    const tinygltf::Value& t = x.Get("heightTexture");
+    struct Info {
+      int index = -1, texCoord = 0;
+      tinygltf::ExtensionMap extensions;
+    } info;
+    if (!t.Has("index") || !t.Get("index").IsInt() || t.Get("index").GetNumberAsInt() < 0)
+      fail(ext + " heightTexture has no valid index");
+    info.index = t.Get("index").GetNumberAsInt();
+    if (t.Has("texCoord")) {
+      if (!t.Get("texCoord").IsInt()) fail(ext + " heightTexture texCoord is not an integer");
+      info.texCoord = t.Get("texCoord").GetNumberAsInt();
+    }
+    if (t.Has("extensions") && t.Get("extensions").IsObject())
+      for (const std::string& key : t.Get("extensions").Keys()) info.extensions[key] = t.Get("extensions").Get(key);
+    auto number = [&](const char* key, double fallback) {
+      if (!x.Has(key)) return float(fallback);
+      const tinygltf::Value& v = x.Get(key);
+      if (!v.IsNumber() || !std::isfinite(v.GetNumberAsDouble())) fail(ext + " " + key + " is not a finite number");
+      return float(v.GetNumberAsDouble());
+    };
+    const float scale = number("scale", 1.0);
+    m.bump_scale = m.displacement_scale = scale;
+    m.height_midlevel = number("midlevel", 0.5);
+    std::string mode = "bump";
+    if (x.Has("mode")) {
+      if (!x.Get("mode").IsString()) fail(ext + " mode is not a string");
+      mode = x.Get("mode").Get<std::string>();
+    }
+    if (mode == "bump") m.height_mode = HeightMode::Bump;
+    else if (mode == "displacement") m.height_mode = HeightMode::Displacement;
+    else if (mode == "both") m.height_mode = HeightMode::Both;
+    else fail(ext + " mode '" + mode + "' is not bump, displacement or both");
+    m.height_texture = texture_ref(info, false, where + " heightTexture");
   }
 
   // §3.9.6: "If material is undefined, then a default material MUST be used": base colour 1,

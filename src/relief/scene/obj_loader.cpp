@@ -334,16 +334,36 @@ class ObjLoader {
       m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, true, i, "map_Ke");
       // An emission map with Ke absent (0) would be multiplied away: let the map speak for itself.
       if (m.emissive_texture.valid() && is_black(m.emissive)) m.emissive = {1, 1, 1};
-      // Normal map: `norm` (tinyobjloader's normal_texname) or, as many exporters write normal maps,
-      // `map_Bump` / `bump`. The -bm multiplier is ignored. Tangent space, OpenGL convention, linear.
+      // Normal map: `norm` (tinyobjloader's normal_texname). Tangent space, OpenGL convention, linear.
       if (!o.normal_texname.empty())
         m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, false, i, "norm");
-      else if (!o.bump_texname.empty())
-        m.normal_texture.texture = texture(o.bump_texname, o.bump_texopt, false, i, "map_Bump");
+      convert_height(o, i, m);
       // OBJ has no notion of face culling: render both sides like most OBJ viewers do.
       m.double_sided = true;
       scene_.materials.push_back(std::move(m));
     }
+  }
+
+  // Height map (MTL spec: `bump`/`map_Bump` is a scalar bump texture, `disp` a displacement map;
+  // -bm multiplies the values): channel 0, linear. `bump -bm s` is a bump of scale s, `disp -bm s` a
+  // displacement of scale s with midlevel 0 (the map's value is the outward distance, as in the
+  // MTL spec); both naming the same file is mode Both. relief has one height texture per material,
+  // so a bump and a disp naming different files are an error.
+  void convert_height(const tinyobj::material_t& o, size_t i, Material& m) {
+    const bool bump = !o.bump_texname.empty(), disp = !o.displacement_texname.empty();
+    if (!bump && !disp) return;
+    const int bump_tex = bump ? texture(o.bump_texname, o.bump_texopt, false, i, "bump") : -1;
+    const int disp_tex = disp ? texture(o.displacement_texname, o.displacement_texopt, false, i, "disp") : -1;
+    if (bump && disp && bump_tex != disp_tex)
+      fail("material '" + m.name + "' has bump '" + o.bump_texname + "' and disp '" + o.displacement_texname +
+           "': relief uses one height map per material (name the same file for bump + displacement)");
+    m.height_texture.texture = disp ? disp_tex : bump_tex;
+    m.height_mode = bump && disp ? HeightMode::Both : disp ? HeightMode::Displacement : HeightMode::Bump;
+    m.height_midlevel = disp ? 0.f : 0.5f;
+    if (bump) m.bump_scale = float(o.bump_texopt.bump_multiplier);
+    if (disp) m.displacement_scale = float(o.displacement_texopt.bump_multiplier);
+    if (!std::isfinite(m.bump_scale) || !std::isfinite(m.displacement_scale))
+      fail("material '" + m.name + "' has a -bm multiplier that is not a finite number");
   }
 
   int default_material() {

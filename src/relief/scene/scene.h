@@ -34,6 +34,11 @@ struct Mesh {
   }
 };
 
+// How a material's height texture adds detail (RELIEF_materials_height "mode", MTL bump/disp):
+// Bump perturbs the shading normal only (shading/bump_map.*); Displacement moves the geometry
+// (render/displacement.*); Both displaces and keeps the detail finer than the tessellation as bump.
+enum class HeightMode { Bump, Displacement, Both };
+
 // glTF pbrMetallicRoughness plus the extensions relief supports. Factors multiply textures.
 struct Material {
   std::string name;
@@ -46,6 +51,14 @@ struct Material {
   TextureRef normal_texture;              // linear, tangent space, OpenGL convention (+Y up)
   float normal_scale = 1;
   bool normal_map_y_down = false;         // DirectX convention (green channel points -V)
+  // Height map (channel 0, linear, values usually in [0,1]): the surface moves along the normal by
+  // (h - height_midlevel) · scale world units, scale = bump_scale for the bump, displacement_scale
+  // for displacement and for the bump that mode Both keeps on the displaced surface.
+  TextureRef height_texture;
+  float bump_scale = 1;
+  float displacement_scale = 1;
+  float height_midlevel = 0.5f;
+  HeightMode height_mode = HeightMode::Bump;
   Vec3f emissive{0, 0, 0};                // already multiplied by KHR_materials_emissive_strength
   TextureRef emissive_texture;            // sRGB
   float specular = 1;                     // KHR_materials_specular specularFactor

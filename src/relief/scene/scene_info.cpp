@@ -44,6 +44,13 @@ std::string describe_scene(const Scene& s) {
         << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention, scale "
         << m.normal_scale << ", uv set " << m.normal_texture.texcoord;
     }
+    if (m.height_texture.valid()) {
+      const Texture& t = s.textures[m.height_texture.texture];
+      const char* mode = m.height_mode == HeightMode::Bump ? "bump" : m.height_mode == HeightMode::Displacement ? "displacement" : "both";
+      o << "\n    height map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", mode " << mode
+        << ", bump scale " << m.bump_scale << ", displacement scale " << m.displacement_scale << ", midlevel "
+        << m.height_midlevel << ", uv set " << m.height_texture.texcoord;
+    }
     o << "\n";
   }
   o << "textures: " << s.textures.size() << "\n";
