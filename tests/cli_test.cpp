@@ -124,3 +124,33 @@ TEST(CliErrors, UnknownOutputFormat) {
   TempDir dir;
   expect_one_line_error(run_cli("render " + std::string(kSmall) + " -o " + dir.file("out.bmp")), {"out.bmp"});
 }
+
+// --- Height maps and displacement on the command line ------------------------------------------
+
+TEST(Cli, SurfacesDemoRendersAndLogsDisplacement) {
+  TempDir dir;
+  auto r = run_cli("render --demo surfaces --width 64 --height 48 --spp 1 -o " + dir.file("s.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("relief: displacement: 2 mesh(es)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("micro-triangles"), std::string::npos) << r.output;
+  EXPECT_EQ(read_image(dir.file("s.png")).width, 64);
+  // Plain `relief render` is still the original demo: no displacement there.
+  r = run_cli("render --width 16 --height 12 --spp 1 -o " + dir.file("d.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("displacement"), std::string::npos) << r.output;
+}
+
+TEST(Cli, DisplacementBudgetCoarsensWithAWarning) {
+  TempDir dir;
+  auto r = run_cli("render --demo surfaces -q --width 320 --height 240 --spp 1 --displacement-budget 8M -o " + dir.file("s.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("relief: warning: displacement:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("coarsened"), std::string::npos) << r.output;
+}
+
+TEST(CliErrors, DisplacementOptions) {
+  expect_one_line_error(run_cli("render --displacement-budget lots -o /dev/null"), {"--displacement-budget", "lots"});
+  expect_one_line_error(run_cli("render --displacement-rate 0 -o /dev/null"), {"--displacement-rate"});
+  expect_one_line_error(run_cli("render --demo nope -o /dev/null"), {"--demo", "nope"});
+}

@@ -2,6 +2,7 @@
 // Each throws relief::Error("--flag: problem") on a bad value.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "relief/scene/scene.h"
@@ -12,6 +13,8 @@ namespace relief {
 Vec3f parse_vec3(const std::string& flag, const std::string& text);
 // "on" / "off" (also true/false, 1/0).
 bool parse_on_off(const std::string& flag, const std::string& text);
+// A byte count: an integer with an optional K, M or G suffix (powers of 1024), e.g. "512M".
+uint64_t parse_bytes(const std::string& flag, const std::string& text);
 // --env: "r,g,b" → constant colour; FILE.hdr / FILE.exr → equirectangular map (loaded here).
 Environment parse_environment(const std::string& text);
 // --camera NAME|INDEX against the scene's cameras; returns the index.

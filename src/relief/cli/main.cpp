@@ -3,11 +3,13 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 
 #include "relief/cli/cli_values.h"
+#include "relief/displacement/displacement.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
@@ -15,6 +17,7 @@
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
+#include "relief/scene/surfaces_demo.h"
 #include "relief/tools/tangent_tool.h"
 
 namespace {
@@ -49,6 +52,9 @@ struct RenderArgs {
   bool quiet = false;
   std::string checkpoint, resume;
   double checkpoint_every = 0;
+  std::string demo;
+  float bump_scale = NAN, displacement_scale = NAN, displacement_rate = 1;
+  std::string displacement_budget = "2G";
 };
 
 int run_render(const RenderArgs& a) {
@@ -76,7 +82,18 @@ int run_render(const RenderArgs& a) {
   out.samples_per_pixel = uint64_t(a.spp);
 
   const TangentSource tangent_source = parse_tangent_source(a.tangents);
-  Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene, a.load);
+  if (!a.demo.empty() && !a.scene.empty()) throw Error("--demo: give a scene file or --demo, not both");
+  if (!a.demo.empty() && a.demo != "default" && a.demo != "surfaces")
+    throw Error("--demo: expected default or surfaces, got '" + a.demo + "'");
+  if (!(a.displacement_rate > 0)) throw Error("--displacement-rate: must be a positive number of pixels");
+  const uint64_t displacement_budget = parse_bytes("--displacement-budget", a.displacement_budget);
+  Scene scene = !a.scene.empty()       ? load_scene(a.scene, a.load)
+                : a.demo == "surfaces" ? make_surfaces_demo_scene()
+                                       : make_demo_scene();
+  for (Material& m : scene.materials) {  // --bump-scale / --displacement-scale override every height map
+    if (std::isfinite(a.bump_scale)) m.bump_scale = a.bump_scale;
+    if (std::isfinite(a.displacement_scale)) m.displacement_scale = a.displacement_scale;
+  }
   for (const std::string& note : prepare_tangents(scene, tangent_source))
     if (!a.quiet) std::fprintf(stderr, "relief: note: %s\n", note.c_str());
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
@@ -95,6 +112,16 @@ int run_render(const RenderArgs& a) {
     cam.camera_to_world = Mat4::look_at(from, at, up);
   }
   if (a.fov > 0) cam.yfov = a.fov * kPi / 180.f;
+
+  // Displacement: tessellated for this camera and image size (displacement/displacement.h).
+  DisplacementSettings ds;
+  ds.rate = a.displacement_rate;
+  ds.budget_bytes = displacement_budget;
+  ds.width = a.width;
+  ds.height = a.height;
+  const DisplacementStats displaced = displace_scene(scene, cam, ds);
+  for (const std::string& w : displaced.warnings) std::fprintf(stderr, "relief: warning: %s\n", w.c_str());
+  if (!a.quiet && displaced.meshes > 0) std::fprintf(stderr, "relief: %s\n", displaced.summary().c_str());
 
   if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
   if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
@@ -139,6 +166,11 @@ int main(int argc, char** argv) {
   RenderArgs ra;
   CLI::App* render = app.add_subcommand("render", "render a glTF/OBJ scene (or the built-in demo) to PNG or EXR");
   render->add_option("scene", ra.scene, "scene file (.gltf, .glb, .obj); omitted: the built-in demo");
+  render->add_option("--demo", ra.demo, "built-in scene without a file: default, or surfaces (one height map as normal map, bump and displacement)");
+  render->add_option("--bump-scale", ra.bump_scale, "override every material's bump scale (world units per unit of height)");
+  render->add_option("--displacement-scale", ra.displacement_scale, "override every material's displacement scale (world units per unit of height)");
+  render->add_option("--displacement-rate", ra.displacement_rate, "target micro-edge length on screen, pixels")->capture_default_str();
+  render->add_option("--displacement-budget", ra.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened")->capture_default_str();
   render->add_option("-o,--output", ra.output, "output image, .png (sRGB) or .exr (linear float)")->capture_default_str();
   render->add_option("--width", ra.width, "image width in pixels")->capture_default_str();
   render->add_option("--height", ra.height, "image height in pixels")->capture_default_str();
