@@ -40,6 +40,7 @@
 #include "relief/render/surface_hit.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
+#include "displacement_bench.h"
 #include "mikktspace_bench.h"
 
 #include <CLI/CLI.hpp>
@@ -97,9 +98,9 @@ Options parse_options(int argc, char** argv) {
   app.add_option("--reps", reps, "repetitions per timed part")->envname("RELIEF_BENCH_REPS")->capture_default_str();
   app.add_option("--ray-spp", ray_spp, "camera rays per pixel for the Embree passes")->envname("RELIEF_BENCH_RAY_SPP")->capture_default_str();
   app.add_option("--seed", seed)->envname("RELIEF_BENCH_SEED")->capture_default_str();
-  app.add_option("--part", o.part, "render, mikktspace or all")
-      ->check(CLI::IsMember({"render", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
-  app.allow_extras();  // --mikk-size/--mikk-reps/--mikk-threads belong to the MikkTSpace part
+  app.add_option("--part", o.part, "render, mikktspace, displacement or all (= render + mikktspace)")
+      ->check(CLI::IsMember({"render", "mikktspace", "displacement", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-*/--disp-* options belong to the MikkTSpace and displacement parts
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -173,6 +174,7 @@ int run_render_bench(const Options& opt);
 int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
   int rc = 0;
+  if (opt.part == "displacement") return run_displacement_bench(argc, argv);
   if (opt.part != "mikktspace") rc = run_render_bench(opt);
   if (opt.part != "render") {
     std::printf("\n");

@@ -359,11 +359,13 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
   uint64_t tris = 0, verts = 0;
   float rate = std::max(s.rate, 1e-3f);
   uint64_t bytes = predict(rate, tris, verts);
-  if (bytes > s.budget_bytes) {
+  // 32-bit vertex indices: a mesh of 2^32 or more micro-vertices counts as over any budget.
+  auto over = [&] { return bytes > s.budget_bytes || verts >= (uint64_t(1) << 32); };
+  if (over()) {
     const uint64_t wanted = bytes;
     uint64_t base_triangles = 0;
     for (size_t i : todo) base_triangles += scene.meshes[i].triangle_count();
-    for (int iter = 0; iter < 40 && bytes > s.budget_bytes && tris > base_triangles; ++iter) {
+    for (int iter = 0; iter < 40 && over() && tris > base_triangles; ++iter) {
       // Triangles go with 1/rate²: step by the square root of the excess, at least 10%.
       rate *= std::max(1.1f, float(std::sqrt(double(bytes) / double(s.budget_bytes))));
       bytes = predict(rate, tris, verts);

@@ -1,0 +1,184 @@
+// Displacement benchmark: a displaced plane and a displaced sphere tessellated at --displacement-rate
+// 4, 2, 1 and 0.5 px for a square image; for each: micro-triangles, tessellation time, Embree BVH
+// build time, bytes (relief's mesh arrays and Embree's own allocations, counted exactly by an Embree
+// memory monitor on a device built like relief::Accel's), bytes per micro-triangle against a plain
+// triangle mesh (a regular grid) of the same triangle count, the process's peak RSS (VmHWM: it only
+// grows, so the cases run from the smallest to the largest), and render samples/s (default sky,
+// depth 3) at the image size. samples/s is (S2 - S1) / (t2 - t1) from renders of spp and 2·spp, so
+// that the per-render fixed costs (relief::Accel's BVH build, the sky's distribution) drop out.
+#include "displacement_bench.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/global_control.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "relief/displacement/displacement.h"
+#include "relief/render/renderer.h"
+#include "relief/scene/mesh_shapes.h"
+#include "relief/scene/surfaces_demo.h"
+
+namespace {
+
+using namespace relief;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+long option(int argc, char** argv, const char* name, const char* env, long fallback) {
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], name) == 0) return std::atol(argv[i + 1]);
+  if (const char* e = std::getenv(env)) return std::atol(e);
+  return fallback;
+}
+
+// Peak resident set size of the process (VmHWM), in MiB.
+double peak_rss_mib() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  return 0;
+}
+
+// Bytes Embree holds for a triangle mesh built as relief::Accel builds it, and the build time.
+std::atomic<int64_t> g_embree_bytes{0};
+bool count_bytes(void*, ssize_t bytes, bool) {
+  g_embree_bytes += bytes;
+  return true;
+}
+struct EmbreeCost {
+  int64_t bytes = 0;
+  double seconds = 0;
+};
+EmbreeCost embree_cost(const Mesh& m) {
+  RTCDevice device = rtcNewDevice(nullptr);
+  rtcSetDeviceMemoryMonitorFunction(device, count_bytes, nullptr);
+  g_embree_bytes = 0;
+  const auto t0 = Clock::now();
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), m.positions.size() + 1));
+  std::memcpy(v, m.positions.data(), m.positions.size() * sizeof(Vec3f));
+  auto* idx = static_cast<uint32_t*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangle_count()));
+  std::memcpy(idx, m.indices.data(), m.indices.size() * sizeof(uint32_t));
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+  EmbreeCost c;
+  c.seconds = seconds_since(t0);
+  c.bytes = g_embree_bytes.load();
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+  return c;
+}
+
+// A plain triangle mesh with about `triangles` triangles: a regular grid with normals, tangents, UVs.
+Mesh plain_grid(uint64_t triangles) {
+  const int n = std::max(1, int(std::lround(std::sqrt(double(triangles) / 2))));
+  return make_parametric_mesh([](float u, float v) { return Vec3f(u, 0.f, v); }, n, n);
+}
+
+// The surfaces demo's dome height map on a plane or a sphere, seen by a 40° camera.
+Scene bench_scene(bool sphere) {
+  Scene s;
+  Texture h;
+  h.name = "domes";
+  h.image = Image(512, 512, 1);
+  for (int y = 0; y < 512; ++y)
+    for (int x = 0; x < 512; ++x) h.image.at(x, y, 0) = height_domes((x + 0.5f) / 512, (y + 0.5f) / 512, 8);
+  s.textures.push_back(std::move(h));
+  Material m;
+  m.base_color = {0.7f, 0.5f, 0.3f};
+  m.metallic = 0;
+  m.roughness = 0.5f;
+  m.height_texture.texture = 0;
+  m.height_midlevel = 0;
+  m.height_mode = HeightMode::Displacement;
+  s.materials.push_back(m);
+  Camera cam;
+  cam.yfov = 40.f * kPi / 180.f;
+  if (sphere) {
+    s.source = "displaced sphere";
+    s.materials[0].displacement_scale = 0.1f;
+    s.materials[0].height_texture.transform.scale = {1.f, 0.5f};
+    s.meshes.push_back(make_uv_sphere({0, 0, 0}, 1.f, 64, 32));
+    cam.camera_to_world = Mat4::look_at({0, 0.5f, 3.2f}, {0, 0, 0}, {0, 1, 0});
+  } else {
+    s.source = "displaced plane";
+    s.materials[0].displacement_scale = 0.15f;
+    s.meshes.push_back(make_parametric_mesh([](float u, float v) { return Vec3f(4 * u - 2, 0.f, 4 * v - 2); }, 8, 8));
+    cam.camera_to_world = Mat4::look_at({0, 2.2f, 3.2f}, {0, 0, -0.3f}, {0, 1, 0});
+  }
+  s.cameras.push_back(cam);
+  s.environment.kind = Environment::Kind::DefaultSky;
+  s.environment.source = "default sky";
+  return s;
+}
+
+}  // namespace
+
+int run_displacement_bench(int argc, char** argv) {
+  const int size = int(std::max(16L, option(argc, argv, "--disp-size", "RELIEF_DISP_SIZE", 512)));
+  const int spp = int(std::max(1L, option(argc, argv, "--disp-spp", "RELIEF_DISP_SPP", 4)));
+  const int threads = int(std::max(0L, option(argc, argv, "--disp-threads", "RELIEF_DISP_THREADS", 0)));
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+
+  std::printf("relief_bench displacement: %dx%d image, %d spp (depth 3) per render, %s thread(s); budget off\n", size,
+              size, spp, threads > 0 ? std::to_string(threads).c_str() : "all");
+  std::printf("bytes: relief's micro-mesh arrays + Embree's allocations (memory monitor, build quality high)\n");
+  std::printf("%-16s %5s %10s %8s %8s %8s %8s %8s %8s %9s %8s\n", "scene", "rate", "micro-tris", "tess s", "bvh s",
+              "MiB", "B/tri", "Embr B/t", "grid B/t", "peak MiB", "M smp/s");
+  for (bool sphere : {false, true}) {
+    for (float rate : {4.f, 2.f, 1.f, 0.5f}) {
+      Scene scene = bench_scene(sphere);
+      const Camera cam = scene.cameras[0];
+      DisplacementSettings ds;
+      ds.rate = rate;
+      ds.width = ds.height = size;
+      ds.budget_bytes = ~uint64_t(0);
+      const auto t0 = Clock::now();
+      const DisplacementStats stats = displace_scene(scene, cam, ds);
+      const double tess = seconds_since(t0);
+      const Mesh& micro = scene.meshes[0];
+      const EmbreeCost ec = embree_cost(micro);
+      const double bytes = double(mesh_bytes(micro)) + double(ec.bytes);
+      // A plain mesh of the same triangle count (same attributes: normals, tangents, uv0).
+      const Mesh grid = plain_grid(stats.micro_triangles);
+      const EmbreeCost gc = embree_cost(grid);
+      const double grid_per_tri = (double(mesh_bytes(grid)) + double(gc.bytes)) / double(grid.triangle_count());
+
+      RenderSettings rs;
+      rs.width = rs.height = size;
+      rs.spp = spp;
+      rs.progress = false;
+      rs.path.max_depth = 3;
+      RenderStats r1, r2;
+      render(scene, cam, rs, &r1);
+      rs.spp = 2 * spp;
+      render(scene, cam, rs, &r2);
+      const double rate_samples = double(r2.samples - r1.samples) / std::max(1e-9, r2.seconds - r1.seconds);
+      std::printf("%-16s %5.2g %10llu %8.3f %8.3f %8.1f %8.1f %8.1f %8.1f %9.0f %8.3f\n", scene.source.c_str(), rate,
+                  (unsigned long long)stats.micro_triangles, tess, ec.seconds, bytes / 1048576.0,
+                  bytes / double(stats.micro_triangles), double(ec.bytes) / double(stats.micro_triangles), grid_per_tri,
+                  peak_rss_mib(), rate_samples * 1e-6);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("(relief's budget estimate uses %llu B/tri for Embree; the 'B/tri' column is the measured total)\n",
+              (unsigned long long)kEmbreeBytesPerTriangle);
+  return 0;
+}
