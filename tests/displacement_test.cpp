@@ -357,3 +357,46 @@ TEST(Displacement, EdgesOutsideTheFrustumAreCoarser) {
   EXPECT_NEAR(metric.pixels({5.5f, 0, 0}, {4.5f, 0, 0}), inside / kOutsideFrustumFactor, 1e-3f);
   EXPECT_EQ(metric.pixels({0.5f, 0, 0}, {-0.5f, 0, 0}), inside);  // symmetric
 }
+
+TEST(Displacement, MicroEdgesAreAboutTheRateLongOnScreen) {
+  // A 2×2 plane 4 units in front of a 40° camera, 8×8 quads, 256² image, rate 2 px. By the edge
+  // rule's own measure a grid micro-edge is at most the rate; next to an edge whose points were
+  // snapped, an endpoint moved by at most half that edge's segment (<= rate/2), so by the triangle
+  // inequality no micro-edge exceeds 1.5 × rate (1% slack for the measure's distance varying along
+  // the plane). On the image (projected through the camera) the micro-edges' median length lies
+  // between half the rate and the rate.
+  Scene scene;
+  scene.meshes.push_back(make_parametric_mesh([](float u, float v) { return Vec3f(2 * u - 1, 1 - 2 * v, 0.f); }, 8, 8));
+  scene.materials.push_back(displacing(add_height(scene, 4, 4, [](float, float) { return 0.5f; }), 0.1f, 0.5f));
+  Camera cam;
+  cam.yfov = deg(40);
+  cam.camera_to_world = Mat4::look_at({0, 0, 4}, {0, 0, 0}, {0, 1, 0});
+  constexpr int kSize = 256;
+  constexpr float kRate = 2;
+  DisplacementSettings ds;
+  ds.width = ds.height = kSize;
+  ds.rate = kRate;
+  displace_scene(scene, cam, ds);
+  const EdgeMetric metric(cam, kSize, kSize, 0);
+  const Mat4 to_cam = cam.camera_to_world.inverse();
+  const float focal = 0.5f * kSize / std::tan(0.5f * cam.yfov);
+  auto project = [&](Vec3f p) {
+    const Vec3f c = to_cam.point(p);
+    return Vec2f(focal * c.x / -c.z, focal * c.y / -c.z);
+  };
+  const Mesh& m = scene.meshes[0];
+  std::vector<float> lengths;
+  float worst = 0;
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const Vec3f a = m.vertex(uint32_t(t), e), b = m.vertex(uint32_t(t), (e + 1) % 3);
+      worst = std::max(worst, metric.pixels(a, b));
+      const Vec2f d = project(b) - project(a);
+      lengths.push_back(std::sqrt(d.x * d.x + d.y * d.y));
+    }
+  EXPECT_LE(worst, 1.5f * kRate * 1.01f);
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  const float median = lengths[lengths.size() / 2];
+  EXPECT_GT(median, 0.5f * kRate);
+  EXPECT_LE(median, kRate);
+}

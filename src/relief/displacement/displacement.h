@@ -22,6 +22,9 @@
 //    triangles that collapse are dropped. Because N >= n_e, consecutive grid points along the edge
 //    snap to the same or the next point, so the boundary of the tessellation along e is exactly
 //    the polyline of e's n_e + 1 points, whatever N the neighbour has: no T-junctions, no cracks.
+//    A snapped point moves by at most half its edge's segment, so the micro-edges next to it are at
+//    most 1.5 × rate long (grid edges: at most the rate); the interior is uniform at the triangle's
+//    finest edge level (input triangles that span a large depth range get one density: split them).
 //    (The snapping of a finer grid to a coarser edge is the stitching idea of Moreton, "Watertight
 //    tessellation using forward differencing", HWWS 2001, in its simplest form.)
 //  - An edge point's attributes are interpolated between the edge's endpoints in the canonical
