@@ -4,12 +4,14 @@
 // memory monitor on a device built like relief::Accel's), bytes per micro-triangle against a plain
 // triangle mesh (a regular grid) of the same triangle count, the process's peak RSS (VmHWM: it only
 // grows, so the cases run from the smallest to the largest), and render samples/s (default sky,
-// depth 3) at the image size. samples/s is (S2 - S1) / (t2 - t1) from renders of spp and 2·spp, so
-// that the per-render fixed costs (relief::Accel's BVH build, the sky's distribution) drop out.
+// depth 3) at the image size: camera paths through relief's own PathTracer over a relief::Accel built
+// beforehand (its build time is the "accel s" column), so that the BVH build is not in samples/s.
 #include "displacement_bench.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <chrono>
@@ -22,7 +24,11 @@
 #include <string>
 
 #include "relief/displacement/displacement.h"
-#include "relief/render/renderer.h"
+#include "relief/math/rng.h"
+#include "relief/render/accel.h"
+#include "relief/render/camera_rays.h"
+#include "relief/render/light_set.h"
+#include "relief/render/path_tracer.h"
 #include "relief/scene/mesh_shapes.h"
 #include "relief/scene/surfaces_demo.h"
 
@@ -128,6 +134,29 @@ Scene bench_scene(bool sphere) {
   return s;
 }
 
+// Samples per second of spp camera paths per pixel (max depth 3) over a prebuilt Accel.
+double samples_per_second(const Scene& scene, const Accel& accel, const Camera& cam, int size, int spp) {
+  LightSet lights(scene);
+  PathTracerSettings ps;
+  ps.max_depth = 3;
+  PathTracer tracer(scene, accel, lights, ps);
+  CameraRays rays(cam, size, size);
+  std::atomic<double> sink{0};
+  const auto t0 = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<int>(0, size, 4), [&](const tbb::blocked_range<int>& r) {
+    uint64_t count = 0;
+    float sum = 0;
+    for (int y = r.begin(); y != r.end(); ++y)
+      for (int x = 0; x < size; ++x)
+        for (int i = 0; i < spp; ++i) {
+          Rng rng(0, uint64_t(y) * size + x, uint64_t(i));
+          sum += tracer.radiance(rays.generate(x + rng.uniform(), y + rng.uniform()), rng, nullptr, &count).x;
+        }
+    sink = sink + sum;
+  });
+  return double(size) * size * spp / seconds_since(t0);
+}
+
 }  // namespace
 
 int run_displacement_bench(int argc, char** argv) {
@@ -140,9 +169,19 @@ int run_displacement_bench(int argc, char** argv) {
   std::printf("relief_bench displacement: %dx%d image, %d spp (depth 3) per render, %s thread(s); budget off\n", size,
               size, spp, threads > 0 ? std::to_string(threads).c_str() : "all");
   std::printf("bytes: relief's micro-mesh arrays + Embree's allocations (memory monitor, build quality high)\n");
-  std::printf("%-16s %5s %10s %8s %8s %8s %8s %8s %8s %9s %8s\n", "scene", "rate", "micro-tris", "tess s", "bvh s",
+  std::printf("%-16s %5s %10s %8s %8s %8s %8s %8s %8s %9s %8s\n", "scene", "rate", "micro-tris", "tess s", "accel s",
               "MiB", "B/tri", "Embr B/t", "grid B/t", "peak MiB", "M smp/s");
   for (bool sphere : {false, true}) {
+    {
+      // The reference: the same height as a bump on the undisplaced mesh.
+      Scene scene = bench_scene(sphere);
+      scene.materials[0].height_mode = HeightMode::Bump;
+      scene.materials[0].bump_scale = scene.materials[0].displacement_scale;
+      const Accel accel(scene);
+      std::printf("%-16s %5s %10zu %8s %8s %8s %8s %8s %8s %9.0f %8.3f\n", scene.source.c_str(), "bump",
+                  scene.meshes[0].triangle_count(), "-", "-", "-", "-", "-", "-", peak_rss_mib(),
+                  samples_per_second(scene, accel, scene.cameras[0], size, spp) * 1e-6);
+    }
     for (float rate : {4.f, 2.f, 1.f, 0.5f}) {
       Scene scene = bench_scene(sphere);
       const Camera cam = scene.cameras[0];
@@ -161,18 +200,12 @@ int run_displacement_bench(int argc, char** argv) {
       const EmbreeCost gc = embree_cost(grid);
       const double grid_per_tri = (double(mesh_bytes(grid)) + double(gc.bytes)) / double(grid.triangle_count());
 
-      RenderSettings rs;
-      rs.width = rs.height = size;
-      rs.spp = spp;
-      rs.progress = false;
-      rs.path.max_depth = 3;
-      RenderStats r1, r2;
-      render(scene, cam, rs, &r1);
-      rs.spp = 2 * spp;
-      render(scene, cam, rs, &r2);
-      const double rate_samples = double(r2.samples - r1.samples) / std::max(1e-9, r2.seconds - r1.seconds);
+      const auto t_accel = Clock::now();
+      const Accel accel(scene);
+      const double accel_seconds = seconds_since(t_accel);
+      const double rate_samples = samples_per_second(scene, accel, cam, size, spp);
       std::printf("%-16s %5.2g %10llu %8.3f %8.3f %8.1f %8.1f %8.1f %8.1f %9.0f %8.3f\n", scene.source.c_str(), rate,
-                  (unsigned long long)stats.micro_triangles, tess, ec.seconds, bytes / 1048576.0,
+                  (unsigned long long)stats.micro_triangles, tess, accel_seconds, bytes / 1048576.0,
                   bytes / double(stats.micro_triangles), double(ec.bytes) / double(stats.micro_triangles), grid_per_tri,
                   peak_rss_mib(), rate_samples * 1e-6);
       std::fflush(stdout);
