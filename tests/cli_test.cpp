@@ -140,6 +140,20 @@ TEST(Cli, SurfacesDemoRendersAndLogsDisplacement) {
   EXPECT_EQ(r.output.find("displacement"), std::string::npos) << r.output;
 }
 
+TEST(Cli, HeightScaleOverrides) {
+  TempDir dir;
+  // --displacement-scale 0 turns the displacement off (nothing tessellated, nothing logged).
+  auto r = run_cli("render --demo surfaces --width 32 --height 24 --spp 1 --displacement-scale 0 -o " + dir.file("a.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("displacement:"), std::string::npos) << r.output;
+  // --bump-scale changes the bumped sphere's shading: a different image than the default's.
+  r = run_cli("render --demo surfaces " + std::string(kSmall) + " --displacement-scale 0 -o " + dir.file("b.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cli("render --demo surfaces " + std::string(kSmall) + " --displacement-scale 0 --bump-scale 0 -o " + dir.file("c.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_file(dir.file("b.png")), read_file(dir.file("c.png")));
+}
+
 TEST(Cli, DisplacementBudgetCoarsensWithAWarning) {
   TempDir dir;
   auto r = run_cli("render --demo surfaces -q --width 320 --height 240 --spp 1 --displacement-budget 8M -o " + dir.file("s.png"));
