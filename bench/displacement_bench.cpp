@@ -4,14 +4,13 @@
 // memory monitor on a device built like relief::Accel's), bytes per micro-triangle against a plain
 // triangle mesh (a regular grid) of the same triangle count, the process's peak RSS (VmHWM: it only
 // grows, so the cases run from the smallest to the largest), and render samples/s (default sky,
-// depth 3) at the image size: camera paths through relief's own PathTracer over a relief::Accel built
-// beforehand (its build time is the "accel s" column), so that the BVH build is not in samples/s.
+// depth 3) at the image size through relief::render(), whose time includes building its Accel: the
+// build is timed on its own just before ("accel s") and subtracted, so that samples/s is the
+// tracing rate. (Only the public render() API is used, so the benchmark follows the renderer.)
 #include "displacement_bench.h"
 
 #include <embree3/rtcore.h>
-#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <chrono>
@@ -24,11 +23,8 @@
 #include <string>
 
 #include "relief/displacement/displacement.h"
-#include "relief/math/rng.h"
 #include "relief/render/accel.h"
-#include "relief/render/camera_rays.h"
-#include "relief/render/light_set.h"
-#include "relief/render/path_tracer.h"
+#include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
 #include "relief/scene/surfaces_demo.h"
 
@@ -134,34 +130,24 @@ Scene bench_scene(bool sphere) {
   return s;
 }
 
-// Samples per second of spp camera paths per pixel (max depth 3) over a prebuilt Accel.
-double samples_per_second(const Scene& scene, const Accel& accel, const Camera& cam, int size, int spp) {
-  LightSet lights(scene);
-  PathTracerSettings ps;
-  ps.max_depth = 3;
-  PathTracer tracer(scene, accel, lights, ps);
-  CameraRays rays(cam, size, size);
-  std::atomic<double> sink{0};
-  const auto t0 = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<int>(0, size, 4), [&](const tbb::blocked_range<int>& r) {
-    uint64_t count = 0;
-    float sum = 0;
-    for (int y = r.begin(); y != r.end(); ++y)
-      for (int x = 0; x < size; ++x)
-        for (int i = 0; i < spp; ++i) {
-          Rng rng(0, uint64_t(y) * size + x, uint64_t(i));
-          sum += tracer.radiance(rays.generate(x + rng.uniform(), y + rng.uniform()), rng, nullptr, &count).x;
-        }
-    sink = sink + sum;
-  });
-  return double(size) * size * spp / seconds_since(t0);
+// Samples per second of relief::render() at spp samples per pixel (max depth 3), its Accel build
+// (accel_seconds, measured by the caller just before) taken out.
+double samples_per_second(const Scene& scene, const Camera& cam, int size, int spp, double accel_seconds) {
+  RenderSettings rs;
+  rs.width = rs.height = size;
+  rs.spp = spp;
+  rs.progress = false;
+  rs.path.max_depth = 3;
+  RenderStats stats;
+  render(scene, cam, rs, &stats);
+  return double(stats.samples) / std::max(1e-3 * stats.seconds, stats.seconds - accel_seconds);
 }
 
 }  // namespace
 
 int run_displacement_bench(int argc, char** argv) {
   const int size = int(std::max(16L, option(argc, argv, "--disp-size", "RELIEF_DISP_SIZE", 512)));
-  const int spp = int(std::max(1L, option(argc, argv, "--disp-spp", "RELIEF_DISP_SPP", 4)));
+  const int spp = int(std::max(1L, option(argc, argv, "--disp-spp", "RELIEF_DISP_SPP", 16)));
   const int threads = int(std::max(0L, option(argc, argv, "--disp-threads", "RELIEF_DISP_THREADS", 0)));
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
@@ -177,10 +163,12 @@ int run_displacement_bench(int argc, char** argv) {
       Scene scene = bench_scene(sphere);
       scene.materials[0].height_mode = HeightMode::Bump;
       scene.materials[0].bump_scale = scene.materials[0].displacement_scale;
-      const Accel accel(scene);
-      std::printf("%-16s %5s %10zu %8s %8s %8s %8s %8s %8s %9.0f %8.3f\n", scene.source.c_str(), "bump",
-                  scene.meshes[0].triangle_count(), "-", "-", "-", "-", "-", "-", peak_rss_mib(),
-                  samples_per_second(scene, accel, scene.cameras[0], size, spp) * 1e-6);
+      const auto t_accel = Clock::now();
+      { const Accel accel(scene); }
+      const double accel_seconds = seconds_since(t_accel);
+      std::printf("%-16s %5s %10zu %8s %8.3f %8s %8s %8s %8s %9.0f %8.3f\n", scene.source.c_str(), "bump",
+                  scene.meshes[0].triangle_count(), "-", accel_seconds, "-", "-", "-", "-", peak_rss_mib(),
+                  samples_per_second(scene, scene.cameras[0], size, spp, accel_seconds) * 1e-6);
     }
     for (float rate : {4.f, 2.f, 1.f, 0.5f}) {
       Scene scene = bench_scene(sphere);
@@ -201,9 +189,9 @@ int run_displacement_bench(int argc, char** argv) {
       const double grid_per_tri = (double(mesh_bytes(grid)) + double(gc.bytes)) / double(grid.triangle_count());
 
       const auto t_accel = Clock::now();
-      const Accel accel(scene);
+      { const Accel accel(scene); }
       const double accel_seconds = seconds_since(t_accel);
-      const double rate_samples = samples_per_second(scene, accel, cam, size, spp);
+      const double rate_samples = samples_per_second(scene, cam, size, spp, accel_seconds);
       std::printf("%-16s %5.2g %10llu %8.3f %8.3f %8.1f %8.1f %8.1f %8.1f %9.0f %8.3f\n", scene.source.c_str(), rate,
                   (unsigned long long)stats.micro_triangles, tess, accel_seconds, bytes / 1048576.0,
                   bytes / double(stats.micro_triangles), double(ec.bytes) / double(stats.micro_triangles), grid_per_tri,
