@@ -149,16 +149,18 @@ namespace {
 
 // Two triangles sharing the edge (0,-2)-(0,2): a small one to the left (apex (-2, 0)) and a long one
 // to the right (apex (10, 0)), so their interiors are tessellated at different levels; a noisy height.
-Scene two_triangles(bool separate_meshes) {
+// split: the right triangle uses its own copies of the shared edge's vertices (same position,
+// normal and UV: the edge is shared by position only, as at a seam of the input).
+Scene two_triangles(bool separate_meshes, bool split = false) {
   Scene scene;
   Mesh m;
-  const Vec3f p[4] = {{0, -2, 0}, {0, 2, 0}, {-2, 0, 0}, {10, 0, 0}};
+  const Vec3f p[6] = {{0, -2, 0}, {0, 2, 0}, {-2, 0, 0}, {10, 0, 0}, {0, -2, 0}, {0, 2, 0}};
   for (Vec3f q : p) {
     m.positions.push_back(q);
     m.normals.push_back({0, 0, 1});
     m.uv0.push_back({(q.x + 2) / 12, (2 - q.y) / 4});
   }
-  const uint32_t left[3] = {0, 1, 2}, right[3] = {1, 0, 3};
+  const uint32_t left[3] = {0, 1, 2}, right[3] = {split ? 5u : 1u, split ? 4u : 0u, 3};
   std::mt19937 rng(11);  // fixed seed
   std::uniform_real_distribution<float> d(0, 1);
   Texture noise;
@@ -217,6 +219,11 @@ TEST(Displacement, DifferentlyTessellatedNeighboursLeaveNoCracks) {
   EXPECT_LT(short_edge, shared);
   displace_scene(scene, cam, ds);
   EXPECT_EQ(crossing_misses(scene, 20000), 0);
+  // The same with the edge shared by position only (split vertices): the two sides compute the
+  // edge's points in the same canonical order, so they still meet exactly.
+  Scene seam = two_triangles(false, true);
+  displace_scene(seam, cam, ds);
+  EXPECT_EQ(crossing_misses(seam, 20000), 0);
 
   // Negative control: the same two triangles as two meshes at different rates give the shared edge
   // two different levels (T-junctions), and rays do pass through the cracks.
@@ -263,6 +270,14 @@ TEST(Displacement, CountsArePredictedExactly) {
   EXPECT_EQ(micro.triangle_count(), tris);
   EXPECT_EQ(micro.positions.size(), verts);
   EXPECT_GT(tris, 100u);
+  // Every micro-vertex but the two unused input vertices (4 and 5) is used by a micro-triangle,
+  // and the shared edge's points exist once (sharing across input triangles).
+  std::vector<int> uses(micro.positions.size());
+  for (uint32_t i : micro.indices) uses.at(i)++;
+  for (size_t v = 0; v < uses.size(); ++v) EXPECT_EQ(uses[v] == 0, v == 4 || v == 5) << "vertex " << v;
+  for (size_t a = 0; a < micro.positions.size(); ++a)
+    for (size_t b = a + 1; b < micro.positions.size(); ++b)
+      if (uses[a] && uses[b]) ASSERT_FALSE(micro.positions[a] == micro.positions[b]) << a << " " << b;
   // No degenerate micro-triangles, all wound like the input (facing +Z before displacement: check
   // the undisplaced version, scale 0).
   Material flat = scene.materials[0];

@@ -94,6 +94,38 @@ uint64_t count_triangles(const LocalIds& ids) {
   return n;
 }
 
+// Which micro-vertices input triangles share: an input vertex, and the inner points of an input
+// edge (same two vertex indices), exist once, written by their owner, the lowest-numbered triangle
+// that uses them (so the result does not depend on the thread count). Edges that only share
+// positions (a UV or normal seam) are separate edges, with bit-identical positions all the same.
+struct Topology {
+  std::vector<uint32_t> vertex_owner;  // per input vertex: owning triangle (UINT32_MAX: unused)
+  std::vector<uint32_t> edge_of;       // per triangle edge 3t + e: its unique edge
+  std::vector<uint32_t> edge_owner;    // per unique edge: the triangle edge 3t + e that owns it
+  explicit Topology(const Mesh& m) {
+    const size_t n = m.triangle_count();
+    vertex_owner.assign(m.positions.size(), UINT32_MAX);
+    for (size_t t = 0; t < n; ++t)
+      for (int c = 0; c < 3; ++c) {
+        uint32_t& o = vertex_owner[m.indices[3 * t + c]];
+        if (o == UINT32_MAX) o = uint32_t(t);
+      }
+    std::vector<std::pair<uint64_t, uint32_t>> keyed(3 * n);
+    for (size_t t = 0; t < n; ++t)
+      for (int e = 0; e < 3; ++e) {
+        const uint64_t a = m.indices[3 * t + e], b = m.indices[3 * t + (e + 1) % 3];
+        keyed[3 * t + e] = {std::min(a, b) << 32 | std::max(a, b), uint32_t(3 * t + e)};
+      }
+    std::sort(keyed.begin(), keyed.end());
+    edge_of.resize(3 * n);
+    for (size_t i = 0; i < keyed.size(); ++i) {
+      if (i == 0 || keyed[i].first != keyed[i - 1].first) edge_owner.push_back(keyed[i].second);
+      edge_of[keyed[i].second] = uint32_t(edge_owner.size() - 1);
+    }
+  }
+  bool owns_edge(size_t slot) const { return edge_owner[edge_of[slot]] == slot; }
+};
+
 // ---- Vertex attributes ------------------------------------------------------------------------
 
 struct BaseVertex {
@@ -184,18 +216,32 @@ uint64_t mesh_bytes(const Mesh& m) {
          (m.uv0.size() + m.uv1.size()) * sizeof(Vec2f) + m.indices.size() * sizeof(uint32_t) + m.face_sizes.size();
 }
 
+namespace {
+
+// Micro-vertices a triangle adds: the inner points of the edges it owns, and its interior.
+uint64_t owned_vertices(const Topology& topo, size_t t, const Levels& L) {
+  uint64_t v = uint64_t(L.N - 1) * uint64_t(std::max(L.N - 2, 0)) / 2;
+  for (int e = 0; e < 3; ++e)
+    if (topo.owns_edge(3 * t + e)) v += uint64_t(L.n[e] - 1);
+  return v;
+}
+
+}  // namespace
+
 void count_displaced(const Mesh& m, const EdgeMetric& metric, float rate, int max_level, uint64_t& triangles,
                      uint64_t& vertices) {
   const size_t n = m.triangle_count();
+  const Topology topo(m);
   std::vector<uint64_t> tris(n), verts(n);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
-      LocalIds ids(triangle_levels(m, uint32_t(t), metric, rate, max_level));
-      tris[t] = count_triangles(ids);
-      verts[t] = uint64_t(ids.count);
+      const Levels L = triangle_levels(m, uint32_t(t), metric, rate, max_level);
+      tris[t] = count_triangles(LocalIds(L));
+      verts[t] = owned_vertices(topo, t, L);
     }
   });
-  triangles = vertices = 0;
+  triangles = 0;
+  vertices = m.positions.size();
   for (size_t t = 0; t < n; ++t) triangles += tris[t], vertices += verts[t];
 }
 
@@ -208,18 +254,31 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
   const bool normal_of_displaced = mat.height_mode == HeightMode::Displacement;
   const float scale = mat.displacement_scale, mid = mat.height_midlevel;
 
-  // Pass 1: levels and exact counts per triangle; prefix sums give every triangle its own range.
+  // Pass 1: levels and exact counts per triangle. Micro-vertices are laid out as: the input
+  // vertices (slots 0..V-1), then per triangle the inner points of the edges it owns (in the
+  // edges' canonical order) and its interior; prefix sums give every triangle its own range.
+  const Topology topo(m);
   std::vector<Levels> levels(n);
   std::vector<uint64_t> vert_at(n + 1, 0), tri_at(n + 1, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
       levels[t] = triangle_levels(m, uint32_t(t), metric, rate, max_level);
-      LocalIds ids(levels[t]);
-      vert_at[t + 1] = uint64_t(ids.count);
-      tri_at[t + 1] = count_triangles(ids);
+      vert_at[t + 1] = owned_vertices(topo, t, levels[t]);
+      tri_at[t + 1] = count_triangles(LocalIds(levels[t]));
     }
   });
+  vert_at[0] = m.positions.size();
   for (size_t t = 0; t < n; ++t) vert_at[t + 1] += vert_at[t], tri_at[t + 1] += tri_at[t];
+  // Where each unique edge's inner points start (in its owner's range).
+  std::vector<uint64_t> edge_at(topo.edge_owner.size());
+  for (size_t t = 0; t < n; ++t) {
+    uint64_t at = vert_at[t];
+    for (int e = 0; e < 3; ++e)
+      if (topo.owns_edge(3 * t + e)) {
+        edge_at[topo.edge_of[3 * t + e]] = at;
+        at += uint64_t(levels[t].n[e] - 1);
+      }
+  }
 
   Mesh out;
   out.name = m.name + " (displaced)";
@@ -232,10 +291,19 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
   if (has_uv0) out.uv0.resize(nv);
   if (has_uv1) out.uv1.resize(nv);
   out.indices.resize(3 * tri_at[n]);
+  // Input vertices no triangle uses keep their undisplaced data (nothing refers to them).
+  for (size_t v = 0; v < m.positions.size(); ++v)
+    if (topo.vertex_owner[v] == UINT32_MAX) {
+      out.positions[v] = m.positions[v];
+      out.normals[v] = m.normals.empty() ? Vec3f(0, 0, 1) : m.normals[v];
+      if (has_uv0) out.uv0[v] = m.uv0[v];
+      if (has_uv1) out.uv1[v] = m.uv1[v];
+    }
 
   // Pass 2: the micro-vertices and micro-triangles of each input triangle.
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& r) {
     std::vector<BaseVertex> local;
+    std::vector<uint64_t> slots;
     for (size_t t = r.begin(); t != r.end(); ++t) {
       const uint32_t* idx = &m.indices[3 * t];
       const Vec3f ng = m.geometric_normal(uint32_t(t));
@@ -280,15 +348,40 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
         for (int i = 1; i + j < L.N; ++i)
           local[ids.id(i, j)] = bary3(corner, float(L.N - i - j) * invN, float(i) * invN, float(j) * invN);
 
-      // Displace and write.
-      const uint64_t v0 = vert_at[t];
+      // Global slots of the local vertices: corners at their input vertex, edge points at their
+      // unique edge (canonical order), the interior after this triangle's owned edge points.
+      std::vector<uint64_t>& slot = slots;
+      slot.resize(size_t(ids.count));
+      bool owned[3] = {};
+      for (int c = 0; c < 3; ++c) slot[c] = idx[c];
+      uint64_t interior_at = vert_at[t];
+      for (int e = 0; e < 3; ++e) {
+        const int a = e, b = (e + 1) % 3;
+        const bool forward = canonical_first(corner[a].p, idx[a], corner[b].p, idx[b]);
+        const uint64_t at = edge_at[topo.edge_of[3 * t + e]];
+        owned[e] = topo.owns_edge(3 * t + e);
+        if (owned[e]) interior_at += uint64_t(L.n[e] - 1);
+        for (int k = 1; k < L.n[e]; ++k) slot[ids.edge_point(e, k)] = at + uint64_t(forward ? k : L.n[e] - k) - 1;
+      }
+      for (int k = ids.interior_base; k < ids.count; ++k) slot[k] = interior_at + uint64_t(k - ids.interior_base);
+      auto writes = [&](int k) {
+        if (k < 3) return topo.vertex_owner[idx[k]] == uint32_t(t);
+        if (k < ids.interior_base) {
+          const int e = k < ids.edge_base[1] ? 0 : k < ids.edge_base[2] ? 1 : 2;
+          return owned[e];
+        }
+        return true;
+      };
+
+      // Displace and write the vertices this triangle owns.
       for (int k = 0; k < ids.count; ++k) {
+        if (!writes(k)) continue;
         const BaseVertex& bv = local[k];
         Vec3f nrm = normalize(bv.n);
         if (is_black(nrm) || !std::isfinite(nrm.x)) nrm = ng;
         const Vec2f uv = set ? bv.uv1 : bv.uv0;
         const float h = sample_height(tex, ref, uv);
-        const size_t o = size_t(v0 + k);
+        const size_t o = size_t(slot[k]);
         out.positions[o] = bv.p + nrm * ((h - mid) * scale);
         Vec3f shading = nrm;
         if (normal_of_displaced) {
@@ -302,9 +395,9 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
       }
       uint32_t* tri_out = &out.indices[3 * tri_at[t]];
       ids.for_each_triangle([&](int a, int b, int c) {
-        *tri_out++ = uint32_t(v0 + a);
-        *tri_out++ = uint32_t(v0 + b);
-        *tri_out++ = uint32_t(v0 + c);
+        *tri_out++ = uint32_t(slot[a]);
+        *tri_out++ = uint32_t(slot[b]);
+        *tri_out++ = uint32_t(slot[c]);
       });
     }
   });

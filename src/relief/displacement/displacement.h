@@ -31,6 +31,11 @@
 //    order, so both sides compute bit-identical positions, normals, UVs and heights, hence
 //    identical displaced positions (where the two triangles share position, normal and UV: a UV or
 //    normal seam of the input is a seam of the displaced surface too).
+//  - Micro-vertices are shared: an input vertex and the inner points of an input edge (the same two
+//    vertex indices) exist once, written by the lowest-numbered triangle that uses them, so the
+//    output is as compact as a plain mesh's (and still independent of the thread count). Per-triangle
+//    data at shared vertices (a UV-derivative tangent when the input has none, the lengths for the
+//    displaced normal) are the owner's.
 //
 // Shading normals: mode Displacement gives each micro-vertex the normal of the displaced surface,
 // N' = normalize(N - (s·hu/Lu)·T - (s·hv/Lv)·B) from the height gradient at the texture's resolution
