@@ -51,6 +51,7 @@
 #include "relief/scene/mesh_shapes.h"
 #include "bench_common.h"
 #include "efficiency_bench.h"
+#include "displacement_bench.h"
 #include "mikktspace_bench.h"
 
 #include <CLI/CLI.hpp>
@@ -127,9 +128,9 @@ Options parse_options(int argc, char** argv) {
       ->check(CLI::IsMember({"independent", "sobol"}))->envname("RELIEF_BENCH_SAMPLER")->capture_default_str();
   app.add_option("--embree-seconds", o.embree_seconds, "seconds of Embree passes per set and repetition")
       ->envname("RELIEF_BENCH_EMBREE_SECONDS")->capture_default_str();
-  app.add_option("--part", o.part, "render, efficiency, mikktspace or all (render + mikktspace)")
-      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
-  app.allow_extras();  // --mikk-*, --eff-* belong to the MikkTSpace and efficiency parts
+  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement or all (render + mikktspace)")
+      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-*, --eff-*, --disp-* belong to the MikkTSpace, efficiency and displacement parts
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -204,6 +205,7 @@ int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
   if (opt.part == "efficiency") return relief_bench::run_efficiency_bench(argc, argv);
   int rc = 0;
+  if (opt.part == "displacement") return run_displacement_bench(argc, argv);
   if (opt.part != "mikktspace") rc = run_render_bench(opt);
   if (opt.part != "render") {
     std::printf("\n");
