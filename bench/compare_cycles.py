@@ -14,17 +14,19 @@ about as long, and prints
 
 Each renderer's RMSE is against its OWN reference (their materials differ: Cycles' Principled v1
 diffuse is Burley's, relief's is Lambert's), so the table compares convergence, not looks.
-Times: Cycles' is the bpy render call (sync + BVH + sampling, not Blender's start-up or the glTF
-import); relief's is its render loop as `relief render` reports it (Accel build + sampling, not the
-glTF load). When relief's measured time misses Cycles' by more than 3%, its RMSE is moved to
-Cycles' time with RMSE ∝ time^-1/2 (the table says so).
+Times are CPU seconds (all threads; a shared machine's other load inflates them far less than wall
+time): Cycles' is the bpy render call (sync + BVH + sampling, not Blender's start-up or the glTF
+import), relief's is the whole `relief render` process (its glTF load and tangent generation
+included, so the comparison leans slightly against relief). When relief's measured time misses
+Cycles' by more than 3%, its RMSE is moved to Cycles' time with RMSE ∝ time^-1/2 (the table says
+so).
 
 Scenes:
   lambert   a Lambert sphere on a Lambert floor under one small quad light (emissive triangles), no
             environment
   nmsphere  a glossy sphere with a wave normal map (the bench's normal-mapped sphere) under a
             constant white environment
-  emitters  a floor and a sphere under a 16x16 grid of small emissive quads (512 triangles), no
+  emitters  a floor and two spheres under a 24x24 grid of small emissive quads (1152 triangles), no
             environment
 """
 import argparse
@@ -33,6 +35,7 @@ import json
 import math
 import os
 import re
+import resource
 import struct
 import subprocess
 import sys
@@ -250,7 +253,7 @@ def make_scene(name, folder, aspect):
         g.mesh("floor", plane((0, 0, 0), 4.0), g.material("lambert floor", (0.5, 0.5, 0.5), specular=0.0))
         g.mesh("glossy sphere", sphere((-0.9, 0.7, 0), 0.7), g.material("glossy", (0.2, 0.4, 0.8), 0.0, 0.3))
         g.mesh("diffuse sphere", sphere((0.9, 0.6, 0.3), 0.6), g.material("diffuse", (0.8, 0.7, 0.3), specular=0.0))
-        n = 16
+        n = 24
         quads = [plane((-3 + 6 * (i + 0.5) / n, 3.0, -3 + 6 * (j + 0.5) / n), 0.06, normal_down=True)
                  for j in range(n) for i in range(n)]
         g.mesh("lamp grid", merge(quads), g.material("lamps", (0, 0, 0), emissive=(30.0, 28.0, 25.0), specular=0.0))
@@ -264,12 +267,30 @@ def make_scene(name, folder, aspect):
 
 # --- running the renderers ----------------------------------------------------------------------
 
+def clean_env():
+    """The environment for Blender: without pyenv (or virtualenv) folders on PATH, whose python3
+    would make Blender's embedded Python look for its modules (numpy) in the wrong prefix."""
+    env = dict(os.environ)
+    env["PATH"] = os.pathsep.join(d for d in env.get("PATH", "").split(os.pathsep)
+                                  if ".pyenv" not in d and "/venv" not in d and d != os.environ.get("VIRTUAL_ENV"))
+    for k in ("PYTHONHOME", "PYTHONPATH", "PYENV_VERSION", "VIRTUAL_ENV"):
+        env.pop(k, None)
+    return env
+
+
+def children_cpu():
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def run(cmd):
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    """Runs cmd; returns its output and the CPU seconds (all threads) the child process used."""
+    c0 = children_cpu()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=clean_env())
     if p.returncode != 0:
         sys.stderr.write(p.stdout)
         raise SystemExit("compare_cycles: failed (%d): %s" % (p.returncode, " ".join(cmd)))
-    return p.stdout
+    return p.stdout, children_cpu() - c0
 
 
 def blender_cmd(a, *args):
@@ -277,20 +298,25 @@ def blender_cmd(a, *args):
 
 
 def cycles_render(a, scene, env, out, spp, seed=0):
-    text = run(blender_cmd(a, "render", scene, out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
-                           "--depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env))
-    return float(re.search(r"cycles_render_seconds ([0-9.eE+-]+)", text).group(1))
+    """(wall seconds, CPU seconds) of Cycles' render call."""
+    text, _ = run(blender_cmd(a, "render", scene, out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
+                              "--depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env))
+    return (float(re.search(r"cycles_render_seconds ([0-9.eE+-]+)", text).group(1)),
+            float(re.search(r"cycles_render_cpu_seconds ([0-9.eE+-]+)", text).group(1)))
 
 
 def relief_render(a, scene, env, out, spp, seed=0):
-    text = run([a.relief, "render", scene, "-o", out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
-                "--max-depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env])
+    """(wall seconds of the render loop as relief reports it, CPU seconds of the whole relief process,
+    glTF load and tangent generation included)."""
+    text, cpu = run([a.relief, "render", scene, "-o", out, "--width", str(a.size), "--height", str(a.size),
+                     "--spp", str(spp), "--max-depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed),
+                     "--env", env])
     m = re.search(r"relief: \d+x\d+, \d+ spp in [0-9.]+ s \(([0-9.]+) M samples/s", text)
-    return a.size * a.size * spp / (float(m.group(1)) * 1e6)
+    return a.size * a.size * spp / (float(m.group(1)) * 1e6), cpu
 
 
 def rmse(a, x, y):
-    text = run(blender_cmd(a, "rmse", x, y))
+    text, _ = run(blender_cmd(a, "rmse", x, y))
     return float(re.search(r"rmse ([0-9.eE+-]+)", text).group(1))
 
 
@@ -329,27 +355,30 @@ def main():
         cached(ref_r, a.refresh, lambda out: relief_render(a, scene, env, out, a.ref_spp, seed=7919))
         cached(ref_c, a.refresh, lambda out: cycles_render(a, scene, env, out, a.ref_spp, seed=7919))
         # Cycles at --spp, timed.
+        # Times are CPU seconds (all threads), which other load on a shared machine inflates far less
+        # than wall time; wall seconds are printed alongside.
         out_c = os.path.join(folder, "cycles_%s_%dspp.exr" % (tag, a.spp))
-        t_c = cycles_render(a, scene, env, out_c, a.spp)
+        w_c, t_c = cycles_render(a, scene, env, out_c, a.spp)
         e_c = rmse(a, out_c, ref_c)
-        # relief: calibrate its rate at a quarter of the budget, then match Cycles' time.
+        # relief: calibrate its rate at 16 spp, then match Cycles' CPU time.
         out_r = os.path.join(folder, "relief_%s_calibrate.exr" % tag)
-        t16 = relief_render(a, scene, env, out_r, 16)
+        _, t16 = relief_render(a, scene, env, out_r, 16)
         spp_r = max(1, int(round(16 * t_c / t16)))
         out_r = os.path.join(folder, "relief_%s_matched.exr" % tag)
-        t_r = relief_render(a, scene, env, out_r, spp_r)
+        w_r, t_r = relief_render(a, scene, env, out_r, spp_r)
         e_r_measured = rmse(a, out_r, ref_r)
         adjusted = abs(t_r / t_c - 1) > 0.03
         e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
         rate_r = a.size * a.size * spp_r / t_r
         rate_c = a.size * a.size * a.spp / t_c
-        print("  cycles %d spp %.2f s (%.3f M samples/s) RMSE %.5f; relief %d spp %.2f s (%.3f M samples/s) RMSE %.5f%s"
-              % (a.spp, t_c, rate_c * 1e-6, e_c, spp_r, t_r, rate_r * 1e-6, e_r_measured,
-                 " -> %.5f at Cycles' time" % e_r if adjusted else ""), flush=True)
+        print("  cycles %d spp %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f" % (a.spp, t_c, w_c, rate_c * 1e-6, e_c))
+        print("  relief %d spp %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f%s"
+              % (spp_r, t_r, w_r, rate_r * 1e-6, e_r_measured,
+                 " -> %.5f at Cycles' CPU time" % e_r if adjusted else ""), flush=True)
         rows.append((name, rate_r / rate_c, e_r, e_c, adjusted))
     print()
-    print("%dx%d, relief --max-depth %d (Cycles max_bounces %d), %d threads, references %d spp each"
-          % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp))
+    print("%dx%d, relief --max-depth %d (Cycles max_bounces %d), %d threads, references %d spp each; samples/s per"
+          " CPU second (relief's includes its glTF load)" % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp))
     print("| scene | relief samples/s ÷ Cycles' | RMSE at Cycles' %d-spp time: relief | Cycles |" % a.spp)
     print("| --- | --- | --- | --- |")
     for name, ratio, e_r, e_c, adjusted in rows:

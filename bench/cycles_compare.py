@@ -8,7 +8,8 @@
 # comparable with relief (fixed thread count, 1-pixel box filter, no denoising, no adaptive
 # sampling, no clamping or glossy blur, fixed seed, the same path depth), writes a linear float EXR
 # and prints "cycles_render_seconds S" (the time of the render call alone: scene sync, BVH build
-# and sampling, not Blender's start-up or the import).
+# and sampling, not Blender's start-up or the import) and "cycles_render_cpu_seconds C" (the CPU time
+# of all of Blender's threads during that call, which other load on the machine does not inflate).
 #
 # Path depth: relief's --max-depth D counts scattering events (D = 1 is direct lighting only);
 # Cycles' max_bounces counts bounces after the first hit (0 = direct lighting only), so Cycles
@@ -140,10 +141,11 @@ def render(args):
         c.time_limit = 0.0
     scene.view_layers[0].cycles.use_denoising = False
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     bpy.ops.render.render(write_still=True)
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     print("cycles_render_seconds %.6f" % seconds)
+    print("cycles_render_cpu_seconds %.6f" % cpu)  # all threads of the Blender process
     print("cycles_samples_per_second %.6g" % (width * height * spp / seconds))
 
 

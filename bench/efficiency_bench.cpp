@@ -24,6 +24,8 @@
 //                                  this source file); files are keyed by scene, size, depth, reference spp
 //                                  and render_settings_hash
 //   --eff-refresh                  re-render the references even when cached
+//   --eff-ref-sampler S            sobol (default) or independent: the reference's sampler (independent
+//                                  checks that a Sobol' reference does not favour the Sobol' renders)
 //
 // Times are process CPU seconds of render() (all threads; robust against other load on a shared
 // machine), wall seconds in brackets. The reference's own noise adds to every RMSE in quadrature
@@ -148,6 +150,7 @@ struct EffOptions {
   std::vector<int> spps = {16, 64, 256};
   std::vector<std::string> scenes = {"lambert", "demo", "sphere", "emitters"};
   std::string cache;
+  std::string ref_sampler = "sobol";
   bool refresh = false;
 };
 
@@ -175,6 +178,7 @@ EffOptions parse(int argc, char** argv) {
   app.add_option("--eff-scenes", scenes)->envname("RELIEF_BENCH_EFF_SCENES");
   app.add_option("--eff-cache", o.cache)->envname("RELIEF_BENCH_CACHE");
   app.add_flag("--eff-refresh", o.refresh);
+  app.add_option("--eff-ref-sampler", o.ref_sampler)->check(CLI::IsMember({"sobol", "independent"}));
   app.allow_extras();
   try {
     app.parse(argc, argv);
@@ -275,7 +279,8 @@ int run_efficiency_bench(int argc, char** argv) {
 #endif
   std::printf("relief_bench efficiency: %dx%d, spp", o.width, o.height);
   for (int s : o.spps) std::printf(" %d", s);
-  std::printf(", max depth %d, reference %d spp (cache %s)\n", o.depth, o.ref_spp, o.cache.c_str());
+  std::printf(", max depth %d, reference %d spp, %s sampler (cache %s)\n", o.depth, o.ref_spp, o.ref_sampler.c_str(),
+              o.cache.c_str());
   std::printf("time = CPU seconds of render() (all threads) [wall seconds]; RMSE of linear RGB radiance\n");
   std::printf("------------------------------------------------------------------------------------------\n");
   std::printf("%-9s %-12s %6s %20s %12s %10s\n", "scene", "sampler", "spp", "time [wall]", "RMSE", "RMSE·√t");
@@ -307,13 +312,13 @@ int run_efficiency_bench(int argc, char** argv) {
     // The reference: Sobol where available, with a seed that no measured render uses.
     RenderSettings ref = settings(o.ref_spp, o.seed ^ 0x7265666572656e63ull);
 #if RELIEF_BENCH_HAS_SAMPLER
-    ref.sampler = SamplerKind::Sobol;
+    ref.sampler = o.ref_sampler == "independent" ? SamplerKind::Independent : SamplerKind::Sobol;
 #endif
     char key[64];
     std::snprintf(key, sizeof key, "%016llx", (unsigned long long)render_settings_hash(scene, camera, ref));
     const std::string path = o.cache + "/eff_" + name + "_" + std::to_string(o.width) + "x" +
                              std::to_string(o.height) + "_d" + std::to_string(o.depth) + "_" +
-                             std::to_string(o.ref_spp) + "spp_" + key + ".exr";
+                             std::to_string(o.ref_spp) + "spp_" + o.ref_sampler + "_" + key + ".exr";
     Image reference;
     if (o.refresh || !read_exr_rgb(path, o.width, o.height, &reference)) {
       std::printf("%-9s rendering the %d-spp reference -> %s\n", name.c_str(), o.ref_spp, path.c_str());
