@@ -81,8 +81,8 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
         tex_tbn, decode_normal_texel(texel, tex.image.channels, mat.normal_scale, mat.normal_map_y_down));
   }
   // --- Bump: after the normal map, in the normal-mapped frame (mode Displacement has none) ---
-  if (mat.height_texture.valid() && mat.height_mode != HeightMode::Displacement)
-    ns = bumped_normal(scene, mat, hit, tbn, ns, tangent.w);
+  const bool has_bump = mat.height_texture.valid() && mat.height_mode != HeightMode::Displacement;
+  if (has_bump) ns = bumped_normal(scene, mat, hit, tbn, ns, tangent.w);
 
   // --- Sidedness: the back face gets the whole frame reversed (glTF 2.0 §3.9.6 doubleSided:
   // "the back-face MUST have its normals reversed"); reversing T, B and N together makes the
@@ -109,7 +109,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     // to the repaired normal as the map gives relative to the interpolated one.
     const Vec3f nb = ensure_valid_reflection(repair_shading_normal(tbn.n, ng, wo), ng, wo);
     sp.frame = shading_frame_from(nb, tbn.t);
-    if (has_normal_map) sp.normals.micro = make_microfacet_surface(shading_frame_from(tbn.n, tbn.t).to_local(ns));
+    // (A bump perturbs the normal just as a normal map does: both become the facet.)
+    if (has_normal_map || has_bump)
+      sp.normals.micro = make_microfacet_surface(shading_frame_from(tbn.n, tbn.t).to_local(ns));
     return sp;
   }
   ns = ensure_valid_reflection(repair_shading_normal(ns, ng, wo), ng, wo);
