@@ -152,7 +152,7 @@ double brute_force_irradiance(const Scene& s, Vec3f p, Vec3f n) {
     Scene one;
     one.lights.push_back(l);
     LightSet single(one);
-    if (single.sample(p, Vec3f(0), 0.5f, {0.5f, 0.5f}, &ls))
+    if (single.sample(p, Vec3f(0), {0.5f, 0.5f}, &ls))
       e += luminance(ls.radiance) * std::max(0.f, dot(n, ls.wi)) / ls.pdf;
   }
   return e;
@@ -168,7 +168,7 @@ Estimate estimate_irradiance(const LightSet& lights, Vec3f p, Vec3f n, int count
   for (int i = 0; i < count; ++i) {
     LightSample ls;
     double v = 0;
-    if (lights.sample(p, n, r.uniform(), {r.uniform(), r.uniform()}, &ls) && ls.pdf > 0)
+    if (lights.sample(p, n, {r.uniform(), r.uniform()}, &ls) && ls.pdf > 0)
       v = luminance(ls.radiance) * std::max(0.f, dot(n, ls.wi)) / ls.pdf;
     sum += v;
     sum2 += v * v;
@@ -219,7 +219,7 @@ TEST(LightTree, ContributingLightsAreNeverCulled) {
         one.lights.push_back(s.lights[i - lights.emissive_triangle_count()]);
         LightSet single(one);
         LightSample ls;
-        reaches = single.sample(p, Vec3f(0), 0.5f, {0.5f, 0.5f}, &ls) && !is_black(ls.radiance) && dot(ls.wi, n) > 1e-4f;
+        reaches = single.sample(p, Vec3f(0), {0.5f, 0.5f}, &ls) && !is_black(ls.radiance) && dot(ls.wi, n) > 1e-4f;
       } else {
         // Any of a few points of the triangle facing p from above the horizon.
         int mesh = 0;
@@ -342,7 +342,7 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
       Vec3f p(rnd(r, -5, 5), rnd(r, 0, 3), rnd(r, -5, 5));
       Vec3f n = k % 3 ? rnd_dir(r) : Vec3f(0);
       LightSample ls;
-      if (!lights.sample(p, n, r.uniform(), {r.uniform(), r.uniform()}, &ls)) continue;
+      if (!lights.sample(p, n, {r.uniform(), r.uniform()}, &ls)) continue;
       if (ls.mesh >= 0) {
         const Mesh& m = s.meshes[size_t(ls.mesh)];
         float omega = spherical_triangle_solid_angle(p, m.vertex(ls.triangle, 0), m.vertex(ls.triangle, 1), m.vertex(ls.triangle, 2));
@@ -442,7 +442,7 @@ TEST(LightTree, BuildsOneHundredThousandEmitters) {
   for (int i = 0; i < draws; ++i) {
     LightSample ls;
     Vec3f p(rnd(r, -10, 10), rnd(r, -10, 10), rnd(r, -10, 10));
-    found += lights.sample(p, rnd_dir(r), r.uniform(), {r.uniform(), r.uniform()}, &ls);
+    found += lights.sample(p, rnd_dir(r), {r.uniform(), r.uniform()}, &ls);
   }
   auto t3 = std::chrono::steady_clock::now();
   EXPECT_GT(found, draws / 2);

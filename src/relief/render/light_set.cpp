@@ -99,20 +99,22 @@ float LightSet::finite_selection_pmf(int finite_light, Vec3f p, Vec3f n) const {
   return tree_.pmf(finite_light, p, n);
 }
 
-int LightSet::select_finite(Vec3f p, Vec3f n, float u, float* pmf) const {
-  if (selection_ == LightSelection::Power) return power_distribution_.sample(u, pmf);
-  return tree_.sample(p, n, u, pmf);
+int LightSet::select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const {
+  if (selection_ == LightSelection::Power) return power_distribution_.sample(u, pmf, u_remapped);
+  return tree_.sample(p, n, u, pmf, u_remapped);
 }
 
-bool LightSet::sample(Vec3f p, Vec3f n, float u_select, Vec2f u, LightSample* out) const {
+bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const {
   if (empty()) return false;
   out->mesh = -1;
   out->triangle = 0;
-  u_select = std::clamp(std::isfinite(u_select) ? u_select : 0.f, 0.f, kOneMinusEpsilon);
+  const float u_select = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kOneMinusEpsilon);
   if (infinite_count_ > 0 && (!has_finite_ || u_select < infinite_share_)) {
     // Stage 1 chose the infinite lights: one of them uniformly (environment first).
     const float v = has_finite_ ? u_select / infinite_share_ : u_select;
     int k = std::min(int(v * float(infinite_count_)), infinite_count_ - 1);
+    // What is left of u.x inside light k's interval places the environment sample.
+    u.x = std::clamp(v * float(infinite_count_) - float(k), 0.f, kOneMinusEpsilon);
     const float sel = infinite_pick_;
     if (environment_.present()) {
       if (k == 0) {
@@ -140,7 +142,7 @@ bool LightSet::sample(Vec3f p, Vec3f n, float u_select, Vec2f u, LightSample* ou
   const float v = infinite_count_ > 0 ? std::clamp((u_select - infinite_share_) / finite_share_, 0.f, kOneMinusEpsilon)
                                       : u_select;
   float pmf = 0;
-  const int i = select_finite(p, n, v, &pmf);
+  const int i = select_finite(p, n, v, &pmf, &u.x);
   if (i < 0 || !(pmf > 0)) return false;
   const float sel = finite_share_ * pmf;
   const FiniteLight& fl = finite_[size_t(i)];

@@ -55,9 +55,13 @@ class LightSet {
 
   bool empty() const { return infinite_count_ == 0 && !has_finite_; }
   // p: the shading point; n: its geometric normal turned to the side being shaded (lights wholly
-  // below that side's horizon are not chosen), or Vec3f(0) when unknown; u_select and u: uniform
-  // numbers (u_select alone makes every discrete choice).
-  bool sample(Vec3f p, Vec3f n, float u_select, Vec2f u, LightSample* out) const;
+  // below that side's horizon are not chosen), or Vec3f(0) when unknown; u: a 2D uniform point.
+  // u.x makes every discrete choice (infinite or finite, which light) and is then rescaled to
+  // [0, 1) within the chosen light's interval, so it goes on to place the point on that light:
+  // the 2D points stay stratified across the lights. A quad light is two triangles; with a separate
+  // choice number each triangle would get a random half of the Sobol' points, no longer a net.
+  // (Each choice spends bits of u.x: after a walk of depth d about 24 - d bits remain for the point.)
+  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
@@ -93,7 +97,7 @@ class LightSet {
   float infinite_pick_ = 0;                 // infinite_share_ / infinite_count_
   float finite_share_ = 0;                  // 1 - infinite_share_
 
-  int select_finite(Vec3f p, Vec3f n, float u, float* pmf) const;
+  int select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const;
   bool sample_punctual(const PunctualLight& l, Vec3f p, float sel, LightSample* out) const;
   bool sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f u, LightSample* out) const;
 };

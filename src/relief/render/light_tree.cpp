@@ -335,7 +335,7 @@ LightTree::LightTree(const std::vector<LightBounds>& lights) {
   }
 }
 
-int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf) const {
+int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const {
   *pmf = 0;
   if (nodes_.empty() || !root_has_importance(nodes_.data(), p, n)) return -1;
   u = std::clamp(std::isfinite(u) ? u : 0.f, 0.f, kOneMinusEpsilon);
@@ -355,6 +355,7 @@ int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf) const {
     }
   }
   *pmf = prob;
+  if (u_remapped) *u_remapped = u;
   return nodes_[node].light;
 }
 

@@ -36,8 +36,9 @@ class LightTree {
   // p: the shading point; n: unit normal of the side being shaded, or Vec3f(0) for no receiver
   // cosine; u in [0,1), rescaled at every node to the chosen child's interval, so this one number
   // drives the whole walk. Returns the chosen light's index and its probability, or -1 where the
-  // root has no importance at p (nothing in the tree can light it).
-  int sample(Vec3f p, Vec3f n, float u, float* pmf) const;
+  // root has no importance at p (nothing in the tree can light it). `u_remapped` (optional) gets u
+  // rescaled to [0, 1) within the chosen light's interval: uniform again, and stratified where u was.
+  int sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped = nullptr) const;
   // The probability that sample(p, n, ·) returns `light` (0 for a light not in the tree).
   float pmf(int light, Vec3f p, Vec3f n) const;
 

@@ -69,9 +69,9 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
 
     // --- Next-event estimation ---
     LightSample ls;
-    float u_sel = sampler.get_1d(sample_dim::light_choice(bounce));
-    Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
-    if (lights_.sample(sp.p, sp.ng, u_sel, u_light, &ls) && !is_black(ls.radiance)) {
+    // One 2D point both chooses the light and places the sample on it (LightSet::sample).
+    const Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
+    if (lights_.sample(sp.p, sp.ng, u_light, &ls) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
       // no light even when the shading normal says it would. With the terminator offset, a smooth
       // mesh's surface is the one its vertex normals describe: the light counts above the

@@ -40,8 +40,10 @@ const char* sampler_kind_name(SamplerKind kind);
 //
 //   dims 0, 1         camera: the 2D position inside the pixel (box filter)
 //   per bounce b (b = 0 for the camera ray's hit), from base = 2 + 7·b:
-//     base + 0        light choice            (1D)  LightSet::sample's selection number
-//     base + 1, + 2   point on the light      (2D)  LightSet::sample's position numbers
+//     base + 0        reserved                (1D)  (was the light choice; see below)
+//     base + 1, + 2   light choice and point  (2D)  LightSet::sample: u.x chooses the light and,
+//                                                   rescaled, places the point with u.y, so the
+//                                                   2D points stay stratified across the lights
 //     base + 3        BSDF lobe choice        (1D)  bsdf_sample's u.x
 //     base + 4, + 5   BSDF direction          (2D)  bsdf_sample's u.y, u.z
 //     base + 6        Russian roulette        (1D)  only used from bounce 3 on, but reserved always
@@ -52,7 +54,6 @@ inline constexpr uint32_t kPixel = 0;        // 2D
 inline constexpr uint32_t kFirstBounce = 2;  // the first bounce's base
 inline constexpr uint32_t kPerBounce = 7;    // dimensions per bounce
 constexpr uint32_t bounce_base(int bounce) { return kFirstBounce + kPerBounce * uint32_t(bounce); }
-constexpr uint32_t light_choice(int bounce) { return bounce_base(bounce) + 0; }    // 1D
 constexpr uint32_t light_point(int bounce) { return bounce_base(bounce) + 1; }     // 2D
 constexpr uint32_t bsdf_lobe(int bounce) { return bounce_base(bounce) + 3; }       // 1D
 constexpr uint32_t bsdf_direction(int bounce) { return bounce_base(bounce) + 4; }  // 2D
