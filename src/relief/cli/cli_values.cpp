@@ -49,6 +49,17 @@ bool parse_on_off(const std::string& flag, const std::string& text) {
   throw Error(flag + ": expected on or off, got '" + text + "'");
 }
 
+void apply_normal_map_convention(Scene& scene, const std::string& text) {
+  if (text.empty()) return;
+  const std::string t = lower(text);
+  if (t != "opengl" && t != "directx")
+    throw Error("--normal-map-convention: expected opengl or directx, got '" + text + "'");
+  for (Material& m : scene.materials) {
+    m.normal_map_y_down = t == "directx";
+    m.normal_map_convention_source = Material::ConventionSource::Override;
+  }
+}
+
 Environment parse_environment(const std::string& text) {
   Environment env;
   std::string l = lower(text);

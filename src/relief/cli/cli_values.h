@@ -12,6 +12,9 @@ namespace relief {
 Vec3f parse_vec3(const std::string& flag, const std::string& text);
 // "on" / "off" (also true/false, 1/0).
 bool parse_on_off(const std::string& flag, const std::string& text);
+// --normal-map-convention opengl|directx: sets every material's normal-map convention (an empty
+// text leaves the loaders' choice alone).
+void apply_normal_map_convention(Scene& scene, const std::string& text);
 // --env: "r,g,b" → constant colour; FILE.hdr / FILE.exr → equirectangular map (loaded here).
 Environment parse_environment(const std::string& text);
 // --camera NAME|INDEX against the scene's cameras; returns the index.

@@ -44,7 +44,7 @@ struct RenderArgs {
   std::string output = "relief.png";
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
   int64_t seed = 0;
-  std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
+  std::string env, camera, look_from, look_at, up, normal_maps = "on", normal_map_convention, aovs, tonemap = "clamp", tangents = "file";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -79,6 +79,7 @@ int run_render(const RenderArgs& a) {
   Scene scene = a.scene.empty() ? make_demo_scene() : load_scene(a.scene, a.load);
   for (const std::string& note : prepare_tangents(scene, tangent_source))
     if (!a.quiet) std::fprintf(stderr, "relief: note: %s\n", note.c_str());
+  apply_normal_map_convention(scene, a.normal_map_convention);
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
   add_default_light_if_unlit(scene);
 
@@ -153,6 +154,8 @@ int main(int argc, char** argv) {
   render->add_option("--up", ra.up, "camera up vector x,y,z");
   render->add_option("--fov", ra.fov, "vertical field of view in degrees");
   render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  render->add_option("--normal-map-convention", ra.normal_map_convention,
+                     "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
   render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
       ->capture_default_str();
   render->add_option("--aov", ra.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
@@ -164,10 +167,11 @@ int main(int argc, char** argv) {
   render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
 
-  std::string info_scene;
+  std::string info_scene, info_convention;
   relief::LoadOptions info_load;
   CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");
   info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
+  info->add_option("--normal-map-convention", info_convention, "opengl|directx: as for render");
   add_load_options(info, info_load);
 
   relief::TangentToolOptions tt;
@@ -188,6 +192,7 @@ int main(int argc, char** argv) {
     if (info->parsed()) {
       relief::Scene scene = relief::load_scene(info_scene, info_load);
       relief::prepare_tangents(scene, relief::TangentSource::File);
+      relief::apply_normal_map_convention(scene, info_convention);
       std::cout << relief::describe_scene(scene);
       return 0;
     }

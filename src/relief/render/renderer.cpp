@@ -103,6 +103,7 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
     if (!m.positions.empty()) h.add(m.positions.front()), h.add(m.positions.back());
   }
   h.add(uint64_t(scene.materials.size()));
+  for (const Material& m : scene.materials) h.add(uint64_t(m.normal_map_y_down));
   h.add(uint64_t(scene.environment.kind));
   h.add(scene.environment.source);
   for (const auto& row : camera.camera_to_world.m)

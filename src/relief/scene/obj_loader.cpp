@@ -86,11 +86,68 @@ struct MtlInfo {
   fs::path folder;          // textures are relative to this
   bool pbr_roughness = false;  // "Pr" given (tinyobjloader cannot tell an explicit 0 from absent)
   bool pbr_metallic = false;   // "Pm" given
+  // `-convention opengl|directx` on the norm / bump line (relief's MTL option; absent = OpenGL).
+  int norm_convention = -1, bump_convention = -1;  // -1 absent, 0 OpenGL, 1 DirectX
 };
 
 bool starts_with_keyword(const std::string& line, const char* keyword) {
   size_t n = std::strlen(keyword);
   return line.compare(0, n, keyword) == 0 && (line.size() == n || line[n] == ' ' || line[n] == '\t');
+}
+
+// relief's MTL texture option for normal maps: `norm -convention directx file.png` (also on
+// bump / map_Bump lines) says the map's green channel points down (DirectX); `opengl` (the default)
+// says up. Returns the MTL text without the option, and per material the convention of its norm
+// and bump lines (-1 where not given); a bad value sets *problem ("line N: ...").
+std::string strip_convention_options(const std::string& content, std::map<std::string, std::pair<int, int>>* out,
+                                     std::string* problem) {
+  std::string result;
+  result.reserve(content.size());
+  std::istringstream lines(content);
+  std::string line, current;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    const size_t start = line.find_first_not_of(" \t");
+    std::string rest = start == std::string::npos ? std::string() : line.substr(start);
+    if (starts_with_keyword(rest, "newmtl")) {
+      size_t p = rest.find_first_not_of(" \t", 6);
+      current = p == std::string::npos ? std::string() : rest.substr(p);
+      while (!current.empty() && (current.back() == '\r' || current.back() == ' ' || current.back() == '\t')) current.pop_back();
+    }
+    const bool norm = starts_with_keyword(rest, "norm");
+    const bool bump = starts_with_keyword(rest, "bump") || starts_with_keyword(rest, "map_Bump") ||
+                      starts_with_keyword(rest, "map_bump");
+    // "-convention" as a whole token, followed by its value.
+    size_t opt = std::string::npos;
+    if (norm || bump) {
+      for (size_t at = rest.find("-convention"); at != std::string::npos; at = rest.find("-convention", at + 1)) {
+        const bool before = at > 0 && (rest[at - 1] == ' ' || rest[at - 1] == '\t');
+        const size_t after = at + 11;
+        if (before && (after == rest.size() || rest[after] == ' ' || rest[after] == '\t' || rest[after] == '\r')) {
+          opt = at;
+          break;
+        }
+      }
+    }
+    if (opt != std::string::npos) {
+      const size_t v0 = rest.find_first_not_of(" \t\r", opt + 11);
+      const size_t v1 = v0 == std::string::npos ? rest.size() : std::min(rest.size(), rest.find_first_of(" \t\r", v0));
+      const std::string value = v0 == std::string::npos ? std::string() : rest.substr(v0, v1 - v0);
+      const int convention = value == "opengl" ? 0 : value == "directx" ? 1 : -1;
+      if (convention < 0) {
+        *problem = "line " + std::to_string(number) + ": -convention must be opengl or directx, got '" + value + "'";
+        return content;
+      }
+      auto [slot, inserted] = out->try_emplace(current, -1, -1);
+      (norm ? slot->second.first : slot->second.second) = convention;
+      rest.erase(opt, v1 - opt);
+      line = rest;
+    }
+    result += line;
+    result += '\n';
+  }
+  return result;
 }
 
 // Reads MTL files relative to the OBJ's folder, lets tinyobjloader parse them, and records which
@@ -141,8 +198,18 @@ class MtlReader : public tinyobj::MaterialReader {
     }
 
 
-    // Which materials set Pr / Pm explicitly.
+    // Which materials set Pr / Pm explicitly; relief's `-convention` option on norm/bump lines
+    // (removed from the text tinyobjloader sees, which would take it for part of the file name).
     std::set<std::string> with_pr, with_pm;
+    std::map<std::string, std::pair<int, int>> conventions;  // material -> (norm, bump)
+    {
+      std::string problem;
+      content = strip_convention_options(content, &conventions, &problem);
+      if (!problem.empty()) {
+        record(obj_file_ + ": material library '" + name + "': " + problem);
+        return false;
+      }
+    }
     {
       std::istringstream lines(content);
       std::string line, current;
@@ -170,6 +237,8 @@ class MtlReader : public tinyobj::MaterialReader {
       info.folder = path.parent_path();
       info.pbr_roughness = with_pr.count((*materials)[i].name) > 0;
       info.pbr_metallic = with_pm.count((*materials)[i].name) > 0;
+      if (auto c = conventions.find((*materials)[i].name); c != conventions.end())
+        std::tie(info.norm_convention, info.bump_convention) = c->second;
       info_.push_back(info);
     }
     return true;
@@ -335,11 +404,18 @@ class ObjLoader {
       // An emission map with Ke absent (0) would be multiplied away: let the map speak for itself.
       if (m.emissive_texture.valid() && is_black(m.emissive)) m.emissive = {1, 1, 1};
       // Normal map: `norm` (tinyobjloader's normal_texname) or, as many exporters write normal maps,
-      // `map_Bump` / `bump`. The -bm multiplier is ignored. Tangent space, OpenGL convention, linear.
-      if (!o.normal_texname.empty())
+      // `map_Bump` / `bump`. The -bm multiplier is ignored. Tangent space, linear.
+      // `-convention directx` on that line (relief's option) marks a DirectX (green down) map.
+      int convention = -1;
+      if (!o.normal_texname.empty()) {
         m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, false, i, "norm");
-      else if (!o.bump_texname.empty())
+        convention = info.norm_convention;
+      } else if (!o.bump_texname.empty()) {
         m.normal_texture.texture = texture(o.bump_texname, o.bump_texopt, false, i, "map_Bump");
+        convention = info.bump_convention;
+      }
+      m.normal_map_y_down = convention == 1;
+      m.normal_map_convention_source = convention >= 0 ? Material::ConventionSource::File : Material::ConventionSource::Default;
       // OBJ has no notion of face culling: render both sides like most OBJ viewers do.
       m.double_sided = true;
       scene_.materials.push_back(std::move(m));

@@ -46,6 +46,9 @@ struct Material {
   TextureRef normal_texture;              // linear, tangent space, OpenGL convention (+Y up)
   float normal_scale = 1;
   bool normal_map_y_down = false;         // DirectX convention (green channel points -V)
+  // Where the convention came from (for `relief info`): the format's default (glTF: OpenGL),
+  // the file (MTL `-convention`), or --normal-map-convention.
+  enum class ConventionSource : uint8_t { Default, File, Override } normal_map_convention_source = ConventionSource::Default;
   Vec3f emissive{0, 0, 0};                // already multiplied by KHR_materials_emissive_strength
   TextureRef emissive_texture;            // sRGB
   float specular = 1;                     // KHR_materials_specular specularFactor

@@ -41,7 +41,11 @@ std::string describe_scene(const Scene& s) {
       const Texture& t = s.textures[m.normal_texture.texture];
       o << "\n    normal map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", "
         << t.image.channels << " channels, " << t.image.source_bits << "-bit, "
-        << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention, scale "
+        << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention ("
+        << (m.normal_map_convention_source == Material::ConventionSource::Override ? "--normal-map-convention"
+            : m.normal_map_convention_source == Material::ConventionSource::File ? "set by the file"
+                                                                                    : "format default")
+        << "), scale "
         << m.normal_scale << ", uv set " << m.normal_texture.texcoord;
     }
     o << "\n";
