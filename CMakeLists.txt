@@ -57,6 +57,10 @@ foreach(test_source ${RELIEF_TESTS})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The texture tests write 16-bit PNGs with libpng (stb_image_write only writes 8-bit).
+find_package(PNG REQUIRED)
+target_link_libraries(texture_store_test PRIVATE PNG::PNG)
+
 file(GLOB RELIEF_BENCH CONFIGURE_DEPENDS bench/*.cpp)
 if(RELIEF_BENCH)
   add_executable(relief_bench ${RELIEF_BENCH})

@@ -61,10 +61,7 @@ struct Options {
 Scene make_sphere_scene() {
   Scene s;
   s.source = "normal-mapped sphere";
-  Texture t;
-  t.name = "procedural waves";
-  t.image = normal_map_from_height(512, height_waves, 1.f);
-  s.textures.push_back(std::move(t));
+  s.textures.push_back(make_texture(normal_map_from_height(512, height_waves, 1.f), TextureRole::Normal, "procedural waves"));
   Material m;
   m.name = "wavy plastic";
   m.base_color = {0.8f, 0.3f, 0.2f};

@@ -467,10 +467,10 @@ TEST(GltfLoader, MaterialsAndExtensions) {
   EXPECT_NE(m.base_color_texture.texture, m.normal_texture.texture);
   EXPECT_TRUE(colour.srgb_source);
   EXPECT_FALSE(data.srgb_source);
-  ASSERT_EQ(colour.image.width, 2);
-  EXPECT_NEAR(colour.image.at(0, 0, 0), srgb_to_linear(128 / 255.f), 1e-5f);
-  EXPECT_NEAR(data.image.at(0, 0, 0), 128 / 255.f, 1e-5f);
-  EXPECT_NEAR(data.image.at(1, 0, 2), 10 / 255.f, 1e-5f);
+  ASSERT_EQ(colour.width(), 2);
+  EXPECT_NEAR(colour.texel(0, 0).x, srgb_to_linear(128 / 255.f), 1e-5f);
+  EXPECT_NEAR(data.texel(0, 0).x, 128 / 255.f, 1e-5f);
+  EXPECT_NEAR(data.texel(1, 0).z, 10 / 255.f, 1e-5f);
   EXPECT_EQ(colour.wrap_s, Wrap::ClampToEdge);
   EXPECT_EQ(colour.wrap_t, Wrap::MirroredRepeat);
   EXPECT_EQ(colour.filter, Filter::Nearest);
@@ -504,9 +504,9 @@ TEST(GltfLoader, EmbeddedImageInGlb) {
   Scene scene = load_scene(g.write_glb(dir, "img.glb"));
   ASSERT_EQ(scene.textures.size(), 1u);
   const Texture& t = scene.textures[0];
-  EXPECT_EQ(t.image.channels, 4);
-  EXPECT_FLOAT_EQ(t.image.at(0, 0, 0), 1.f);
-  EXPECT_NEAR(t.image.at(0, 0, 3), 128 / 255.f, 1e-5f);  // alpha stays linear
+  EXPECT_EQ(t.channels(), 4);
+  EXPECT_FLOAT_EQ(t.texel(0, 0).x, 1.f);
+  EXPECT_NEAR(t.texel(0, 0).w, 128 / 255.f, 1e-5f);  // alpha stays linear
   EXPECT_EQ(scene.materials[0].emissive_texture.texture, 0);
 }
 
@@ -846,7 +846,7 @@ TEST(GltfLoaderPaths, ImageOutsideTheFolderIsRefused) {
   allow.allow_external_paths = true;
   Scene scene = load_scene(path, allow);
   ASSERT_EQ(scene.textures.size(), 1u);
-  EXPECT_EQ(scene.textures[0].image.width, 1);
+  EXPECT_EQ(scene.textures[0].width(), 1);
 }
 
 TEST(GltfLoaderLimits, OversizedBufferAndImageAreRefused) {
@@ -911,8 +911,8 @@ TEST(GltfKhronos, NormalTangentTestHasNoTangents) {
   const Material& mat = scene.materials[scene.meshes[0].material];
   ASSERT_TRUE(mat.normal_texture.valid());
   const Texture& normal = scene.textures[mat.normal_texture.texture];
-  EXPECT_EQ(normal.image.width, 2048);
-  EXPECT_EQ(normal.image.height, 2048);
+  EXPECT_EQ(normal.width(), 2048);
+  EXPECT_EQ(normal.height(), 2048);
   EXPECT_FALSE(normal.srgb_source);
   ASSERT_TRUE(mat.base_color_texture.valid());
   EXPECT_TRUE(scene.textures[mat.base_color_texture.texture].srgb_source);

@@ -113,9 +113,9 @@ TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
   const Texture& albedo = scene.textures[red.base_color_texture.texture];
   const Texture& normal = scene.textures[red.normal_texture.texture];
   EXPECT_TRUE(albedo.srgb_source);
-  EXPECT_NEAR(albedo.image.at(0, 0, 0), srgb_to_linear(128 / 255.f), 1e-5f);
+  EXPECT_NEAR(albedo.texel(0, 0).x, srgb_to_linear(128 / 255.f), 1e-5f);
   EXPECT_FALSE(normal.srgb_source);
-  EXPECT_NEAR(normal.image.at(0, 0, 0), 128 / 255.f, 1e-5f);
+  EXPECT_NEAR(normal.texel(0, 0).x, 128 / 255.f, 1e-5f);
 
   EXPECT_FLOAT_EQ(shiny.roughness, 0.f);  // explicit Pr 0 wins over Ns
   EXPECT_FLOAT_EQ(shiny.metallic, 1.f);

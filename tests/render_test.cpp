@@ -39,13 +39,11 @@ Material diffuse(Vec3f albedo) {
 }
 
 int add_constant_texture(Scene& s, Vec3f value) {
-  Texture t;
-  t.name = "constant";
-  t.image = Image(4, 4, 3);
+  Image img(4, 4, 3);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
-      for (int c = 0; c < 3; ++c) t.image.at(x, y, c) = value[c];
-  s.textures.push_back(t);
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = value[c];
+  s.textures.push_back(make_texture(img, TextureRole::Data, "constant"));
   return int(s.textures.size()) - 1;
 }
 

@@ -216,7 +216,7 @@ TEST(RobustGltf, TheAssetLoads) {
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].triangle_count(), 2u);
   ASSERT_EQ(s.textures.size(), 1u);
-  EXPECT_EQ(s.textures[0].image.width, 8);
+  EXPECT_EQ(s.textures[0].width(), 8);
   // And from a file.
   TempDir dir;
   write_bytes(dir.file("asset.glb"), glb);

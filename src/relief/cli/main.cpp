@@ -100,6 +100,9 @@ int run_render(const RenderArgs& a) {
   if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
   if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
 
+  if (!a.quiet)
+    std::fprintf(stderr, "relief: %zu textures, %zu bytes of texels in memory\n", scene.textures.size(),
+                 texture_memory_bytes(scene.textures));
   const uint64_t hash = render_settings_hash(scene, cam, s);
   Accumulation acc(s.width, s.height, s.aovs, hash);
   if (!a.resume.empty()) {

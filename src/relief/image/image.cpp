@@ -23,6 +23,8 @@
 #include <algorithm>
 
 #include "relief/error.h"
+#include "relief/texture/bc5.h"
+#include "relief/texture/dds.h"
 
 namespace relief {
 
@@ -137,9 +139,50 @@ void check_exr_headers(const unsigned char* data, size_t size, const std::string
   if (!any_window) throw file_error(name, "EXR header has no dataWindow");
 }
 
-Image decode_exr(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+// Float texels of width x height x channels as a RawImage.
+RawImage float_raw(int w, int h, int channels) {
+  RawImage img;
+  img.width = w;
+  img.height = h;
+  img.channels = channels;
+  img.format = PixelFormat::F32;
+  img.source_bits = 32;
+  img.data.resize(pixel_bytes(PixelFormat::F32, w, h, channels));
+  return img;
+}
+
+RawImage decode_exr(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   check_exr_headers(data, size, name, limits);
   try {
+    // R, G, B (and A) or Y (and A) are read as 32-bit floats, whatever the file stores (half, float
+    // or uint): full precision. R and G alone (two-channel normal maps) give two channels.
+    // Luminance/chroma files (RY, BY) go through the RGBA interface, which converts them.
+    MemoryIStream probe_stream(data, size, name);
+    Imf::InputFile probe(probe_stream);
+    const Imf::ChannelList& list = probe.header().channels();
+    auto has = [&](const char* c) { return list.findChannel(c) != nullptr; };
+    std::vector<const char*> names;
+    if (!has("RY") && !has("BY")) {
+      if (has("R") && has("G") && has("B")) names = {"R", "G", "B"};
+      else if (has("R") && has("G")) names = {"R", "G"};
+      else if (has("Y") && !has("R") && !has("G") && !has("B")) names = {"Y"};
+      if (!names.empty() && has("A") && names.size() != 2) names.push_back("A");
+    }
+    if (!names.empty()) {
+      Imath::Box2i dw = probe.header().dataWindow();
+      const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
+      check_dimensions(w64, h64, name, limits);
+      const int w = int(w64), h = int(h64), c = int(names.size());
+      RawImage img = float_raw(w, h, c);
+      float* px = reinterpret_cast<float*>(img.data.data());
+      Imf::FrameBuffer fb;
+      const size_t xs = sizeof(float) * size_t(c), ys = xs * size_t(w);
+      char* base = reinterpret_cast<char*>(px) - ptrdiff_t(dw.min.x) * ptrdiff_t(xs) - ptrdiff_t(dw.min.y) * ptrdiff_t(ys);
+      for (int k = 0; k < c; ++k) fb.insert(names[k], Imf::Slice(Imf::FLOAT, base + sizeof(float) * k, xs, ys, 1, 1, 0.0));
+      probe.setFrameBuffer(fb);
+      probe.readPixels(dw.min.y, dw.max.y);
+      return img;
+    }
     MemoryIStream stream(data, size, name);
     Imf::RgbaInputFile file(stream);
     Imath::Box2i dw = file.dataWindow();
@@ -149,15 +192,13 @@ Image decode_exr(const unsigned char* data, size_t size, const std::string& name
     Imf::Array2D<Imf::Rgba> px(h, w);
     file.setFrameBuffer(&px[0][0] - dw.min.x - ptrdiff_t(dw.min.y) * w, 1, size_t(w));
     file.readPixels(dw.min.y, dw.max.y);
-    Image img(w, h, 4);
-    img.source_bits = 32;
+    RawImage img = float_raw(w, h, 4);
+    float* out = reinterpret_cast<float*>(img.data.data());
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const Imf::Rgba& p = px[y][x];
-        img.at(x, y, 0) = p.r;
-        img.at(x, y, 1) = p.g;
-        img.at(x, y, 2) = p.b;
-        img.at(x, y, 3) = p.a;
+        float* o = out + (size_t(y) * w + x) * 4;
+        o[0] = p.r, o[1] = p.g, o[2] = p.b, o[3] = p.a;
       }
     return img;
   } catch (const Error&) {
@@ -261,7 +302,7 @@ bool has_jpeg_magic(const unsigned char* data, size_t size) {
 // JPEG goes through libjpeg-turbo rather than stb_image: the fuzzer found stb's baseline Huffman
 // decoder reading outside its tables on a corrupt file (tests/regressions/stb_jpeg_huffman_overflow.jpg).
 // Warnings (corrupt data that libjpeg would paper over) are errors: never a silent wrong picture.
-Image decode_jpeg(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+RawImage decode_jpeg(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
   if (!tj) throw file_error(name, "cannot decode JPEG: libjpeg-turbo failed to start");
   int w = 0, h = 0, subsampling = 0, colorspace = 0;
@@ -270,17 +311,16 @@ Image decode_jpeg(const unsigned char* data, size_t size, const std::string& nam
     throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
   check_dimensions(w, h, name, limits);
   const int channels = colorspace == TJCS_GRAY ? 1 : 3;
-  std::vector<unsigned char> pixels(size_t(w) * size_t(h) * size_t(channels));
-  if (tjDecompress2(tj.get(), data, (unsigned long)size, pixels.data(), w, 0, h, channels == 1 ? TJPF_GRAY : TJPF_RGB,
-                    TJFLAG_ACCURATEDCT | TJFLAG_STOPONWARNING) != 0)
-    throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
-  Image img;
+  RawImage img;
   img.width = w;
   img.height = h;
   img.channels = channels;
+  img.format = PixelFormat::U8;
   img.source_bits = 8;
-  img.pixels.resize(pixels.size());
-  for (size_t i = 0; i < pixels.size(); ++i) img.pixels[i] = pixels[i] / 255.f;
+  img.data.resize(size_t(w) * size_t(h) * size_t(channels));
+  if (tjDecompress2(tj.get(), data, (unsigned long)size, img.data.data(), w, 0, h, channels == 1 ? TJPF_GRAY : TJPF_RGB,
+                    TJFLAG_ACCURATEDCT | TJFLAG_STOPONWARNING) != 0)
+    throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
   return img;
 }
 
@@ -291,10 +331,11 @@ std::string stb_reason() {
 
 }  // namespace
 
-Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+RawImage decode_image_raw(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   if (data == nullptr || size == 0) throw file_error(name, "image data is empty");
   if (has_exr_magic(data, size)) return decode_exr(data, size, name, limits);
   if (has_jpeg_magic(data, size)) return decode_jpeg(data, size, name, limits);
+  if (has_dds_magic(data, size)) return decode_dds(data, size, name, limits);
   if (size > size_t(INT32_MAX)) throw file_error(name, "image data is larger than 2 GiB");
   const int len = static_cast<int>(size);
   if (const char* format = unsupported_format(data, size))
@@ -312,7 +353,7 @@ Image decode_image(const unsigned char* data, size_t size, const std::string& na
   auto same_shape = [&](int w2, int h2, int c2) {
     if (w2 != w || h2 != h || c2 != comp) throw file_error(name, "cannot decode image: inconsistent header");
   };
-  Image img;
+  RawImage img;
   img.width = w;
   img.height = h;
   img.channels = comp;
@@ -323,29 +364,86 @@ Image decode_image(const unsigned char* data, size_t size, const std::string& na
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<float, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.pixels.assign(p, p + values);
+    img.format = PixelFormat::F32;
     img.source_bits = 32;
+    img.data.resize(values * sizeof(float));
+    std::memcpy(img.data.data(), p, values * sizeof(float));
   } else if (stbi_is_16_bit_from_memory(data, len)) {
+    // 16-bit PNG: every bit kept (stbi_load_16 returns the file's samples unscaled).
     stbi_us* p = stbi_load_16_from_memory(data, len, &w2, &h2, &c2, 0);
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<stbi_us, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.pixels.resize(values);
-    for (size_t i = 0; i < values; ++i) img.pixels[i] = p[i] / 65535.f;
+    img.format = PixelFormat::U16;
     img.source_bits = 16;
+    img.data.resize(values * sizeof(uint16_t));
+    std::memcpy(img.data.data(), p, values * sizeof(uint16_t));
   } else {
     stbi_uc* p = stbi_load_from_memory(data, len, &w2, &h2, &c2, 0);
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<stbi_uc, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.pixels.resize(values);
-    for (size_t i = 0; i < values; ++i) img.pixels[i] = p[i] / 255.f;
+    img.format = PixelFormat::U8;
     img.source_bits = 8;
+    img.data.assign(p, p + values);
   }
   return img;
 }
 
-Image read_image(const std::string& path, const ImageLimits& limits) {
+Image to_float_image(const RawImage& raw) {
+  Image img;
+  img.width = raw.width;
+  img.height = raw.height;
+  img.channels = raw.channels;
+  img.source_bits = raw.source_bits;
+  const size_t values = size_t(raw.width) * size_t(raw.height) * size_t(raw.channels);
+  img.pixels.resize(values);
+  switch (raw.format) {
+    case PixelFormat::U8:
+      for (size_t i = 0; i < values; ++i) img.pixels[i] = raw.data[i] / 255.f;
+      break;
+    case PixelFormat::U16:
+      for (size_t i = 0; i < values; ++i) {
+        uint16_t v;
+        std::memcpy(&v, raw.data.data() + 2 * i, 2);
+        img.pixels[i] = v / 65535.f;
+      }
+      break;
+    case PixelFormat::F32:
+      std::memcpy(img.pixels.data(), raw.data.data(), values * sizeof(float));
+      break;
+    case PixelFormat::BC4:
+    case PixelFormat::BC5:
+      bc::bc_decode_image(raw.data.data(), raw.width, raw.height, raw.channels, img.pixels.data());
+      break;
+  }
+  return img;
+}
+
+Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  return to_float_image(decode_image_raw(data, size, name, limits));
+}
+
+size_t pixel_bytes(PixelFormat format, int width, int height, int channels) {
+  const size_t texels = size_t(std::max(width, 0)) * size_t(std::max(height, 0)) * size_t(std::max(channels, 0));
+  switch (format) {
+    case PixelFormat::U8: return texels;
+    case PixelFormat::U16: return texels * 2;
+    case PixelFormat::F32: return texels * 4;
+    case PixelFormat::BC4:
+    case PixelFormat::BC5: {
+      const size_t blocks = size_t((std::max(width, 0) + 3) / 4) * size_t((std::max(height, 0) + 3) / 4);
+      return blocks * (format == PixelFormat::BC4 ? 8 : 16);
+    }
+  }
+  return 0;
+}
+
+void check_image_dimensions(int64_t width, int64_t height, const std::string& name, const ImageLimits& limits) {
+  check_dimensions(width, height, name, limits);
+}
+
+RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw file_error(path, "no such file");
   const uintmax_t bytes_on_disk = std::filesystem::file_size(path, ec);
@@ -357,8 +455,10 @@ Image read_image(const std::string& path, const ImageLimits& limits) {
   if (!f) throw file_error(path, "cannot open file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (bytes.size() > limits.max_file_bytes) throw file_error(path, "file grew while being read");
-  return decode_image(bytes.data(), bytes.size(), path, limits);
+  return decode_image_raw(bytes.data(), bytes.size(), path, limits);
 }
+
+Image read_image(const std::string& path, const ImageLimits& limits) { return to_float_image(read_image_raw(path, limits)); }
 
 namespace {
 

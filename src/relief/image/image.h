@@ -37,12 +37,42 @@ struct ImageLimits {
   uint64_t max_file_bytes = uint64_t(1) << 31;  // read_image: larger files are refused unread
 };
 
-// Decodes PNG/JPEG/HDR/TGA/BMP (stb_image) or EXR (OpenEXR) from a file or memory. 8/16-bit values
-// are mapped to [0,1] exactly as stored (no colour conversion: callers decide sRGB vs linear).
-// Throws relief::Error "NAME: problem" on failure (also for images over `limits`); `name` is used
-// only for messages.
+// How a decoded file's texels are stored before they become floats (or stay compact in a Texture).
+enum class PixelFormat : uint8_t {
+  U8,   // 8-bit unsigned per channel (value / 255)
+  U16,  // 16-bit unsigned per channel, native byte order (value / 65535)
+  F32,  // 32-bit float per channel
+  BC4,  // 4x4 blocks of 8 bytes, one channel (DXGI BC4_UNORM)
+  BC5,  // 4x4 blocks of 16 bytes, two channels (DXGI BC5_UNORM: a BC4 block for red, one for green)
+};
+// Bytes of a width x height image with `channels` channels in `format` (blocks round up to 4x4).
+size_t pixel_bytes(PixelFormat format, int width, int height, int channels);
+
+// A decoded image as the file stored it: 8-bit stays 8-bit, 16-bit 16-bit, float float, BC blocks
+// BC blocks. Row-major, top row first (block rows for BC formats).
+struct RawImage {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  PixelFormat format = PixelFormat::U8;
+  int source_bits = 8;  // 8, 16 or 32 (float); 8 for BC formats
+  std::vector<uint8_t> data;  // pixel_bytes(format, width, height, channels) bytes
+};
+
+// Refuses (relief::Error "NAME: problem") a size outside the limits or without pixels.
+void check_image_dimensions(int64_t width, int64_t height, const std::string& name, const ImageLimits& limits);
+
+// Decodes PNG/JPEG/HDR/TGA/BMP (stb_image), EXR (OpenEXR, float channels at full precision) or DDS
+// (BC5/BC4, relief's own reader) from a file or memory. The float forms map 8/16-bit values to
+// [0,1] exactly as stored (no colour conversion: callers decide sRGB vs linear) and decode BC
+// blocks. Throws relief::Error "NAME: problem" on failure (also for images over `limits`, checked
+// before any pixel is allocated); `name` is used only for messages.
 Image read_image(const std::string& path, const ImageLimits& limits = {});
 Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits = {});
+RawImage read_image_raw(const std::string& path, const ImageLimits& limits = {});
+RawImage decode_image_raw(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits = {});
+// The float form of a raw image (BC blocks decoded).
+Image to_float_image(const RawImage& raw);
 
 // sRGB transfer function (IEC 61966-2-1).
 float srgb_to_linear(float v);

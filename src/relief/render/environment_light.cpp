@@ -28,11 +28,12 @@ Image make_default_sky(int width, int height) {
 
 EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), color_(env.color) {
   if (kind_ == Environment::Kind::Map || kind_ == Environment::Kind::DefaultSky) {
-    map_.image = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : env.map;
+    const Image sky = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : Image();
+    const Image& img = sky.empty() ? env.map : sky;
+    map_ = make_texture(img, TextureRole::Data, "environment");
     map_.wrap_s = Wrap::Repeat;
     map_.wrap_t = Wrap::ClampToEdge;
     map_.filter = Filter::Bilinear;
-    const Image& img = map_.image;
     std::vector<float> lum(size_t(img.width) * img.height);
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {

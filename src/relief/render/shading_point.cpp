@@ -60,7 +60,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     TangentFrame tex_tbn = transform_tangent_frame(tbn, mat.normal_texture.transform);
     Vec4f texel = lookup(scene, mat.normal_texture, hit.uv);
     ns = apply_tangent_space_normal(
-        tex_tbn, decode_normal_texel(texel, tex.image.channels, mat.normal_scale, mat.normal_map_y_down));
+        tex_tbn, decode_normal_texel(texel, tex.channels(), mat.normal_scale, mat.normal_map_y_down));
   }
 
   // --- Sidedness: the back face gets the whole frame reversed (glTF 2.0 §3.9.6 doubleSided:

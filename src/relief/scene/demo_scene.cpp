@@ -16,10 +16,7 @@ float smoothstep(float e0, float e1, float x) {
 float fract(float x) { return x - std::floor(x); }
 
 int add_normal_texture(Scene& s, const std::string& name, Image img) {
-  Texture t;
-  t.name = name;
-  t.image = std::move(img);
-  s.textures.push_back(std::move(t));
+  s.textures.push_back(make_texture(img, TextureRole::Normal, name));
   return int(s.textures.size()) - 1;
 }
 

@@ -61,7 +61,7 @@ struct ImageStore {
   std::string file;
   ImageLimits limits;
   const tinygltf::Model* model = nullptr;  // the model being parsed (buffers and views come first)
-  std::map<int, Image> decoded;  // glTF image index -> decoded pixels
+  std::map<int, RawImage> decoded;  // glTF image index -> decoded texels (as stored: 8/16-bit, float, BC)
   std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
   // For tools that rewrite the file (relief tangents): the encoded bytes of data-URI images, which
   // tinygltf decodes without keeping the uri, so they can be embedded again.
@@ -101,8 +101,8 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
                     std::to_string(v.buffer) + " has " + std::to_string(have) + " bytes");
     }
     if (bytes == nullptr || size <= 0) throw Error(label + ": image data is empty");
-    Image decoded = decode_image(bytes, size_t(size), label, store->limits);
-    // tinygltf's own pixel vector stays empty: relief keeps only its float copy.
+    RawImage decoded = decode_image_raw(bytes, size_t(size), label, store->limits);
+    // tinygltf's own pixel vector stays empty: relief keeps only its compact copy.
     image->width = decoded.width;
     image->height = decoded.height;
     image->component = decoded.channels;
@@ -411,7 +411,7 @@ struct LocalPrimitive {
 struct TextureKey {
   int image;
   int sampler;
-  bool srgb;
+  TextureRole role;
   auto operator<=>(const TextureKey&) const = default;
 };
 
@@ -635,7 +635,7 @@ class GltfLoader {
   // Reserves the relief texture for `gltf_texture` used as colour or data; decoding happens in
   // build_textures once every material has been seen (so one image can be moved, not copied, when
   // it has a single use).
-  int texture_for(int gltf_texture, bool srgb, const std::string& where) {
+  int texture_for(int gltf_texture, TextureRole role, const std::string& where) {
     if (gltf_texture < 0) return -1;
     if (size_t(gltf_texture) >= model_.textures.size())
       fail(where + " uses texture " + std::to_string(gltf_texture) + " but the file has only " +
@@ -651,7 +651,7 @@ class GltfLoader {
     if (t.sampler >= 0 && size_t(t.sampler) >= model_.samplers.size())
       fail("texture " + std::to_string(gltf_texture) + " uses sampler " + std::to_string(t.sampler) +
            " but the file has only " + std::to_string(model_.samplers.size()));
-    TextureKey key{t.source, t.sampler, srgb};
+    TextureKey key{t.source, t.sampler, role};
     auto [it, inserted] = texture_index_.emplace(key, int(texture_keys_.size()));
     if (inserted) texture_keys_.push_back(key);
     return it->second;
@@ -659,9 +659,9 @@ class GltfLoader {
 
   // A textureInfo (§5.x "textureInfo"/"material.normalTextureInfo") plus KHR_texture_transform.
   template <typename Info>
-  TextureRef texture_ref(const Info& info, bool srgb, const std::string& where) {
+  TextureRef texture_ref(const Info& info, TextureRole role, const std::string& where) {
     TextureRef ref;
-    ref.texture = texture_for(info.index, srgb, where);
+    ref.texture = texture_for(info.index, role, where);
     if (!ref.valid()) return ref;
     ref.texcoord = info.texCoord;
     // KHR_texture_transform: offset, rotation (radians), scale, and an optional texCoord override.
@@ -693,16 +693,16 @@ class GltfLoader {
         m.base_color = vec3_or(pbr.baseColorFactor, m.base_color);
         m.alpha = float(pbr.baseColorFactor[3]);
       }
-      m.base_color_texture = texture_ref(pbr.baseColorTexture, true, where + " baseColorTexture");
+      m.base_color_texture = texture_ref(pbr.baseColorTexture, TextureRole::Color, where + " baseColorTexture");
       m.metallic = float(pbr.metallicFactor);
       m.roughness = float(pbr.roughnessFactor);
-      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, where + " metallicRoughnessTexture");
+      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, TextureRole::Data, where + " metallicRoughnessTexture");
       // §3.9.3 additional textures: the normal map is linear, tangent space, +Y up; `scale`
       // multiplies the X and Y of the sampled normal.
-      m.normal_texture = texture_ref(g.normalTexture, false, where + " normalTexture");
+      m.normal_texture = texture_ref(g.normalTexture, TextureRole::Normal, where + " normalTexture");
       m.normal_scale = float(g.normalTexture.scale);
       m.emissive = vec3_or(g.emissiveFactor, Vec3f(0.f));
-      m.emissive_texture = texture_ref(g.emissiveTexture, true, where + " emissiveTexture");
+      m.emissive_texture = texture_ref(g.emissiveTexture, TextureRole::Color, where + " emissiveTexture");
       // KHR_materials_emissive_strength: emissiveStrength scales emissiveFactor.
       if (const tinygltf::Value* es = find_extension(g.extensions, "KHR_materials_emissive_strength"))
         m.emissive *= float(number_or(*es, "emissiveStrength", 1.0));
@@ -760,15 +760,14 @@ class GltfLoader {
         }
         throw Error(label + ": no image data");
       }
+      std::string name = !gi.uri.empty() ? gi.uri : (!gi.name.empty() ? gi.name : "image " + std::to_string(k.image));
       Texture t;
-      t.name = !gi.uri.empty() ? gi.uri : (!gi.name.empty() ? gi.name : "image " + std::to_string(k.image));
       if (--uses[k.image] == 0) {
-        t.image = std::move(found->second);
+        t = make_texture(std::move(found->second), k.role, std::move(name));
         images_.decoded.erase(found);
       } else {
-        t.image = found->second;
+        t = make_texture(found->second, k.role, std::move(name));
       }
-      if (k.srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
       if (k.sampler >= 0) {
         const tinygltf::Sampler& s = model_.samplers[k.sampler];
         t.wrap_s = wrap_mode(s.wrapS);

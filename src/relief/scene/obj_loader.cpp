@@ -332,14 +332,14 @@ class ObjLoader {
   std::vector<tinyobj::material_t> materials_;
   std::vector<MtlInfo> mtl_info_;
   Scene scene_;
-  std::map<std::pair<std::string, bool>, int> texture_cache_;  // (path, sRGB) -> Scene::textures index
+  std::map<std::pair<std::string, TextureRole>, int> texture_cache_;  // (path, role) -> Scene::textures index
   int default_material_ = -1;
 
   [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
 
   // --- Materials ------------------------------------------------------------------------------
 
-  int texture(const std::string& texname, const tinyobj::texture_option_t& opt, bool srgb, size_t material,
+  int texture(const std::string& texname, const tinyobj::texture_option_t& opt, TextureRole role, size_t material,
               const char* keyword) {
     if (texname.empty()) return -1;
     fs::path folder = material < mtl_info_.size() ? mtl_info_[material].folder : fs::path(path_).parent_path();
@@ -353,17 +353,15 @@ class ObjLoader {
     if (!options_.allow_external_paths && !scene_detail::path_inside(asset_folder_, file))
       fail("material '" + materials_[material].name + "' " + keyword + " '" + texname + "'" +
            scene_detail::outside_folder_text());
-    auto key = std::make_pair(file.lexically_normal().string(), srgb);
+    auto key = std::make_pair(file.lexically_normal().string(), role);
     auto it = texture_cache_.find(key);
     if (it != texture_cache_.end()) return it->second;
     Texture t;
-    t.name = texname;
     try {
-      t.image = read_image(file.string(), options_.image_limits());
+      t = make_texture(read_image_raw(file.string(), options_.image_limits()), role, texname);
     } catch (const Error& e) {
       fail("material '" + materials_[material].name + "' " + keyword + ": " + e.what());
     }
-    if (srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
     // MTL -clamp on: texture coordinates outside [0,1] are clamped; otherwise the texture repeats.
     // The -o/-s/-t options (offset, scale, turbulence) are not supported.
     if (opt.clamp) t.wrap_s = t.wrap_t = Wrap::ClampToEdge;
@@ -399,8 +397,8 @@ class ObjLoader {
       const bool ks_nonzero = o.specular[0] > 0 || o.specular[1] > 0 || o.specular[2] > 0;
       m.specular = (info.pbr_roughness || info.pbr_metallic || ks_nonzero) ? 1.f : 0.f;
       m.emissive = {float(o.emission[0]), float(o.emission[1]), float(o.emission[2])};
-      m.base_color_texture.texture = texture(o.diffuse_texname, o.diffuse_texopt, true, i, "map_Kd");
-      m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, true, i, "map_Ke");
+      m.base_color_texture.texture = texture(o.diffuse_texname, o.diffuse_texopt, TextureRole::Color, i, "map_Kd");
+      m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, TextureRole::Color, i, "map_Ke");
       // An emission map with Ke absent (0) would be multiplied away: let the map speak for itself.
       if (m.emissive_texture.valid() && is_black(m.emissive)) m.emissive = {1, 1, 1};
       // Normal map: `norm` (tinyobjloader's normal_texname) or, as many exporters write normal maps,
@@ -408,10 +406,10 @@ class ObjLoader {
       // `-convention directx` on that line (relief's option) marks a DirectX (green down) map.
       int convention = -1;
       if (!o.normal_texname.empty()) {
-        m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, false, i, "norm");
+        m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, TextureRole::Normal, i, "norm");
         convention = info.norm_convention;
       } else if (!o.bump_texname.empty()) {
-        m.normal_texture.texture = texture(o.bump_texname, o.bump_texopt, false, i, "map_Bump");
+        m.normal_texture.texture = texture(o.bump_texname, o.bump_texopt, TextureRole::Normal, i, "map_Bump");
         convention = info.bump_convention;
       }
       m.normal_map_y_down = convention == 1;

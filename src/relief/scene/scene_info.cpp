@@ -39,8 +39,9 @@ std::string describe_scene(const Scene& s) {
     if (m.double_sided) o << ", double-sided";
     if (m.normal_texture.valid()) {
       const Texture& t = s.textures[m.normal_texture.texture];
-      o << "\n    normal map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", "
-        << t.image.channels << " channels, " << t.image.source_bits << "-bit, "
+      o << "\n    normal map '" << t.name << "': " << t.width() << "x" << t.height() << ", " << t.source_channels
+        << " channels, " << (t.source_format == PixelFormat::BC5 ? "BC5" : std::to_string(t.source_bits) + "-bit")
+        << (t.reconstruct_z ? " (stored as X, Y; Z reconstructed)" : "") << ", "
         << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention ("
         << (m.normal_map_convention_source == Material::ConventionSource::Override ? "--normal-map-convention"
             : m.normal_map_convention_source == Material::ConventionSource::File ? "set by the file"
@@ -50,7 +51,7 @@ std::string describe_scene(const Scene& s) {
     }
     o << "\n";
   }
-  o << "textures: " << s.textures.size() << "\n";
+  o << "textures: " << s.textures.size() << ", " << texture_memory_bytes(s.textures) << " bytes in memory\n";
   o << "lights: " << s.lights.size() << " punctual";
   for (const PunctualLight& l : s.lights)
     o << "\n  " << (l.type == PunctualLight::Type::Point ? "point" : l.type == PunctualLight::Type::Spot ? "spot" : "directional")

@@ -1,6 +1,9 @@
 #include "relief/texture/texture.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "relief/texture/texel_fetch.h"
 
 namespace relief {
 
@@ -44,50 +47,42 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return f - std::floor(f / period) * period;
 }
 
-template <int C>
-Vec4f texel(const float* p) {
-  if constexpr (C == 1) return {p[0], p[0], p[0], 1};
-  else if constexpr (C == 2) return {p[0], p[1], 0, 1};  // two-channel normal maps: X, Y (Z reconstructed by the decoder)
-  else if constexpr (C == 3) return {p[0], p[1], p[2], 1};
-  else return {p[0], p[1], p[2], p[3]};
-}
-
-template <int C>
-Vec4f lookup(const Texture& tex, float fx, float fy) {
-  const Image& img = tex.image;
-  const float* data = img.pixels.data();
-  auto at = [&](int x, int y) { return texel<C>(data + (size_t(y) * img.width + x) * C); };
+// Bilinear (or nearest) lookup in one level; fx, fy in texel units of that level, already reduced.
+template <PixelFormat F, int C>
+Vec4f lookup_level(const Texture& tex, const TexelLevel& L, float fx, float fy) {
+  using texture_detail::fetch;
+  const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
   if (tex.filter == Filter::Nearest) {
-    int x = wrap_coordinate(int(std::floor(fx + 0.5f)), img.width, tex.wrap_s);
-    int y = wrap_coordinate(int(std::floor(fy + 0.5f)), img.height, tex.wrap_t);
-    return at(x, y);
+    int x = wrap_coordinate(int(std::floor(fx + 0.5f)), L.width, tex.wrap_s);
+    int y = wrap_coordinate(int(std::floor(fy + 0.5f)), L.height, tex.wrap_t);
+    return fetch<F, C>(L, x, y, d);
   }
   const float flx = std::floor(fx), fly = std::floor(fy);
   const int x0 = int(flx), y0 = int(fly);
   const float tx = fx - flx, ty = fy - fly;
-  const int xa = wrap_coordinate(x0, img.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, img.width, tex.wrap_s);
-  const int ya = wrap_coordinate(y0, img.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, img.height, tex.wrap_t);
-  const Vec4f a = at(xa, ya), b = at(xb, ya), c = at(xa, yb), d = at(xb, yb);
+  const int xa = wrap_coordinate(x0, L.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, L.width, tex.wrap_s);
+  const int ya = wrap_coordinate(y0, L.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, L.height, tex.wrap_t);
+  const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
+              e = fetch<F, C>(L, xb, yb, d);
   const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
-  return {a.x * wa + b.x * wb + c.x * wc + d.x * wd, a.y * wa + b.y * wb + c.y * wc + d.y * wd,
-          a.z * wa + b.z * wb + c.z * wc + d.z * wd, a.w * wa + b.w * wb + c.w * wc + d.w * wd};
+  return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
+          a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+}
+
+Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
+  const TexelLevel& L = tex.levels[size_t(level)];
+  // Texel centres sit at half-integer coordinates.
+  const float fx = reduce_coordinate(uv.x * L.width - 0.5f, L.width, tex.wrap_s);
+  const float fy = reduce_coordinate(uv.y * L.height - 0.5f, L.height, tex.wrap_t);
+  return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level<F, C>(tex, L, fx, fy); });
 }
 
 }  // namespace
 
 Vec4f sample_texture(const Texture& tex, Vec2f uv) {
-  const Image& img = tex.image;
-  if (img.empty()) return {1, 1, 1, 1};
+  if (tex.empty()) return {1, 1, 1, 1};
   if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = {0, 0};
-  // Texel centres sit at half-integer coordinates.
-  const float fx = reduce_coordinate(uv.x * img.width - 0.5f, img.width, tex.wrap_s);
-  const float fy = reduce_coordinate(uv.y * img.height - 0.5f, img.height, tex.wrap_t);
-  switch (img.channels) {
-    case 1: return lookup<1>(tex, fx, fy);
-    case 2: return lookup<2>(tex, fx, fy);
-    case 3: return lookup<3>(tex, fx, fy);
-    default: return lookup<4>(tex, fx, fy);
-  }
+  return sample_level(tex, 0, uv);
 }
 
 }  // namespace relief

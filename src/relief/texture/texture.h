@@ -1,8 +1,11 @@
-// Texture: an image plus how it is addressed (wrap, filter) and whether its values are colour (sRGB)
-// or data (linear). Sampling returns linear values.
+// Texture: compact texels (as the file stored them: 8-bit, 16-bit, float or BC blocks; see
+// texture_store.h), how they are addressed (wrap, filter) and decoded (sRGB or linear, normal-map
+// Z reconstruction). Sampling returns linear values.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "relief/image/image.h"
 #include "relief/math/vec.h"
@@ -12,16 +15,55 @@ namespace relief {
 enum class Wrap { Repeat, ClampToEdge, MirroredRepeat };  // glTF sampler wrapS/wrapT
 enum class Filter { Nearest, Bilinear };
 
+// What a texture is used for, which decides how it is stored and decoded.
+enum class TextureRole : uint8_t {
+  Color,   // sRGB-encoded 8/16-bit colour (base colour, emissive): decoded on fetch
+  Data,    // linear values as stored (metallic-roughness, environment maps)
+  Normal,  // tangent-space normal map: linear, alpha dropped, stored as X, Y where Z is redundant
+};
+
+// One level of texels: `format` values (or blocks), `channels` per texel, row-major.
+struct TexelLevel {
+  int width = 0, height = 0;
+  PixelFormat format = PixelFormat::U8;
+  int channels = 0;
+  std::vector<uint8_t> data;
+  size_t bytes() const { return data.size(); }
+};
+
 struct Texture {
   std::string name;     // file name or "image N" for messages and `relief info`
-  // Linear values: colour textures (base colour, emissive) are converted from sRGB at load; data
-  // textures (normal, metallic-roughness) keep the values as stored, in [0,1] for 8/16-bit files.
-  Image image;
-  bool srgb_source = false;  // was converted from sRGB (for `relief info`)
+  std::vector<TexelLevel> levels;  // [0] = the image (mip levels follow once built)
+  TextureRole role = TextureRole::Data;
+  bool srgb_source = false;     // colour channels are sRGB-encoded and decoded on fetch
+  bool reconstruct_z = false;   // normal map stored without Z: fetch adds Z = sqrt(max(0, 1 - x² - y²))
+  int source_bits = 8;          // bits per channel in the file (8, 16, 32 for float formats)
+  int source_channels = 0;      // channels in the file
+  PixelFormat source_format = PixelFormat::U8;
   Wrap wrap_s = Wrap::Repeat;
   Wrap wrap_t = Wrap::Repeat;
   Filter filter = Filter::Bilinear;
+
+  bool empty() const { return levels.empty() || levels[0].width == 0 || levels[0].height == 0; }
+  int width() const { return levels.empty() ? 0 : levels[0].width; }
+  int height() const { return levels.empty() ? 0 : levels[0].height; }
+  // Channels as lookups return them: a normal map stored as X, Y comes back with Z (3).
+  int channels() const { return levels.empty() ? 0 : (reconstruct_z ? 3 : levels[0].channels); }
+  size_t bytes() const;  // texel memory, every level
+  // The decoded (linear) value of one texel of a level, as lookups see it.
+  Vec4f texel(int x, int y, int level = 0) const;
 };
+
+// A texture from a decoded file: 8-bit stays 8-bit, 16-bit 16-bit, float float, BC blocks stay
+// blocks. Colour: 8/16-bit values are marked sRGB (decoded on fetch through a table). Normal:
+// alpha is dropped, and a blue channel that is only sqrt(1 - x² - y²) (within 8-bit quantisation)
+// or unused (all zero) is dropped too, Z being reconstructed on fetch.
+Texture make_texture(RawImage image, TextureRole role, std::string name);
+// The same from float pixels (built-in scenes, tests, environment maps): stored as floats.
+Texture make_texture(const Image& image, TextureRole role, std::string name);
+
+// Texel memory of a set of textures (the render log's figure).
+size_t texture_memory_bytes(const std::vector<Texture>& textures);
 
 // KHR_texture_transform: uv' = T(offset) * R(rotation) * S(scale) * uv (extension spec, "Overview").
 struct TextureTransform {

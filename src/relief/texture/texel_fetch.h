@@ -1,0 +1,97 @@
+// Texel fetch for every storage format (private to src/relief/texture/): one templated decoder
+// per (format, channels), chosen once per lookup by a switch, so the per-texel code has no
+// virtual call and no format test. 8-bit and 16-bit values go through tables (sRGB or linear).
+#pragma once
+
+#include <cmath>
+#include <cstring>
+
+#include "relief/texture/bc5.h"
+#include "relief/texture/texture.h"
+
+namespace relief::texture_detail {
+
+// code -> value tables: linear (k / 255, k / 65535) and sRGB-decoded (IEC 61966-2-1).
+const float* linear8_table();
+const float* srgb8_table();
+const float* linear16_table();
+const float* srgb16_table();
+
+struct DecodeInfo {
+  bool srgb = false;           // colour channels (0..2, or 0 for 1-2 channel images) are sRGB
+  bool reconstruct_z = false;  // two channels are a normal's X, Y: add Z
+};
+
+// Z of a unit normal from its [0,1]-encoded X, Y, re-encoded to [0,1].
+inline float reconstruct_z_encoded(float ex, float ey) {
+  const float x = 2 * ex - 1, y = 2 * ey - 1;
+  return 0.5f * std::sqrt(std::max(0.f, 1.f - x * x - y * y)) + 0.5f;
+}
+
+template <PixelFormat F, int C>
+inline Vec4f fetch(const TexelLevel& L, int x, int y, DecodeInfo d) {
+  float v[4] = {0, 0, 0, 1};
+  const size_t i = size_t(y) * size_t(L.width) + size_t(x);
+  const int colour = C >= 3 ? 3 : 1;
+  if constexpr (F == PixelFormat::U8) {
+    const uint8_t* p = L.data.data() + i * C;
+    const float* lin = linear8_table();
+    const float* srgb = d.srgb ? srgb8_table() : lin;
+    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[p[c]];
+  } else if constexpr (F == PixelFormat::U16) {
+    const uint8_t* p = L.data.data() + i * C * 2;
+    uint16_t q[C];
+    std::memcpy(q, p, sizeof(q));
+    const float* lin = linear16_table();
+    const float* srgb = d.srgb ? srgb16_table() : lin;
+    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[q[c]];
+  } else if constexpr (F == PixelFormat::F32) {
+    std::memcpy(v, L.data.data() + i * C * 4, sizeof(float) * C);
+  } else {
+    const int bx = (L.width + 3) / 4;
+    const uint8_t* b = L.data.data() + (size_t(y / 4) * size_t(bx) + size_t(x / 4)) * (C == 1 ? 8 : 16);
+    const int k = (y & 3) * 4 + (x & 3);
+    for (int c = 0; c < C; ++c) v[c] = bc::bc4_texel(b + 8 * c, k);
+  }
+  if constexpr (C == 1) return {v[0], v[0], v[0], 1};
+  else if constexpr (C == 2) {
+    if (d.reconstruct_z) return {v[0], v[1], reconstruct_z_encoded(v[0], v[1]), 1};
+    return {v[0], v[0], v[0], v[1]};  // grey + alpha
+  } else if constexpr (C == 3) return {v[0], v[1], v[2], 1};
+  else return {v[0], v[1], v[2], v[3]};
+}
+
+// Calls f.template operator()<F, C>() for the level's format and channel count.
+template <class Fn>
+inline auto dispatch(const TexelLevel& L, Fn&& f) {
+  switch (L.format) {
+    case PixelFormat::U8:
+      switch (L.channels) {
+        case 1: return f.template operator()<PixelFormat::U8, 1>();
+        case 2: return f.template operator()<PixelFormat::U8, 2>();
+        case 3: return f.template operator()<PixelFormat::U8, 3>();
+        default: return f.template operator()<PixelFormat::U8, 4>();
+      }
+    case PixelFormat::U16:
+      switch (L.channels) {
+        case 1: return f.template operator()<PixelFormat::U16, 1>();
+        case 2: return f.template operator()<PixelFormat::U16, 2>();
+        case 3: return f.template operator()<PixelFormat::U16, 3>();
+        default: return f.template operator()<PixelFormat::U16, 4>();
+      }
+    case PixelFormat::F32:
+      switch (L.channels) {
+        case 1: return f.template operator()<PixelFormat::F32, 1>();
+        case 2: return f.template operator()<PixelFormat::F32, 2>();
+        case 3: return f.template operator()<PixelFormat::F32, 3>();
+        default: return f.template operator()<PixelFormat::F32, 4>();
+      }
+    case PixelFormat::BC4: return f.template operator()<PixelFormat::BC4, 1>();
+    case PixelFormat::BC5:
+    default: return f.template operator()<PixelFormat::BC5, 2>();
+  }
+}
+
+inline DecodeInfo decode_info(const Texture& t) { return {t.srgb_source, t.reconstruct_z}; }
+
+}  // namespace relief::texture_detail
