@@ -13,6 +13,7 @@
 #include "relief/error.h"
 #include "relief/image/image.h"
 #include "relief/scene/load_scene.h"
+#include "relief/texture/dds.h"
 
 namespace {
 
@@ -256,10 +257,44 @@ void image_seeds() {
   Bytes exr((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(tmp);
   put("image", "seed.exr", exr);
+  // DDS: BC5 with a DX10 header (odd size: 6x5, 2x2 blocks), BC4, and legacy FourCC headers.
+  Bytes blocks = pixels(4, 4, 4);
+  put("image", "seed_bc5.dds", relief::encode_dds(6, 5, 2, blocks.data(), 64));
+  put("image", "seed_bc4.dds", relief::encode_dds(4, 4, 1, blocks.data(), 8));
+  for (const char* cc : {"ATI2", "BC5U"}) {
+    std::string legacy = relief::encode_dds(4, 4, 2, blocks.data(), 16);
+    legacy.erase(128, 20);  // no DX10 header
+    legacy.replace(4 + 80, 4, cc);
+    put("image", std::string("seed_legacy_") + cc + ".dds", legacy);
+  }
   for (const auto& e : fs::directory_iterator(root / "image")) {
     std::ifstream f2(e.path(), std::ios::binary);
     Bytes b((std::istreambuf_iterator<char>(f2)), std::istreambuf_iterator<char>());
     relief::decode_image(b.data(), b.size(), e.path().string());
+  }
+  // Corrupt DDS files (refused with an error; they start the fuzzer in the DDS reader's error
+  // paths): bad magic, truncated header, truncated blocks, wrong header size, unsupported format.
+  std::string good = relief::encode_dds(8, 8, 2, blocks.data(), 64);
+  auto set32 = [](std::string s, size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) s[at + i] = char((v >> (8 * i)) & 0xff);
+    return s;
+  };
+  const std::pair<const char*, std::string> bad[] = {
+      {"bad_magic.dds", "DDX" + good.substr(3)},
+      {"bad_truncated_header.dds", good.substr(0, 70)},
+      {"bad_truncated_blocks.dds", good.substr(0, good.size() - 9)},
+      {"bad_header_size.dds", set32(good, 4, 120)},
+      {"bad_format_bc1.dds", set32(good, 128, 71)},
+  };
+  for (const auto& [name, bytes] : bad) {
+    bool refused = false;
+    try {
+      relief::decode_image(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), name);
+    } catch (const relief::Error&) {
+      refused = true;
+    }
+    if (!refused) throw std::runtime_error(std::string(name) + " was not refused");
+    put("image", name, bytes);
   }
 }
 

@@ -13,6 +13,7 @@
 #include <turbojpeg.h>
 #include <stb_image_write.h>
 
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -455,6 +456,10 @@ RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
   if (!f) throw file_error(path, "cannot open file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (bytes.size() > limits.max_file_bytes) throw file_error(path, "file grew while being read");
+  // A .dds file goes to the DDS reader whatever its first bytes, so a bad magic says so.
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".dds") return decode_dds(bytes.data(), bytes.size(), path, limits);
   return decode_image_raw(bytes.data(), bytes.size(), path, limits);
 }
 

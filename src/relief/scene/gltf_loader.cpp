@@ -32,7 +32,7 @@ namespace relief {
 
 bool gltf_extension_supported(const std::string& name) {
   return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
-         name == "KHR_materials_specular" || name == "KHR_texture_transform";
+         name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "MSFT_texture_dds";
 }
 
 namespace {
@@ -641,17 +641,24 @@ class GltfLoader {
       fail(where + " uses texture " + std::to_string(gltf_texture) + " but the file has only " +
            std::to_string(model_.textures.size()));
     const tinygltf::Texture& t = model_.textures[gltf_texture];
-    if (t.source < 0) {
+    // MSFT_texture_dds: {"source": N} names a DDS image that replaces (and is preferred to) the
+    // texture's own source, which is the fallback for viewers without the extension.
+    int source = t.source;
+    if (const tinygltf::Value* dds = find_extension(t.extensions, "MSFT_texture_dds")) {
+      if (dds->Has("source") && dds->Get("source").IsNumber()) source = dds->Get("source").GetNumberAsInt();
+      else fail("texture " + std::to_string(gltf_texture) + " has an MSFT_texture_dds extension without a source");
+    }
+    if (source < 0) {
       warn(path_ + ": texture " + std::to_string(gltf_texture) + " has no image that relief can read; ignored");
       return -1;
     }
-    if (size_t(t.source) >= model_.images.size())
-      fail("texture " + std::to_string(gltf_texture) + " uses image " + std::to_string(t.source) +
+    if (size_t(source) >= model_.images.size())
+      fail("texture " + std::to_string(gltf_texture) + " uses image " + std::to_string(source) +
            " but the file has only " + std::to_string(model_.images.size()));
     if (t.sampler >= 0 && size_t(t.sampler) >= model_.samplers.size())
       fail("texture " + std::to_string(gltf_texture) + " uses sampler " + std::to_string(t.sampler) +
            " but the file has only " + std::to_string(model_.samplers.size()));
-    TextureKey key{t.source, t.sampler, role};
+    TextureKey key{source, t.sampler, role};
     auto [it, inserted] = texture_index_.emplace(key, int(texture_keys_.size()));
     if (inserted) texture_keys_.push_back(key);
     return it->second;
