@@ -16,6 +16,7 @@
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
 #include "relief/tools/tangent_tool.h"
+#include "relief/tools/texture_tool.h"
 
 namespace {
 
@@ -44,7 +45,7 @@ struct RenderArgs {
   std::string output = "relief.png";
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
   int64_t seed = 0;
-  std::string env, camera, look_from, look_at, up, normal_maps = "on", normal_map_convention, aovs, tonemap = "clamp", tangents = "file";
+  std::string env, camera, look_from, look_at, up, normal_maps = "on", normal_map_aa = "on", normal_map_convention, aovs, tonemap = "clamp", tangents = "file";
   float fov = 0, exposure = 0;
   bool quiet = false;
   std::string checkpoint, resume;
@@ -68,6 +69,7 @@ int run_render(const RenderArgs& a) {
   s.threads = a.threads;
   s.path.max_depth = a.max_depth;
   s.path.shading.normal_maps = parse_on_off("--normal-maps", a.normal_maps);
+  s.path.shading.normal_map_aa = parse_on_off("--normal-map-aa", a.normal_map_aa);
   s.aovs = parse_aov_list(a.aovs);
   s.progress = !a.quiet;
   OutputOptions out;
@@ -157,6 +159,8 @@ int main(int argc, char** argv) {
   render->add_option("--up", ra.up, "camera up vector x,y,z");
   render->add_option("--fov", ra.fov, "vertical field of view in degrees");
   render->add_option("--normal-maps", ra.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  render->add_option("--normal-map-aa", ra.normal_map_aa,
+                     "on|off: widen glossy lobes where mip-filtered normals spread (Toksvig)")->capture_default_str();
   render->add_option("--normal-map-convention", ra.normal_map_convention,
                      "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
   render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
@@ -185,6 +189,18 @@ int main(int argc, char** argv) {
   tangents->add_flag("--check", tt.check, "compare the file's TANGENT with MikkTSpace: angular errors, sign disagreements");
   add_load_options(tangents, tt.load);
 
+  relief::TextureToolOptions tx;
+  CLI::App* texture = app.add_subcommand("texture", "normal maps: from a height map, flip green, BC5 DDS, stats, convention guess");
+  texture->add_option("input", tx.input, "image file (PNG, JPEG, EXR, DDS, ...)")->required();
+  texture->add_option("-o,--output", tx.output, "write OUT.png (8-bit RGB) or OUT.dds (BC5)");
+  texture->add_flag("--from-height", tx.from_height, "the input is a height map (channel 0): make its normal map");
+  texture->add_option("--strength", tx.strength, "height-to-slope factor for --from-height (texel units)")->capture_default_str();
+  texture->add_option("--convention", tx.convention, "opengl|directx: convention of the normal map --from-height writes")
+      ->capture_default_str();
+  texture->add_flag("--flip-green", tx.flip_green, "G = 1 - G (OpenGL <-> DirectX)");
+  texture->add_flag("--stats", tx.stats, "mean length, fraction of texels with blue <= 0.5, two-channel, likely convention");
+  texture->add_flag("--guess-convention", tx.guess_convention, "estimate OpenGL or DirectX from the map, and how sure");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -197,6 +213,10 @@ int main(int argc, char** argv) {
       relief::prepare_tangents(scene, relief::TangentSource::File);
       relief::apply_normal_map_convention(scene, info_convention);
       std::cout << relief::describe_scene(scene);
+      return 0;
+    }
+    if (texture->parsed()) {
+      relief::run_texture_tool(tx, std::cout);
       return 0;
     }
     if (tangents->parsed()) {

@@ -24,6 +24,16 @@ CameraRays::CameraRays(const Camera& camera, int width, int height)
   origin_ = camera.camera_to_world.point(Vec3f(0.f));
 }
 
+void CameraRays::pixel_cone(float* width, float* spread) const {
+  if (camera_.type == Camera::Type::Orthographic) {
+    *width = 2.f * camera_.ymag / float(height_);
+    *spread = 0;
+  } else {
+    *width = 0;
+    *spread = 2.f * tan_half_y_ / float(height_);
+  }
+}
+
 Ray CameraRays::generate(float x, float y) const {
   // Normalised device coordinates in [-1, 1], +y up.
   float sx = 2.f * x / width_ - 1.f, sy = 1.f - 2.f * y / height_;

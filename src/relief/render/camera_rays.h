@@ -15,6 +15,9 @@ class CameraRays {
   CameraRays(const Camera& camera, int width, int height);
   // (x, y): continuous film position in pixels, (0, 0) top-left.
   Ray generate(float x, float y) const;
+  // The ray cone of one pixel (texture/ray_footprint.h): width at the camera (orthographic: the
+  // pixel's size) and spread per unit distance (perspective: the pixel's angle at the centre).
+  void pixel_cone(float* width, float* spread) const;
 
  private:
   Camera camera_;

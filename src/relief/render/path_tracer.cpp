@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "relief/render/ray_offset.h"
+#include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
@@ -23,6 +24,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
   float prev_bsdf_pdf = 0;   // solid-angle pdf of the BSDF sample that made `ray`
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
+  RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
     RayHit rh = accel_.intersect(ray);
@@ -38,7 +40,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     }
     const SurfaceHit hit = make_surface_hit(scene_, ray, rh);
     const Vec3f wo = -ray.dir;
-    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading);
+    const float footprint = cone.width_at(rh.t);
+    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading, footprint);
     if (first && bounce == 0) {
       first->hit = true;
       first->normal = sp.normal_aov;
@@ -97,6 +100,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     prev_was_camera = false;
     prev_p = sp.p;
     ray = Ray{origin_front, normalize(wi), INFINITY};
+    cone = RayCone{footprint, cone.spread + ggx_alpha(sp.bsdf.roughness)};  // rough lobes spread the path
 
     // Russian roulette (after 3 bounces): survive with probability max(β), at most 0.95.
     if (bounce >= 3) {

@@ -15,6 +15,9 @@ namespace relief {
 struct PathTracerSettings {
   int max_depth = 8;  // maximum number of scattering events (bounces) on a path
   ShadingOptions shading;
+  // The camera's ray cone (texture/ray_footprint.h): footprint width at the camera and its growth
+  // per unit distance; set by the renderer from CameraRays. Zero: no mip filtering.
+  float camera_footprint_width = 0, camera_footprint_spread = 0;
 };
 
 // What the first hit of a camera path looked like, for AOVs. Zero where the ray escaped.

@@ -8,12 +8,14 @@
 #include <atomic>
 #include <bit>
 #include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "relief/error.h"
 #include "relief/math/rng.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/progress.h"
+#include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
@@ -115,6 +117,7 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   h.add(s.seed);
   h.add(uint64_t(s.path.max_depth));
   h.add(uint64_t(s.path.shading.normal_maps));
+  h.add(uint64_t(s.path.shading.normal_map_aa) | uint64_t(s.path.shading.mipmaps) << 1);
   for (Aov a : s.aovs) h.add(uint64_t(a));
   return h.h;
 }
@@ -130,8 +133,16 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
 
   Accel accel(scene);
   LightSet lights(scene);
-  PathTracer tracer(scene, accel, lights, s.path);
   CameraRays camera_rays(camera, s.width, s.height);
+  // Texture footprints: half a pixel's cone (the samples of a pixel already integrate over it;
+  // pbrt-v4 scales by max(1/8, 1/sqrt(spp)) instead, but a footprint that depended on spp would
+  // make a checkpoint continued to more samples differ from an uninterrupted render).
+  PathTracerSettings path = s.path;
+  camera_rays.pixel_cone(&path.camera_footprint_width, &path.camera_footprint_spread);
+  const float footprint_scale = kFootprintScale;
+  path.camera_footprint_width *= footprint_scale;
+  path.camera_footprint_spread *= footprint_scale;
+  PathTracer tracer(scene, accel, lights, path);
   const uint32_t target = uint32_t(std::max(s.spp, 0));
   const uint32_t first_sample = acc.samples_done;
   Progress progress(uint64_t(s.width) * s.height * (target > first_sample ? target - first_sample : 0), s.progress);

@@ -1,6 +1,9 @@
 #include "relief/render/shading_point.h"
 
+#include <cmath>
+
 #include "relief/shading/shading_frame.h"
+#include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
@@ -13,7 +16,49 @@ Vec4f lookup(const Scene& scene, const TextureRef& ref, const Vec2f uv[2]) {
   return sample_texture(tex, st);
 }
 
+// Texture lookups at one hit with its footprint: UV differentials per UV set, computed once.
+struct FootprintLookup {
+  const Scene& scene;
+  const SurfaceHit& hit;
+  float width;
+  UvFootprint fp[2];
+  bool done[2] = {false, false};
+  Vec3f dir;  // unit ray direction
+
+  const UvFootprint& footprint(int set) {
+    if (!done[set]) {
+      done[set] = true;
+      const Mesh& m = *hit.mesh;
+      const std::vector<Vec2f>& uv = set == 1 ? m.uv1 : m.uv0;
+      Vec3f dpdu, dpdv;
+      const uint32_t* idx = &m.indices[3 * size_t(hit.triangle)];
+      if (width > 0 && !uv.empty() &&
+          triangle_uv_derivatives(m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]], uv[idx[0]], uv[idx[1]],
+                                  uv[idx[2]], &dpdu, &dpdv))
+        fp[set] = uv_footprint(dir, hit.ng, width, dpdu, dpdv);
+    }
+    return fp[set];
+  }
+  Vec4f operator()(const TextureRef& ref) {
+    if (!(width > 0)) return lookup(scene, ref, hit.uv);
+    const Texture& tex = scene.textures[ref.texture];
+    const int set = ref.texcoord == 1 ? 1 : 0;
+    Vec2f st = hit.uv[set];
+    if (!ref.transform.identity()) st = ref.transform.apply(st);
+    return sample_texture(tex, st, texture_lod(tex, footprint(set), ref.transform));
+  }
+};
+
 }  // namespace
+
+float toksvig_roughness(float roughness, float filtered_length, float normal_scale) {
+  if (!(filtered_length > 0)) return roughness;
+  const float sigma2 = std::max(0.f, (1 - filtered_length) / filtered_length - kToksvigLengthSlack) * normal_scale * normal_scale;
+  if (sigma2 <= 0) return roughness;
+  const float alpha = roughness * roughness;
+  const float alpha2 = std::min(1.f, alpha * alpha + 2 * sigma2);
+  return std::min(1.f, std::sqrt(std::sqrt(alpha2)));
+}
 
 Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]) {
   Vec3f e = m.emissive;
@@ -21,8 +66,10 @@ Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]
   return e;
 }
 
-ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options) {
+ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
+                                float footprint) {
   const Material& mat = scene.materials[hit.mesh->material];
+  FootprintLookup tex_at{scene, hit, options.mipmaps ? footprint : 0.f, {}, {false, false}, -wo};
   ShadingPoint sp;
   sp.p = hit.p;
   sp.p_error = hit.p_error;
@@ -30,10 +77,10 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
 
   // --- Material parameters (glTF 2.0 §3.9.2 metallic-roughness: factors times textures) ---
   Vec3f base = mat.base_color;
-  if (mat.base_color_texture.valid()) base *= lookup(scene, mat.base_color_texture, hit.uv).xyz();
+  if (mat.base_color_texture.valid()) base *= tex_at(mat.base_color_texture).xyz();
   float metallic = mat.metallic, roughness = mat.roughness;
   if (mat.metallic_roughness_texture.valid()) {
-    Vec4f mr = lookup(scene, mat.metallic_roughness_texture, hit.uv);
+    Vec4f mr = tex_at(mat.metallic_roughness_texture);
     roughness *= mr.y;  // green: roughness
     metallic *= mr.z;   // blue: metalness
   }
@@ -58,7 +105,12 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   if (has_normal_map) {
     const Texture& tex = scene.textures[mat.normal_texture.texture];
     TangentFrame tex_tbn = transform_tangent_frame(tbn, mat.normal_texture.transform);
-    Vec4f texel = lookup(scene, mat.normal_texture, hit.uv);
+    Vec4f texel = tex_at(mat.normal_texture);
+    // Normal-map antialiasing: the filtered (unnormalised) normal's shortening widens the lobe.
+    if (options.normal_map_aa) {
+      const float len = length(Vec3f(2 * texel.x - 1, 2 * texel.y - 1, 2 * texel.z - 1));
+      sp.bsdf.roughness = toksvig_roughness(sp.bsdf.roughness, len, mat.normal_scale);
+    }
     ns = apply_tangent_space_normal(
         tex_tbn, decode_normal_texel(texel, tex.channels(), mat.normal_scale, mat.normal_map_y_down));
   }

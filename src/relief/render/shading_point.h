@@ -10,7 +10,9 @@
 namespace relief {
 
 struct ShadingOptions {
-  bool normal_maps = true;  // --normal-maps off ignores every normalTexture
+  bool normal_maps = true;    // --normal-maps off ignores every normalTexture
+  bool normal_map_aa = true;  // --normal-map-aa: widen GGX roughness by the filtered normal's shortening (Toksvig)
+  bool mipmaps = true;        // trilinear lookups from the ray footprint (off: level 0, bilinear)
 };
 
 struct ShadingPoint {
@@ -25,8 +27,18 @@ struct ShadingPoint {
   Vec2f uv0;
 };
 
-// wo: unit direction toward the viewer (-ray.dir).
-ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options);
+// wo: unit direction toward the viewer (-ray.dir). footprint: the ray's footprint width at the hit
+// (texture/ray_footprint.h), which picks the mip levels; 0 = level 0 (bilinear).
+ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
+                                float footprint = 0);
+
+// Toksvig (2005): a filtered normal of length len < 1 comes from normals spread with variance
+// sigma² = (1 - len) / len (his Gaussian fit); GGX's mean squared slope is alpha² / 2 per axis, so
+// alpha'² = alpha² + 2 · sigma² · scale² (scale: the glTF normalTexture.scale, which scales the
+// slopes). Lengths within kToksvigLengthSlack of 1 (8-bit quantisation of level 0, about two code
+// values) are not counted. Returns the perceptual roughness (alpha = roughness²).
+constexpr float kToksvigLengthSlack = 1.f / 128.f;
+float toksvig_roughness(float roughness, float filtered_length, float normal_scale);
 
 // Emitted radiance of a material at a UV (no sidedness), for light sampling.
 Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]);

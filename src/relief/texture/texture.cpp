@@ -85,4 +85,18 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv) {
   return sample_level(tex, 0, uv);
 }
 
+Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod) {
+  if (tex.empty()) return {1, 1, 1, 1};
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = {0, 0};
+  const int last = int(tex.levels.size()) - 1;
+  if (!(lod > 0) || last == 0) return sample_level(tex, 0, uv);  // magnification (or NaN): level 0
+  if (lod >= float(last)) return sample_level(tex, last, uv);
+  const int l0 = int(lod);
+  const float f = lod - float(l0);
+  const Vec4f a = sample_level(tex, l0, uv);
+  if (f <= 0) return a;
+  const Vec4f b = sample_level(tex, l0 + 1, uv);
+  return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+}
+
 }  // namespace relief

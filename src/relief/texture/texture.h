@@ -88,5 +88,9 @@ struct TextureRef {
 // image, as glTF defines it (glTF 2.0 §3.8.2 "Images": first pixel is the upper left).
 // Returns the stored (linear) channel values; missing channels: grey repeats, alpha missing is 1.
 Vec4f sample_texture(const Texture& tex, Vec2f uv);
+// Trilinear: bilinear lookups in the two mip levels around `lod` (log2 of the footprint's width in
+// level-0 texels), blended linearly; lod <= 0 is the level-0 lookup above. Every level uses the
+// texture's wrap modes at its own size.
+Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod);
 
 }  // namespace relief

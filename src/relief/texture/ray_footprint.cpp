@@ -1,0 +1,53 @@
+#include "relief/texture/ray_footprint.h"
+
+#include <cmath>
+
+#include "relief/math/frame.h"
+
+namespace relief {
+
+bool triangle_uv_derivatives(Vec3f p0, Vec3f p1, Vec3f p2, Vec2f uv0, Vec2f uv1, Vec2f uv2, Vec3f* dpdu, Vec3f* dpdv) {
+  const Vec2f d1 = uv1 - uv0, d2 = uv2 - uv0;
+  const Vec3f e1 = p1 - p0, e2 = p2 - p0;
+  const float det = d1.x * d2.y - d1.y * d2.x;
+  if (!(std::fabs(det) > 1e-20f) || !std::isfinite(det)) return false;
+  const float inv = 1.f / det;
+  *dpdu = (e1 * d2.y - e2 * d1.y) * inv;
+  *dpdv = (e2 * d1.x - e1 * d2.x) * inv;
+  return is_finite(*dpdu) && is_finite(*dpdv);
+}
+
+UvFootprint uv_footprint(Vec3f dir, Vec3f n, float width, Vec3f dpdu, Vec3f dpdv) {
+  UvFootprint fp;
+  const float dn = dot(dir, n);
+  if (!(width > 0) || !(std::fabs(dn) > 1e-4f)) return fp;
+  // Two offsets perpendicular to the ray, carried along it onto the tangent plane.
+  const Frame f = Frame::from_normal(dir);
+  const Vec3f ex = f.t * width, ey = f.b * width;
+  const Vec3f dpdx = ex - dir * (dot(ex, n) / dn), dpdy = ey - dir * (dot(ey, n) / dn);
+  // Least squares: [dpdu dpdv] (du, dv) = dp.
+  const float a00 = dot(dpdu, dpdu), a01 = dot(dpdu, dpdv), a11 = dot(dpdv, dpdv);
+  const float det = a00 * a11 - a01 * a01;
+  if (!(std::fabs(det) > 1e-30f) || !std::isfinite(det)) return fp;
+  const float inv = 1.f / det;
+  auto solve = [&](Vec3f dp) {
+    const float b0 = dot(dpdu, dp), b1 = dot(dpdv, dp);
+    return Vec2f{(a11 * b0 - a01 * b1) * inv, (a00 * b1 - a01 * b0) * inv};
+  };
+  fp.duvdx = solve(dpdx);
+  fp.duvdy = solve(dpdy);
+  fp.valid = std::isfinite(fp.duvdx.x) && std::isfinite(fp.duvdx.y) && std::isfinite(fp.duvdy.x) && std::isfinite(fp.duvdy.y);
+  return fp;
+}
+
+float texture_lod(const Texture& tex, const UvFootprint& fp, const TextureTransform& transform) {
+  if (!fp.valid || tex.empty()) return 0;
+  Vec2f dx = fp.duvdx, dy = fp.duvdy;
+  if (!transform.identity()) dx = transform.apply_vector(dx), dy = transform.apply_vector(dy);
+  const float w = float(tex.width()), h = float(tex.height());
+  const float lx = std::hypot(dx.x * w, dx.y * h), ly = std::hypot(dy.x * w, dy.y * h);
+  const float width = std::max(lx, ly);
+  return width > 1 ? std::log2(width) : 0.f;
+}
+
+}  // namespace relief
