@@ -41,6 +41,7 @@
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
 #include "mikktspace_bench.h"
+#include "texture_bench.h"
 
 #include <CLI/CLI.hpp>
 
@@ -94,9 +95,9 @@ Options parse_options(int argc, char** argv) {
   app.add_option("--reps", reps, "repetitions per timed part")->envname("RELIEF_BENCH_REPS")->capture_default_str();
   app.add_option("--ray-spp", ray_spp, "camera rays per pixel for the Embree passes")->envname("RELIEF_BENCH_RAY_SPP")->capture_default_str();
   app.add_option("--seed", seed)->envname("RELIEF_BENCH_SEED")->capture_default_str();
-  app.add_option("--part", o.part, "render, mikktspace or all")
-      ->check(CLI::IsMember({"render", "mikktspace", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
-  app.allow_extras();  // --mikk-size/--mikk-reps/--mikk-threads belong to the MikkTSpace part
+  app.add_option("--part", o.part, "render, mikktspace, texture or all")
+      ->check(CLI::IsMember({"render", "mikktspace", "texture", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-* belong to the MikkTSpace part, --tex-* to the texture part
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -170,6 +171,13 @@ int run_render_bench(const Options& opt);
 int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
   int rc = 0;
+  // The texture part forks a process per scene case: it runs before anything starts TBB threads.
+  if (opt.part == "texture" || opt.part == "all") {
+    run_texture_bench(argc, argv);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  if (opt.part == "texture") return 0;
   if (opt.part != "mikktspace") rc = run_render_bench(opt);
   if (opt.part != "render") {
     std::printf("\n");

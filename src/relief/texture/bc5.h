@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace relief::bc {
 
@@ -22,9 +23,9 @@ constexpr int kBc5BlockBytes = 16;
 // The value in [0, 1] of texel i = 4·y + x (0..15) of one BC4 block.
 inline float bc4_texel(const uint8_t* block, int i) {
   const int r0 = block[0], r1 = block[1];
-  uint64_t bits = 0;
-  for (int b = 0; b < 6; ++b) bits |= uint64_t(block[2 + b]) << (8 * b);
-  const int k = int((bits >> (3 * i)) & 7);
+  uint64_t all;
+  std::memcpy(&all, block, 8);  // little-endian hosts (x86-64, AArch64): bytes 2..7 are bits 16..63
+  const int k = int((all >> (16 + 3 * i)) & 7);
   float v;
   if (k == 0) v = float(r0);
   else if (k == 1) v = float(r1);

@@ -1,0 +1,9 @@
+// Texture benchmark (texture_bench.cpp), relief_bench --part texture. Call from relief_bench's main().
+#pragma once
+
+// Options (argv; unknown arguments are ignored so that it can share a command line):
+//   --tex-size N      side of the textures (default 2048)
+//   --tex-lookups N   lookups per timed case (default 4000000)
+//   --tex-reps N      repetitions per case, best reported (default 3)
+//   --tex-scene-spp N samples per pixel of the scene renders (default 4; 256x256, depth 3)
+void run_texture_bench(int argc, char** argv);
