@@ -180,4 +180,9 @@ TEST(TextureStore, RenderLogReportsTextureMemory) {
   auto res = relief::test::run_cli("render " + dir.file("q.obj") + " --width 8 --height 8 --spp 1 -o " + dir.file("o.png"));
   ASSERT_EQ(res.exit_code, 0) << res.output;
   EXPECT_CONTAINS(res.output, "relief: 2 textures, " + std::to_string(expected) + " bytes of texels in memory");
+  res = relief::test::run_cli("info " + dir.file("q.obj"));
+  EXPECT_CONTAINS(res.output, "textures: 2, " + std::to_string(expected) + " bytes in memory");
+  EXPECT_CONTAINS(res.output, "'n.png': 16x16, stored as 8-bit x2 (normal map, Z reconstructed), 5 mip levels, " +
+                                  std::to_string(ts[1].bytes()) + " bytes");
+  EXPECT_CONTAINS(res.output, "'n.png': 16x16, stored as 8-bit x3 sRGB, 5 mip levels");
 }

@@ -31,6 +31,7 @@ EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), co
     const Image sky = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : Image();
     const Image& img = sky.empty() ? env.map : sky;
     map_ = make_texture(img, TextureRole::Data, "environment");
+    map_.levels.resize(1);  // looked up at level 0 only: no mip chain
     map_.wrap_s = Wrap::Repeat;
     map_.wrap_t = Wrap::ClampToEdge;
     map_.filter = Filter::Bilinear;

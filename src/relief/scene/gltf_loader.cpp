@@ -754,6 +754,9 @@ class GltfLoader {
     // How many textures each image still has to feed: the last one takes the pixels by move.
     std::map<int, int> uses;
     for (const TextureKey& k : texture_keys_) ++uses[k.image];
+    // Images no material uses (e.g. occlusion maps) are dropped first: they would only add to the
+    // peak while the textures are built.
+    std::erase_if(images_.decoded, [&](const auto& entry) { return uses.count(entry.first) == 0; });
     scene_.textures.reserve(texture_keys_.size());
     for (const TextureKey& k : texture_keys_) {
       const tinygltf::Image& gi = model_.images[k.image];

@@ -52,6 +52,16 @@ std::string describe_scene(const Scene& s) {
     o << "\n";
   }
   o << "textures: " << s.textures.size() << ", " << texture_memory_bytes(s.textures) << " bytes in memory\n";
+  for (size_t i = 0; i < s.textures.size(); ++i) {
+    const Texture& t = s.textures[i];
+    if (t.levels.empty()) continue;
+    const TexelLevel& L = t.levels[0];
+    static const char* formats[] = {"8-bit", "16-bit", "float", "BC4", "BC5"};
+    o << "  texture " << i << " '" << t.name << "': " << t.width() << "x" << t.height() << ", stored as "
+      << formats[int(L.format)] << " x" << L.channels << (t.srgb_source ? " sRGB" : "")
+      << (t.reconstruct_z ? " (normal map, Z reconstructed)" : "") << ", " << t.levels.size() << " mip levels, "
+      << t.bytes() << " bytes\n";
+  }
   o << "lights: " << s.lights.size() << " punctual";
   for (const PunctualLight& l : s.lights)
     o << "\n  " << (l.type == PunctualLight::Type::Point ? "point" : l.type == PunctualLight::Type::Spot ? "spot" : "directional")
