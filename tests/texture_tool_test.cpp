@@ -112,3 +112,18 @@ TEST(TextureTool, CommandLine) {
   r = run_cli("texture " + dir.file("h.png") + " --from-height --convention up -o " + dir.file("x.png"));
   EXPECT_CONTAINS(r.output, "--convention: expected opengl or directx, got 'up'");
 }
+
+// A real baked map: the Khronos NormalTangentMirrorTest normal map (glTF, so OpenGL) is told
+// apart from its green-flipped twin.
+TEST(TextureTool, GuessOnTheKhronosNormalMap) {
+  const std::string path = relief::test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest_Normal.png");
+  ASSERT_TEST_DATA(path);
+  Image map = read_image(path);
+  const ConventionGuess gl = guess_normal_map_convention(map);
+  EXPECT_FALSE(gl.directx);
+  EXPECT_GT(gl.confidence, 0.9);
+  for (size_t i = 1; i < map.pixels.size(); i += size_t(map.channels)) map.pixels[i] = 1 - map.pixels[i];
+  const ConventionGuess dx = guess_normal_map_convention(map);
+  EXPECT_TRUE(dx.directx);
+  EXPECT_GT(dx.confidence, 0.9);
+}
