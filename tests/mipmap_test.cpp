@@ -224,3 +224,25 @@ TEST(NormalMapAa, FarGlossyPlaneAt4SppIsCloserToTheReferenceWithAa) {
   for (uint64_t seed : {2u, 3u}) EXPECT_LT(rmse(render_plane(s, 4, true, true, seed), reference),
                                            rmse(render_plane(s, 4, true, false, seed), reference)) << seed;
 }
+
+TEST(Mipmap, AnisotropicFootprintKeepsDetailAcrossTheShortAxis) {
+  // 64x64 columns alternating 0/1 every 4 texels (constant down each column).
+  Image img(64, 64, 1);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) img.at(x, y, 0) = (x / 4) % 2 ? 1.f : 0.f;
+  Texture t = make_texture(img, TextureRole::Data, "stripes");
+  const Vec2f uv{10.5f / 64.f, 0.5f};  // texel 10: stripe 2 (black), two texels from its edges
+  // Footprint 1 texel across the stripes, 4 along them: four taps at level 0 keep the stripe
+  // sharp, where a round 4-texel filter (level 2) blurs in the next stripe.
+  const float aniso = sample_texture(t, uv, Vec2f{1 / 64.f, 0}, Vec2f{0, 4 / 64.f}).x;
+  const float iso = sample_texture(t, uv, 2.f).x;
+  EXPECT_LT(aniso, 0.01f);
+  EXPECT_GT(iso, 0.1f);
+  // Past the tap limit (16:1) the level follows the long axis / 4 (level 2), as GPUs do.
+  EXPECT_NEAR(sample_texture(t, uv, Vec2f{1 / 64.f, 0}, Vec2f{0, 16 / 64.f}).x, iso, 1e-5f);
+  // The footprint turned across the stripes (16 texels long) averages them.
+  EXPECT_NEAR(sample_texture(t, uv, Vec2f{16 / 64.f, 0}, Vec2f{0, 1 / 64.f}).x, 0.5f, 0.15f);
+  // A round footprint is the trilinear lookup of its size; magnification is level 0.
+  EXPECT_EQ(sample_texture(t, uv, Vec2f{4 / 64.f, 0}, Vec2f{0, 4 / 64.f}).x, sample_texture(t, uv, 2.f).x);
+  EXPECT_EQ(sample_texture(t, uv, Vec2f{0.5f / 64, 0}, Vec2f{0, 0.5f / 64}).x, sample_texture(t, uv).x);
+}

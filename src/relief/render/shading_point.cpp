@@ -45,7 +45,10 @@ struct FootprintLookup {
     const int set = ref.texcoord == 1 ? 1 : 0;
     Vec2f st = hit.uv[set];
     if (!ref.transform.identity()) st = ref.transform.apply(st);
-    return sample_texture(tex, st, texture_lod(tex, footprint(set), ref.transform));
+    const UvFootprint& fp = footprint(set);
+    if (!fp.valid) return sample_texture(tex, st);
+    if (ref.transform.identity()) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
+    return sample_texture(tex, st, ref.transform.apply_vector(fp.duvdx), ref.transform.apply_vector(fp.duvdy));
   }
 };
 

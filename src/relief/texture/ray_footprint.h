@@ -2,8 +2,9 @@
 // Antialiasing": the screen-space differentials dp/dx, dp/dy at a hit are two offsets of the
 // footprint's width, perpendicular to the ray, carried onto the surface's tangent plane along the
 // ray (§10.1.1, the offset rays intersected with the plane); du/dx, dv/dx (and y) follow by least
-// squares from dp/du, dp/dv (§10.1.1, the 2x2 normal equations); the filter width is the longer of
-// the two UV differentials, in texels (§10.4.3 trilinear filtering: lod = log2(width)).
+// squares from dp/du, dp/dv (§10.1.1, the 2x2 normal equations). The renderer filters with both
+// differentials (texture.h: trilinear, or up to 4 taps along the long axis when the footprint is
+// elongated); texture_lod gives the isotropic level, log2 of the longer one in texels (§10.4.3).
 //
 // The footprint's width is carried along the path as a ray cone (pbrt-v4's camera approximation,
 // Camera::Approximate_dp_dxy, grown by distance): width(t) = width0 + spread · t, where camera rays

@@ -99,4 +99,26 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod) {
   return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
 }
 
+Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy) {
+  if (tex.empty()) return {1, 1, 1, 1};
+  const float w = float(tex.width()), h = float(tex.height());
+  const Vec2f ax{duvdx.x * w, duvdx.y * h}, ay{duvdy.x * w, duvdy.y * h};  // in texels
+  const float lx = std::hypot(ax.x, ax.y), ly = std::hypot(ay.x, ay.y);
+  const float major = std::max(lx, ly), minor = std::min(lx, ly);
+  if (!std::isfinite(major) || !(major > 1)) return sample_texture(tex, uv);  // magnified: level 0
+  const bool anisotropic = major > 1.5f * minor && tex.levels.size() > 1;
+  if (!anisotropic) return sample_texture(tex, uv, std::log2(major));
+  const int taps = std::min(kMaxAnisotropy, int(std::ceil(major / std::max(minor, 1e-6f))));
+  const float lod = std::log2(std::max({minor, major / float(taps), 1.f}));
+  const Vec2f axis = lx >= ly ? duvdx : duvdy;  // the long axis in uv
+  Vec4f sum{0, 0, 0, 0};
+  for (int i = 0; i < taps; ++i) {
+    const float t = (float(i) + 0.5f) / float(taps) - 0.5f;
+    const Vec4f v = sample_texture(tex, {uv.x + axis.x * t, uv.y + axis.y * t}, lod);
+    sum = {sum.x + v.x, sum.y + v.y, sum.z + v.z, sum.w + v.w};
+  }
+  const float inv = 1.f / float(taps);
+  return {sum.x * inv, sum.y * inv, sum.z * inv, sum.w * inv};
+}
+
 }  // namespace relief

@@ -92,5 +92,12 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv);
 // level-0 texels), blended linearly; lod <= 0 is the level-0 lookup above. Every level uses the
 // texture's wrap modes at its own size.
 Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod);
+// Footprint lookup from UV differentials (du/dx, dv/dx) and (du/dy, dv/dy): trilinear at the level
+// of the longer axis when the footprint is nearly round; when one axis is more than 1.5 times the
+// other, up to kMaxAnisotropy trilinear taps spread along the longer axis at the level of
+// max(shorter axis, longer / taps) (the cheap anisotropic filter of GPUs, e.g. the OpenGL
+// EXT_texture_filter_anisotropic description).
+constexpr int kMaxAnisotropy = 4;
+Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy);
 
 }  // namespace relief
