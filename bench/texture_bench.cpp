@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "relief/image/image.h"
 #include "relief/math/rng.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
@@ -34,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 struct TexOptions {
   int size = 2048, reps = 3, spp = 4;
   long lookups = 4000000;
+  std::string write_gltf;
 };
 
 TexOptions parse(int argc, char** argv) {
@@ -44,6 +46,7 @@ TexOptions parse(int argc, char** argv) {
     if (a == "--tex-lookups") o.lookups = std::max(1000L, std::atol(argv[i + 1]));
     if (a == "--tex-reps") o.reps = std::max(1, std::atoi(argv[i + 1]));
     if (a == "--tex-scene-spp") o.spp = std::max(1, std::atoi(argv[i + 1]));
+    if (a == "--tex-write-gltf") o.write_gltf = argv[i + 1];
   }
   return o;
 }
@@ -223,10 +226,51 @@ void scene_case(const TexOptions& o, bool compact, bool mips) {
   std::fflush(stdout);
 }
 
+void write_png_u8(const std::string& path, const RawImage& r) { write_png(path, to_float_image(r)); }
+
+// A DamagedHelmet-like glTF asset: five size² textures, a 65k-triangle sphere, no lights.
+void write_gltf_asset(const std::string& dir, int size) {
+  write_png_u8(dir + "/base.png", colour_u8(size, 1));
+  write_png_u8(dir + "/mr.png", colour_u8(size, 2));
+  write_png_u8(dir + "/normal.png", normal_map_u8(size, 3));
+  write_png_u8(dir + "/emit.png", colour_u8(size, 4));
+  write_png_u8(dir + "/ao.png", colour_u8(size, 5));
+  const Mesh m = make_uv_sphere({0, 0, 0}, 1.f, 256, 128);
+  const size_t nv = m.positions.size(), ni = m.indices.size();
+  FILE* bin = std::fopen((dir + "/h.bin").c_str(), "wb");
+  if (!bin) {
+    std::fprintf(stderr, "cannot write %s/h.bin\n", dir.c_str());
+    return;
+  }
+  std::fwrite(m.positions.data(), 12, nv, bin);
+  std::fwrite(m.normals.data(), 12, nv, bin);
+  std::fwrite(m.uv0.data(), 8, nv, bin);
+  std::fwrite(m.indices.data(), 4, ni, bin);
+  std::fclose(bin);
+  FILE* g = std::fopen((dir + "/h.gltf").c_str(), "w");
+  if (!g) return;
+  std::fprintf(g, R"({"asset":{"version":"2.0"},"buffers":[{"uri":"h.bin","byteLength":%zu}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":%zu},{"buffer":0,"byteOffset":%zu,"byteLength":%zu},{"buffer":0,"byteOffset":%zu,"byteLength":%zu},{"buffer":0,"byteOffset":%zu,"byteLength":%zu}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":%zu,"type":"VEC3","min":[-1,-1,-1],"max":[1,1,1]},{"bufferView":1,"componentType":5126,"count":%zu,"type":"VEC3"},{"bufferView":2,"componentType":5126,"count":%zu,"type":"VEC2"},{"bufferView":3,"componentType":5125,"count":%zu,"type":"SCALAR"}],
+"images":[{"uri":"base.png"},{"uri":"mr.png"},{"uri":"normal.png"},{"uri":"emit.png"},{"uri":"ao.png"}],
+"textures":[{"source":0},{"source":1},{"source":2},{"source":3},{"source":4}],
+"materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0},"metallicRoughnessTexture":{"index":1}},"normalTexture":{"index":2},"emissiveTexture":{"index":3},"emissiveFactor":[0.2,0.2,0.2],"occlusionTexture":{"index":4}}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},"indices":3,"material":0}]}],
+"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}
+)",
+               nv * 32 + ni * 4, nv * 12, nv * 12, nv * 12, nv * 24, nv * 8, nv * 32, ni * 4, nv, nv, nv, ni);
+  std::fclose(g);
+  std::printf("wrote %s/h.gltf (%zu triangles, five %dx%d PNG textures)\n", dir.c_str(), ni / 3, size, size);
+}
+
 }  // namespace
 
 void run_texture_bench(int argc, char** argv) {
   const TexOptions o = parse(argc, argv);
+  if (!o.write_gltf.empty()) {
+    write_gltf_asset(o.write_gltf, o.size);
+    return;
+  }
   std::fflush(stdout);
   // The scene cases first, each in a child process (fresh peak resident set).
   std::printf("textured scene: sphere + torus, five %dx%d textures, 256x256, %d spp, depth 3, 1 thread, best of %d\n", o.size,

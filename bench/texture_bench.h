@@ -6,4 +6,7 @@
 //   --tex-lookups N   lookups per timed case (default 4000000)
 //   --tex-reps N      repetitions per case, best reported (default 3)
 //   --tex-scene-spp N samples per pixel of the scene renders (default 4; 256x256, depth 3)
+//   --tex-write-gltf DIR  only write a DamagedHelmet-like asset to DIR (h.gltf: a 65k-triangle
+//                     sphere, five 2048² PNG textures: base colour, metallic-roughness, normal,
+//                     emissive, occlusion) for measuring `relief render` itself
 void run_texture_bench(int argc, char** argv);
