@@ -102,7 +102,13 @@ TEST(Mipmap, TrilinearBlendsLevelsAndWrapsAtEveryLevel) {
   t.wrap_s = Wrap::Repeat;
   const Vec2f uv{0.3f, 0.4f};
   const float a = sample_texture(t, uv, 1.f).x, b = sample_texture(t, uv, 2.f).x;
-  EXPECT_NEAR(sample_texture(t, uv, 1.25f).x, 0.75f * a + 0.25f * b, 1e-6f);
+  const float w = (0.5f - 0.15f) / 0.7f;  // trilinear_weight(0.5)
+  EXPECT_FLOAT_EQ(trilinear_weight(0.5f), w);
+  EXPECT_NEAR(sample_texture(t, uv, 1.5f).x, (1 - w) * a + w * b, 1e-6f);
+  EXPECT_EQ(sample_texture(t, uv, 1.1f).x, a);  // within 0.15 of a level: that level alone
+  EXPECT_EQ(sample_texture(t, uv, 1.9f).x, b);
+  EXPECT_EQ(trilinear_weight(0.15f), 0.f);  // continuous at both ends
+  EXPECT_NEAR(trilinear_weight(0.85f), 1.f, 1e-6f);
   EXPECT_NE(a, b);
   // Beyond the last level: the 1x1 average; lod <= 0: level 0.
   EXPECT_NEAR(sample_texture(t, uv, 10.f).x, 0.5f, 1e-6f);

@@ -41,7 +41,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, Rng& rng, FirstHit* first, uin
     const SurfaceHit hit = make_surface_hit(scene_, ray, rh);
     const Vec3f wo = -ray.dir;
     const float footprint = cone.width_at(rh.t);
-    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading, footprint);
+    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading, footprint, bounce == 0);
     if (first && bounce == 0) {
       first->hit = true;
       first->normal = sp.normal_aov;

@@ -21,6 +21,7 @@ struct FootprintLookup {
   const Scene& scene;
   const SurfaceHit& hit;
   float width;
+  bool primary;
   UvFootprint fp[2];
   bool done[2] = {false, false};
   Vec3f dir;  // unit ray direction
@@ -47,6 +48,7 @@ struct FootprintLookup {
     if (!ref.transform.identity()) st = ref.transform.apply(st);
     const UvFootprint& fp = footprint(set);
     if (!fp.valid) return sample_texture(tex, st);
+    if (!primary) return sample_texture_nearest_level(tex, st, texture_lod(tex, fp, ref.transform));
     if (ref.transform.identity()) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
     return sample_texture(tex, st, ref.transform.apply_vector(fp.duvdx), ref.transform.apply_vector(fp.duvdy));
   }
@@ -70,9 +72,9 @@ Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]
 }
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
-                                float footprint) {
+                                float footprint, bool primary) {
   const Material& mat = scene.materials[hit.mesh->material];
-  FootprintLookup tex_at{scene, hit, options.mipmaps ? footprint : 0.f, {}, {false, false}, -wo};
+  FootprintLookup tex_at{scene, hit, options.mipmaps ? footprint : 0.f, primary, {}, {false, false}, -wo};
   ShadingPoint sp;
   sp.p = hit.p;
   sp.p_error = hit.p_error;

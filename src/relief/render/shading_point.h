@@ -28,9 +28,11 @@ struct ShadingPoint {
 };
 
 // wo: unit direction toward the viewer (-ray.dir). footprint: the ray's footprint width at the hit
-// (texture/ray_footprint.h), which picks the mip levels; 0 = level 0 (bilinear).
+// (texture/ray_footprint.h), which picks the mip levels; 0 = level 0 (bilinear). Primary (camera)
+// hits filter trilinearly and anisotropically; secondary hits, whose footprint is a rough
+// estimate, take one bilinear lookup in the nearest level.
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
-                                float footprint = 0);
+                                float footprint = 0, bool primary = true);
 
 // Toksvig (2005): a filtered normal of length len < 1 comes from normals spread with variance
 // sigma² = (1 - len) / len (his Gaussian fit); GGX's mean squared slope is alpha² / 2 per axis, so

@@ -45,7 +45,7 @@ float texture_lod(const Texture& tex, const UvFootprint& fp, const TextureTransf
   Vec2f dx = fp.duvdx, dy = fp.duvdy;
   if (!transform.identity()) dx = transform.apply_vector(dx), dy = transform.apply_vector(dy);
   const float w = float(tex.width()), h = float(tex.height());
-  const float lx = std::hypot(dx.x * w, dx.y * h), ly = std::hypot(dy.x * w, dy.y * h);
+  const float lx = std::sqrt(dx.x * dx.x * w * w + dx.y * dx.y * h * h), ly = std::sqrt(dy.x * dy.x * w * w + dy.y * dy.y * h * h);
   const float width = std::max(lx, ly);
   return width > 1 ? std::log2(width) : 0.f;
 }

@@ -11,11 +11,13 @@
 
 namespace relief::texture_detail {
 
-// code -> value tables: linear (k / 255, k / 65535) and sRGB-decoded (IEC 61966-2-1).
-const float* linear8_table();
-const float* srgb8_table();
-const float* linear16_table();
-const float* srgb16_table();
+// code -> value tables: linear (k / 255, k / 65535) and sRGB-decoded (IEC 61966-2-1), filled at
+// program start (namespace-scope, so a fetch reads them without a guard).
+extern float kLinear8[256], kSrgb8[256], kLinear16[65536], kSrgb16[65536];
+inline const float* linear8_table() { return kLinear8; }
+inline const float* srgb8_table() { return kSrgb8; }
+inline const float* linear16_table() { return kLinear16; }
+inline const float* srgb16_table() { return kSrgb16; }
 
 struct DecodeInfo {
   bool srgb = false;           // colour channels (0..2, or 0 for 1-2 channel images) are sRGB
@@ -29,7 +31,7 @@ inline float reconstruct_z_encoded(float ex, float ey) {
 }
 
 template <PixelFormat F, int C>
-inline Vec4f fetch(const TexelLevel& L, int x, int y, DecodeInfo d) {
+[[gnu::always_inline]] inline Vec4f fetch(const TexelLevel& L, int x, int y, DecodeInfo d) {
   float v[4] = {0, 0, 0, 1};
   const size_t i = size_t(y) * size_t(L.width) + size_t(x);
   const int colour = C >= 3 ? 3 : 1;

@@ -92,18 +92,27 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod) {
   if (!(lod > 0) || last == 0) return sample_level(tex, 0, uv);  // magnification (or NaN): level 0
   if (lod >= float(last)) return sample_level(tex, last, uv);
   const int l0 = int(lod);
-  const float f = lod - float(l0);
+  const float f = trilinear_weight(lod - float(l0));
+  if (f <= 0) return sample_level(tex, l0, uv);
+  if (f >= 1) return sample_level(tex, l0 + 1, uv);
   const Vec4f a = sample_level(tex, l0, uv);
-  if (f <= 0) return a;
   const Vec4f b = sample_level(tex, l0 + 1, uv);
   return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+}
+
+Vec4f sample_texture_nearest_level(const Texture& tex, Vec2f uv, float lod) {
+  if (tex.empty()) return {1, 1, 1, 1};
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = {0, 0};
+  const int last = int(tex.levels.size()) - 1;
+  const int level = lod > 0 ? std::min(last, int(lod + 0.5f)) : 0;
+  return sample_level(tex, level, uv);
 }
 
 Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy) {
   if (tex.empty()) return {1, 1, 1, 1};
   const float w = float(tex.width()), h = float(tex.height());
   const Vec2f ax{duvdx.x * w, duvdx.y * h}, ay{duvdy.x * w, duvdy.y * h};  // in texels
-  const float lx = std::hypot(ax.x, ax.y), ly = std::hypot(ay.x, ay.y);
+  const float lx = std::sqrt(ax.x * ax.x + ax.y * ax.y), ly = std::sqrt(ay.x * ay.x + ay.y * ay.y);
   const float major = std::max(lx, ly), minor = std::min(lx, ly);
   if (!std::isfinite(major) || !(major > 1)) return sample_texture(tex, uv);  // magnified: level 0
   const bool anisotropic = major > 1.5f * minor && tex.levels.size() > 1;

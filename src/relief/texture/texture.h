@@ -92,12 +92,20 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv);
 // level-0 texels), blended linearly; lod <= 0 is the level-0 lookup above. Every level uses the
 // texture's wrap modes at its own size.
 Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod);
+// The weight of the coarser level for a fractional lod f: the blend is narrowed to the middle 70%
+// of each level step (f <= 0.15: finer level only, f >= 0.85: coarser only, linear between; the
+// "brilinear" shortcut of GPUs), which saves the second level's lookups on 30% of the lods and
+// stays continuous in lod.
+inline float trilinear_weight(float f) { return f <= 0.15f ? 0.f : f >= 0.85f ? 1.f : (f - 0.15f) * (1.f / 0.7f); }
 // Footprint lookup from UV differentials (du/dx, dv/dx) and (du/dy, dv/dy): trilinear at the level
 // of the longer axis when the footprint is nearly round; when one axis is more than 1.5 times the
 // other, up to kMaxAnisotropy trilinear taps spread along the longer axis at the level of
 // max(shorter axis, longer / taps) (the cheap anisotropic filter of GPUs, e.g. the OpenGL
 // EXT_texture_filter_anisotropic description).
 constexpr int kMaxAnisotropy = 4;
+// The cheap form for secondary rays, whose footprints are estimates anyway: one bilinear lookup in
+// the level nearest to `lod` (GL's LINEAR_MIPMAP_NEAREST).
+Vec4f sample_texture_nearest_level(const Texture& tex, Vec2f uv, float lod);
 Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy);
 
 }  // namespace relief

@@ -13,37 +13,19 @@ namespace relief {
 
 namespace texture_detail {
 
+float kLinear8[256], kSrgb8[256], kLinear16[65536], kSrgb16[65536];
+
 namespace {
 
-template <size_t N, bool Srgb>
-std::array<float, N> make_table() {
-  std::array<float, N> t{};
-  for (size_t k = 0; k < N; ++k) {
-    const float v = float(double(k) / double(N - 1));
-    t[k] = Srgb ? srgb_to_linear(v) : v;
+// Fills the tables during static initialisation (no texture exists before main()).
+struct FillTables {
+  FillTables() {
+    for (int k = 0; k < 256; ++k) kLinear8[k] = float(k) / 255.f, kSrgb8[k] = srgb_to_linear(float(k) / 255.f);
+    for (int k = 0; k < 65536; ++k) kLinear16[k] = float(k) / 65535.f, kSrgb16[k] = srgb_to_linear(float(k) / 65535.f);
   }
-  return t;
-}
+} const fill_tables;
 
 }  // namespace
-
-// Function-local statics: built once, thread-safe (C++11 magic statics), 2·1 KiB + 2·256 KiB.
-const float* linear8_table() {
-  static const auto t = make_table<256, false>();
-  return t.data();
-}
-const float* srgb8_table() {
-  static const auto t = make_table<256, true>();
-  return t.data();
-}
-const float* linear16_table() {
-  static const auto t = make_table<65536, false>();
-  return t.data();
-}
-const float* srgb16_table() {
-  static const auto t = make_table<65536, true>();
-  return t.data();
-}
 
 }  // namespace texture_detail
 
