@@ -96,12 +96,10 @@ Mesh plain_grid(uint64_t triangles) {
 // The surfaces demo's dome height map on a plane or a sphere, seen by a 40° camera.
 Scene bench_scene(bool sphere) {
   Scene s;
-  Texture h;
-  h.name = "domes";
-  h.image = Image(512, 512, 1);
+  Image h(512, 512, 1);
   for (int y = 0; y < 512; ++y)
-    for (int x = 0; x < 512; ++x) h.image.at(x, y, 0) = height_domes((x + 0.5f) / 512, (y + 0.5f) / 512, 8);
-  s.textures.push_back(std::move(h));
+    for (int x = 0; x < 512; ++x) h.at(x, y, 0) = height_domes((x + 0.5f) / 512, (y + 0.5f) / 512, 8);
+  s.textures.push_back(make_texture(h, TextureRole::Data, "domes"));
   Material m;
   m.base_color = {0.7f, 0.5f, 0.3f};
   m.metallic = 0;

@@ -53,6 +53,7 @@
 #include "efficiency_bench.h"
 #include "displacement_bench.h"
 #include "mikktspace_bench.h"
+#include "texture_bench.h"
 
 #include <CLI/CLI.hpp>
 
@@ -84,10 +85,7 @@ double cpu_seconds() {
 Scene relief_bench::make_sphere_scene() {
   Scene s;
   s.source = "normal-mapped sphere";
-  Texture t;
-  t.name = "procedural waves";
-  t.image = normal_map_from_height(512, height_waves, 1.f);
-  s.textures.push_back(std::move(t));
+  s.textures.push_back(make_texture(normal_map_from_height(512, height_waves, 1.f), TextureRole::Normal, "procedural waves"));
   Material m;
   m.name = "wavy plastic";
   m.base_color = {0.8f, 0.3f, 0.2f};
@@ -128,9 +126,10 @@ Options parse_options(int argc, char** argv) {
       ->check(CLI::IsMember({"independent", "sobol"}))->envname("RELIEF_BENCH_SAMPLER")->capture_default_str();
   app.add_option("--embree-seconds", o.embree_seconds, "seconds of Embree passes per set and repetition")
       ->envname("RELIEF_BENCH_EMBREE_SECONDS")->capture_default_str();
-  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement or all (render + mikktspace)")
-      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "all"}))->envname("RELIEF_BENCH_PART")->capture_default_str();
-  app.allow_extras();  // --mikk-*, --eff-*, --disp-* belong to the MikkTSpace, efficiency and displacement parts
+  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement, texture or all (render + mikktspace + texture)")
+      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "texture", "all"}))
+      ->envname("RELIEF_BENCH_PART")->capture_default_str();
+  app.allow_extras();  // --mikk-*, --eff-*, --disp-*, --tex-* belong to those parts
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -206,6 +205,13 @@ int main(int argc, char** argv) {
   if (opt.part == "efficiency") return relief_bench::run_efficiency_bench(argc, argv);
   int rc = 0;
   if (opt.part == "displacement") return run_displacement_bench(argc, argv);
+  // The texture part forks a process per scene case: it runs before anything starts TBB threads.
+  if (opt.part == "texture" || opt.part == "all") {
+    run_texture_bench(argc, argv);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  if (opt.part == "texture") return 0;
   if (opt.part != "mikktspace") rc = run_render_bench(opt);
   if (opt.part != "render") {
     std::printf("\n");

@@ -33,12 +33,10 @@ Scene plane_scene() {
 }
 
 int add_height_texture(Scene& s, int size, const std::function<float(float, float)>& h) {
-  Texture t;
-  t.name = "height";
-  t.image = Image(size, size, 1);
+  Image img(size, size, 1);
   for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) t.image.at(x, y, 0) = h((x + 0.5f) / size, (y + 0.5f) / size);
-  s.textures.push_back(std::move(t));
+    for (int x = 0; x < size; ++x) img.at(x, y, 0) = h((x + 0.5f) / size, (y + 0.5f) / size);
+  s.textures.push_back(make_texture(img, TextureRole::Data, "height"));
   return int(s.textures.size()) - 1;
 }
 
@@ -91,10 +89,10 @@ TEST(BumpMap, RampTiltsTheShadingNormalTowardMinusTangent) {
     EXPECT_NEAR(angle_deg(n, {0, 0, 1}), std::atan(0.1f) * 180.f / kPi, 0.01f);
   }
   // The same ramp up the image (h = 1 - v = v_up) tilts toward -B = -Y.
-  s.textures[0] = Texture{};
-  s.textures[0].image = Image(64, 64, 1);
+  Image ramp(64, 64, 1);
   for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 64; ++x) s.textures[0].image.at(x, y, 0) = 1 - (y + 0.5f) / 64;
+    for (int x = 0; x < 64; ++x) ramp.at(x, y, 0) = 1 - (y + 0.5f) / 64;
+  s.textures[0] = make_texture(ramp, TextureRole::Data, "ramp");
   s.textures[0].wrap_s = s.textures[0].wrap_t = Wrap::ClampToEdge;
   Vec3f n = shading_normal_at(s, accel, 0.5f, 0.5f);
   EXPECT_LT(n.y, 0.f);
@@ -109,13 +107,12 @@ TEST(BumpMap, ConstantHeightChangesNothing) {
   s.materials[0].bump_scale = 5.f;
   EXPECT_EQ(shading_normal_at(s, accel, 0.37f, 0.61f), plain);
   // Also on top of a normal map: the normal-mapped normal is unchanged.
-  Texture nm;
-  nm.image = Image(4, 4, 3);
+  Image nm_img(4, 4, 3);
   const Vec3f tilted = normalize(Vec3f(0.3f, -0.2f, 1.f));
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
-      for (int c = 0; c < 3; ++c) nm.image.at(x, y, c) = tilted[c] * 0.5f + 0.5f;
-  s.textures.push_back(nm);
+      for (int c = 0; c < 3; ++c) nm_img.at(x, y, c) = tilted[c] * 0.5f + 0.5f;
+  s.textures.push_back(make_texture(nm_img, TextureRole::Normal, "tilted"));
   s.materials[0].normal_texture.texture = int(s.textures.size()) - 1;
   const Vec3f with_bump = shading_normal_at(s, accel, 0.37f, 0.61f);
   s.materials[0].height_texture = TextureRef{};
@@ -126,13 +123,12 @@ TEST(BumpMap, NormalMapAndBumpCombine) {
   // Normal map first, then the bump in the normal-mapped frame: a ramp along +u tilts the
   // normal-mapped normal further toward -T, by the bump's angle.
   Scene s = plane_scene();
-  Texture nm;
-  nm.image = Image(4, 4, 3);
+  Image nm_img(4, 4, 3);
   const Vec3f tilted = normalize(Vec3f(0.f, 0.3f, 1.f));
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
-      for (int c = 0; c < 3; ++c) nm.image.at(x, y, c) = tilted[c] * 0.5f + 0.5f;
-  s.textures.push_back(nm);
+      for (int c = 0; c < 3; ++c) nm_img.at(x, y, c) = tilted[c] * 0.5f + 0.5f;
+  s.textures.push_back(make_texture(nm_img, TextureRole::Normal, "tilted"));
   s.materials[0].normal_texture.texture = 0;
   Accel accel(s);
   const Vec3f mapped = shading_normal_at(s, accel, 0.5f, 0.5f);
@@ -152,10 +148,7 @@ TEST(BumpMap, AgreesWithANormalMapBakedFromTheSameHeight) {
   auto waves = [](float x, float y) { return height_waves(x, y); };
   const float strength = 1.f;
   Scene s = plane_scene();
-  Texture nm;
-  nm.name = "baked";
-  nm.image = normal_map_from_height(256, waves, strength);
-  s.textures.push_back(std::move(nm));
+  s.textures.push_back(make_texture(normal_map_from_height(256, waves, strength), TextureRole::Normal, "baked"));
   const int height = add_height_texture(s, 256, waves);
   Accel accel(s);
   auto normals = [&](bool bump, float scale) {

@@ -21,12 +21,10 @@ using namespace relief;
 namespace {
 
 int add_height(Scene& s, int w, int h, const std::function<float(float, float)>& f) {
-  Texture t;
-  t.name = "height";
-  t.image = Image(w, h, 1);
+  Image img(w, h, 1);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) t.image.at(x, y, 0) = f((x + 0.5f) / w, (y + 0.5f) / h);
-  s.textures.push_back(std::move(t));
+    for (int x = 0; x < w; ++x) img.at(x, y, 0) = f((x + 0.5f) / w, (y + 0.5f) / h);
+  s.textures.push_back(make_texture(img, TextureRole::Data, "height"));
   return int(s.textures.size()) - 1;
 }
 
@@ -163,10 +161,9 @@ Scene two_triangles(bool separate_meshes, bool split = false) {
   const uint32_t left[3] = {0, 1, 2}, right[3] = {split ? 5u : 1u, split ? 4u : 0u, 3};
   std::mt19937 rng(11);  // fixed seed
   std::uniform_real_distribution<float> d(0, 1);
-  Texture noise;
-  noise.image = Image(48, 16, 1);
-  for (float& v : noise.image.pixels) v = d(rng);
-  scene.textures.push_back(noise);
+  Image noise(48, 16, 1);
+  for (float& v : noise.pixels) v = d(rng);
+  scene.textures.push_back(make_texture(noise, TextureRole::Data, "noise"));
   scene.materials.push_back(displacing(0, 0.3f, 0.5f));
   if (!separate_meshes) {
     m.indices = {left[0], left[1], left[2], right[0], right[1], right[2]};

@@ -113,16 +113,20 @@ TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
   const Texture& albedo = scene.textures[red.base_color_texture.texture];
   const Texture& normal = scene.textures[red.normal_texture.texture];
   EXPECT_TRUE(albedo.srgb_source);
-  EXPECT_NEAR(albedo.image.at(0, 0, 0), srgb_to_linear(128 / 255.f), 1e-5f);
+  EXPECT_NEAR(albedo.texel(0, 0).x, srgb_to_linear(128 / 255.f), 1e-5f);
   EXPECT_FALSE(normal.srgb_source);
-  EXPECT_NEAR(normal.image.at(0, 0, 0), 128 / 255.f, 1e-5f);
+  EXPECT_NEAR(normal.texel(0, 0).x, 128 / 255.f, 1e-5f);
 
   EXPECT_FLOAT_EQ(shiny.roughness, 0.f);  // explicit Pr 0 wins over Ns
   EXPECT_FLOAT_EQ(shiny.metallic, 1.f);
   EXPECT_FLOAT_EQ(shiny.specular, 1.f);
-  // `bump` is a height map (not a normal map), -bm its scale; the same file as red's `norm`: shared.
+  // `bump` is a height map (not a normal map), -bm its scale. It names the same file as red's
+  // `norm`, but a height map is stored as plain data and a normal map as a normal map
+  // (texture/texture.h TextureRole), so the file gives two textures.
   EXPECT_FALSE(shiny.normal_texture.valid());
-  EXPECT_EQ(shiny.height_texture.texture, red.normal_texture.texture);
+  ASSERT_TRUE(shiny.height_texture.valid());
+  EXPECT_NE(shiny.height_texture.texture, red.normal_texture.texture);
+  EXPECT_EQ(scene.textures[shiny.height_texture.texture].name, normal.name);
   EXPECT_EQ(shiny.height_mode, HeightMode::Bump);
   EXPECT_FLOAT_EQ(shiny.bump_scale, 0.5f);
 
@@ -132,7 +136,7 @@ TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
   ASSERT_TRUE(lamp.emissive_texture.valid());
   EXPECT_TRUE(scene.textures[lamp.emissive_texture.texture].srgb_source);
   EXPECT_TRUE(scene.has_emitters());
-  EXPECT_EQ(scene.textures.size(), 3u);
+  EXPECT_EQ(scene.textures.size(), 4u);
 }
 
 TEST(ObjLoaderErrors, MissingFile) {
@@ -286,7 +290,7 @@ TEST(ObjHeight, BumpDispAndBoth) {
     EXPECT_NE(m.height_texture.texture, m.normal_texture.texture);
     EXPECT_EQ(m.height_mode, HeightMode::Bump);
     EXPECT_FLOAT_EQ(m.bump_scale, 0.02f);
-    EXPECT_NEAR(s.textures[m.height_texture.texture].image.at(0, 0, 0), 200 / 255.f, 1e-6f);  // linear
+    EXPECT_NEAR(s.textures[m.height_texture.texture].texel(0, 0).x, 200 / 255.f, 1e-6f);  // linear
   }
   {
     Scene s = load_scene(height_obj(dir, "disp -bm 0.1 h.png\n"));

@@ -66,6 +66,17 @@ uint64_t parse_bytes(const std::string& flag, const std::string& text) {
   return std::stoull(digits) * unit;
 }
 
+void apply_normal_map_convention(Scene& scene, const std::string& text) {
+  if (text.empty()) return;
+  const std::string t = lower(text);
+  if (t != "opengl" && t != "directx")
+    throw Error("--normal-map-convention: expected opengl or directx, got '" + text + "'");
+  for (Material& m : scene.materials) {
+    m.normal_map_y_down = t == "directx";
+    m.normal_map_convention_source = Material::ConventionSource::Override;
+  }
+}
+
 Environment parse_environment(const std::string& text) {
   Environment env;
   std::string l = lower(text);

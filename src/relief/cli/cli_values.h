@@ -15,6 +15,9 @@ Vec3f parse_vec3(const std::string& flag, const std::string& text);
 bool parse_on_off(const std::string& flag, const std::string& text);
 // A byte count: an integer with an optional K, M or G suffix (powers of 1024), e.g. "512M".
 uint64_t parse_bytes(const std::string& flag, const std::string& text);
+// --normal-map-convention opengl|directx: sets every material's normal-map convention (an empty
+// text leaves the loaders' choice alone).
+void apply_normal_map_convention(Scene& scene, const std::string& text);
 // --env: "r,g,b" → constant colour; FILE.hdr / FILE.exr → equirectangular map (loaded here).
 Environment parse_environment(const std::string& text);
 // --camera NAME|INDEX against the scene's cameras; returns the index.

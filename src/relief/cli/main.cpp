@@ -22,6 +22,7 @@
 #include "relief/tools/furnace_tool.h"
 #include "relief/scene/surfaces_demo.h"
 #include "relief/tools/tangent_tool.h"
+#include "relief/tools/texture_tool.h"
 
 namespace {
 
@@ -50,7 +51,8 @@ struct RenderArgs {
   std::string output = "relief.png";
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
   int64_t seed = 0;
-  std::string env, camera, look_from, look_at, up, normal_maps = "on", aovs, tonemap = "clamp", tangents = "file";
+  std::string env, camera, look_from, look_at, up, normal_maps = "on", normal_map_aa = "on", normal_map_convention, aovs,
+      tonemap = "clamp", tangents = "file";
   std::string sampler = "sobol";
   std::string shading_normals = "microfacet", terminator_offset = "on";
   float fov = 0, exposure = 0;
@@ -82,6 +84,7 @@ int run_render(const RenderArgs& a) {
   s.sampler = parse_sampler_kind(a.sampler);
   s.path.shading.shading_normals = parse_shading_normal_mode(a.shading_normals);
   s.path.terminator_offset = parse_on_off("--terminator-offset", a.terminator_offset);
+  s.path.shading.normal_map_aa = parse_on_off("--normal-map-aa", a.normal_map_aa);
   s.aovs = parse_aov_list(a.aovs);
   s.progress = !a.quiet;
   OutputOptions out;
@@ -104,6 +107,7 @@ int run_render(const RenderArgs& a) {
   }
   for (const std::string& note : prepare_tangents(scene, tangent_source))
     if (!a.quiet) std::fprintf(stderr, "relief: note: %s\n", note.c_str());
+  apply_normal_map_convention(scene, a.normal_map_convention);
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
   add_default_light_if_unlit(scene);
 
@@ -134,6 +138,9 @@ int run_render(const RenderArgs& a) {
   if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
   if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
 
+  if (!a.quiet)
+    std::fprintf(stderr, "relief: %zu textures, %zu bytes of texels in memory\n", scene.textures.size(),
+                 texture_memory_bytes(scene.textures));
   const uint64_t hash = render_settings_hash(scene, cam, s);
   Accumulation acc(s.width, s.height, s.aovs, hash);
   if (!a.resume.empty()) {
@@ -201,6 +208,10 @@ int main(int argc, char** argv) {
   render->add_option("--terminator-offset", ra.terminator_offset,
                      "on|off: shadow rays of smooth-normal meshes leave from the vertex tangent planes (Hanika 2021)")
       ->capture_default_str();
+  render->add_option("--normal-map-aa", ra.normal_map_aa,
+                     "on|off: widen glossy lobes where mip-filtered normals spread (Toksvig)")->capture_default_str();
+  render->add_option("--normal-map-convention", ra.normal_map_convention,
+                     "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
   render->add_option("--tangents", ra.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
       ->capture_default_str();
   render->add_option("--aov", ra.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
@@ -212,10 +223,11 @@ int main(int argc, char** argv) {
   render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
 
-  std::string info_scene;
+  std::string info_scene, info_convention;
   relief::LoadOptions info_load;
   CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");
   info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
+  info->add_option("--normal-map-convention", info_convention, "opengl|directx: as for render");
   add_load_options(info, info_load);
 
   relief::TangentToolOptions tt;
@@ -233,6 +245,17 @@ int main(int argc, char** argv) {
   furnace->add_option("--spp", fo.spp, "samples per pixel")->capture_default_str();
   furnace->add_option("--seed", fo.seed, "random seed")->capture_default_str();
   furnace->add_option("--threads", fo.threads, "worker threads (0 = all cores)")->capture_default_str();
+  relief::TextureToolOptions tx;
+  CLI::App* texture = app.add_subcommand("texture", "normal maps: from a height map, flip green, BC5 DDS, stats, convention guess");
+  texture->add_option("input", tx.input, "image file (PNG, JPEG, EXR, DDS, ...)")->required();
+  texture->add_option("-o,--output", tx.output, "write OUT.png (8-bit RGB) or OUT.dds (BC5)");
+  texture->add_flag("--from-height", tx.from_height, "the input is a height map (channel 0): make its normal map");
+  texture->add_option("--strength", tx.strength, "height-to-slope factor for --from-height (texel units)")->capture_default_str();
+  texture->add_option("--convention", tx.convention, "opengl|directx: convention of the normal map --from-height writes")
+      ->capture_default_str();
+  texture->add_flag("--flip-green", tx.flip_green, "G = 1 - G (OpenGL <-> DirectX)");
+  texture->add_flag("--stats", tx.stats, "mean length, fraction of texels with blue <= 0.5, two-channel, likely convention");
+  texture->add_flag("--guess-convention", tx.guess_convention, "estimate OpenGL or DirectX from the map, and how sure");
 
   try {
     app.parse(argc, argv);
@@ -244,6 +267,7 @@ int main(int argc, char** argv) {
     if (info->parsed()) {
       relief::Scene scene = relief::load_scene(info_scene, info_load);
       relief::prepare_tangents(scene, relief::TangentSource::File);
+      relief::apply_normal_map_convention(scene, info_convention);
       std::cout << relief::describe_scene(scene);
       return 0;
     }
@@ -251,6 +275,10 @@ int main(int argc, char** argv) {
       fo.mode = relief::parse_shading_normal_mode(furnace_mode);
       if (fo.spp <= 0) throw relief::Error("--spp: must be a positive number of samples per pixel");
       relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
+      return 0;
+    }
+    if (texture->parsed()) {
+      relief::run_texture_tool(tx, std::cout);
       return 0;
     }
     if (tangents->parsed()) {

@@ -146,10 +146,9 @@ BaseVertex bary3(const BaseVertex v[3], float w0, float w1, float w2) {
 
 float max_abs_displacement(const Material& mat, const Texture& tex) {
   float lo = INFINITY, hi = -INFINITY;
-  const Image& img = tex.image;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
-      const float h = img.at(x, y, 0);
+  for (int y = 0; y < tex.height(); ++y)
+    for (int x = 0; x < tex.width(); ++x) {
+      const float h = tex.texel(x, y).x;
       lo = std::min(lo, h), hi = std::max(hi, h);
     }
   if (!(lo <= hi)) return 0;
@@ -160,7 +159,7 @@ bool displaces(const Scene& scene, const Mesh& m) {
   const Material& mat = scene.materials[m.material];
   if (!mat.height_texture.valid() || mat.height_mode == HeightMode::Bump || mat.displacement_scale == 0) return false;
   const auto& uv = mat.height_texture.texcoord == 1 ? m.uv1 : m.uv0;
-  return !uv.empty() && m.triangle_count() > 0 && !scene.textures[mat.height_texture.texture].image.empty();
+  return !uv.empty() && m.triangle_count() > 0 && !scene.textures[mat.height_texture.texture].empty();
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "relief/render/ray_offset.h"
 #include "relief/render/zsobol_sampler.h"
 #include "relief/shading/terminator_offset.h"
+#include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
@@ -28,6 +29,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
   Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
+  RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
     RayHit rh = accel_.intersect(ray);
@@ -43,7 +45,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     }
     const SurfaceHit hit = make_surface_hit(scene_, ray, rh);
     const Vec3f wo = -ray.dir;
-    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading);
+    const float footprint = cone.width_at(rh.t);
+    const ShadingPoint sp = make_shading_point(scene_, hit, wo, settings_.shading, footprint, bounce == 0);
     if (first && bounce == 0) {
       first->hit = true;
       first->normal = sp.normal_aov;
@@ -118,6 +121,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     prev_p = sp.p;
     prev_ng = sp.ng;
     ray = Ray{origin_front, normalize(wi), INFINITY};
+    cone = RayCone{footprint, cone.spread + ggx_alpha(sp.bsdf.roughness)};  // rough lobes spread the path
 
     // Russian roulette (after 3 bounces): survive with probability max(β), at most 0.95.
     if (bounce >= 3) {

@@ -19,6 +19,9 @@ struct PathTracerSettings {
   // vertex tangent planes (shading/terminator_offset.h), and a light above the smooth normal's
   // horizon but below the flat triangle's is traced rather than dropped.
   bool terminator_offset = true;
+  // The camera's ray cone (texture/ray_footprint.h): footprint width at the camera and its growth
+  // per unit distance; set by the renderer from CameraRays. Zero: no mip filtering.
+  float camera_footprint_width = 0, camera_footprint_spread = 0;
 };
 
 // What the first hit of a camera path looked like, for AOVs. Zero where the ray escaped.

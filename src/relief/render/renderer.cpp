@@ -8,6 +8,7 @@
 #include <atomic>
 #include <bit>
 #include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "relief/error.h"
@@ -16,6 +17,7 @@
 #include "relief/render/independent_sampler.h"
 #include "relief/render/progress.h"
 #include "relief/render/zsobol_sampler.h"
+#include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
@@ -120,6 +122,7 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
     if (!m.positions.empty()) h.add(m.positions.front()), h.add(m.positions.back());
   }
   h.add(uint64_t(scene.materials.size()));
+  for (const Material& m : scene.materials) h.add(uint64_t(m.normal_map_y_down));
   h.add(uint64_t(scene.environment.kind));
   h.add(scene.environment.source);
   for (const auto& row : camera.camera_to_world.m)
@@ -138,6 +141,7 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   // The sampler (Sobol's per-pixel budget is fixed by the first pass and travels in the
   // Accumulation). Independent adds nothing, so older checkpoints still resume with it.
   if (s.sampler == SamplerKind::Sobol) h.add(uint64_t(s.sampler) << 32);
+  h.add(uint64_t(s.path.shading.normal_map_aa) | uint64_t(s.path.shading.mipmaps) << 1);
   for (Aov a : s.aovs) h.add(uint64_t(a));
   return h.h;
 }
@@ -153,8 +157,16 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
 
   Accel accel(scene);
   LightSet lights(scene);
-  PathTracer tracer(scene, accel, lights, s.path);
   CameraRays camera_rays(camera, s.width, s.height);
+  // Texture footprints: half a pixel's cone (the samples of a pixel already integrate over it;
+  // pbrt-v4 scales by max(1/8, 1/sqrt(spp)) instead, but a footprint that depended on spp would
+  // make a checkpoint continued to more samples differ from an uninterrupted render).
+  PathTracerSettings path = s.path;
+  camera_rays.pixel_cone(&path.camera_footprint_width, &path.camera_footprint_spread);
+  const float footprint_scale = kFootprintScale;
+  path.camera_footprint_width *= footprint_scale;
+  path.camera_footprint_spread *= footprint_scale;
+  PathTracer tracer(scene, accel, lights, path);
   const uint32_t target = uint32_t(std::max(s.spp, 0));
   const uint32_t first_sample = acc.samples_done;
   // The Sobol' sampler lays a pixel's samples out for the planned count; a resumed render keeps

@@ -32,7 +32,8 @@ namespace relief {
 
 bool gltf_extension_supported(const std::string& name) {
   return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
-         name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height";
+         name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height" ||
+         name == "MSFT_texture_dds";
 }
 
 namespace {
@@ -61,7 +62,7 @@ struct ImageStore {
   std::string file;
   ImageLimits limits;
   const tinygltf::Model* model = nullptr;  // the model being parsed (buffers and views come first)
-  std::map<int, Image> decoded;  // glTF image index -> decoded pixels
+  std::map<int, RawImage> decoded;  // glTF image index -> decoded texels (as stored: 8/16-bit, float, BC)
   std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
   // For tools that rewrite the file (relief tangents): the encoded bytes of data-URI images, which
   // tinygltf decodes without keeping the uri, so they can be embedded again.
@@ -101,8 +102,8 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
                     std::to_string(v.buffer) + " has " + std::to_string(have) + " bytes");
     }
     if (bytes == nullptr || size <= 0) throw Error(label + ": image data is empty");
-    Image decoded = decode_image(bytes, size_t(size), label, store->limits);
-    // tinygltf's own pixel vector stays empty: relief keeps only its float copy.
+    RawImage decoded = decode_image_raw(bytes, size_t(size), label, store->limits);
+    // tinygltf's own pixel vector stays empty: relief keeps only its compact copy.
     image->width = decoded.width;
     image->height = decoded.height;
     image->component = decoded.channels;
@@ -411,7 +412,7 @@ struct LocalPrimitive {
 struct TextureKey {
   int image;
   int sampler;
-  bool srgb;
+  TextureRole role;
   auto operator<=>(const TextureKey&) const = default;
 };
 
@@ -635,23 +636,30 @@ class GltfLoader {
   // Reserves the relief texture for `gltf_texture` used as colour or data; decoding happens in
   // build_textures once every material has been seen (so one image can be moved, not copied, when
   // it has a single use).
-  int texture_for(int gltf_texture, bool srgb, const std::string& where) {
+  int texture_for(int gltf_texture, TextureRole role, const std::string& where) {
     if (gltf_texture < 0) return -1;
     if (size_t(gltf_texture) >= model_.textures.size())
       fail(where + " uses texture " + std::to_string(gltf_texture) + " but the file has only " +
            std::to_string(model_.textures.size()));
     const tinygltf::Texture& t = model_.textures[gltf_texture];
-    if (t.source < 0) {
+    // MSFT_texture_dds: {"source": N} names a DDS image that replaces (and is preferred to) the
+    // texture's own source, which is the fallback for viewers without the extension.
+    int source = t.source;
+    if (const tinygltf::Value* dds = find_extension(t.extensions, "MSFT_texture_dds")) {
+      if (dds->Has("source") && dds->Get("source").IsNumber()) source = dds->Get("source").GetNumberAsInt();
+      else fail("texture " + std::to_string(gltf_texture) + " has an MSFT_texture_dds extension without a source");
+    }
+    if (source < 0) {
       warn(path_ + ": texture " + std::to_string(gltf_texture) + " has no image that relief can read; ignored");
       return -1;
     }
-    if (size_t(t.source) >= model_.images.size())
-      fail("texture " + std::to_string(gltf_texture) + " uses image " + std::to_string(t.source) +
+    if (size_t(source) >= model_.images.size())
+      fail("texture " + std::to_string(gltf_texture) + " uses image " + std::to_string(source) +
            " but the file has only " + std::to_string(model_.images.size()));
     if (t.sampler >= 0 && size_t(t.sampler) >= model_.samplers.size())
       fail("texture " + std::to_string(gltf_texture) + " uses sampler " + std::to_string(t.sampler) +
            " but the file has only " + std::to_string(model_.samplers.size()));
-    TextureKey key{t.source, t.sampler, srgb};
+    TextureKey key{source, t.sampler, role};
     auto [it, inserted] = texture_index_.emplace(key, int(texture_keys_.size()));
     if (inserted) texture_keys_.push_back(key);
     return it->second;
@@ -659,9 +667,9 @@ class GltfLoader {
 
   // A textureInfo (§5.x "textureInfo"/"material.normalTextureInfo") plus KHR_texture_transform.
   template <typename Info>
-  TextureRef texture_ref(const Info& info, bool srgb, const std::string& where) {
+  TextureRef texture_ref(const Info& info, TextureRole role, const std::string& where) {
     TextureRef ref;
-    ref.texture = texture_for(info.index, srgb, where);
+    ref.texture = texture_for(info.index, role, where);
     if (!ref.valid()) return ref;
     ref.texcoord = info.texCoord;
     // KHR_texture_transform: offset, rotation (radians), scale, and an optional texCoord override.
@@ -693,16 +701,16 @@ class GltfLoader {
         m.base_color = vec3_or(pbr.baseColorFactor, m.base_color);
         m.alpha = float(pbr.baseColorFactor[3]);
       }
-      m.base_color_texture = texture_ref(pbr.baseColorTexture, true, where + " baseColorTexture");
+      m.base_color_texture = texture_ref(pbr.baseColorTexture, TextureRole::Color, where + " baseColorTexture");
       m.metallic = float(pbr.metallicFactor);
       m.roughness = float(pbr.roughnessFactor);
-      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, false, where + " metallicRoughnessTexture");
+      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, TextureRole::Data, where + " metallicRoughnessTexture");
       // §3.9.3 additional textures: the normal map is linear, tangent space, +Y up; `scale`
       // multiplies the X and Y of the sampled normal.
-      m.normal_texture = texture_ref(g.normalTexture, false, where + " normalTexture");
+      m.normal_texture = texture_ref(g.normalTexture, TextureRole::Normal, where + " normalTexture");
       m.normal_scale = float(g.normalTexture.scale);
       m.emissive = vec3_or(g.emissiveFactor, Vec3f(0.f));
-      m.emissive_texture = texture_ref(g.emissiveTexture, true, where + " emissiveTexture");
+      m.emissive_texture = texture_ref(g.emissiveTexture, TextureRole::Color, where + " emissiveTexture");
       // KHR_materials_emissive_strength: emissiveStrength scales emissiveFactor.
       if (const tinygltf::Value* es = find_extension(g.extensions, "KHR_materials_emissive_strength"))
         m.emissive *= float(number_or(*es, "emissiveStrength", 1.0));
@@ -757,7 +765,7 @@ class GltfLoader {
     else if (mode == "displacement") m.height_mode = HeightMode::Displacement;
     else if (mode == "both") m.height_mode = HeightMode::Both;
     else fail(ext + " mode '" + mode + "' is not bump, displacement or both");
-    m.height_texture = texture_ref(info, false, where + " heightTexture");
+    m.height_texture = texture_ref(info, TextureRole::Data, where + " heightTexture");
   }
 
   // §3.9.6: "If material is undefined, then a default material MUST be used": base colour 1,
@@ -788,6 +796,9 @@ class GltfLoader {
     // How many textures each image still has to feed: the last one takes the pixels by move.
     std::map<int, int> uses;
     for (const TextureKey& k : texture_keys_) ++uses[k.image];
+    // Images no material uses (e.g. occlusion maps) are dropped first: they would only add to the
+    // peak while the textures are built.
+    std::erase_if(images_.decoded, [&](const auto& entry) { return uses.count(entry.first) == 0; });
     scene_.textures.reserve(texture_keys_.size());
     for (const TextureKey& k : texture_keys_) {
       const tinygltf::Image& gi = model_.images[k.image];
@@ -801,15 +812,14 @@ class GltfLoader {
         }
         throw Error(label + ": no image data");
       }
+      std::string name = !gi.uri.empty() ? gi.uri : (!gi.name.empty() ? gi.name : "image " + std::to_string(k.image));
       Texture t;
-      t.name = !gi.uri.empty() ? gi.uri : (!gi.name.empty() ? gi.name : "image " + std::to_string(k.image));
       if (--uses[k.image] == 0) {
-        t.image = std::move(found->second);
+        t = make_texture(std::move(found->second), k.role, std::move(name));
         images_.decoded.erase(found);
       } else {
-        t.image = found->second;
+        t = make_texture(found->second, k.role, std::move(name));
       }
-      if (k.srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
       if (k.sampler >= 0) {
         const tinygltf::Sampler& s = model_.samplers[k.sampler];
         t.wrap_s = wrap_mode(s.wrapS);

@@ -86,11 +86,68 @@ struct MtlInfo {
   fs::path folder;          // textures are relative to this
   bool pbr_roughness = false;  // "Pr" given (tinyobjloader cannot tell an explicit 0 from absent)
   bool pbr_metallic = false;   // "Pm" given
+  // `-convention opengl|directx` on the norm / bump line (relief's MTL option; absent = OpenGL).
+  int norm_convention = -1, bump_convention = -1;  // -1 absent, 0 OpenGL, 1 DirectX
 };
 
 bool starts_with_keyword(const std::string& line, const char* keyword) {
   size_t n = std::strlen(keyword);
   return line.compare(0, n, keyword) == 0 && (line.size() == n || line[n] == ' ' || line[n] == '\t');
+}
+
+// relief's MTL texture option for normal maps: `norm -convention directx file.png` (also on
+// bump / map_Bump lines) says the map's green channel points down (DirectX); `opengl` (the default)
+// says up. Returns the MTL text without the option, and per material the convention of its norm
+// and bump lines (-1 where not given); a bad value sets *problem ("line N: ...").
+std::string strip_convention_options(const std::string& content, std::map<std::string, std::pair<int, int>>* out,
+                                     std::string* problem) {
+  std::string result;
+  result.reserve(content.size());
+  std::istringstream lines(content);
+  std::string line, current;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    const size_t start = line.find_first_not_of(" \t");
+    std::string rest = start == std::string::npos ? std::string() : line.substr(start);
+    if (starts_with_keyword(rest, "newmtl")) {
+      size_t p = rest.find_first_not_of(" \t", 6);
+      current = p == std::string::npos ? std::string() : rest.substr(p);
+      while (!current.empty() && (current.back() == '\r' || current.back() == ' ' || current.back() == '\t')) current.pop_back();
+    }
+    const bool norm = starts_with_keyword(rest, "norm");
+    const bool bump = starts_with_keyword(rest, "bump") || starts_with_keyword(rest, "map_Bump") ||
+                      starts_with_keyword(rest, "map_bump");
+    // "-convention" as a whole token, followed by its value.
+    size_t opt = std::string::npos;
+    if (norm || bump) {
+      for (size_t at = rest.find("-convention"); at != std::string::npos; at = rest.find("-convention", at + 1)) {
+        const bool before = at > 0 && (rest[at - 1] == ' ' || rest[at - 1] == '\t');
+        const size_t after = at + 11;
+        if (before && (after == rest.size() || rest[after] == ' ' || rest[after] == '\t' || rest[after] == '\r')) {
+          opt = at;
+          break;
+        }
+      }
+    }
+    if (opt != std::string::npos) {
+      const size_t v0 = rest.find_first_not_of(" \t\r", opt + 11);
+      const size_t v1 = v0 == std::string::npos ? rest.size() : std::min(rest.size(), rest.find_first_of(" \t\r", v0));
+      const std::string value = v0 == std::string::npos ? std::string() : rest.substr(v0, v1 - v0);
+      const int convention = value == "opengl" ? 0 : value == "directx" ? 1 : -1;
+      if (convention < 0) {
+        *problem = "line " + std::to_string(number) + ": -convention must be opengl or directx, got '" + value + "'";
+        return content;
+      }
+      auto [slot, inserted] = out->try_emplace(current, -1, -1);
+      (norm ? slot->second.first : slot->second.second) = convention;
+      rest.erase(opt, v1 - opt);
+      line = rest;
+    }
+    result += line;
+    result += '\n';
+  }
+  return result;
 }
 
 // Reads MTL files relative to the OBJ's folder, lets tinyobjloader parse them, and records which
@@ -141,8 +198,18 @@ class MtlReader : public tinyobj::MaterialReader {
     }
 
 
-    // Which materials set Pr / Pm explicitly.
+    // Which materials set Pr / Pm explicitly; relief's `-convention` option on norm/bump lines
+    // (removed from the text tinyobjloader sees, which would take it for part of the file name).
     std::set<std::string> with_pr, with_pm;
+    std::map<std::string, std::pair<int, int>> conventions;  // material -> (norm, bump)
+    {
+      std::string problem;
+      content = strip_convention_options(content, &conventions, &problem);
+      if (!problem.empty()) {
+        record(obj_file_ + ": material library '" + name + "': " + problem);
+        return false;
+      }
+    }
     {
       std::istringstream lines(content);
       std::string line, current;
@@ -170,6 +237,8 @@ class MtlReader : public tinyobj::MaterialReader {
       info.folder = path.parent_path();
       info.pbr_roughness = with_pr.count((*materials)[i].name) > 0;
       info.pbr_metallic = with_pm.count((*materials)[i].name) > 0;
+      if (auto c = conventions.find((*materials)[i].name); c != conventions.end())
+        std::tie(info.norm_convention, info.bump_convention) = c->second;
       info_.push_back(info);
     }
     return true;
@@ -263,14 +332,14 @@ class ObjLoader {
   std::vector<tinyobj::material_t> materials_;
   std::vector<MtlInfo> mtl_info_;
   Scene scene_;
-  std::map<std::pair<std::string, bool>, int> texture_cache_;  // (path, sRGB) -> Scene::textures index
+  std::map<std::pair<std::string, TextureRole>, int> texture_cache_;  // (path, role) -> Scene::textures index
   int default_material_ = -1;
 
   [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
 
   // --- Materials ------------------------------------------------------------------------------
 
-  int texture(const std::string& texname, const tinyobj::texture_option_t& opt, bool srgb, size_t material,
+  int texture(const std::string& texname, const tinyobj::texture_option_t& opt, TextureRole role, size_t material,
               const char* keyword) {
     if (texname.empty()) return -1;
     fs::path folder = material < mtl_info_.size() ? mtl_info_[material].folder : fs::path(path_).parent_path();
@@ -284,17 +353,15 @@ class ObjLoader {
     if (!options_.allow_external_paths && !scene_detail::path_inside(asset_folder_, file))
       fail("material '" + materials_[material].name + "' " + keyword + " '" + texname + "'" +
            scene_detail::outside_folder_text());
-    auto key = std::make_pair(file.lexically_normal().string(), srgb);
+    auto key = std::make_pair(file.lexically_normal().string(), role);
     auto it = texture_cache_.find(key);
     if (it != texture_cache_.end()) return it->second;
     Texture t;
-    t.name = texname;
     try {
-      t.image = read_image(file.string(), options_.image_limits());
+      t = make_texture(read_image_raw(file.string(), options_.image_limits()), role, texname);
     } catch (const Error& e) {
       fail("material '" + materials_[material].name + "' " + keyword + ": " + e.what());
     }
-    if (srgb) t.srgb_source = scene_detail::convert_srgb_to_linear(t.image);
     // MTL -clamp on: texture coordinates outside [0,1] are clamped; otherwise the texture repeats.
     // The -o/-s/-t options (offset, scale, turbulence) are not supported.
     if (opt.clamp) t.wrap_s = t.wrap_t = Wrap::ClampToEdge;
@@ -330,13 +397,20 @@ class ObjLoader {
       const bool ks_nonzero = o.specular[0] > 0 || o.specular[1] > 0 || o.specular[2] > 0;
       m.specular = (info.pbr_roughness || info.pbr_metallic || ks_nonzero) ? 1.f : 0.f;
       m.emissive = {float(o.emission[0]), float(o.emission[1]), float(o.emission[2])};
-      m.base_color_texture.texture = texture(o.diffuse_texname, o.diffuse_texopt, true, i, "map_Kd");
-      m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, true, i, "map_Ke");
+      m.base_color_texture.texture = texture(o.diffuse_texname, o.diffuse_texopt, TextureRole::Color, i, "map_Kd");
+      m.emissive_texture.texture = texture(o.emissive_texname, o.emissive_texopt, TextureRole::Color, i, "map_Ke");
       // An emission map with Ke absent (0) would be multiplied away: let the map speak for itself.
       if (m.emissive_texture.valid() && is_black(m.emissive)) m.emissive = {1, 1, 1};
-      // Normal map: `norm` (tinyobjloader's normal_texname). Tangent space, OpenGL convention, linear.
-      if (!o.normal_texname.empty())
-        m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, false, i, "norm");
+      // Normal map: `norm` (tinyobjloader's normal_texname). Tangent space, linear; `-convention
+      // directx` on that line (relief's option) marks a DirectX (green down) map. `bump` /
+      // `map_Bump` is a height map (convert_height), not a normal map.
+      int convention = -1;
+      if (!o.normal_texname.empty()) {
+        m.normal_texture.texture = texture(o.normal_texname, o.normal_texopt, TextureRole::Normal, i, "norm");
+        convention = info.norm_convention;
+      }
+      m.normal_map_y_down = convention == 1;
+      m.normal_map_convention_source = convention >= 0 ? Material::ConventionSource::File : Material::ConventionSource::Default;
       convert_height(o, i, m);
       // OBJ has no notion of face culling: render both sides like most OBJ viewers do.
       m.double_sided = true;
@@ -352,8 +426,8 @@ class ObjLoader {
   void convert_height(const tinyobj::material_t& o, size_t i, Material& m) {
     const bool bump = !o.bump_texname.empty(), disp = !o.displacement_texname.empty();
     if (!bump && !disp) return;
-    const int bump_tex = bump ? texture(o.bump_texname, o.bump_texopt, false, i, "bump") : -1;
-    const int disp_tex = disp ? texture(o.displacement_texname, o.displacement_texopt, false, i, "disp") : -1;
+    const int bump_tex = bump ? texture(o.bump_texname, o.bump_texopt, TextureRole::Data, i, "bump") : -1;
+    const int disp_tex = disp ? texture(o.displacement_texname, o.displacement_texopt, TextureRole::Data, i, "disp") : -1;
     if (bump && disp && bump_tex != disp_tex)
       fail("material '" + m.name + "' has bump '" + o.bump_texname + "' and disp '" + o.displacement_texname +
            "': relief uses one height map per material (name the same file for bump + displacement)");

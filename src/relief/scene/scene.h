@@ -59,6 +59,9 @@ struct Material {
   float displacement_scale = 1;
   float height_midlevel = 0.5f;
   HeightMode height_mode = HeightMode::Bump;
+  // Where the convention came from (for `relief info`): the format's default (glTF: OpenGL),
+  // the file (MTL `-convention`), or --normal-map-convention.
+  enum class ConventionSource : uint8_t { Default, File, Override } normal_map_convention_source = ConventionSource::Default;
   Vec3f emissive{0, 0, 0};                // already multiplied by KHR_materials_emissive_strength
   TextureRef emissive_texture;            // sRGB
   float specular = 1;                     // KHR_materials_specular specularFactor

@@ -39,21 +39,36 @@ std::string describe_scene(const Scene& s) {
     if (m.double_sided) o << ", double-sided";
     if (m.normal_texture.valid()) {
       const Texture& t = s.textures[m.normal_texture.texture];
-      o << "\n    normal map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", "
-        << t.image.channels << " channels, " << t.image.source_bits << "-bit, "
-        << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention, scale "
+      o << "\n    normal map '" << t.name << "': " << t.width() << "x" << t.height() << ", " << t.source_channels
+        << " channels, " << (t.source_format == PixelFormat::BC5 ? "BC5" : std::to_string(t.source_bits) + "-bit")
+        << (t.reconstruct_z ? " (stored as X, Y; Z reconstructed)" : "") << ", "
+        << (m.normal_map_y_down ? "DirectX (-Y)" : "OpenGL (+Y up, glTF)") << " convention ("
+        << (m.normal_map_convention_source == Material::ConventionSource::Override ? "--normal-map-convention"
+            : m.normal_map_convention_source == Material::ConventionSource::File ? "set by the file"
+                                                                                    : "format default")
+        << "), scale "
         << m.normal_scale << ", uv set " << m.normal_texture.texcoord;
     }
     if (m.height_texture.valid()) {
       const Texture& t = s.textures[m.height_texture.texture];
       const char* mode = m.height_mode == HeightMode::Bump ? "bump" : m.height_mode == HeightMode::Displacement ? "displacement" : "both";
-      o << "\n    height map '" << t.name << "': " << t.image.width << "x" << t.image.height << ", mode " << mode
+      o << "\n    height map '" << t.name << "': " << t.width() << "x" << t.height() << ", mode " << mode
         << ", bump scale " << m.bump_scale << ", displacement scale " << m.displacement_scale << ", midlevel "
         << m.height_midlevel << ", uv set " << m.height_texture.texcoord;
     }
     o << "\n";
   }
-  o << "textures: " << s.textures.size() << "\n";
+  o << "textures: " << s.textures.size() << ", " << texture_memory_bytes(s.textures) << " bytes in memory\n";
+  for (size_t i = 0; i < s.textures.size(); ++i) {
+    const Texture& t = s.textures[i];
+    if (t.levels.empty()) continue;
+    const TexelLevel& L = t.levels[0];
+    static const char* formats[] = {"8-bit", "16-bit", "float", "BC4", "BC5"};
+    o << "  texture " << i << " '" << t.name << "': " << t.width() << "x" << t.height() << ", stored as "
+      << formats[int(L.format)] << " x" << L.channels << (t.srgb_source ? " sRGB" : "")
+      << (t.reconstruct_z ? " (normal map, Z reconstructed)" : "") << ", " << t.levels.size() << " mip levels, "
+      << t.bytes() << " bytes\n";
+  }
   o << "lights: " << s.lights.size() << " punctual";
   for (const PunctualLight& l : s.lights)
     o << "\n  " << (l.type == PunctualLight::Type::Point ? "point" : l.type == PunctualLight::Type::Spot ? "spot" : "directional")

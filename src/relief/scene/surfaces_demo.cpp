@@ -20,20 +20,16 @@ Scene make_surfaces_demo_scene() {
   constexpr int kSize = 512, kCells = 8;
   constexpr float kRadius = 0.6f, kHeight = 0.08f;  // dome height in world units
 
-  Texture height;
-  height.name = "procedural domes (height)";
-  height.image = Image(kSize, kSize, 1);
+  Image height(kSize, kSize, 1);
   for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x) height.image.at(x, y, 0) = height_domes((x + 0.5f) / kSize, (y + 0.5f) / kSize, kCells);
-  s.textures.push_back(std::move(height));
+    for (int x = 0; x < kSize; ++x) height.at(x, y, 0) = height_domes((x + 0.5f) / kSize, (y + 0.5f) / kSize, kCells);
+  s.textures.push_back(make_texture(height, TextureRole::Data, "procedural domes (height)"));
   // The same field as a tangent-space normal map. On a UV sphere with the height texture scaled by
   // (1, 0.5) (square cells at the equator) the bump's slope is s·∂h/∂st / (2πr) in both directions
   // at the equator, so the normal map gets strength kHeight / (2πr): the two agree there.
-  Texture normal;
-  normal.name = "procedural domes (normal map)";
-  normal.image = normal_map_from_height(kSize, [](float x, float y) { return height_domes(x, y, kCells); },
-                                        kHeight / (2 * kPi * kRadius));
-  s.textures.push_back(std::move(normal));
+  s.textures.push_back(make_texture(normal_map_from_height(kSize, [](float x, float y) { return height_domes(x, y, kCells); },
+                                                          kHeight / (2 * kPi * kRadius)),
+                                   TextureRole::Normal, "procedural domes (normal map)"));
 
   TextureRef tex;
   tex.transform.scale = {1.f, 0.5f};

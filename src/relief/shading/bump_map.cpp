@@ -16,7 +16,7 @@ float sample_height(const Texture& tex, const TextureRef& ref, Vec2f uv) {
 
 Vec2f height_gradient(const Texture& tex, const TextureRef& ref, Vec2f uv) {
   const Vec2f st = texture_coordinates(ref, uv);
-  const float ds = 1.f / float(std::max(tex.image.width, 1)), dt = 1.f / float(std::max(tex.image.height, 1));
+  const float ds = 1.f / float(std::max(tex.width(), 1)), dt = 1.f / float(std::max(tex.height(), 1));
   const float gs = (sample_texture(tex, {st.x + ds, st.y}).x - sample_texture(tex, {st.x - ds, st.y}).x) / (2 * ds);
   const float gt = (sample_texture(tex, {st.x, st.y + dt}).x - sample_texture(tex, {st.x, st.y - dt}).x) / (2 * dt);
   // Chain rule: st = M·uv + offset, so ∂h/∂uv_j = Σ_i ∂h/∂st_i · M_ij, M's columns = M·e_j.

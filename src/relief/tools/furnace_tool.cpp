@@ -41,10 +41,7 @@ Scene make_furnace_scene(const FurnaceOptions& o) {
     mat.roughness = o.roughness;
   }
   if (o.normal_map) {
-    Texture t;
-    t.name = "furnace bumps";
-    t.image = normal_map_from_height(256, bump_height, 1.f);
-    s.textures.push_back(std::move(t));
+    s.textures.push_back(make_texture(normal_map_from_height(256, bump_height, 1.f), TextureRole::Normal, "furnace bumps"));
     mat.normal_texture.texture = 0;
   }
   s.materials.push_back(mat);
