@@ -103,9 +103,9 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     }
 
     // --- BSDF sampling for the next vertex ---
-    const float u_lobe = sampler.get_1d(sample_dim::bsdf_lobe(bounce));
+    // One 2D point both chooses the lobe and samples the direction (bsdf_sample).
     const Vec2f u_dir = sampler.get_2d(sample_dim::bsdf_direction(bounce));
-    Vec3f u_bsdf{u_lobe, u_dir.x, u_dir.y};
+    const Vec3f u_bsdf{0.f, u_dir.x, u_dir.y};
     // The microfacet walk's numbers are only drawn in that mode (the other modes' layout is unchanged).
     const Vec2f u_walk = sp.normals.mode == ShadingNormalMode::Microfacet && !sp.normals.micro.flat
                              ? sampler.get_2d(sample_dim::shading_walk(bounce))

@@ -44,8 +44,10 @@ const char* sampler_kind_name(SamplerKind kind);
 //     base + 1, + 2   light choice and point  (2D)  LightSet::sample: u.x chooses the light and,
 //                                                   rescaled, places the point with u.y, so the
 //                                                   2D points stay stratified across the lights
-//     base + 3        BSDF lobe choice        (1D)  bsdf_sample's u.x
-//     base + 4, + 5   BSDF direction          (2D)  bsdf_sample's u.y, u.z
+//     base + 3        reserved                (1D)  (was the BSDF lobe choice)
+//     base + 4, + 5   lobe and direction      (2D)  bsdf_sample's u.y (chooses the lobe and, rescaled,
+//                                                   samples the direction with u.z), for the same
+//                                                   reason as the light point
 //     base + 6        Russian roulette        (1D)  only used from bounce 3 on, but reserved always
 //
 // The path tracer requests them in this order (IndependentSampler depends on the order only).
@@ -55,7 +57,7 @@ inline constexpr uint32_t kFirstBounce = 2;  // the first bounce's base
 inline constexpr uint32_t kPerBounce = 7;    // dimensions per bounce
 constexpr uint32_t bounce_base(int bounce) { return kFirstBounce + kPerBounce * uint32_t(bounce); }
 constexpr uint32_t light_point(int bounce) { return bounce_base(bounce) + 1; }     // 2D
-constexpr uint32_t bsdf_lobe(int bounce) { return bounce_base(bounce) + 3; }       // 1D
+constexpr uint32_t bsdf_lobe(int bounce) { return bounce_base(bounce) + 3; }       // 1D, reserved (see above)
 constexpr uint32_t bsdf_direction(int bounce) { return bounce_base(bounce) + 4; }  // 2D
 constexpr uint32_t roulette(int bounce) { return bounce_base(bounce) + 6; }        // 1D
 // The microfacet normal-mapping walk (shading/microfacet_normal_mapping.h): first facet, escape.

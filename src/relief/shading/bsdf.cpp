@@ -241,12 +241,18 @@ std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u) {
   if (!(wo.z > 0)) return std::nullopt;
   const Lobes l = lobes(p);
   const float ps = specular_probability(p, l, wo);
+  // The lobe is chosen by u.y, which is then rescaled to [0, 1) inside the chosen lobe's share
+  // and goes on, with u.z, to sample the direction: the 2D points (u.y, u.z) stay stratified
+  // across both lobes, where a separate choice number would hand each lobe a random subset of
+  // them (Sobol' nets would no longer be nets). u.x is not used.
+  constexpr float kBelowOne = 0x1.fffffep-1f;
+  const float uc = std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
   Vec3f wi;
-  if (u.x < ps) {
-    const Vec3f m = ggx_sample_vndf(wo, ggx_alpha(p.roughness), u.y, u.z);
+  if (uc < ps) {
+    const Vec3f m = ggx_sample_vndf(wo, ggx_alpha(p.roughness), std::min(uc / ps, kBelowOne), u.z);
     wi = normalize(reflect(wo, m));
   } else {
-    wi = sample_cosine_hemisphere(u.y, u.z);
+    wi = sample_cosine_hemisphere(std::clamp((uc - ps) / (1.f - ps), 0.f, kBelowOne), u.z);
   }
   if (!(wi.z > 0)) return std::nullopt;
   // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does, and f computed

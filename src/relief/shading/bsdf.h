@@ -38,7 +38,8 @@ Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf);
 // for shading terms that act on the diffuse lobe only (shadow_terminator.h).
 Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf, Vec3f* diffuse);
 // Picks wi: the diffuse lobe by cosine sampling, the specular lobe by GGX visible normals
-// (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"). u in [0,1)^3.
+// (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"). u in [0,1)^3; u.y chooses the
+// lobe and, rescaled, samples the direction with u.z (u.x is unused).
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u);
 
 // GGX pieces, exposed for tests.
