@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "relief/math/vec.h"
+#include "test_support.h"
 
 namespace relief {
 namespace {
@@ -36,60 +37,8 @@ Vec3f spherical(double theta, double phi) {
           static_cast<float>(std::cos(theta))};
 }
 
-// Upper-tail standard normal quantile z with P(Z > z) = p, by bisection on erfc.
-double normal_upper_quantile(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 200; ++i) {
-    double mid = 0.5 * (lo + hi);
-    double tail = 0.5 * std::erfc(mid / std::sqrt(2.0));
-    (tail > p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-// Wilson & Hilferty 1931: (X/k)^(1/3) is approximately normal with mean 1 - 2/(9k), variance 2/(9k).
-double chi_square_critical(int dof, double significance) {
-  const double k = dof, z = normal_upper_quantile(significance);
-  const double c = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
-  return k * c * c * c;
-}
-
-struct ChiSquare {
-  double statistic = 0;
-  int dof = 0;
-  double critical = 0;
-  bool sample_where_pdf_is_zero = false;
-};
-
-// Pearson's chi-square; cells with expected count < 5 are pooled (and the pool, if still below 5,
-// is merged into the smallest remaining cell).
-ChiSquare chi_square(const std::vector<double>& observed, const std::vector<double>& expected, double significance) {
-  ChiSquare r;
-  std::vector<double> obs, exp;
-  double pool_o = 0, pool_e = 0;
-  for (size_t i = 0; i < observed.size(); ++i) {
-    if (expected[i] <= 0 && observed[i] > 0) r.sample_where_pdf_is_zero = true;
-    if (expected[i] < 5) {
-      pool_o += observed[i];
-      pool_e += std::max(expected[i], 0.0);
-    } else {
-      obs.push_back(observed[i]);
-      exp.push_back(expected[i]);
-    }
-  }
-  if (pool_e >= 5) {
-    obs.push_back(pool_o);
-    exp.push_back(pool_e);
-  } else if ((pool_e > 0 || pool_o > 0) && !exp.empty()) {
-    size_t k = static_cast<size_t>(std::min_element(exp.begin(), exp.end()) - exp.begin());
-    obs[k] += pool_o;
-    exp[k] += pool_e;
-  }
-  for (size_t i = 0; i < obs.size(); ++i) r.statistic += (obs[i] - exp[i]) * (obs[i] - exp[i]) / exp[i];
-  r.dof = std::max(1, static_cast<int>(obs.size()) - 1);
-  r.critical = chi_square_critical(r.dof, significance);
-  return r;
-}
+using test::chi_square;
+using test::ChiSquare;
 
 struct Material {
   const char* name;

@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include "test_support.h"
+
 namespace relief {
 namespace {
 
@@ -26,22 +28,7 @@ struct Rng {
   }
 };
 
-// Upper-tail standard normal quantile by bisection on erfc.
-double normal_upper_quantile(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 200; ++i) {
-    double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-// Chi-square critical value by the Wilson-Hilferty approximation.
-double chi_square_critical(int dof, double significance) {
-  const double k = dof, z = normal_upper_quantile(significance);
-  const double c = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
-  return k * c * c * c;
-}
+using test::chi_square_critical;
 
 // Pearson's statistic over cells with expected count >= 5 (the rest pooled); returns statistic and
 // sets *dof.

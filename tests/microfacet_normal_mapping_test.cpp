@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "relief/shading/surface_bsdf.h"
+#include "test_support.h"
 
 namespace relief {
 namespace {
@@ -36,54 +37,8 @@ Vec3f spherical(double theta, double phi) {
   return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta))};
 }
 
-// Upper-tail standard normal quantile, and the Wilson-Hilferty chi-square critical value.
-double normal_upper_quantile(double p) {
-  double lo = -10, hi = 10;
-  for (int i = 0; i < 200; ++i) {
-    double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-double chi_square_critical(int dof, double significance) {
-  const double k = dof, z = normal_upper_quantile(significance);
-  const double c = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
-  return k * c * c * c;
-}
-
-// Pearson's chi-square with cells of expected count < 5 pooled.
-struct ChiSquare {
-  double statistic = 0, critical = 0;
-  int dof = 0;
-  bool sample_where_pdf_is_zero = false;
-};
-ChiSquare chi_square(const std::vector<double>& observed, const std::vector<double>& expected, double significance) {
-  ChiSquare r;
-  std::vector<double> obs, exp;
-  double pool_o = 0, pool_e = 0;
-  for (size_t i = 0; i < observed.size(); ++i) {
-    if (expected[i] <= 0 && observed[i] > 0) r.sample_where_pdf_is_zero = true;
-    if (expected[i] < 5) {
-      pool_o += observed[i];
-      pool_e += std::max(expected[i], 0.0);
-    } else {
-      obs.push_back(observed[i]);
-      exp.push_back(expected[i]);
-    }
-  }
-  if (pool_e >= 5) {
-    obs.push_back(pool_o);
-    exp.push_back(pool_e);
-  } else if ((pool_e > 0 || pool_o > 0) && !exp.empty()) {
-    size_t k = size_t(std::min_element(exp.begin(), exp.end()) - exp.begin());
-    obs[k] += pool_o;
-    exp[k] += pool_e;
-  }
-  for (size_t i = 0; i < obs.size(); ++i) r.statistic += (obs[i] - exp[i]) * (obs[i] - exp[i]) / exp[i];
-  r.dof = std::max(1, int(obs.size()) - 1);
-  r.critical = chi_square_critical(r.dof, significance);
-  return r;
-}
+using test::chi_square;
+using test::ChiSquare;
 
 template <typename F>
 double integrate_hemisphere(F f, int n_theta, int n_phi) {

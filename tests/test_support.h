@@ -40,6 +40,24 @@ std::string base64(const std::vector<unsigned char>& bytes);
 // not one line). RELIEF_TEST_SHOW_ERRORS=1 prints each message.
 std::string load_error(const std::string& path);
 
+// --- Chi-square goodness of fit (the sampling tests of BSDFs, distributions, normal mapping) ---
+
+// Upper-tail standard normal quantile z with P(Z > z) = p, by bisection on erfc.
+double normal_upper_quantile(double p);
+// Critical value of chi-square with `dof` degrees of freedom at `significance`, by Wilson &
+// Hilferty 1931: (X/k)^(1/3) is approximately normal with mean 1 - 2/(9k), variance 2/(9k).
+double chi_square_critical(int dof, double significance);
+
+struct ChiSquare {
+  double statistic = 0;
+  int dof = 0;
+  double critical = 0;
+  bool sample_where_pdf_is_zero = false;
+};
+// Pearson's chi-square; cells with expected count < 5 are pooled (and the pool, if still below 5,
+// is merged into the smallest remaining cell).
+ChiSquare chi_square(const std::vector<double>& observed, const std::vector<double>& expected, double significance);
+
 #define EXPECT_CONTAINS(haystack, needle) \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "'" << (haystack) << "' lacks '" << (needle) << "'"
 
