@@ -215,6 +215,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
       break;
     }
     acc.samples_done = pass + 1;
+    if (control.on_pass) control.on_pass(acc.samples_done, target);
     if (!control.checkpoint_path.empty() && control.checkpoint_every > 0 &&
         std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= control.checkpoint_every) {
       save_checkpoint(control.checkpoint_path, acc);

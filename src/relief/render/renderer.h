@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "relief/render/accumulation.h"
@@ -42,6 +43,9 @@ struct RenderControl {
   // Stop (as if interrupted) once this many samples per pixel are done; 0: run to settings.spp.
   // The samples are those of the full settings.spp render, e.g. for a render split into parts.
   uint32_t stop_at_samples = 0;
+  // Called on the rendering thread after every finished pass with (samples done, samples planned),
+  // e.g. for the Python module's progress callback. Must not throw.
+  std::function<void(uint32_t, uint32_t)> on_pass;
 };
 
 // A hash of everything that decides the pixels (scene summary, camera, size, seed, depth, options,
