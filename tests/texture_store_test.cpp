@@ -186,3 +186,38 @@ TEST(TextureStore, RenderLogReportsTextureMemory) {
                                   std::to_string(ts[1].bytes()) + " bytes");
   EXPECT_CONTAINS(res.output, "'n.png': 16x16, stored as 8-bit x3 sRGB, 5 mip levels");
 }
+
+// glTF reads only G (roughness) and B (metalness) of a metallicRoughnessTexture: an RGBA image is
+// stored as those two channels, with every level's G and B exactly those of the full image.
+TEST(TextureStore, MetallicRoughnessKeepsOnlyGreenAndBlue) {
+  RawImage rgba;
+  rgba.width = rgba.height = 32;
+  rgba.channels = 4;
+  std::mt19937 rng(11);
+  rgba.data.resize(32 * 32 * 4);
+  for (uint8_t& v : rgba.data) v = uint8_t(rng() % 256);
+  Texture full = make_texture(rgba, TextureRole::Data, "mr4");
+  Texture mr = make_texture(rgba, TextureRole::MetallicRoughness, "mr");
+  ASSERT_TRUE(mr.green_blue);
+  EXPECT_EQ(mr.levels[0].channels, 2);
+  EXPECT_EQ(mr.levels[0].bytes(), 32u * 32 * 2);
+  ASSERT_EQ(mr.levels.size(), full.levels.size());
+  for (size_t level = 0; level < mr.levels.size(); ++level) {
+    const int w = mr.levels[level].width, h = mr.levels[level].height;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const Vec4f a = mr.texel(x, y, int(level)), b = full.texel(x, y, int(level));
+        ASSERT_EQ(a.y, b.y) << level;  // the same box averages, rounded to 8 bits the same way
+        ASSERT_EQ(a.z, b.z) << level;
+        ASSERT_EQ(a.x, 0.f);
+        ASSERT_EQ(a.w, 1.f);
+      }
+  }
+  // A grey (one-channel) image is left as it is: its G and B are its one value.
+  RawImage grey = rgba;
+  grey.channels = 1;
+  grey.data.resize(32 * 32);
+  Texture g = make_texture(grey, TextureRole::MetallicRoughness, "g");
+  EXPECT_FALSE(g.green_blue);
+  EXPECT_EQ(g.texel(5, 6).y, grey.data[6 * 32 + 5] / 255.f);
+}

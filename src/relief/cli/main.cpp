@@ -6,6 +6,9 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "relief/cli/cli_values.h"
 #include "relief/error.h"
@@ -101,6 +104,14 @@ int run_render(const RenderArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Blocks of 1 MiB and more (decoded images, mip levels, BVH and light-tree build buffers) get
+  // their own mappings and go back to the system when freed. glibc's default threshold grows to
+  // the largest block freed so far (up to 32 MiB), after which the loader's transient image buffers
+  // come from the heap and stay resident as fragmentation: 7 MB of the peak on a scene with five
+  // 2048² textures (issue 10's memory goal).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App app{"relief: a path tracer for surface detail (normal maps done right)"};
   app.require_subcommand(1);
   RenderArgs ra;

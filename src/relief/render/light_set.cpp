@@ -73,13 +73,14 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     }
     bounds.push_back(b);
   }
-  tree_ = LightTree(bounds);
-  has_finite_ = !tree_.empty();
-  if (selection_ == LightSelection::Power && has_finite_) {
-    std::vector<float> w(bounds.size());
-    for (size_t i = 0; i < bounds.size(); ++i) w[i] = bounds[i].phi;
-    power_distribution_ = Distribution1D(std::move(w));
+  std::vector<float> power;
+  if (selection_ == LightSelection::Power) {
+    power.resize(bounds.size());
+    for (size_t i = 0; i < bounds.size(); ++i) power[i] = bounds[i].phi;
   }
+  tree_ = LightTree(std::move(bounds));  // the tree frees the bounds once it has its own copy
+  has_finite_ = !tree_.empty();
+  if (selection_ == LightSelection::Power && has_finite_) power_distribution_ = Distribution1D(std::move(power));
   infinite_count_ = (environment_.present() ? 1 : 0) + int(directional_.size());
   if (infinite_count_ > 0) {
     infinite_share_ = has_finite_ ? float(infinite_count_) / float(infinite_count_ + 1) : 1.f;

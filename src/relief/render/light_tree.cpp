@@ -309,8 +309,8 @@ float LightTree::importance(const LightBounds& b, Vec3f p, Vec3f n) {
   return node_importance(make_node(b.box, c, b.phi), p, n);
 }
 
-LightTree::LightTree(const std::vector<LightBounds>& lights) {
-  trails_.assign(lights.size(), Trail{});
+LightTree::LightTree(std::vector<LightBounds> lights) {
+  const size_t count = lights.size();
   std::vector<Item> items;
   items.reserve(lights.size());
   for (size_t i = 0; i < lights.size(); ++i) {
@@ -322,14 +322,16 @@ LightTree::LightTree(const std::vector<LightBounds>& lights) {
     Cone c = make_cone(l.axis / axis_len, std::clamp(l.theta_o, 0.f, kPi), std::clamp(l.theta_e, 0.f, 0.5f * kPi));
     items.push_back({l.box, l.box.center(), c, l.phi, int(i)});
   }
+  std::vector<LightBounds>().swap(lights);
+  trails_.assign(count, Trail{});
   if (items.empty()) return;
   const int n = int(items.size());
   nodes_.resize(size_t(2 * n - 1));
-  std::vector<uint64_t> bits(lights.size(), 0);
-  std::vector<int8_t> depths(lights.size(), -1);
+  std::vector<uint64_t> bits(count, 0);
+  std::vector<int8_t> depths(count, -1);
   Builder b{nodes_, bits, depths};
   b.build(items.data(), n, 0, 0, 0, nullptr);
-  for (size_t i = 0; i < lights.size(); ++i) {
+  for (size_t i = 0; i < count; ++i) {
     trails_[i] = {bits[i], depths[i]};
     max_depth_ = std::max(max_depth_, int(depths[i]));
   }

@@ -30,7 +30,9 @@ class LightTree {
  public:
   LightTree() = default;
   // Builds over lights[0..n). Light i keeps its index i in sample()/pmf().
-  explicit LightTree(const std::vector<LightBounds>& lights);
+  // Takes the bounds by value and frees them as soon as its build records exist, so a scene with
+  // many emitters (emissive textures) does not hold both at the peak of the build.
+  explicit LightTree(std::vector<LightBounds> lights);
 
   bool empty() const { return nodes_.empty(); }
   // p: the shading point; n: unit normal of the side being shaded, or Vec3f(0) for no receiver

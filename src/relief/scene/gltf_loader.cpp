@@ -704,7 +704,7 @@ class GltfLoader {
       m.base_color_texture = texture_ref(pbr.baseColorTexture, TextureRole::Color, where + " baseColorTexture");
       m.metallic = float(pbr.metallicFactor);
       m.roughness = float(pbr.roughnessFactor);
-      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, TextureRole::Data, where + " metallicRoughnessTexture");
+      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, TextureRole::MetallicRoughness, where + " metallicRoughnessTexture");
       // §3.9.3 additional textures: the normal map is linear, tangent space, +Y up; `scale`
       // multiplies the X and Y of the sampled normal.
       m.normal_texture = texture_ref(g.normalTexture, TextureRole::Normal, where + " normalTexture");

@@ -66,7 +66,8 @@ std::string describe_scene(const Scene& s) {
     static const char* formats[] = {"8-bit", "16-bit", "float", "BC4", "BC5"};
     o << "  texture " << i << " '" << t.name << "': " << t.width() << "x" << t.height() << ", stored as "
       << formats[int(L.format)] << " x" << L.channels << (t.srgb_source ? " sRGB" : "")
-      << (t.reconstruct_z ? " (normal map, Z reconstructed)" : "") << ", " << t.levels.size() << " mip levels, "
+      << (t.reconstruct_z ? " (normal map, Z reconstructed)" : "")
+      << (t.green_blue ? " (G, B of metallic-roughness)" : "") << ", " << t.levels.size() << " mip levels, "
       << t.bytes() << " bytes\n";
   }
   o << "lights: " << s.lights.size() << " punctual";

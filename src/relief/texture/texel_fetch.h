@@ -22,6 +22,7 @@ inline const float* srgb16_table() { return kSrgb16; }
 struct DecodeInfo {
   bool srgb = false;           // colour channels (0..2, or 0 for 1-2 channel images) are sRGB
   bool reconstruct_z = false;  // two channels are a normal's X, Y: add Z
+  bool green_blue = false;     // two channels are G and B (metallic-roughness): R = 0, A = 1
 };
 
 // Z of a unit normal from its [0,1]-encoded X, Y, re-encoded to [0,1].
@@ -58,6 +59,7 @@ template <PixelFormat F, int C>
   if constexpr (C == 1) return {v[0], v[0], v[0], 1};
   else if constexpr (C == 2) {
     if (d.reconstruct_z) return {v[0], v[1], reconstruct_z_encoded(v[0], v[1]), 1};
+    if (d.green_blue) return {0, v[0], v[1], 1};
     return {v[0], v[0], v[0], v[1]};  // grey + alpha
   } else if constexpr (C == 3) return {v[0], v[1], v[2], 1};
   else return {v[0], v[1], v[2], v[3]};
@@ -94,6 +96,6 @@ inline auto dispatch(const TexelLevel& L, Fn&& f) {
   }
 }
 
-inline DecodeInfo decode_info(const Texture& t) { return {t.srgb_source, t.reconstruct_z}; }
+inline DecodeInfo decode_info(const Texture& t) { return {t.srgb_source, t.reconstruct_z, t.green_blue}; }
 
 }  // namespace relief::texture_detail

@@ -20,6 +20,9 @@ enum class TextureRole : uint8_t {
   Color,   // sRGB-encoded 8/16-bit colour (base colour, emissive): decoded on fetch
   Data,    // linear values as stored (metallic-roughness, environment maps)
   Normal,  // tangent-space normal map: linear, alpha dropped, stored as X, Y where Z is redundant
+  // glTF metallicRoughnessTexture: linear; glTF reads only G (roughness) and B (metalness), so a
+  // three- or four-channel image keeps just those two (R, usually occlusion, and A are dropped).
+  MetallicRoughness,
 };
 
 // One level of texels: `format` values (or blocks), `channels` per texel, row-major.
@@ -37,6 +40,7 @@ struct Texture {
   TextureRole role = TextureRole::Data;
   bool srgb_source = false;     // colour channels are sRGB-encoded and decoded on fetch
   bool reconstruct_z = false;   // normal map stored without Z: fetch adds Z = sqrt(max(0, 1 - x² - y²))
+  bool green_blue = false;      // two stored channels are the file's G and B: fetch returns (0, G, B, 1)
   int source_bits = 8;          // bits per channel in the file (8, 16, 32 for float formats)
   int source_channels = 0;      // channels in the file
   PixelFormat source_format = PixelFormat::U8;
@@ -57,7 +61,8 @@ struct Texture {
 // A texture from a decoded file: 8-bit stays 8-bit, 16-bit 16-bit, float float, BC blocks stay
 // blocks. Colour: 8/16-bit values are marked sRGB (decoded on fetch through a table). Normal:
 // alpha is dropped, and a blue channel that is only sqrt(1 - x² - y²) (within 8-bit quantisation)
-// or unused (all zero) is dropped too, Z being reconstructed on fetch.
+// or unused (all zero) is dropped too, Z being reconstructed on fetch. MetallicRoughness: a three-
+// or four-channel image keeps only G and B.
 Texture make_texture(RawImage image, TextureRole role, std::string name);
 // The same from float pixels (built-in scenes, tests, environment maps): stored as floats.
 Texture make_texture(const Image& image, TextureRole role, std::string name);

@@ -24,9 +24,11 @@ void level0_values(const Texture& t, int x, int y, int c, float* out) {
     out[0] = n.x, out[1] = n.y, out[2] = n.z;
     return;
   }
-  // fetch's layout: 1 channel -> (v, v, v, 1), 2 -> (g, g, g, a), 3/4 -> (r, g, b[, a]).
+  // fetch's layout: 1 channel -> (v, v, v, 1), 2 -> (g, g, g, a) or (0, g, b, 1) for green_blue,
+  // 3/4 -> (r, g, b[, a]).
   const TexelLevel& L = t.levels[0];
   if (L.channels == 1) out[0] = v.x;
+  else if (L.channels == 2 && t.green_blue) out[0] = v.y, out[1] = v.z;
   else if (L.channels == 2) out[0] = v.x, out[1] = v.w;
   else
     for (int k = 0; k < c; ++k) out[k] = k == 0 ? v.x : k == 1 ? v.y : k == 2 ? v.z : v.w;

@@ -54,11 +54,11 @@ float stored_value(const TexelLevel& L, size_t i, int c) {
 
 size_t element_bytes(PixelFormat f) { return f == PixelFormat::U16 ? 2 : f == PixelFormat::F32 ? 4 : 1; }
 
-// Keeps the first `keep` channels of an interleaved U8/U16/F32 level.
-void keep_channels(TexelLevel& L, int keep) {
+// Keeps channels first .. first + keep - 1 of an interleaved U8/U16/F32 level.
+void keep_channels(TexelLevel& L, int keep, int first = 0) {
   const size_t e = element_bytes(L.format), texels = size_t(L.width) * size_t(L.height);
-  const size_t from = size_t(L.channels) * e, to = size_t(keep) * e;
-  for (size_t i = 0; i < texels; ++i) std::memmove(L.data.data() + i * to, L.data.data() + i * from, to);
+  const size_t from = size_t(L.channels) * e, to = size_t(keep) * e, skip = size_t(first) * e;
+  for (size_t i = 0; i < texels; ++i) std::memmove(L.data.data() + i * to, L.data.data() + i * from + skip, to);
   L.data.resize(texels * to);
   L.data.shrink_to_fit();
   L.channels = keep;
@@ -134,6 +134,10 @@ Texture make_texture(RawImage image, TextureRole role, std::string name) {
     if (L.channels == 3 && blue_is_redundant(L)) keep_channels(L, 2);
   }
   if (role == TextureRole::Normal && L.channels == 2) t.reconstruct_z = true;
+  if (role == TextureRole::MetallicRoughness && interleaved && L.channels >= 3 && L.width > 0 && L.height > 0) {
+    keep_channels(L, 2, 1);  // G roughness, B metalness (glTF 2.0 §3.9.2); R and A are never read
+    t.green_blue = true;
+  }
   t.levels.push_back(std::move(L));
   build_mip_chain(t);
   return t;
