@@ -32,7 +32,8 @@ list(FILTER RELIEF_SOURCES EXCLUDE REGEX "src/relief/cli/main\\.cpp$")
 add_library(relief_lib STATIC ${RELIEF_SOURCES})
 # MikkTSpace must match the reference bit for bit: plain binary32, no FMA contraction.
 set_source_files_properties(src/relief/mesh/mikktspace.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-fast-math")
-set_target_properties(relief_lib PROPERTIES OUTPUT_NAME relief)
+# Position-independent so the Python module (a shared object) can link it.
+set_target_properties(relief_lib PROPERTIES OUTPUT_NAME relief POSITION_INDEPENDENT_CODE ON)
 target_include_directories(relief_lib PUBLIC src)
 target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
@@ -60,6 +61,36 @@ endforeach()
 # The texture tests write 16-bit PNGs with libpng (stb_image_write only writes 8-bit).
 find_package(PNG REQUIRED)
 target_link_libraries(texture_store_test PRIVATE PNG::PNG)
+
+# The Python module `relief` (python/README.md): built when pybind11 and the Python development
+# files are found. Not in the sanitizer build: an ASan-instrumented module cannot load into a plain
+# interpreter. Debian's interpreter by default (pyenv's python3 comes first on PATH here); override
+# with -DPython3_EXECUTABLE=... .
+if(NOT RELIEF_SANITIZE)
+  if(EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    file(GLOB RELIEF_PYTHON_SOURCES CONFIGURE_DEPENDS python/*.cpp)
+    # NO_EXTRAS: no LTO and no stripping, so the module links in seconds like the executables.
+    pybind11_add_module(relief_python MODULE NO_EXTRAS ${RELIEF_PYTHON_SOURCES})
+    set_target_properties(relief_python PROPERTIES OUTPUT_NAME relief
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+    target_compile_options(relief_python PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+    target_link_libraries(relief_python PRIVATE relief_lib)
+    add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${CMAKE_SOURCE_DIR}/python/tests)
+    set_tests_properties(python_tests PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELIEF_CLI=$<TARGET_FILE:relief>;RELIEF_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data"
+      TIMEOUT 120)
+  else()
+    message(STATUS "relief: pybind11 or Python3 development files not found: no Python module")
+  endif()
+endif()
 
 file(GLOB RELIEF_BENCH CONFIGURE_DEPENDS bench/*.cpp)
 if(RELIEF_BENCH)

@@ -86,4 +86,15 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   return job;
 }
 
+Accumulation start_accumulation(const RenderJob& job, const CheckpointOptions& c) {
+  if (!(c.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
+  if (c.checkpoint_every > 0 && c.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
+  const RenderSettings& s = job.settings;
+  if (c.resume.empty()) return Accumulation(s.width, s.height, s.aovs, job.settings_hash);
+  Accumulation acc = load_checkpoint(c.resume);
+  if (acc.settings_hash != job.settings_hash || acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
+    throw file_error(c.resume, "checkpoint was made with another scene, camera, size, seed, depth, sampler or AOV list");
+  return acc;
+}
+
 }  // namespace relief

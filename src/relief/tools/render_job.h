@@ -52,4 +52,14 @@ struct RenderJob {
 // displacement. Throws relief::Error("FILE: problem") for a bad scene file.
 RenderJob prepare_render_job(const RenderOptions& options);
 
+// `relief render`'s --checkpoint, --checkpoint-every and --resume.
+struct CheckpointOptions {
+  std::string checkpoint, resume;
+  double checkpoint_every = 0;
+};
+// Validates them (relief::Error naming the flag) and returns the accumulation the render starts
+// from: fresh, or the checkpoint `resume`, refused ("FILE: problem") when another scene, camera,
+// size, seed, depth, sampler or AOV list made it.
+Accumulation start_accumulation(const RenderJob& job, const CheckpointOptions& options);
+
 }  // namespace relief

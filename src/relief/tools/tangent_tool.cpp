@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "relief/error.h"
@@ -174,20 +175,32 @@ std::vector<ToolPrimitive> read_gltf_faces(const scene_detail::GltfFile& file, c
   return prims;
 }
 
-void dump(const std::vector<ToolPrimitive>& prims, const std::vector<std::vector<CornerTangent>>& result, std::ostream& out) {
-  size_t face = 0;
-  char line[160];
+FileTangents flatten(const std::vector<ToolPrimitive>& prims, const std::vector<std::vector<CornerTangent>>& result) {
+  FileTangents out;
+  uint32_t face = 0;
   for (size_t p = 0; p < prims.size(); ++p) {
     size_t corner = 0;
     for (uint8_t size : prims[p].faces.face_sizes) {
       for (int c = 0; c < size; ++c, ++corner) {
         const CornerTangent& t = result[p][corner];
-        std::snprintf(line, sizeof line, "%zu %d %.9g %.9g %.9g %d\n", face, c, t.tangent.x, t.tangent.y, t.tangent.z,
-                      t.sign < 0 ? -1 : 1);
-        out << line;
+        out.face.push_back(face);
+        out.corner.push_back(uint32_t(c));
+        out.mesh.push_back(prims[p].mesh);
+        out.primitive.push_back(prims[p].primitive);
+        out.tangents.push_back({t.tangent.x, t.tangent.y, t.tangent.z, t.sign < 0 ? -1.f : 1.f});
       }
       ++face;
     }
+  }
+  return out;
+}
+
+void dump(const FileTangents& t, std::ostream& out) {
+  char line[160];
+  for (size_t i = 0; i < t.face.size(); ++i) {
+    const Vec4f& v = t.tangents[i];
+    std::snprintf(line, sizeof line, "%u %u %.9g %.9g %.9g %d\n", t.face[i], t.corner[i], v.x, v.y, v.z, int(v.w));
+    out << line;
   }
 }
 
@@ -433,6 +446,32 @@ void write_with_tangents(const scene_detail::GltfFile& file, const std::string& 
 
 }  // namespace
 
+namespace {
+
+// The faces of `path` (OBJ or glTF; `file` keeps the glTF for writing) and their MikkTSpace tangents.
+std::vector<ToolPrimitive> read_primitives(const std::string& path, const LoadOptions& load, std::ostream& notes,
+                                           std::unique_ptr<scene_detail::GltfFile>& file) {
+  if (has_suffix(path, ".obj")) return {read_obj_faces(path, load, notes)};
+  if (!has_suffix(path, ".gltf") && !has_suffix(path, ".glb"))
+    throw file_error(path, "unknown scene format (expected .gltf, .glb or .obj)");
+  file = std::make_unique<scene_detail::GltfFile>(path, load);
+  return read_gltf_faces(*file, path, notes);
+}
+
+std::vector<std::vector<CornerTangent>> compute(const std::vector<ToolPrimitive>& prims) {
+  std::vector<std::vector<CornerTangent>> result;
+  for (const ToolPrimitive& p : prims) result.push_back(compute_mikktspace(p.faces));
+  return result;
+}
+
+}  // namespace
+
+FileTangents compute_file_tangents(const std::string& path, const LoadOptions& load, std::ostream& notes) {
+  std::unique_ptr<scene_detail::GltfFile> file;
+  const std::vector<ToolPrimitive> prims = read_primitives(path, load, notes, file);
+  return flatten(prims, compute(prims));
+}
+
 void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std::ostream& notes) {
   const std::string& path = options.input;
   const bool obj = has_suffix(path, ".obj");
@@ -443,17 +482,10 @@ void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std:
   if (!options.output.empty() && (obj || !has_suffix(options.output, ".glb")))
     throw file_error(options.output, "-o writes a .glb, from a .gltf or .glb input");
 
-  std::vector<ToolPrimitive> prims;
   std::unique_ptr<scene_detail::GltfFile> file;
-  if (obj) {
-    prims.push_back(read_obj_faces(path, options.load, notes));
-  } else {
-    file = std::make_unique<scene_detail::GltfFile>(path, options.load);
-    prims = read_gltf_faces(*file, path, notes);
-  }
-  std::vector<std::vector<CornerTangent>> result;
-  for (const ToolPrimitive& p : prims) result.push_back(compute_mikktspace(p.faces));
-  if (options.dump) dump(prims, result, out);
+  const std::vector<ToolPrimitive> prims = read_primitives(path, options.load, notes, file);
+  const std::vector<std::vector<CornerTangent>> result = compute(prims);
+  if (options.dump) dump(flatten(prims, result), out);
   if (options.check) check(path, prims, result, out);
   if (!options.output.empty()) write_with_tangents(*file, path, prims, result, options, notes);
 }

@@ -7,9 +7,12 @@
 // glTF triangles primitive by primitive in mesh order, with v flipped to v up.
 #pragma once
 
+#include <cstdint>
 #include <ostream>
 #include <string>
+#include <vector>
 
+#include "relief/math/vec.h"
 #include "relief/scene/load_scene.h"
 
 namespace relief {
@@ -21,6 +24,16 @@ struct TangentToolOptions {
   bool check = false;
   LoadOptions load;
 };
+
+// What `--dump` prints, as data (the Python module's relief.tangents): one entry per face corner,
+// in the file's order. `face` counts faces over the whole file as --dump numbers them.
+struct FileTangents {
+  std::vector<uint32_t> face, corner;
+  std::vector<int32_t> mesh, primitive;  // glTF mesh and primitive of the corner; -1 for OBJ
+  std::vector<Vec4f> tangents;           // tangent xyz, w = sign (+1 or -1)
+};
+// Throws relief::Error("FILE: problem"); messages about the input go to `notes`.
+FileTangents compute_file_tangents(const std::string& path, const LoadOptions& load, std::ostream& notes);
 
 // Runs the tool; messages about the input (e.g. computed normals) go to `notes`. Throws relief::Error.
 void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std::ostream& notes);

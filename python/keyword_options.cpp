@@ -1,0 +1,181 @@
+// relief.render's keyword arguments: one per `relief render` flag, the flag's name with '_' for '-'
+// (--aov is `aov`, -o is `output`), so the CLI's help describes them. Values are checked for type
+// here; their meaning (ranges, names) is checked by prepare_render_job, the CLI's own code.
+#include <functional>
+#include <map>
+
+#include "bindings.h"
+
+namespace relief_python {
+
+namespace {
+
+std::string type_name(py::handle v) { return py::str(py::type::handle_of(v).attr("__name__")); }
+
+[[noreturn]] void wrong_type(const std::string& name, const char* expected, py::handle v) {
+  throw py::type_error(name + ": expected " + expected + ", got " + type_name(v));
+}
+
+// Python's bool is an int; a flag given True where a number is meant is a mistake, so refuse it.
+template <class T>
+T as_integer(py::handle v, const std::string& name) {
+  if (!py::isinstance<py::int_>(v) || py::isinstance<py::bool_>(v)) wrong_type(name, "int", v);
+  try {
+    return v.cast<T>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(name + ": " + std::string(py::str(v)) + " is out of range");
+  }
+}
+
+template <class T>
+T as_real(py::handle v, const std::string& name) {
+  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+    wrong_type(name, "float", v);
+  return T(v.cast<double>());
+}
+
+bool as_bool(py::handle v, const std::string& name) {
+  if (!py::isinstance<py::bool_>(v)) wrong_type(name, "bool", v);
+  return v.cast<bool>();
+}
+
+std::string as_string(py::handle v, const std::string& name) {
+  if (!py::isinstance<py::str>(v)) wrong_type(name, "str", v);
+  return v.cast<std::string>();
+}
+
+// --aov takes "normal,uv"; from Python also ["normal", "uv"].
+std::string as_name_list(py::handle v, const std::string& name) {
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (!py::isinstance<py::list>(v) && !py::isinstance<py::tuple>(v)) wrong_type(name, "str or list of str", v);
+  std::string joined;
+  for (py::handle item : v) {
+    if (!joined.empty()) joined += ',';
+    joined += as_string(item, name);
+  }
+  return joined;
+}
+
+template <class Target>
+using Setter = std::function<void(Target&, py::handle, const std::string&)>;
+
+template <class Target, class Field>
+Setter<Target> integer(Field Target::*field) {
+  return [field](Target& t, py::handle v, const std::string& n) { t.*field = as_integer<Field>(v, n); };
+}
+template <class Target, class Field>
+Setter<Target> real(Field Target::*field) {
+  return [field](Target& t, py::handle v, const std::string& n) { t.*field = as_real<Field>(v, n); };
+}
+template <class Target>
+Setter<Target> text(std::string Target::*field) {
+  return [field](Target& t, py::handle v, const std::string& n) { t.*field = as_string(v, n); };
+}
+template <class Target>
+Setter<Target> path(std::string Target::*field) {
+  return [field](Target& t, py::handle v, const std::string& n) { t.*field = path_string(v, n.c_str()); };
+}
+template <class Target>
+Setter<Target> flag(bool Target::*field) {
+  return [field](Target& t, py::handle v, const std::string& n) { t.*field = as_bool(v, n); };
+}
+
+using relief::LoadOptions;
+using relief::RenderOptions;
+
+const std::map<std::string, Setter<LoadOptions>>& load_setters() {
+  static const std::map<std::string, Setter<LoadOptions>> table = {
+      {"max_image_dimension", integer(&LoadOptions::max_image_dimension)},
+      {"max_image_pixels", integer(&LoadOptions::max_image_pixels)},
+      {"max_buffer_bytes", integer(&LoadOptions::max_buffer_bytes)},
+      {"max_accessor_count", integer(&LoadOptions::max_accessor_count)},
+      {"max_triangles", integer(&LoadOptions::max_triangles)},
+      {"allow_external_paths", flag(&LoadOptions::allow_external_paths)},
+  };
+  return table;
+}
+
+const std::map<std::string, Setter<RenderOptions>>& render_setters() {
+  static const std::map<std::string, Setter<RenderOptions>> table = {
+      {"demo", text(&RenderOptions::demo)},
+      {"width", integer(&RenderOptions::width)},
+      {"height", integer(&RenderOptions::height)},
+      {"spp", integer(&RenderOptions::spp)},
+      {"max_depth", integer(&RenderOptions::max_depth)},
+      {"threads", integer(&RenderOptions::threads)},
+      {"seed", integer(&RenderOptions::seed)},
+      {"env", path(&RenderOptions::env)},
+      {"camera", text(&RenderOptions::camera)},
+      {"look_from", text(&RenderOptions::look_from)},
+      {"look_at", text(&RenderOptions::look_at)},
+      {"up", text(&RenderOptions::up)},
+      {"normal_maps", text(&RenderOptions::normal_maps)},
+      {"normal_map_aa", text(&RenderOptions::normal_map_aa)},
+      {"normal_map_convention", text(&RenderOptions::normal_map_convention)},
+      {"aov", [](RenderOptions& o, py::handle v, const std::string& n) { o.aovs = as_name_list(v, n); }},
+      {"tangents", text(&RenderOptions::tangents)},
+      {"sampler", text(&RenderOptions::sampler)},
+      {"shading_normals", text(&RenderOptions::shading_normals)},
+      {"terminator_offset", text(&RenderOptions::terminator_offset)},
+      {"fov", real(&RenderOptions::fov)},
+      {"bump_scale", real(&RenderOptions::bump_scale)},
+      {"displacement_scale", real(&RenderOptions::displacement_scale)},
+      {"displacement_rate", real(&RenderOptions::displacement_rate)},
+      {"displacement_budget", text(&RenderOptions::displacement_budget)},
+      {"exposure", real(&RenderOptions::exposure)},
+      {"tonemap", text(&RenderOptions::tonemap)},
+      {"quiet", flag(&RenderOptions::quiet)},
+  };
+  return table;
+}
+
+const std::map<std::string, Setter<RenderKeywords>>& output_setters() {
+  static const std::map<std::string, Setter<RenderKeywords>> table = {
+      {"output", path(&RenderKeywords::output)},
+      {"checkpoint", [](RenderKeywords& k, py::handle v, const std::string& n) { k.checkpoint.checkpoint = path_string(v, n.c_str()); }},
+      {"resume", [](RenderKeywords& k, py::handle v, const std::string& n) { k.checkpoint.resume = path_string(v, n.c_str()); }},
+      {"checkpoint_every", [](RenderKeywords& k, py::handle v, const std::string& n) {
+         k.checkpoint.checkpoint_every = as_real<double>(v, n);
+       }},
+  };
+  return table;
+}
+
+template <class Target>
+bool apply(const std::map<std::string, Setter<Target>>& table, Target& target, const std::string& name, py::handle v) {
+  auto it = table.find(name);
+  if (it == table.end()) return false;
+  it->second(target, v, name);
+  return true;
+}
+
+[[noreturn]] void unknown_keyword(const char* function, const std::string& name) {
+  throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" + name + "'");
+}
+
+}  // namespace
+
+std::string path_string(py::handle value, const char* what) {
+  if (!py::isinstance<py::str>(value) && !py::hasattr(value, "__fspath__")) wrong_type(what, "str or os.PathLike", value);
+  py::object fspath = py::module_::import("os").attr("fspath")(value);
+  if (!py::isinstance<py::str>(fspath)) wrong_type(what, "str or os.PathLike", value);
+  return fspath.cast<std::string>();
+}
+
+void apply_render_keywords(const py::kwargs& kwargs, RenderKeywords& target) {
+  for (auto [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    if (!apply(render_setters(), target.options, name, value) && !apply(load_setters(), target.options.load, name, value) &&
+        !apply(output_setters(), target, name, value))
+      unknown_keyword("render", name);
+  }
+}
+
+void apply_load_keywords(const py::kwargs& kwargs, LoadOptions& target, const char* function) {
+  for (auto [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    if (!apply(load_setters(), target, name, value)) unknown_keyword(function, name);
+  }
+}
+
+}  // namespace relief_python
