@@ -62,7 +62,7 @@ endforeach()
 find_package(PNG REQUIRED)
 target_link_libraries(texture_store_test PRIVATE PNG::PNG)
 
-# The Python module `relief` (python/README.md): built when pybind11 and the Python development
+# The Python module `relief` (README.md, "Python"): built when pybind11 and the Python development
 # files are found. Not in the sanitizer build: an ASan-instrumented module cannot load into a plain
 # interpreter. Debian's interpreter by default (pyenv's python3 comes first on PATH here); override
 # with -DPython3_EXECUTABLE=... .

@@ -142,7 +142,8 @@ RenderResult render(py::object scene, py::object progress, py::kwargs kwargs) {
         progress(done, total);
       } catch (py::error_already_set& e) {
         cancel.store(true);
-        python_error.emplace(std::move(e));
+        // Ctrl-C while the callback ran surfaces inside it: the same clean stop as above.
+        if (!e.matches(PyExc_KeyboardInterrupt)) python_error.emplace(std::move(e));
       }
     }
   }

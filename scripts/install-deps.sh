@@ -9,6 +9,7 @@ packages=(
   libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
+  pybind11-dev python3-dev python3-pytest python3-numpy
 )
 missing=()
 for p in "${packages[@]}"; do

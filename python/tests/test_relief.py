@@ -1,0 +1,246 @@
+"""Tests of the Python module `relief` (python/*.cpp), run by ctest (python_tests) with PYTHONPATH
+at build/python, RELIEF_CLI at the relief executable and RELIEF_TEST_DATA at tests/data."""
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import relief
+
+HERE = Path(__file__).resolve().parent
+DATA = Path(os.environ.get("RELIEF_TEST_DATA", HERE.parent.parent / "tests" / "data"))
+CLI = os.environ.get("RELIEF_CLI", str(HERE.parent.parent / "build" / "relief"))
+GLTF = DATA / "gltf" / "NormalTangentMirrorTest" / "NormalTangentMirrorTest.gltf"
+MIKK = DATA / "mikktspace"
+AOVS = ["normal", "geometric_normal", "tangent", "bitangent", "uv", "albedo", "depth"]
+AOV_CHANNELS = {"uv": 2, "depth": 1}
+
+
+def bits(a):
+    """The float32 array's bit patterns, so that comparisons are exact (also for -0 and NaN)."""
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    return a.view(np.uint32)
+
+
+def test_render_returns_float32_arrays_of_the_image_shape():
+    r = relief.render(demo="surfaces", width=24, height=16, spp=2, aov=AOVS)
+    assert r.radiance.shape == (16, 24, 3)
+    assert r.radiance.dtype == np.float32
+    assert r.radiance.flags["C_CONTIGUOUS"]
+    assert list(r.aovs.keys()) == AOVS
+    for name, a in r.aovs.items():
+        assert a.dtype == np.float32
+        assert a.shape == (16, 24, AOV_CHANNELS.get(name, 3)), name
+        assert np.isfinite(a).all(), name
+    assert np.isfinite(r.radiance).all() and r.radiance.mean() > 0
+    assert (r.samples_done, r.spp, r.complete) == (2, 2, True)
+    assert isinstance(r.settings_hash, int) and r.settings_hash != 0
+    assert relief.render(aov="uv", width=8, height=8, spp=1).aovs.keys() == {"uv"}
+
+
+def test_render_equals_the_cli_exr_bit_for_bit(tmp_path):
+    # Non-default options throughout: a keyword mapped to the wrong field changes the image.
+    flags = {"width": 40, "height": 30, "spp": 3, "seed": 11, "max_depth": 3, "sampler": "sobol",
+             "shading_normals": "chiang", "tangents": "mikktspace", "normal_map_aa": "off",
+             "fov": 35.0, "look_from": "0,0.4,3", "look_at": "0,0,0", "env": "0.3,0.4,0.5"}
+    aov = "normal,uv,depth"
+    cli_exr = tmp_path / "cli.exr"
+    argv = [CLI, "render", str(GLTF), "-q", "--aov", aov, "-o", str(cli_exr)]
+    for k, v in flags.items():
+        argv += ["--" + k.replace("_", "-"), str(v)]
+    subprocess.run(argv, check=True, timeout=60)
+
+    py_exr = tmp_path / "py.exr"
+    r = relief.render(GLTF, aov=aov, output=py_exr, threads=2, **flags)
+    assert r.files == [str(py_exr)]
+    cli = relief.read_exr(cli_exr)
+    assert sorted(cli.keys()) == ["", "depth", "normal", "uv"]
+    assert np.array_equal(bits(cli[""]), bits(r.radiance))
+    for name in ("normal", "uv", "depth"):
+        assert np.array_equal(bits(cli[name]), bits(r.aovs[name])), name
+    # output= writes what -o writes: the same bytes (pixels, channel layout, spp metadata).
+    assert py_exr.read_bytes() == cli_exr.read_bytes()
+    # ... and a changed option does change the image (the comparison above can fail).
+    other = relief.render(GLTF, aov=aov, **{**flags, "max_depth": 1})
+    assert not np.array_equal(bits(other.radiance), bits(r.radiance))
+
+
+def test_render_is_identical_for_one_and_two_threads():
+    a = relief.render(demo="default", width=32, height=24, spp=4, seed=3, threads=1, aov="albedo")
+    b = relief.render(demo="default", width=32, height=24, spp=4, seed=3, threads=2, aov="albedo")
+    assert np.array_equal(bits(a.radiance), bits(b.radiance))
+    assert np.array_equal(bits(a.aovs["albedo"]), bits(b.aovs["albedo"]))
+    assert a.settings_hash == b.settings_hash
+    c = relief.render(demo="default", width=32, height=24, spp=4, seed=4, threads=2)
+    assert not np.array_equal(bits(a.radiance), bits(c.radiance))
+    assert c.settings_hash != a.settings_hash
+
+
+def test_progress_is_called_on_the_calling_thread_with_increasing_counts():
+    calls = []
+    caller = threading.get_ident()
+    r = relief.render(width=16, height=12, spp=6,
+                      progress=lambda done, total: calls.append((done, total, threading.get_ident())))
+    assert r.complete
+    assert calls, "progress was never called"
+    done = [c[0] for c in calls]
+    assert done == sorted(set(done)) and 0 < done[0]
+    assert calls[-1][:2] == (6, 6)
+    assert all(c[1] == 6 and c[2] == caller for c in calls)
+
+
+def test_ctrl_c_stops_the_render_and_returns_what_was_done():
+    # 1200 passes of 64x48 take minutes here; SIGINT 0.2 s after the first finished pass must stop
+    # the render within a pass or two (a pass takes milliseconds).
+    timers = []
+
+    def progress(done, total):
+        if not timers:
+            timers.append(threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)))
+            timers[0].start()
+            timers.append(time.monotonic())
+
+    r = relief.render(width=64, height=48, spp=1200, threads=2, progress=progress)
+    stopped = time.monotonic()
+    timers[0].join()
+    assert not r.complete
+    assert 0 < r.samples_done < r.spp == 1200
+    assert stopped - timers[1] < 5.0
+    assert np.isfinite(r.radiance).all() and r.radiance.mean() > 0
+
+
+def test_an_exception_in_progress_stops_the_render_and_propagates():
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        if len(calls) == 2:
+            raise ValueError("stop here")
+
+    start = time.monotonic()
+    with pytest.raises(ValueError, match="stop here"):
+        relief.render(width=64, height=48, spp=1200, threads=2, progress=progress)
+    assert len(calls) == 2
+    assert time.monotonic() - start < 10.0
+
+
+def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path):
+    assert issubclass(relief.Error, RuntimeError)
+    with pytest.raises(relief.Error) as e:
+        relief.render(spp=0)
+    assert str(e.value) == "--spp: must be a positive number of samples per pixel, got 0"
+    with pytest.raises(relief.Error, match=r"^--sampler: "):
+        relief.render(sampler="halton", width=8, height=8, spp=1)
+    with pytest.raises(relief.Error, match=r"^--aov: unknown AOV 'colour'"):
+        relief.render(aov=["normal", "colour"], width=8, height=8, spp=1)
+    missing = tmp_path / "missing.gltf"
+    with pytest.raises(relief.Error) as e:
+        relief.render(missing, spp=1)
+    assert str(e.value) == f"{missing}: no such file"
+    corrupt = tmp_path / "corrupt.gltf"
+    corrupt.write_text('{"asset": {"version": "2.0"}, "meshes": [')
+    with pytest.raises(relief.Error) as e:
+        relief.render(corrupt, spp=1)
+    assert str(e.value).startswith(f"{corrupt}: ") and "\n" not in str(e.value)
+    with pytest.raises(relief.Error) as e:
+        relief.tangents(missing)
+    assert str(e.value) == f"{missing}: no such file"
+    with pytest.raises(relief.Error, match=r"no such file"):
+        relief.read_exr(tmp_path / "missing.exr")
+
+
+def test_unknown_keywords_and_wrong_types_raise_type_error():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'samples'"):
+        relief.render(samples=4)
+    with pytest.raises(TypeError, match="spp: expected int, got str"):
+        relief.render(spp="4")
+    with pytest.raises(TypeError, match="width: expected int, got bool"):
+        relief.render(width=True)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'spp'"):
+        relief.tangents(MIKK / "a_quad.obj", spp=4)
+
+
+def read_reference(path):
+    rows = [line.split() for line in path.read_text().splitlines()]
+    face = np.array([int(r[0]) for r in rows], dtype=np.int32)
+    corner = np.array([int(r[1]) for r in rows], dtype=np.int32)
+    # %.9g round-trips binary32; parsing to double and rounding to float gives the same value.
+    tangent = np.array([[float(x) for x in r[2:6]] for r in rows], dtype=np.float64).astype(np.float32)
+    return face, corner, tangent
+
+
+@pytest.mark.parametrize("mesh", sorted(p.name for p in MIKK.glob("*.obj")))
+def test_tangents_equal_the_mikktspace_reference_bit_for_bit(mesh):
+    t = relief.tangents(MIKK / mesh)
+    face, corner, tangent = read_reference(MIKK / mesh.replace(".obj", ".tangents.txt"))
+    assert t.tangent.dtype == np.float32 and t.tangent.shape == (len(face), 4)
+    assert np.array_equal(t.face, face) and np.array_equal(t.corner, corner)
+    assert np.array_equal(bits(t.tangent), bits(tangent))
+    assert (t.mesh == -1).all() and (t.primitive == -1).all()
+
+
+def test_tangents_of_a_gltf_are_what_the_cli_dumps():
+    dump = subprocess.run([CLI, "tangents", str(GLTF), "--dump"], check=True, capture_output=True, text=True,
+                          timeout=60).stdout
+    t = relief.tangents(GLTF)
+    rows = [line.split() for line in dump.splitlines()]
+    assert len(rows) == len(t.face) > 0
+    assert np.array_equal(t.face, [int(r[0]) for r in rows])
+    assert np.array_equal(t.corner, [int(r[1]) for r in rows])
+    ref = np.array([[float(x) for x in r[2:6]] for r in rows]).astype(np.float32)
+    assert np.array_equal(bits(t.tangent), bits(ref))
+    assert (t.mesh >= 0).all() and (t.primitive >= 0).all()
+    assert set(np.unique(t.tangent[:, 3])) <= {-1.0, 1.0}
+
+
+def test_other_python_threads_run_while_rendering():
+    # The GIL is released during the render: a busy Python thread keeps counting meanwhile.
+    count = [0]
+    running = threading.Event()
+    stop = threading.Event()
+
+    def spin():
+        running.set()
+        while not stop.is_set():
+            count[0] += 1
+
+    spinner = threading.Thread(target=spin)
+    spinner.start()
+    running.wait()
+    before = count[0]
+    relief.render(width=64, height=48, spp=12, threads=1)
+    during = count[0] - before
+    stop.set()
+    spinner.join()
+    assert during > 10000
+
+
+def test_checkpoint_and_resume_continue_to_the_uninterrupted_image(tmp_path):
+    checkpoint = tmp_path / "render.ckpt"
+    options = dict(demo="default", width=32, height=24, spp=16, seed=5, threads=2, aov="depth")
+
+    sent = []
+
+    def interrupt_after_three(done, total):
+        if done >= 3 and not sent:  # (calls may skip passes)
+            sent.append(done)
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C, from inside the callback
+
+    part = relief.render(checkpoint=checkpoint, progress=interrupt_after_three, **options)
+    assert not part.complete and 3 <= part.samples_done < 16
+    assert checkpoint.exists()
+    resumed = relief.render(resume=checkpoint, **options)
+    whole = relief.render(**options)
+    assert resumed.complete and resumed.samples_done == 16
+    assert np.array_equal(bits(resumed.radiance), bits(whole.radiance))
+    assert np.array_equal(bits(resumed.aovs["depth"]), bits(whole.aovs["depth"]))
+    with pytest.raises(relief.Error) as e:
+        relief.render(resume=checkpoint, **{**options, "seed": 6})
+    assert str(e.value).startswith(f"{checkpoint}: checkpoint was made with another scene")
+    with pytest.raises(relief.Error, match=r"^--checkpoint-every needs --checkpoint FILE$"):
+        relief.render(checkpoint_every=5.0, **options)
