@@ -66,6 +66,7 @@ target_link_libraries(texture_store_test PRIVATE PNG::PNG)
 # files are found. Not in the sanitizer build: an ASan-instrumented module cannot load into a plain
 # interpreter. Debian's interpreter by default (pyenv's python3 comes first on PATH here); override
 # with -DPython3_EXECUTABLE=... .
+option(RELIEF_REQUIRE_PYTHON "fail the configure when the Python module cannot be built (the test command sets it)" OFF)
 if(NOT RELIEF_SANITIZE)
   if(EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
@@ -87,13 +88,17 @@ if(NOT RELIEF_SANITIZE)
     set_tests_properties(python_tests PROPERTIES
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELIEF_CLI=$<TARGET_FILE:relief>;RELIEF_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data"
       TIMEOUT 120)
+  elseif(RELIEF_REQUIRE_PYTHON)
+    message(FATAL_ERROR "relief: RELIEF_REQUIRE_PYTHON is set but pybind11 or the Python3 development files were not found")
   else()
     message(STATUS "relief: pybind11 or Python3 development files not found: no Python module")
   endif()
 endif()
 
+# The benchmarks (bench/, `relief_bench`); the test command leaves them out of the sanitizer build.
+option(RELIEF_BUILD_BENCH "build relief_bench" ON)
 file(GLOB RELIEF_BENCH CONFIGURE_DEPENDS bench/*.cpp)
-if(RELIEF_BENCH)
+if(RELIEF_BENCH AND RELIEF_BUILD_BENCH)
   add_executable(relief_bench ${RELIEF_BENCH})
   target_link_libraries(relief_bench PRIVATE relief_lib benchmark::benchmark)
 endif()

@@ -8,7 +8,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev libpng-dev ccache
   pybind11-dev python3-dev python3-pytest python3-numpy
 )
 missing=()

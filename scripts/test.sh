@@ -7,15 +7,24 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs="$(nproc)"
+# ccache (a Debian package, installed above) when present: a rebuild of an unchanged file, also in
+# a fresh clone elsewhere on the same machine, comes from the cache. Paths are hashed relative to
+# the clone, so clones in different folders share it.
+cmake_launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  cmake_launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1 RELIEF_FUZZ_LAUNCHER=ccache
+fi
 
 echo "== release build and tests"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRELIEF_REQUIRE_PYTHON=ON "${cmake_launcher[@]}" >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" --timeout 300
 
 if [ "${RELIEF_SKIP_SANITIZE:-0}" != "1" ]; then
   echo "== sanitizer build (ASan + UBSan) and tests"
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRELIEF_SANITIZE=ON >/dev/null
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRELIEF_SANITIZE=ON -DRELIEF_BUILD_BENCH=OFF \
+    "${cmake_launcher[@]}" >/dev/null
   cmake --build build-asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 600
