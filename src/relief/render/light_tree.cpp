@@ -191,8 +191,8 @@ LightTree::Node make_node(const Bounds3f& box, const Cone& cone, float phi) {
 
 struct Builder {
   std::vector<LightTree::Node>& nodes;
-  std::vector<uint64_t>& bits;
-  std::vector<int8_t>& depths;
+  std::vector<uint64_t>& bits;   // per light: its trail (LightTree::trail_bits_)
+  std::vector<int8_t>& depths;   // per light: its depth (LightTree::trail_depth_)
 
   // Builds items[0, count) into nodes[at, at + 2·count − 1). `known`: the items' bounds as the
   // parent's split already merged them (bins), or null.
@@ -323,17 +323,15 @@ LightTree::LightTree(std::vector<LightBounds> lights) {
     items.push_back({l.box, l.box.center(), c, l.phi, int(i)});
   }
   std::vector<LightBounds>().swap(lights);
-  trails_.assign(count, Trail{});
+  trail_bits_.assign(count, 0);
+  trail_depth_.assign(count, -1);
   if (items.empty()) return;
   const int n = int(items.size());
   nodes_.resize(size_t(2 * n - 1));
-  std::vector<uint64_t> bits(count, 0);
-  std::vector<int8_t> depths(count, -1);
-  Builder b{nodes_, bits, depths};
+  Builder b{nodes_, trail_bits_, trail_depth_};
   b.build(items.data(), n, 0, 0, 0, nullptr);
   for (size_t i = 0; i < count; ++i) {
-    trails_[i] = {bits[i], depths[i]};
-    max_depth_ = std::max(max_depth_, int(depths[i]));
+    max_depth_ = std::max(max_depth_, int(trail_depth_[i]));
   }
 }
 
@@ -362,14 +360,15 @@ int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) 
 }
 
 float LightTree::pmf(int light, Vec3f p, Vec3f n) const {
-  if (light < 0 || size_t(light) >= trails_.size() || trails_[light].depth < 0) return 0;
+  if (light < 0 || size_t(light) >= trail_depth_.size() || trail_depth_[light] < 0) return 0;
   if (!root_has_importance(nodes_.data(), p, n)) return 0;
-  const Trail t = trails_[light];
+  const uint64_t bits = trail_bits_[light];
+  const int depth = trail_depth_[light];
   float prob = 1;
   int node = 0;
-  for (int k = 0; k < t.depth; ++k) {
+  for (int k = 0; k < depth; ++k) {
     const float pl = left_probability(nodes_.data(), node, p, n);
-    if ((t.bits >> k) & 1) {
+    if ((bits >> k) & 1) {
       prob *= 1 - pl;
       node = nodes_[node].right;
     } else {

@@ -69,12 +69,10 @@ class LightTree {
   };
 
  private:
-  struct Trail {
-    uint64_t bits = 0;  // bit k: the branch taken at depth k (1 = right)
-    int8_t depth = -1;  // -1: not in the tree
-  };
   std::vector<Node> nodes_;
-  std::vector<Trail> trails_;  // per input light
+  // Per input light, its path from the root (two arrays: 9 bytes a light instead of a padded 16):
+  std::vector<uint64_t> trail_bits_;   // bit k: the branch taken at depth k (1 = right)
+  std::vector<int8_t> trail_depth_;    // -1: not in the tree
   int max_depth_ = 0;
 };
 
