@@ -252,3 +252,33 @@ TEST(Mipmap, AnisotropicFootprintKeepsDetailAcrossTheShortAxis) {
   EXPECT_EQ(sample_texture(t, uv, Vec2f{4 / 64.f, 0}, Vec2f{0, 4 / 64.f}).x, sample_texture(t, uv, 2.f).x);
   EXPECT_EQ(sample_texture(t, uv, Vec2f{0.5f / 64, 0}, Vec2f{0, 0.5f / 64}).x, sample_texture(t, uv).x);
 }
+
+// Levels >= 1 of an 8-bit sRGB texture store the code nearest (in encoded space) to the sRGB
+// encoding of the linear box average, for every pair of codes: the table-driven encoder
+// (texture_mips.cpp) must agree with round(linear_to_srgb(v) * 255) except at near-ties.
+TEST(Mipmap, SrgbLevelsStoreTheNearestCodeOfTheLinearAverage) {
+  std::mt19937 rng(5);
+  int checked = 0;
+  for (int pass = 0; pass < 64; ++pass) {
+    RawImage r;
+    r.width = 512;
+    r.height = 1;
+    r.channels = 1;
+    r.format = PixelFormat::U8;
+    r.data.resize(512);
+    for (int i = 0; i < 512; ++i) r.data[size_t(i)] = uint8_t(pass < 2 ? (i / 2 + 128 * pass) % 256 : rng() % 256);
+    Texture t = make_texture(r, TextureRole::Color, "pairs");
+    ASSERT_GE(t.levels.size(), 2u);
+    const TexelLevel& L1 = t.levels[1];
+    ASSERT_EQ(L1.width, 256);
+    for (int x = 0; x < 256; ++x) {
+      const float avg = 0.5f * (srgb_to_linear(r.data[size_t(2 * x)] / 255.f) + srgb_to_linear(r.data[size_t(2 * x + 1)] / 255.f));
+      const float e = linear_to_srgb(avg) * 255.f;
+      if (std::fabs(e - std::floor(e) - 0.5f) < 1e-3f) continue;  // a near-tie: either code is right
+      ASSERT_EQ(int(L1.data[size_t(x)]), int(std::lround(e))) << "codes " << int(r.data[size_t(2 * x)]) << ", "
+                                                              << int(r.data[size_t(2 * x + 1)]);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 16000);
+}
