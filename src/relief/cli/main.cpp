@@ -6,15 +6,18 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "relief/cli/cli_values.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
+#include "relief/render/render_parts.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
 #include "relief/shading/shading_normal_mode.h"
 #include "relief/tools/furnace_tool.h"
+#include "relief/tools/merge_tool.h"
 #include "relief/tools/tangent_tool.h"
 #include "relief/tools/render_job.h"
 #include "relief/tools/texture_tool.h"
@@ -45,6 +48,7 @@ struct RenderArgs {
   std::string output = "relief.png";
   std::string checkpoint, resume;
   double checkpoint_every = 0;
+  std::string passes;  // FIRST:COUNT: render only those passes, to a part EXR (render/render_parts.h)
 };
 
 int run_render(const RenderArgs& a) {
@@ -62,12 +66,21 @@ int run_render(const RenderArgs& a) {
 
   if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
   if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
+  std::optional<PassRange> part;
+  if (!a.passes.empty()) {
+    part = parse_pass_range("--passes", a.passes, s.spp);
+    if (!a.checkpoint.empty() || !a.resume.empty())
+      throw Error("--passes: cannot be combined with --checkpoint or --resume (a part is rerun whole)");
+    const std::string ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
+    if (ext != ".exr" && ext != ".EXR") throw file_error(a.output, "--passes writes a part EXR: the output must end in .exr");
+  }
 
   if (!o.quiet)
     std::fprintf(stderr, "relief: %zu textures, %zu bytes of texels in memory\n", scene.textures.size(),
                  texture_memory_bytes(scene.textures));
   const uint64_t hash = job.settings_hash;
-  Accumulation acc(s.width, s.height, s.aovs, hash);
+  Accumulation acc = part ? start_render_part(s.width, s.height, s.aovs, hash, *part)
+                          : Accumulation(s.width, s.height, s.aovs, hash);
   if (!a.resume.empty()) {
     acc = load_checkpoint(a.resume);
     if (acc.settings_hash != hash || acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
@@ -77,22 +90,30 @@ int run_render(const RenderArgs& a) {
   control.cancel = &g_stop;
   control.checkpoint_path = a.checkpoint;
   control.checkpoint_every = a.checkpoint_every;
+  if (part) control.stop_at_samples = part->end();
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
 
   RenderStats stats;
-  const bool complete = render_progressive(scene, cam, s, acc, control, &stats);
+  bool complete = render_progressive(scene, cam, s, acc, control, &stats);
   out.samples_per_pixel = acc.samples_done;
   std::vector<std::string> files;
-  if (acc.samples_done > 0) files = write_film(acc.to_film(), a.output, out);
+  if (part) {
+    // An interrupted part keeps the passes it finished: merge then names the rest as missing.
+    complete = acc.samples_done == part->end();
+    if (acc.sample_count() > 0) write_render_part(a.output, acc, uint32_t(s.spp)), files.push_back(a.output);
+  } else if (acc.samples_done > 0) {
+    files = write_film(acc.to_film(), a.output, out);
+  }
   if (!o.quiet) {
     std::fprintf(stderr, "relief: %dx%d, %u spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", s.width, s.height,
-                 acc.samples_done, stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
+                 acc.sample_count(), stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
     for (const std::string& f : files) std::fprintf(stderr, "wrote %s\n", f.c_str());
   }
   if (!complete) {
     std::fprintf(stderr, "relief: interrupted by signal %d after %u of %d samples per pixel%s%s\n", int(g_signal),
-                 acc.samples_done, s.spp, a.checkpoint.empty() ? "" : "; checkpoint in ", a.checkpoint.c_str());
+                 acc.samples_done, part ? int(part->end()) : s.spp, a.checkpoint.empty() ? "" : "; checkpoint in ",
+                 a.checkpoint.c_str());
     return 128 + (g_signal ? int(g_signal) : SIGINT);
   }
   return 0;
@@ -147,6 +168,17 @@ int main(int argc, char** argv) {
   render->add_option("--checkpoint", ra.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
   render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
+  render->add_option("--passes", ra.passes,
+                     "FIRST:COUNT: render only passes FIRST..FIRST+COUNT-1 of the --spp render, as a part EXR for `relief merge`");
+
+  relief::MergeOptions mo;
+  CLI::App* merge = app.add_subcommand("merge", "add the part EXRs of a render split with --passes into its image");
+  merge->add_option("parts", mo.parts, "part EXR files (any order)")->required();
+  merge->add_option("-o,--output", mo.output, "output image, .png (sRGB) or .exr (linear float)")->required();
+  merge->add_flag("--allow-missing", mo.allow_missing, "write the image of the passes present when some are in no part");
+  merge->add_option("--exposure", mo.exposure, "exposure in stops (PNG)")->capture_default_str();
+  merge->add_option("--tonemap", mo.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
+  merge->add_flag("-q,--quiet", mo.quiet, "no summary on stderr");
 
   std::string info_scene, info_convention;
   relief::LoadOptions info_load;
@@ -200,6 +232,10 @@ int main(int argc, char** argv) {
       fo.mode = relief::parse_shading_normal_mode(furnace_mode);
       if (fo.spp <= 0) throw relief::Error("--spp: must be a positive number of samples per pixel");
       relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
+      return 0;
+    }
+    if (merge->parsed()) {
+      relief::run_merge(mo, std::cerr);
       return 0;
     }
     if (texture->parsed()) {

@@ -444,7 +444,9 @@ void check_image_dimensions(int64_t width, int64_t height, const std::string& na
   check_dimensions(width, height, name, limits);
 }
 
-RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
+namespace {
+// The whole file, refused unread when it is over limits.max_file_bytes.
+std::vector<unsigned char> read_file_bytes(const std::string& path, const ImageLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw file_error(path, "no such file");
   const uintmax_t bytes_on_disk = std::filesystem::file_size(path, ec);
@@ -456,6 +458,12 @@ RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
   if (!f) throw file_error(path, "cannot open file");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (bytes.size() > limits.max_file_bytes) throw file_error(path, "file grew while being read");
+  return bytes;
+}
+}  // namespace
+
+RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
+  const std::vector<unsigned char> bytes = read_file_bytes(path, limits);
   // A .dds file goes to the DDS reader whatever its first bytes, so a bad magic says so.
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
@@ -464,6 +472,58 @@ RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
 }
 
 Image read_image(const std::string& path, const ImageLimits& limits) { return to_float_image(read_image_raw(path, limits)); }
+
+ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+  if (data == nullptr || !has_exr_magic(data, size)) throw file_error(name, "not an EXR file");
+  check_exr_headers(data, size, name, limits);
+  try {
+    MemoryIStream stream(data, size, name);
+    Imf::InputFile file(stream);
+    const Imf::Header& header = file.header();
+    const Imath::Box2i dw = header.dataWindow();
+    const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
+    check_dimensions(w64, h64, name, limits);
+    ExrChannels out;
+    out.width = int(w64);
+    out.height = int(h64);
+    for (auto it = header.begin(); it != header.end(); ++it)
+      if (const auto* a = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) out.attributes[it.name()] = a->value();
+    // Each channel is a full float plane: the pixel limit alone would let a header with thousands
+    // of channels allocate thousands of images.
+    size_t channel_count = 0;
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) ++channel_count;
+    if (channel_count > kMaxExrChannels)
+      throw file_error(name, "EXR has " + std::to_string(channel_count) + " channels, more than the limit of " +
+                                 std::to_string(kMaxExrChannels));
+    Imf::FrameBuffer fb;
+    const size_t xs = sizeof(float), ys = xs * size_t(out.width);
+    for (auto c = header.channels().begin(); c != header.channels().end(); ++c) {
+      // Subsampled channels have fewer samples than pixels; relief never writes them.
+      if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
+        throw file_error(name, std::string("EXR channel ") + c.name() + " is subsampled");
+      std::vector<float>& plane = out.channels[c.name()];
+      plane.assign(size_t(out.width) * out.height, 0.f);
+      char* base = reinterpret_cast<char*>(plane.data()) - ptrdiff_t(dw.min.x) * ptrdiff_t(xs) -
+                   ptrdiff_t(dw.min.y) * ptrdiff_t(ys);
+      fb.insert(c.name(), Imf::Slice(Imf::FLOAT, base, xs, ys, 1, 1, 0.0));
+    }
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+    return out;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw file_error(name, "cannot decode EXR: " + msg);
+  }
+}
+
+ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits) {
+  const std::vector<unsigned char> bytes = read_file_bytes(path, limits);
+  return decode_exr_channels(bytes.data(), bytes.size(), path, limits);
+}
 
 namespace {
 
@@ -495,7 +555,8 @@ void write_png(const std::string& path, const Image& image) {
   });
 }
 
-void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uint64_t samples_per_pixel) {
+void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uint64_t samples_per_pixel,
+               const std::vector<std::pair<std::string, std::string>>& attributes) {
   if (layers.empty() || !layers[0].image) throw file_error(path, "nothing to write");
   const int w = layers[0].image->width, h = layers[0].image->height;
   try {
@@ -504,6 +565,7 @@ void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uin
       header.compression() = Imf::ZIP_COMPRESSION;
       header.insert("software", Imf::StringAttribute("relief"));
       if (samples_per_pixel) header.insert("relief:spp", Imf::StringAttribute(std::to_string(samples_per_pixel)));
+      for (const auto& [key, value] : attributes) header.insert(key, Imf::StringAttribute(value));
       Imf::FrameBuffer fb;
       for (const ExrLayer& layer : layers) {
         const Image& img = *layer.image;

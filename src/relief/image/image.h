@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "relief/math/vec.h"
@@ -87,7 +89,23 @@ struct ExrLayer {
   std::string name;
   const Image* image = nullptr;
 };
-// `samples_per_pixel` (if non-zero) is stored as the header attribute "relief:spp".
-void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uint64_t samples_per_pixel = 0);
+// `samples_per_pixel` (if non-zero) is stored as the header attribute "relief:spp"; `attributes`
+// are stored as further string attributes (name, value).
+void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uint64_t samples_per_pixel = 0,
+               const std::vector<std::pair<std::string, std::string>>& attributes = {});
+
+// Every channel of a (single-part, scanline or tiled) EXR as 32-bit floats, by channel name, and its
+// string attributes: for files relief wrote itself with extra layers and metadata (render parts).
+struct ExrChannels {
+  int width = 0, height = 0;
+  std::map<std::string, std::vector<float>> channels;  // width * height floats each, top row first
+  std::map<std::string, std::string> attributes;       // the header's string attributes
+};
+constexpr size_t kMaxExrChannels = 64;  // more channels than this are refused by decode_exr_channels
+// Throws relief::Error "NAME: problem" on a bad or over-limit file (limits checked before any pixel
+// is allocated, as for decode_image).
+ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const std::string& name,
+                                const ImageLimits& limits = {});
+ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits = {});
 
 }  // namespace relief

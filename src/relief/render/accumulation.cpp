@@ -30,7 +30,7 @@ Accumulation::Accumulation(int w, int h, const std::vector<Aov>& kinds, uint64_t
 
 Film Accumulation::to_film() const {
   Film film(width, height, aov_kinds);
-  const float inv = samples_done ? 1.f / float(samples_done) : 0.f;
+  const float inv = sample_count() ? 1.f / float(sample_count()) : 0.f;
   for (size_t i = 0; i < radiance.size(); ++i) film.radiance.pixels[i] = radiance[i] * inv;
   for (size_t a = 0; a < aovs.size(); ++a)
     for (size_t i = 0; i < aovs[a].size(); ++i) film.aovs[a].pixels[i] = aovs[a][i] * inv;
@@ -38,6 +38,7 @@ Film Accumulation::to_film() const {
 }
 
 void save_checkpoint(const std::string& path, const Accumulation& acc) {
+  if (acc.first_sample != 0) throw file_error(path, "a render part cannot be checkpointed");
   const std::string tmp = path + ".partial";
   {
     std::ofstream o(tmp, std::ios::binary | std::ios::trunc);

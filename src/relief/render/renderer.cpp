@@ -170,9 +170,11 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   const uint32_t target = uint32_t(std::max(s.spp, 0));
   const uint32_t first_sample = acc.samples_done;
   // The Sobol' sampler lays a pixel's samples out for the planned count; a resumed render keeps
-  // the budget it started with, so it continues exactly (render/zsobol_sampler.h).
-  if (acc.samples_done == 0) acc.sample_budget_log2 = uint32_t(sample_budget_log2_for(target));
-  Progress progress(uint64_t(s.width) * s.height * (target > first_sample ? target - first_sample : 0), s.progress);
+  // the budget it started with, so it continues exactly (render/zsobol_sampler.h). A render part
+  // starting at sample FIRST (acc.first_sample) lays them out for the whole render's count too.
+  if (acc.samples_done == acc.first_sample) acc.sample_budget_log2 = uint32_t(sample_budget_log2_for(target));
+  const uint32_t last_sample = control.stop_at_samples ? std::min(target, control.stop_at_samples) : target;
+  Progress progress(uint64_t(s.width) * s.height * (last_sample > first_sample ? last_sample - first_sample : 0), s.progress);
   std::atomic<uint64_t> total_rays{0};
   const int tiles_x = (s.width + kTile - 1) / kTile, tiles_y = (s.height + kTile - 1) / kTile;
   auto last_checkpoint = clock::now();
