@@ -57,6 +57,13 @@ foreach(test_source ${RELIEF_TESTS})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# Render parts: the merge-vs-single bound check, in render_parts_test and in the Slurm test's
+# checker (tests/slurm/slurm_test.sh runs relief_merge_check).
+target_sources(render_parts_test PRIVATE tests/merge_bound.cpp)
+add_executable(relief_merge_check tests/slurm/merge_check.cpp tests/merge_bound.cpp)
+target_include_directories(relief_merge_check PRIVATE tests)
+target_link_libraries(relief_merge_check PRIVATE relief_lib)
+
 # The texture tests write 16-bit PNGs with libpng (stb_image_write only writes 8-bit).
 find_package(PNG REQUIRED)
 target_link_libraries(texture_store_test PRIVATE PNG::PNG)

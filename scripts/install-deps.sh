@@ -9,6 +9,7 @@ packages=(
   libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
+  slurm-wlm munge  # tests/slurm/slurm_test.sh: a single-node Slurm (started by the test, not by systemd)
 )
 missing=()
 for p in "${packages[@]}"; do

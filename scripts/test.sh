@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs dependencies, builds relief (Release) and runs the whole test suite with ctest; then the
-# same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
+# Installs dependencies, builds relief (Release) and runs the whole test suite with ctest, and the
+# Slurm test (tests/slurm/slurm_test.sh, about 15 s); then the same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
 # Last, every libFuzzer target runs for RELIEF_FUZZ_SECONDS (default 60) with the project's seed
 # corpus (fuzz/run). RELIEF_SKIP_SANITIZE=1 skips the sanitizer pass, RELIEF_FUZZ_SECONDS=0 the fuzzing.
 set -euo pipefail
@@ -12,6 +12,9 @@ echo "== release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs" --timeout 300
+
+echo "== a frame rendered in 4 parts on a single-node Slurm, merged, against a local render"
+bash tests/slurm/slurm_test.sh build
 
 if [ "${RELIEF_SKIP_SANITIZE:-0}" != "1" ]; then
   echo "== sanitizer build (ASan + UBSan) and tests"

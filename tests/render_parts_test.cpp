@@ -14,6 +14,7 @@
 #include "relief/image/image.h"
 #include "relief/render/render_parts.h"
 #include "relief/tools/render_job.h"
+#include "merge_bound.h"
 #include "test_support.h"
 
 using namespace relief;
@@ -66,43 +67,17 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
          });
 }
 
-struct BoundCheck {
-  size_t values = 0, outside = 0, differing = 0;
-  double worst_ratio = 0;  // max |merged − single| / bound
-};
-
-// Compares one plane of averages value by value against merge_error_bound. `mean_abs_of(single)`
-// bounds Σ|x|/n for the value.
-template <class MeanAbs>
-void check_plane(const std::vector<float>& merged, const std::vector<float>& single, uint32_t n, MeanAbs mean_abs_of,
-                 BoundCheck& c) {
-  ASSERT_EQ(merged.size(), single.size());
-  for (size_t i = 0; i < merged.size(); ++i) {
-    ASSERT_TRUE(std::isfinite(single[i]));
-    const double diff = std::abs(double(merged[i]) - double(single[i]));
-    const double bound = merge_error_bound(mean_abs_of(single[i]), n, merged[i], single[i]);
-    ++c.values;
-    c.differing += diff != 0;
-    c.outside += diff > bound;
-    if (bound > 0) c.worst_ratio = std::max(c.worst_ratio, diff / bound);
-  }
-}
-
-// Merged vs single averages: radiance and depth are sums of non-negative samples, so Σ|x| = Σx,
-// which the single render's float sum s underestimates by at most γ_{n−1}Σx, and its average
-// v = fl(s·fl(1/n)) by two more roundings: Σ|x|/n ≤ v(1+u)²/(1−γ_n). Normals: every sample
-// component has |x| ≤ 1 (a unit vector, normalised in float: up to a few ulps over), so
-// Σ|x|/n ≤ 1 + 2^−20.
-BoundCheck compare_films(const Film& merged, const Film& single, uint32_t n) {
-  const double u = std::ldexp(1.0, -24), gamma_n = n * u / (1 - n * u);
-  auto non_negative = [&](float v) { return double(v) * (1 + u) * (1 + u) / (1 - gamma_n); };
-  auto unit = [](float) { return 1 + std::ldexp(1.0, -20); };
-  BoundCheck c;
-  check_plane(merged.radiance.pixels, single.radiance.pixels, n, non_negative, c);
-  for (size_t a = 0; a < single.aovs.size(); ++a) {
-    if (single.aov_kinds[a] == Aov::Depth) check_plane(merged.aovs[a].pixels, single.aovs[a].pixels, n, non_negative, c);
-    else check_plane(merged.aovs[a].pixels, single.aovs[a].pixels, n, unit, c);
-  }
+// Every value of radiance, normal and depth against the bound (tests/merge_bound.h).
+test::MergeBoundCheck compare_films(const Film& merged, const Film& single, uint32_t n) {
+  test::MergeBoundCheck c;
+  auto check = [&](const std::string& name, const Image& m, const Image& s, test::SampleSign sign) {
+    EXPECT_EQ(m.pixels.size(), s.pixels.size());
+    test::check_merge_values(name, m.pixels.data(), s.pixels.data(), std::min(m.pixels.size(), s.pixels.size()), n, sign, c);
+  };
+  check("radiance", merged.radiance, single.radiance, test::SampleSign::NonNegative);
+  for (size_t a = 0; a < single.aovs.size(); ++a)
+    check(aov_name(single.aov_kinds[a]), merged.aovs[a], single.aovs[a],
+          single.aov_kinds[a] == Aov::Depth ? test::SampleSign::NonNegative : test::SampleSign::UnitBounded);
   return c;
 }
 
@@ -149,8 +124,8 @@ TEST(RenderParts, MergeEqualsSingleRenderWithinTheRoundingBound) {
   for (uint32_t k = 0; k < 4; ++k) four.push_back(render_part(job, {3 * k, 3}));
   const MergedRender merged = merge_render_parts(four, names_for(4));
   EXPECT_TRUE(merged.missing.empty());
-  const BoundCheck c = compare_films(merged.acc.to_film(), single, n);
-  EXPECT_EQ(c.outside, 0u) << "of " << c.values;
+  const test::MergeBoundCheck c = compare_films(merged.acc.to_film(), single, n);
+  EXPECT_EQ(c.outside, 0u) << "of " << c.values << ", first " << c.first_outside;
   EXPECT_GT(c.differing, 0u) << "the 4-part merge happens to be bit-identical: the bound is not exercised";
   std::printf("4-part merge: %zu of %zu values differ from the single render, worst |diff|/bound = %.3f\n", c.differing,
               c.values, c.worst_ratio);
