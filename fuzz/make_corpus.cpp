@@ -12,6 +12,7 @@
 
 #include "relief/error.h"
 #include "relief/image/image.h"
+#include "relief/render/render_parts.h"
 #include "relief/scene/load_scene.h"
 #include "relief/texture/dds.h"
 
@@ -257,6 +258,22 @@ void image_seeds() {
   Bytes exr((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(tmp);
   put("image", "seed.exr", exr);
+  // A render part (render/render_parts.h): sums with AOV layers and the part's header attributes,
+  // so the fuzzer starts inside decode_render_part's checks.
+  relief::Accumulation part = relief::start_render_part(3, 2, {relief::Aov::Normal, relief::Aov::Uv, relief::Aov::Depth},
+                                                        0x0123456789abcdefull, {1, 2});
+  part.samples_done = 3;
+  part.sample_budget_log2 = 2;
+  for (size_t i = 0; i < part.radiance.size(); ++i) part.radiance[i] = float(i % 5) * 0.25f;
+  for (auto& a : part.aovs)
+    for (size_t i = 0; i < a.size(); ++i) a[i] = float(i % 3) - 1.f;
+  relief::write_render_part(tmp.string(), part, 4);
+  std::ifstream part_in(tmp, std::ios::binary);
+  Bytes part_exr((std::istreambuf_iterator<char>(part_in)), std::istreambuf_iterator<char>());
+  part_in.close();
+  (void)relief::decode_render_part(part_exr.data(), part_exr.size(), "seed_render_part.exr");
+  fs::remove(tmp);
+  put("image", "seed_render_part.exr", part_exr);
   // DDS: BC5 with a DX10 header (odd size: 6x5, 2x2 blocks), BC4, and legacy FourCC headers.
   Bytes blocks = pixels(4, 4, 4);
   put("image", "seed_bc5.dds", relief::encode_dds(6, 5, 2, blocks.data(), 64));

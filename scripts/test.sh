@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds relief (Release) and runs the whole test suite with ctest, and the
-# Slurm test (tests/slurm/slurm_test.sh, about 15 s); then the same suite again in an AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
+# Slurm test (tests/slurm/slurm_test.sh, about 15 s); then the same suite again in an
+# AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
 # Last, every libFuzzer target runs for RELIEF_FUZZ_SECONDS (default 60) with the project's seed
 # corpus (fuzz/run). RELIEF_SKIP_SANITIZE=1 skips the sanitizer pass, RELIEF_FUZZ_SECONDS=0 the fuzzing.
 set -euo pipefail

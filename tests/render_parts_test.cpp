@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -162,6 +163,26 @@ TEST(RenderParts, PartExrRoundTrip) {
   EXPECT_TRUE(same_bits(q.acc.radiance, p.acc.radiance));
   for (size_t a = 0; a < p.acc.aovs.size(); ++a) EXPECT_TRUE(same_bits(q.acc.aovs[a], p.acc.aovs[a]));
   EXPECT_THROW(save_checkpoint(dir.file("p.ckpt"), p.acc), Error);  // the checkpoint format holds no range
+}
+
+// A part stopped early (as SIGTERM stops it: cancel between passes) holds the passes it finished,
+// which are the whole render's; the merge then names the rest as missing.
+TEST(RenderParts, StoppedPartKeepsItsFinishedPasses) {
+  const RenderJob job = small_job(SamplerKind::Sobol, 8);
+  const RenderSettings& s = job.settings;
+  Accumulation acc = start_render_part(s.width, s.height, s.aovs, job.settings_hash, {2, 5});
+  std::atomic<bool> stop{false};
+  RenderControl control;
+  control.cancel = &stop;
+  control.stop_at_samples = 7;
+  control.on_pass = [&](uint32_t done, uint32_t) { stop = done == 4; };
+  EXPECT_FALSE(render_progressive(job.scene, job.camera, s, acc, control));
+  EXPECT_EQ(acc.first_sample, 2u);
+  EXPECT_EQ(acc.samples_done, 4u);
+  EXPECT_TRUE(same_bits(acc.radiance, render_part(job, {2, 2}).acc.radiance));
+  const MergedRender m = merge_render_parts({render_part(job, {0, 2}), RenderPart{acc, 8}}, names_for(2));
+  ASSERT_EQ(m.missing.size(), 1u);
+  EXPECT_EQ(describe_ranges(m.missing), "4:4");
 }
 
 TEST(RenderParts, PassRangeParsing) {
