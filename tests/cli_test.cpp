@@ -10,6 +10,8 @@
 #include "test_support.h"
 
 using namespace relief;
+using relief::test::expect_one_line_error;
+using relief::test::line_count;
 using relief::test::run_cli;
 using relief::test::TempDir;
 
@@ -17,21 +19,9 @@ namespace {
 
 const char* kSmall = "--width 32 --height 24 --spp 2 -q";
 
-int line_count(const std::string& s) {
-  int n = int(std::count(s.begin(), s.end(), '\n'));
-  return n + (!s.empty() && s.back() != '\n' ? 1 : 0);
-}
-
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-// Expects a failed run with exactly one line that contains every fragment.
-void expect_one_line_error(const test::CommandResult& r, std::initializer_list<std::string> fragments) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(line_count(r.output), 1) << r.output;
-  for (const std::string& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << "missing '" << f << "' in: " << r.output;
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "test_support.h"
 
 using namespace relief;
+using relief::test::expect_one_line_error;
 using relief::test::run_cli;
 using relief::test::TempDir;
 
@@ -197,17 +198,6 @@ TEST(RenderParts, PassRangeParsing) {
 namespace {
 
 const std::string kArgs = "--width 24 --height 16 -q --aov normal";
-
-int line_count(const std::string& s) {
-  int n = int(std::count(s.begin(), s.end(), '\n'));
-  return n + (!s.empty() && s.back() != '\n' ? 1 : 0);
-}
-
-void expect_one_line_error(const test::CommandResult& r, std::initializer_list<std::string> fragments) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(line_count(r.output), 1) << r.output;
-  for (const std::string& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << "missing '" << f << "' in: " << r.output;
-}
 
 void render_ok(const std::string& args) {
   const auto r = run_cli("render " + kArgs + " " + args);

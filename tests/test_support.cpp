@@ -56,6 +56,17 @@ CommandResult run_cli(const std::string& args) {
   return r;
 }
 
+int line_count(const std::string& s) {
+  int n = int(std::count(s.begin(), s.end(), '\n'));
+  return n + (!s.empty() && s.back() != '\n' ? 1 : 0);
+}
+
+void expect_one_line_error(const CommandResult& r, std::initializer_list<std::string> fragments) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  for (const std::string& f : fragments) EXPECT_NE(r.output.find(f), std::string::npos) << "missing '" << f << "' in: " << r.output;
+}
+
 void write_text_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct CommandResult {
 };
 // Runs the relief CLI with the given argument string (shell syntax), capturing its output.
 CommandResult run_cli(const std::string& args);
+// Lines in `s` (a last line without '\n' counts).
+int line_count(const std::string& s);
+// Expects a failed run with exactly one line of output that contains every fragment.
+void expect_one_line_error(const CommandResult& r, std::initializer_list<std::string> fragments);
 
 void write_text_file(const std::string& path, const std::string& text);
 
