@@ -186,6 +186,52 @@ TEST(RenderParts, StoppedPartKeepsItsFinishedPasses) {
   EXPECT_EQ(describe_ranges(m.missing), "4:4");
 }
 
+// Part headers that relief would never write are refused, naming the file and the problem, by
+// the header-only read (what merge checks before any pixel) and by the full read alike.
+TEST(RenderParts, MalformedPartHeadersAreRefused) {
+  TempDir dir;
+  const Image rgb(2, 2, 3), normal(2, 2, 3);
+  const std::vector<std::pair<std::string, std::string>> good{
+      {"relief:part", "1"},           {"relief:settings_hash", "00000000000000ff"}, {"relief:pass_first", "1"},
+      {"relief:pass_count", "2"},     {"relief:planned_spp", "4"},                  {"relief:sample_budget_log2", "2"},
+      {"relief:aovs", "normal"}};
+  auto with = [&](const std::string& key, const std::string& value) {
+    auto attrs = good;
+    for (auto& [k, v] : attrs)
+      if (k == key) v = value;
+    return attrs;
+  };
+  const std::string path = dir.file("p.exr");
+  write_exr(path, {{"", &rgb}, {"normal", &normal}}, 0, good);
+  EXPECT_EQ(read_render_part_header(path).range.count, 2u);
+  EXPECT_EQ(read_render_part(path).acc.sample_count(), 2u);
+  const std::pair<std::vector<std::pair<std::string, std::string>>, std::string> bad[] = {
+      {with("relief:part", "2"), "unsupported render part version"},
+      {with("relief:settings_hash", "ff"), "settings hash"},
+      {with("relief:settings_hash", "00000000000000fg"), "settings hash"},
+      {with("relief:pass_count", "0"), "outside its planned spp"},
+      {with("relief:pass_first", "3"), "outside its planned spp"},
+      {with("relief:pass_first", "-1"), "relief:pass_first is not a number"},
+      {with("relief:sample_budget_log2", "33"), "sample budget"},
+      {with("relief:aovs", "normal,fur"), "AOV list"},
+      {with("relief:aovs", "normal,depth"), "no channel depth"},
+  };
+  for (const auto& [attrs, problem] : bad) {
+    write_exr(path, {{"", &rgb}, {"normal", &normal}}, 0, attrs);
+    for (int full = 0; full < 2; ++full) {
+      try {
+        full ? (void)read_render_part(path) : (void)read_render_part_header(path);
+        ADD_FAILURE() << "accepted: " << problem;
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(path + ": "), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+      }
+    }
+  }
+  write_exr(path, {{"", &rgb}}, 0, good);  // the normal layer its AOV list names is not there
+  EXPECT_THROW(read_render_part_header(path), Error);
+}
+
 TEST(RenderParts, PassRangeParsing) {
   EXPECT_EQ(parse_pass_range("--passes", "3:5", 8).first, 3u);
   EXPECT_EQ(parse_pass_range("--passes", "3:5", 8).count, 5u);

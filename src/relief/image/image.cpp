@@ -473,7 +473,8 @@ RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
 
 Image read_image(const std::string& path, const ImageLimits& limits) { return to_float_image(read_image_raw(path, limits)); }
 
-ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
+ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits,
+                                bool pixels) {
   if (data == nullptr || !has_exr_magic(data, size)) throw file_error(name, "not an EXR file");
   check_exr_headers(data, size, name, limits);
   try {
@@ -502,13 +503,16 @@ ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const st
       if (c.channel().xSampling != 1 || c.channel().ySampling != 1)
         throw file_error(name, std::string("EXR channel ") + c.name() + " is subsampled");
       std::vector<float>& plane = out.channels[c.name()];
+      if (!pixels) continue;
       plane.assign(size_t(out.width) * out.height, 0.f);
       char* base = reinterpret_cast<char*>(plane.data()) - ptrdiff_t(dw.min.x) * ptrdiff_t(xs) -
                    ptrdiff_t(dw.min.y) * ptrdiff_t(ys);
       fb.insert(c.name(), Imf::Slice(Imf::FLOAT, base, xs, ys, 1, 1, 0.0));
     }
-    file.setFrameBuffer(fb);
-    file.readPixels(dw.min.y, dw.max.y);
+    if (pixels) {
+      file.setFrameBuffer(fb);
+      file.readPixels(dw.min.y, dw.max.y);
+    }
     return out;
   } catch (const Error&) {
     throw;
@@ -520,9 +524,9 @@ ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const st
   }
 }
 
-ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits) {
+ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits, bool pixels) {
   const std::vector<unsigned char> bytes = read_file_bytes(path, limits);
-  return decode_exr_channels(bytes.data(), bytes.size(), path, limits);
+  return decode_exr_channels(bytes.data(), bytes.size(), path, limits, pixels);
 }
 
 namespace {

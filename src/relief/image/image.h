@@ -103,9 +103,10 @@ struct ExrChannels {
 };
 constexpr size_t kMaxExrChannels = 64;  // more channels than this are refused by decode_exr_channels
 // Throws relief::Error "NAME: problem" on a bad or over-limit file (limits checked before any pixel
-// is allocated, as for decode_image).
+// is allocated, as for decode_image). With `pixels` false only the header is read: the channel
+// names are there, their planes empty.
 ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const std::string& name,
-                                const ImageLimits& limits = {});
-ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits = {});
+                                const ImageLimits& limits = {}, bool pixels = true);
+ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits = {}, bool pixels = true);
 
 }  // namespace relief

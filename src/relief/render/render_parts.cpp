@@ -99,9 +99,14 @@ void write_render_part(const std::string& path, const Accumulation& acc, uint32_
              {"relief:aovs", aov_list_string(acc.aov_kinds)}});
 }
 
+RenderPartHeader RenderPart::header() const {
+  return {acc.settings_hash, acc.width, acc.height, acc.aov_kinds, range(), planned_spp, acc.sample_budget_log2};
+}
+
 namespace {
 
-RenderPart part_from_exr(const ExrChannels& exr, const std::string& name) {
+// The part's attributes, checked, and the channels they call for, present.
+RenderPartHeader header_from_exr(const ExrChannels& exr, const std::string& name) {
   auto attr = [&](const char* key) -> const std::string& {
     auto it = exr.attributes.find(key);
     if (it == exr.attributes.end()) throw file_error(name, std::string("not a relief render part (no ") + key + " attribute)");
@@ -113,30 +118,42 @@ RenderPart part_from_exr(const ExrChannels& exr, const std::string& name) {
     if (!parse_u32(attr(key), v)) throw file_error(name, std::string("render part attribute ") + key + " is not a number");
     return v;
   };
+  RenderPartHeader h;
   const std::string& hash_text = attr("relief:settings_hash");
-  uint64_t hash = 0;
-  const auto [end, ec] = std::from_chars(hash_text.data(), hash_text.data() + hash_text.size(), hash, 16);
+  const auto [end, ec] = std::from_chars(hash_text.data(), hash_text.data() + hash_text.size(), h.settings_hash, 16);
   if (hash_text.size() != 16 || ec != std::errc() || end != hash_text.data() + hash_text.size())
     throw file_error(name, "render part settings hash is not 16 hex digits");
-  const PassRange range{number("relief:pass_first"), number("relief:pass_count")};
-  RenderPart part;
-  part.planned_spp = number("relief:planned_spp");
-  const uint32_t budget = number("relief:sample_budget_log2");
-  if (range.count == 0 || uint64_t(range.first) + range.count > part.planned_spp)
+  h.width = exr.width;
+  h.height = exr.height;
+  h.range = {number("relief:pass_first"), number("relief:pass_count")};
+  h.planned_spp = number("relief:planned_spp");
+  h.sample_budget_log2 = number("relief:sample_budget_log2");
+  if (h.range.count == 0 || uint64_t(h.range.first) + h.range.count > h.planned_spp)
     throw file_error(name, "render part passes lie outside its planned spp");
-  if (budget > 32) throw file_error(name, "render part sample budget is corrupt");
-  std::vector<Aov> aovs;
+  if (h.sample_budget_log2 > 32) throw file_error(name, "render part sample budget is corrupt");
   try {
-    aovs = parse_aov_list(attr("relief:aovs"));
+    h.aovs = parse_aov_list(attr("relief:aovs"));
   } catch (const Error&) {
     throw file_error(name, "render part AOV list is corrupt");
   }
-  part.acc = Accumulation(exr.width, exr.height, aovs, hash);
-  part.acc.first_sample = range.first;
-  part.acc.samples_done = range.end();
-  part.acc.sample_budget_log2 = budget;
+  std::vector<std::string> needed{"R", "G", "B"};
+  for (Aov a : h.aovs)
+    for (const std::string& c : aov_channel_names(a)) needed.push_back(c);
+  for (const std::string& c : needed)
+    if (!exr.channels.count(c)) throw file_error(name, "render part has no channel " + c);
+  return h;
+}
+
+RenderPart part_from_exr(const ExrChannels& exr, const std::string& name) {
+  const RenderPartHeader h = header_from_exr(exr, name);
+  RenderPart part;
+  part.planned_spp = h.planned_spp;
+  part.acc = Accumulation(h.width, h.height, h.aovs, h.settings_hash);
+  part.acc.first_sample = h.range.first;
+  part.acc.samples_done = h.range.end();
+  part.acc.sample_budget_log2 = h.sample_budget_log2;
   gather(exr, {"R", "G", "B"}, part.acc.radiance, name);
-  for (size_t a = 0; a < aovs.size(); ++a) gather(exr, aov_channel_names(aovs[a]), part.acc.aovs[a], name);
+  for (size_t a = 0; a < h.aovs.size(); ++a) gather(exr, aov_channel_names(h.aovs[a]), part.acc.aovs[a], name);
   return part;
 }
 
@@ -150,55 +167,77 @@ RenderPart read_render_part(const std::string& path, const ImageLimits& limits) 
   return part_from_exr(read_exr_channels(path, limits), path);
 }
 
-MergedRender merge_render_parts(const std::vector<RenderPart>& parts, const std::vector<std::string>& names) {
-  if (parts.empty()) throw Error("merge: no render parts given");
-  if (names.size() != parts.size()) throw Error("merge: one name per part expected");
-  const RenderPart& ref = parts[0];
-  for (size_t i = 1; i < parts.size(); ++i) {
-    const Accumulation& a = parts[i].acc;
+RenderPartHeader read_render_part_header(const std::string& path, const ImageLimits& limits) {
+  return header_from_exr(read_exr_channels(path, limits, false), path);
+}
+
+MergePlan plan_merge(const std::vector<RenderPartHeader>& headers, const std::vector<std::string>& names) {
+  if (headers.empty()) throw Error("merge: no render parts given");
+  if (names.size() != headers.size()) throw Error("merge: one name per part expected");
+  const RenderPartHeader& ref = headers[0];
+  for (size_t i = 1; i < headers.size(); ++i) {
+    const RenderPartHeader& h = headers[i];
     auto differs = [&](const std::string& what) {
       return file_error(names[i], "render part has another " + what + " than " + names[0]);
     };
-    if (a.settings_hash != ref.acc.settings_hash) throw differs("scene or settings (settings hash)");
-    if (a.width != ref.acc.width || a.height != ref.acc.height) throw differs("image size");
-    if (a.aov_kinds != ref.acc.aov_kinds) throw differs("AOV list");
-    if (parts[i].planned_spp != ref.planned_spp) throw differs("planned spp (--spp)");
-    if (a.sample_budget_log2 != ref.acc.sample_budget_log2) throw differs("sample budget");
+    if (h.settings_hash != ref.settings_hash) throw differs("scene or settings (settings hash)");
+    if (h.width != ref.width || h.height != ref.height) throw differs("image size");
+    if (h.aovs != ref.aovs) throw differs("AOV list");
+    if (h.planned_spp != ref.planned_spp) throw differs("planned spp (--spp)");
+    if (h.sample_budget_log2 != ref.sample_budget_log2) throw differs("sample budget");
   }
-  // Pass order: the merge is the same whatever order the files were named in.
-  std::vector<size_t> order(parts.size());
-  std::iota(order.begin(), order.end(), size_t(0));
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return parts[a].acc.first_sample < parts[b].acc.first_sample; });
-  MergedRender out;
-  out.planned_spp = ref.planned_spp;
-  uint32_t covered_to = 0, present = 0;
-  for (size_t k = 0; k < order.size(); ++k) {
-    const PassRange r = parts[order[k]].range();
+  MergePlan plan;
+  plan.planned_spp = ref.planned_spp;
+  plan.order.resize(headers.size());
+  std::iota(plan.order.begin(), plan.order.end(), size_t(0));
+  std::sort(plan.order.begin(), plan.order.end(),
+            [&](size_t a, size_t b) { return headers[a].range.first < headers[b].range.first; });
+  uint32_t covered_to = 0;
+  for (size_t k = 0; k < plan.order.size(); ++k) {
+    const PassRange r = headers[plan.order[k]].range;
     if (k > 0 && r.first < covered_to) {
-      const PassRange prev = parts[order[k - 1]].range();
-      throw file_error(names[order[k]], "render part passes " + describe_ranges({r}) + " overlap passes " +
-                                            describe_ranges({prev}) + " of " + names[order[k - 1]]);
+      const size_t prev = plan.order[k - 1];
+      throw file_error(names[plan.order[k]], "render part passes " + describe_ranges({r}) + " overlap passes " +
+                                                 describe_ranges({headers[prev].range}) + " of " + names[prev]);
     }
-    if (r.first > covered_to) out.missing.push_back({covered_to, r.first - covered_to});
+    if (r.first > covered_to) plan.missing.push_back({covered_to, r.first - covered_to});
     covered_to = r.end();
-    present += r.count;
+    plan.present += r.count;
   }
-  if (covered_to < out.planned_spp) out.missing.push_back({covered_to, out.planned_spp - covered_to});
+  if (covered_to < plan.planned_spp) plan.missing.push_back({covered_to, plan.planned_spp - covered_to});
+  return plan;
+}
 
-  out.acc = Accumulation(ref.acc.width, ref.acc.height, ref.acc.aov_kinds, ref.acc.settings_hash);
-  out.acc.samples_done = present;
-  out.acc.sample_budget_log2 = ref.acc.sample_budget_log2;
-  auto add = [&](auto plane_of) {
-    std::vector<float>& dst = plane_of(out.acc);
-    for (size_t i = 0; i < dst.size(); ++i) {
-      double sum = 0;
-      for (size_t k : order) sum += double(plane_of(parts[k].acc)[i]);
-      dst[i] = float(sum);
-    }
-  };
-  add([](auto& acc) -> auto& { return acc.radiance; });
-  for (size_t a = 0; a < out.acc.aovs.size(); ++a) add([a](auto& acc) -> auto& { return acc.aovs[a]; });
-  return out;
+PartSum::PartSum(const RenderPartHeader& first)
+    : header_(first), radiance_(size_t(first.width) * first.height * 3, 0.0) {
+  for (Aov a : first.aovs) aovs_.emplace_back(size_t(first.width) * first.height * aov_channels(a), 0.0);
+}
+
+void PartSum::add(const Accumulation& part) {
+  if (part.width != header_.width || part.height != header_.height || part.aov_kinds != header_.aovs)
+    throw Error("merge: a part does not match the merge plan");
+  for (size_t i = 0; i < radiance_.size(); ++i) radiance_[i] += double(part.radiance[i]);
+  for (size_t a = 0; a < aovs_.size(); ++a)
+    for (size_t i = 0; i < aovs_[a].size(); ++i) aovs_[a][i] += double(part.aovs[a][i]);
+}
+
+Accumulation PartSum::result(const MergePlan& plan) const {
+  Accumulation acc(header_.width, header_.height, header_.aovs, header_.settings_hash);
+  acc.samples_done = plan.present;
+  acc.sample_budget_log2 = header_.sample_budget_log2;
+  for (size_t i = 0; i < radiance_.size(); ++i) acc.radiance[i] = float(radiance_[i]);
+  for (size_t a = 0; a < aovs_.size(); ++a)
+    for (size_t i = 0; i < aovs_[a].size(); ++i) acc.aovs[a][i] = float(aovs_[a][i]);
+  return acc;
+}
+
+MergedRender merge_render_parts(const std::vector<RenderPart>& parts, const std::vector<std::string>& names) {
+  std::vector<RenderPartHeader> headers;
+  for (const RenderPart& p : parts) headers.push_back(p.header());
+  const MergePlan plan = plan_merge(headers, names);
+  PartSum sum(headers[0]);
+  for (size_t k : plan.order) sum.add(parts[k].acc);
+  return {sum.result(plan), plan.planned_spp, plan.missing};
 }
 
 std::string describe_ranges(const std::vector<PassRange>& ranges) {

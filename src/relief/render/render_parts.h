@@ -49,30 +49,71 @@ PassRange parse_pass_range(const std::string& flag, const std::string& text, int
 Accumulation start_render_part(int width, int height, const std::vector<Aov>& aovs, uint64_t settings_hash,
                                PassRange range);
 
+// What a part's header says (and, for a rendered part, its accumulation).
+struct RenderPartHeader {
+  uint64_t settings_hash = 0;
+  int width = 0, height = 0;
+  std::vector<Aov> aovs;
+  PassRange range;
+  uint32_t planned_spp = 0, sample_budget_log2 = 0;
+  bool operator==(const RenderPartHeader& o) const {
+    return settings_hash == o.settings_hash && width == o.width && height == o.height && aovs == o.aovs &&
+           range.first == o.range.first && range.count == o.range.count && planned_spp == o.planned_spp &&
+           sample_budget_log2 == o.sample_budget_log2;
+  }
+};
+
 // One part as read back: its sums (acc.first_sample .. acc.samples_done) and the render's spp.
 struct RenderPart {
   Accumulation acc;
   uint32_t planned_spp = 0;
   PassRange range() const { return {acc.first_sample, acc.sample_count()}; }
+  RenderPartHeader header() const;
 };
 
 // Writes a part EXR (the passes of `acc` so far; sample_count() ≥ 1).
 void write_render_part(const std::string& path, const Accumulation& acc, uint32_t planned_spp);
-// Throws relief::Error "NAME: problem" for anything that is not a well-formed part EXR.
+// Throw relief::Error "NAME: problem" for anything that is not a well-formed part EXR (its
+// attributes, and every channel they call for). The header reads leave the pixels unread.
 RenderPart decode_render_part(const unsigned char* data, size_t size, const std::string& name,
                               const ImageLimits& limits = {});
 RenderPart read_render_part(const std::string& path, const ImageLimits& limits = {});
+RenderPartHeader read_render_part_header(const std::string& path, const ImageLimits& limits = {});
+
+// Which parts go together, in which order (by first pass, so the merge is the same whatever
+// order the files were named in), and which passes none holds.
+struct MergePlan {
+  std::vector<size_t> order;       // indices into the headers, by first pass
+  std::vector<PassRange> missing;  // ranges of [0, planned_spp) no part covers, in order
+  uint32_t planned_spp = 0;
+  uint32_t present = 0;            // passes the parts hold
+};
+// Checks the parts against the first: a different settings hash, size, AOV list, planned spp or
+// sample budget is an error naming the file (`names`, one per part), as are two parts whose
+// ranges overlap (both named). Missing passes are reported in the plan, not thrown.
+MergePlan plan_merge(const std::vector<RenderPartHeader>& headers, const std::vector<std::string>& names);
+
+// The merge's sums: each part added in double in plan order, rounded once to float at the end.
+// Holds one image of doubles, so a merge reads one part at a time.
+class PartSum {
+ public:
+  explicit PartSum(const RenderPartHeader& first);
+  void add(const Accumulation& part);  // of the plan's headers, in plan order
+  // first_sample 0, samples_done = plan.present.
+  Accumulation result(const MergePlan& plan) const;
+
+ private:
+  RenderPartHeader header_;
+  std::vector<double> radiance_;
+  std::vector<std::vector<double>> aovs_;
+};
 
 struct MergedRender {
   Accumulation acc;                  // first_sample 0, samples_done = the passes present
   uint32_t planned_spp = 0;
   std::vector<PassRange> missing;    // ranges of [0, planned_spp) no part covers, in order
 };
-
-// Adds the parts' sums (in double, in pass order, rounded once to float). `names` (one per part)
-// name the files in errors: a different settings hash, size, AOV list, planned spp or sample
-// budget than the first part, or two parts whose ranges overlap (both named). Missing ranges are
-// reported in the result, not thrown.
+// plan_merge and PartSum over parts already in memory.
 MergedRender merge_render_parts(const std::vector<RenderPart>& parts, const std::vector<std::string>& names);
 
 // "0:4, 9:3" (FIRST:COUNT, as --passes takes them).

@@ -12,17 +12,26 @@ void run_merge(const MergeOptions& o, std::ostream& log) {
   OutputOptions out;
   out.exposure = o.exposure;
   out.tone_map = parse_tone_map(o.tonemap);
-  std::vector<RenderPart> parts;
-  for (const std::string& path : o.parts) parts.push_back(read_render_part(path));
-  const MergedRender merged = merge_render_parts(parts, o.parts);
-  if (!merged.missing.empty()) {
-    const std::string what = "passes " + describe_ranges(merged.missing) + " (FIRST:COUNT) of the " +
-                             std::to_string(merged.planned_spp) + " planned are in no part";
+  // Headers first (every check before any pixel is read), then one part at a time in pass order:
+  // memory for the sums and one part, however many parts there are.
+  std::vector<RenderPartHeader> headers;
+  for (const std::string& path : o.parts) headers.push_back(read_render_part_header(path));
+  const MergePlan plan = plan_merge(headers, o.parts);
+  if (!plan.missing.empty()) {
+    const std::string what = "passes " + describe_ranges(plan.missing) + " (FIRST:COUNT) of the " +
+                             std::to_string(plan.planned_spp) + " planned are in no part";
     if (!o.allow_missing) throw Error("merge: " + what + "; render them with --passes, or pass --allow-missing");
-    log << "relief: warning: " << what << "; writing the image of the " << merged.acc.sample_count() << " present\n";
+    log << "relief: warning: " << what << "; writing the image of the " << plan.present << " present\n";
   }
-  out.samples_per_pixel = merged.acc.sample_count();
-  for (const std::string& f : write_film(merged.acc.to_film(), o.output, out))
+  PartSum sum(headers[0]);
+  for (size_t k : plan.order) {
+    const RenderPart part = read_render_part(o.parts[k]);
+    if (!(part.header() == headers[k])) throw file_error(o.parts[k], "render part changed while being merged");
+    sum.add(part.acc);
+  }
+  const Accumulation merged = sum.result(plan);
+  out.samples_per_pixel = merged.sample_count();
+  for (const std::string& f : write_film(merged.to_film(), o.output, out))
     if (!o.quiet) log << "wrote " << f << "\n";
 }
 
