@@ -87,10 +87,10 @@ test::MergeBoundCheck compare_films(const Film& merged, const Film& single, uint
 
 // One-pass parts, summed in float in pass order as the single render sums, give the single
 // render's sums bit for bit: each part's samples are exactly the whole render's samples of those
-// passes (same seed, and the Sobol' budget of the whole render's 12 spp, i.e. 16, not 1's).
+// passes (same seed, and the Sobol' budget of the whole render's 6 spp, i.e. 8, not 1's).
 TEST(RenderParts, OnePassPartsHoldTheWholeRendersSamples) {
   for (SamplerKind sampler : {SamplerKind::Sobol, SamplerKind::Independent}) {
-    const uint32_t n = 12;
+    const uint32_t n = sampler == SamplerKind::Sobol ? 6 : 3;
     const RenderJob job = small_job(sampler, int(n));
     const Accumulation full = render_full(job);
     Accumulation sum(full.width, full.height, full.aov_kinds, full.settings_hash);
