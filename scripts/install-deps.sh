@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev libpng-dev ccache
   pybind11-dev python3-dev python3-pytest python3-numpy
+  slurm-wlm munge  # tests/slurm/slurm_test.sh: a single-node Slurm (started by the test, not by systemd)
 )
 missing=()
 for p in "${packages[@]}"; do
