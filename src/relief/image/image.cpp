@@ -577,9 +577,13 @@ void write_exr(const std::string& path, const std::vector<ExrLayer>& layers, uin
         static const char* rgba[] = {"R", "G", "B", "A"};
         static const char* uv[] = {"U", "V"};
         for (int c = 0; c < img.channels; ++c) {
-          std::string suffix = img.channels == 1 ? "" : (img.channels == 2 ? uv[c] : rgba[c]);
-          std::string cname = layer.name.empty() ? suffix : (suffix.empty() ? layer.name : layer.name + "." + suffix);
-          if (cname.empty()) cname = "Y";
+          const char* suffix = img.channels == 1 ? "" : (img.channels == 2 ? uv[c] : rgba[c]);
+          // Built with append (not assignment of a literal): GCC 12 sees a false -Wrestrict overlap
+          // in `cname = "Y"` once this is inlined into write_atomically.
+          std::string cname = layer.name;
+          if (*suffix && !cname.empty()) cname.push_back('.');
+          cname.append(suffix);
+          if (cname.empty()) cname.push_back('Y');
           header.channels().insert(cname, Imf::Channel(Imf::FLOAT));
           fb.insert(cname, Imf::Slice(Imf::FLOAT, (char*)(img.pixels.data() + c), sizeof(float) * img.channels,
                                       sizeof(float) * img.channels * w));
