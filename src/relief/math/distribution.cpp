@@ -41,6 +41,12 @@ Distribution1D::Distribution1D(std::vector<float> weights) : weights_(std::move(
     for (size_t i = 1; i < n; ++i) cdf_[i] = static_cast<float>(double(i) / double(n));
   }
   cdf_[n] = 1.f;
+  guide_.resize(n + 1);
+  for (size_t j = 0; j <= n; ++j) {
+    const float u = static_cast<float>(double(j) / double(n));
+    const size_t i = static_cast<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+    guide_[j] = static_cast<uint32_t>(std::min(i == 0 ? 0 : i - 1, n - 1));
+  }
 }
 
 int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
@@ -52,9 +58,14 @@ int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
   }
   u = clamp_below_one(std::isfinite(u) ? u : 0.f);
   // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
-  // and is non-empty, so its weight is positive.
-  auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
-  int i = static_cast<int>(it - cdf_.begin()) - 1;
+  // and is non-empty, so its weight is positive. The guide cell of u bounds the search; should
+  // rounding put u outside the cell's range, the check below falls back to the whole CDF.
+  const size_t cell = std::min(static_cast<size_t>(u * static_cast<float>(n)), static_cast<size_t>(n) - 1);
+  const auto first = cdf_.begin() + guide_[cell] + 1;
+  const auto last = cdf_.begin() + std::min(static_cast<size_t>(guide_[cell + 1]) + 2, cdf_.size());
+  int i = static_cast<int>(std::upper_bound(first, last, u) - cdf_.begin()) - 1;
+  if (!(cdf_[static_cast<size_t>(i)] <= u && u < cdf_[static_cast<size_t>(i) + 1]))
+    i = static_cast<int>(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()) - 1;
   // u >= cdf[n] = 1 cannot happen after clamping, but a float CDF can reach 1 early (tiny tail
   // weights); then fall back to the last entry that has a weight.
   if (i >= n || i > last_nonzero_) i = last_nonzero_;
@@ -148,19 +159,23 @@ EnvironmentSampler::EnvironmentSampler(int width, int height, const std::vector<
   dist_ = Distribution2D(width, height, w);
 }
 
-Vec3f EnvironmentSampler::sample(Vec2f u, float* pdf_solid_angle) const {
+Vec3f EnvironmentSampler::sample(Vec2f u, float* pdf_solid_angle, Vec2f* uv_out) const {
   float pdf_uv = 0;
   const Vec2f uv = dist_.sample(u, &pdf_uv);
+  if (uv_out) *uv_out = uv;
+  // equirect_direction(uv), sharing sin θ with the density.
+  const float phi = 2.f * kPi * (uv.x - 0.5f), theta = kPi * uv.y;
+  const float sin_theta = std::sin(theta);
   if (pdf_solid_angle) {
     // dω = sin θ dθ dφ = 2π² sin θ du dv.
-    const float sin_theta = std::sin(kPi * uv.y);
     *pdf_solid_angle = sin_theta > 0 ? pdf_uv / (2.f * kPi * kPi * sin_theta) : 0.f;
   }
-  return equirect_direction(uv);
+  return {sin_theta * std::sin(phi), std::cos(theta), -sin_theta * std::cos(phi)};
 }
 
-float EnvironmentSampler::pdf(Vec3f dir) const {
-  const Vec2f uv = equirect_uv(dir);
+float EnvironmentSampler::pdf(Vec3f dir) const { return pdf_at_uv(equirect_uv(dir)); }
+
+float EnvironmentSampler::pdf_at_uv(Vec2f uv) const {
   const float sin_theta = std::sin(kPi * uv.y);
   if (!(sin_theta > 0)) return 0;
   return dist_.pdf(uv) / (2.f * kPi * kPi * sin_theta);

@@ -4,6 +4,7 @@
 // Every `u` argument is a uniform random number in [0,1) (components of a Vec2f likewise).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "relief/math/vec.h"
@@ -19,7 +20,12 @@ class Distribution1D {
   Distribution1D() = default;
   explicit Distribution1D(std::vector<float> weights);
 
-  // Picks an index by binary search on the CDF. Optionally returns its probability mass (== pdf(i))
+  // Picks the index i with cdf()[i] <= u < cdf()[i+1] (the inverse CDF). A guide table narrows the
+  // search to the entries that u's cell of [0,1) can land on (the "guide table" or cutpoint method,
+  // H.-C. Chen, Y. Asau 1974, "On Generating Random Variates from an Empirical Distribution", AIIE
+  // Trans. 6(2); L. Devroye 1986, "Non-Uniform Random Variate Generation", §III.2.4): the result is
+  // the same as a binary search over the whole CDF, in O(1) expected steps. Optionally returns its
+  // probability mass (== pdf(i))
   // and u re-scaled to [0,1) within the chosen entry's CDF interval, so that it can be reused.
   // Returns -1 only for an empty distribution.
   int sample(float u, float* pdf_mass = nullptr, float* u_remapped = nullptr) const;
@@ -34,6 +40,9 @@ class Distribution1D {
  private:
   std::vector<float> weights_;
   std::vector<float> cdf_;
+  // guide_[j] = the inverse CDF at j / size(), j = 0..size(): a u in [j, j+1) / size() has its index
+  // in [guide_[j], guide_[j+1]].
+  std::vector<uint32_t> guide_;
   float total_ = 0;
   int last_nonzero_ = -1;  // largest index with a non-zero weight (size()-1 in the uniform fallback)
 };
@@ -77,8 +86,12 @@ class EnvironmentSampler {
   EnvironmentSampler() = default;
   EnvironmentSampler(int width, int height, const std::vector<float>& luminance);
 
-  Vec3f sample(Vec2f u, float* pdf_solid_angle = nullptr) const;
+  // *uv_out (optional) gets the equirectangular point of the returned direction, as sampled (so a
+  // lookup of the map there needs no round trip through the direction).
+  Vec3f sample(Vec2f u, float* pdf_solid_angle = nullptr, Vec2f* uv_out = nullptr) const;
   float pdf(Vec3f dir) const;
+  // pdf() at the direction whose equirect_uv() is `uv`.
+  float pdf_at_uv(Vec2f uv) const;
   const Distribution2D& distribution() const { return dist_; }
 
  private:

@@ -45,11 +45,17 @@ EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), co
   }
 }
 
-Vec3f EnvironmentLight::radiance(Vec3f dir) const {
+Vec3f EnvironmentLight::radiance(Vec3f dir) const { return radiance(dir, nullptr); }
+
+Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
   switch (kind_) {
-    case Environment::Kind::None: return Vec3f(0.f);
-    case Environment::Kind::Constant: return color_;
-    default: return sample_texture(map_, equirect_uv(dir)).xyz();
+    case Environment::Kind::None: if (pdf) *pdf = 0; return Vec3f(0.f);
+    case Environment::Kind::Constant: if (pdf) *pdf = uniform_sphere_pdf(); return color_;
+    default: {
+      const Vec2f uv = equirect_uv(dir);
+      if (pdf) *pdf = sampler_.pdf_at_uv(uv);
+      return sample_texture(map_, uv).xyz();
+    }
   }
 }
 
@@ -59,11 +65,17 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) con
   if (kind_ == Environment::Kind::Constant) {
     dir = sample_uniform_sphere(u);
     pdf = uniform_sphere_pdf();
+    *radiance_out = color_;
   } else if (kind_ != Environment::Kind::None) {
-    dir = sampler_.sample(u, &pdf);
+    // The map is read at the sampled point itself, not at equirect_uv(dir) (the same point up to
+    // the round trip's rounding).
+    Vec2f uv;
+    dir = sampler_.sample(u, &pdf, &uv);
+    *radiance_out = pdf > 0 ? sample_texture(map_, uv).xyz() : Vec3f(0.f);
+  } else {
+    *radiance_out = Vec3f(0.f);
   }
   *pdf_out = pdf;
-  *radiance_out = pdf > 0 ? radiance(dir) : Vec3f(0.f);
   return dir;
 }
 

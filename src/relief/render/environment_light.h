@@ -19,6 +19,8 @@ class EnvironmentLight {
   explicit EnvironmentLight(const Environment& env);
   bool present() const { return kind_ != Environment::Kind::None; }
   Vec3f radiance(Vec3f dir) const;
+  // radiance(dir) and, unless pdf is null, pdf(dir) (one direction-to-map conversion for both).
+  Vec3f radiance(Vec3f dir, float* pdf) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
   Vec3f sample(Vec2f u, Vec3f* radiance, float* pdf) const;
   float pdf(Vec3f dir) const;

@@ -255,4 +255,12 @@ float LightSet::pdf_environment(Vec3f dir) const {
   return infinite_pick_ * environment_.pdf(dir);
 }
 
+Vec3f LightSet::environment_radiance(Vec3f dir, float* pdf) const {
+  if (!pdf) return environment_.radiance(dir);
+  float p = 0;
+  const Vec3f le = environment_.radiance(dir, &p);
+  *pdf = environment_.present() ? infinite_pick_ * p : 0.f;
+  return le;
+}
+
 }  // namespace relief

@@ -66,6 +66,9 @@ class LightSet {
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
   float pdf_environment(Vec3f dir) const;
+  // The environment's radiance along dir, and (pdf not null) *pdf = pdf_environment(dir), from one
+  // map conversion.
+  Vec3f environment_radiance(Vec3f dir, float* pdf) const;
   const EnvironmentLight& environment() const { return environment_; }
   size_t emissive_triangle_count() const { return emissive_count_; }
 

@@ -36,9 +36,10 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     ++*rays;
     if (!rh.hit) {
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
-      Vec3f le = lights_.environment().radiance(ray.dir);
+      float env_pdf = 0;
+      const Vec3f le = lights_.environment_radiance(ray.dir, prev_was_camera ? nullptr : &env_pdf);
       if (!is_black(le)) {
-        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, lights_.pdf_environment(ray.dir));
+        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, env_pdf);
         L += beta * le * w;
       }
       break;
