@@ -187,10 +187,11 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
   if (!(fl.area > 0)) return false;
   float b0, b1, b2, dist, pdf;
   Vec3f wi;
-  const float omega = spherical_triangle_solid_angle(p, p0, p1, p2);
+  const SphericalTriangle spherical(p, p0, p1, p2);
+  const float omega = spherical.solid_angle();
   if (sample_by_solid_angle(omega)) {
     // Uniform in the solid angle the triangle subtends; then where that direction meets it.
-    if (!sample_spherical_triangle(p, p0, p1, p2, u, &wi)) return false;
+    if (!spherical.sample(u, &wi)) return false;
     const float denom = dot(ng, wi);
     dist = dot(p0 - p, ng) / denom;
     if (!(dist > 0) || !std::isfinite(dist)) return false;

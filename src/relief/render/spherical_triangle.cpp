@@ -8,9 +8,7 @@ namespace relief {
 
 namespace {
 
-struct D3 {
-  double x, y, z;
-};
+using D3 = SphericalTriangle::D3;
 D3 to_d(Vec3f v) { return {v.x, v.y, v.z}; }
 D3 sub(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 D3 add(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
@@ -24,8 +22,6 @@ D3 normd(D3 a) {
 }
 // The part of x orthogonal to the unit vector y, normalised (Arvo's "orth" operator).
 D3 orth(D3 x, D3 y) { return normd(sub(x, mul(y, dotd(x, y)))); }
-// Angle between two vectors, robust near 0 and π (atan2 rather than acos).
-double angle_between(D3 a, D3 b) { return std::atan2(lend(crossd(a, b)), dotd(a, b)); }
 
 double solid_angle_d(D3 a, D3 b, D3 c) {
   const double la = lend(a), lb = lend(b), lc = lend(c);
@@ -37,34 +33,34 @@ double solid_angle_d(D3 a, D3 b, D3 c) {
 
 }  // namespace
 
-float spherical_triangle_solid_angle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2) {
+SphericalTriangle::SphericalTriangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2) {
   const D3 pd = to_d(p);
-  return static_cast<float>(solid_angle_d(sub(to_d(v0), pd), sub(to_d(v1), pd), sub(to_d(v2), pd)));
+  a_ = sub(to_d(v0), pd);
+  b_ = sub(to_d(v1), pd);
+  c_ = sub(to_d(v2), pd);
+  area_ = solid_angle_d(a_, b_, c_);
 }
 
-bool sample_spherical_triangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2, Vec2f u, Vec3f* dir, float* solid_angle) {
-  const D3 pd = to_d(p);
-  const D3 a0 = sub(to_d(v0), pd), b0 = sub(to_d(v1), pd), c0 = sub(to_d(v2), pd);
-  const float omega_f = static_cast<float>(solid_angle_d(a0, b0, c0));
-  if (solid_angle) *solid_angle = omega_f;
-  if (!(omega_f > 0)) return false;
+bool SphericalTriangle::sample(Vec2f u, Vec3f* dir) const {
+  if (!(solid_angle() > 0)) return false;
   // The triangle's vertices projected onto the unit sphere around p.
-  const D3 A = normd(a0), B = normd(b0), C = normd(c0);
-  // Internal angles at A, B, C: between the great-circle arcs leaving each vertex, measured
-  // between the arcs' tangent directions there.
-  const double alpha = angle_between(orth(B, A), orth(C, A));
-  const double beta = angle_between(orth(A, B), orth(C, B));
-  const double gamma = angle_between(orth(A, C), orth(B, C));
-  // Girard: area = α + β + γ − π. Arvo's inversion is exact for this area, so use it (in double it
-  // agrees with the Van Oosterom–Strackee value to ~1e-12 sr for the triangles we sample).
-  const double area = alpha + beta + gamma - M_PI;
-  if (!(area > 0) || !std::isfinite(area)) return false;
+  const D3 A = normd(a_), B = normd(b_), C = normd(c_);
+  // The internal angle α at A is the dihedral angle between the planes of the arcs AB and AC, i.e.
+  // between their normals A×B and A×C. Since (A×B)×(A×C) = (A·(B×C)) A for unit A,
+  //   cos α = (A×B)·(A×C) / (|A×B| |A×C|),  sin α = |A·(B×C)| / (|A×B| |A×C|),
+  // with no trigonometry (and no angle at B or C: the area is the solid angle Ω, by Van Oosterom &
+  // Strackee, which in double agrees with Girard's α + β + γ − π to ~1e-12 sr).
+  const D3 ab = crossd(A, B), ac = crossd(A, C);
+  const double norm = std::sqrt(dotd(ab, ab) * dotd(ac, ac));
+  if (!(norm > 0)) return false;
+  const double cos_alpha = dotd(ab, ac) / norm, sin_alpha = std::fabs(dotd(A, crossd(B, C))) / norm;
 
   // Arvo 1995, fig. 2: pick the sub-triangle A B Ĉ of area u0·area (Ĉ on arc AC), then a point on
-  // arc B Ĉ with cos(distance from B) uniform in [Ĉ·B, 1].
-  const double area_hat = double(std::clamp(u.x, 0.f, 1.f)) * area;
-  const double s = std::sin(area_hat - alpha), t = std::cos(area_hat - alpha);
-  const double cos_alpha = std::cos(alpha), sin_alpha = std::sin(alpha);
+  // arc B Ĉ with cos(distance from B) uniform in [Ĉ·B, 1]. sin and cos of (area_hat − α) by the
+  // angle-difference identities.
+  const double area_hat = double(std::clamp(u.x, 0.f, 1.f)) * area_;
+  const double sin_hat = std::sin(area_hat), cos_hat = std::cos(area_hat);
+  const double s = sin_hat * cos_alpha - cos_hat * sin_alpha, t = cos_hat * cos_alpha + sin_hat * sin_alpha;
   const double cos_c = dotd(A, B);  // c: the arc length of edge AB
   const double uu = t - cos_alpha;
   const double vv = s + sin_alpha * cos_c;
@@ -78,6 +74,16 @@ bool sample_spherical_triangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2, Vec2f u, V
   if (!(lend(Pn) > 0.5)) return false;
   *dir = normalize(Vec3f(float(Pn.x), float(Pn.y), float(Pn.z)));
   return true;
+}
+
+float spherical_triangle_solid_angle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2) {
+  return SphericalTriangle(p, v0, v1, v2).solid_angle();
+}
+
+bool sample_spherical_triangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2, Vec2f u, Vec3f* dir, float* solid_angle) {
+  const SphericalTriangle tri(p, v0, v1, v2);
+  if (solid_angle) *solid_angle = tri.solid_angle();
+  return tri.sample(u, dir);
 }
 
 }  // namespace relief

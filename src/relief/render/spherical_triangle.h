@@ -22,6 +22,23 @@ float spherical_triangle_solid_angle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2);
 bool sample_spherical_triangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2, Vec2f u, Vec3f* dir,
                                float* solid_angle = nullptr);
 
+// One triangle seen from one point, for the solid angle and then (if wanted) samples, computing
+// the solid angle once. The same numbers as the free functions below, bit for bit.
+class SphericalTriangle {
+ public:
+  struct D3 {
+    double x, y, z;
+  };
+  SphericalTriangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2);
+  float solid_angle() const { return static_cast<float>(area_); }
+  // As sample_spherical_triangle.
+  bool sample(Vec2f u, Vec3f* dir) const;
+
+ private:
+  D3 a_, b_, c_;  // the vertices relative to p
+  double area_;   // the solid angle, in double
+};
+
 // Solid-angle density of sample_spherical_triangle for a direction inside the triangle.
 inline float spherical_triangle_pdf(float solid_angle) { return solid_angle > 0 ? 1.f / solid_angle : 0.f; }
 
