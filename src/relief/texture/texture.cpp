@@ -47,11 +47,14 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return f - std::floor(f / period) * period;
 }
 
-// Bilinear (or nearest) lookup in one level; fx, fy in texel units of that level, already reduced.
+// Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
-Vec4f lookup_level(const Texture& tex, const TexelLevel& L, float fx, float fy) {
+[[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
+                                                 Vec2f uv) {
   using texture_detail::fetch;
-  const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
+  // Texel centres sit at half-integer coordinates.
+  const float fx = reduce_coordinate(uv.x * L.width - 0.5f, L.width, tex.wrap_s);
+  const float fy = reduce_coordinate(uv.y * L.height - 0.5f, L.height, tex.wrap_t);
   if (tex.filter == Filter::Nearest) {
     int x = wrap_coordinate(int(std::floor(fx + 0.5f)), L.width, tex.wrap_s);
     int y = wrap_coordinate(int(std::floor(fy + 0.5f)), L.height, tex.wrap_t);
@@ -71,10 +74,45 @@ Vec4f lookup_level(const Texture& tex, const TexelLevel& L, float fx, float fy) 
 
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
   const TexelLevel& L = tex.levels[size_t(level)];
-  // Texel centres sit at half-integer coordinates.
-  const float fx = reduce_coordinate(uv.x * L.width - 0.5f, L.width, tex.wrap_s);
-  const float fy = reduce_coordinate(uv.y * L.height - 0.5f, L.height, tex.wrap_t);
-  return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level<F, C>(tex, L, fx, fy); });
+  const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
+  return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level<F, C>(tex, L, d, uv); });
+}
+
+// Bilinear lookups at n points of one level (out[i] at uv[i]; a non-finite point reads (0, 0)),
+// with the format chosen once for all of them.
+void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f* out) {
+  const TexelLevel& L = tex.levels[size_t(level)];
+  const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
+  texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
+    for (int i = 0; i < n; ++i) {
+      const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
+      out[i] = lookup_level<F, C>(tex, L, d, st);
+    }
+    return 0;
+  });
+}
+
+// Trilinear lookups (sample_texture(tex, uv[i], lod)) at n points with the same lod: the levels and
+// their weight are chosen once, each level's texels read with one format dispatch.
+void sample_trilinear_n(const Texture& tex, const Vec2f* uv, int n, float lod, Vec4f* out) {
+  const int last = int(tex.levels.size()) - 1;
+  if (!(lod > 0) || last == 0) return sample_level_n(tex, 0, uv, n, out);  // magnification (or NaN): level 0
+  if (lod >= float(last)) return sample_level_n(tex, last, uv, n, out);
+  const int l0 = int(lod);
+  const float f = trilinear_weight(lod - float(l0));
+  if (f <= 0) return sample_level_n(tex, l0, uv, n, out);
+  if (f >= 1) return sample_level_n(tex, l0 + 1, uv, n, out);
+  Vec4f b[kMaxAnisotropy];
+  for (int k = 0; k < n; k += kMaxAnisotropy) {
+    const int m = std::min(kMaxAnisotropy, n - k);
+    sample_level_n(tex, l0, uv + k, m, out + k);
+    sample_level_n(tex, l0 + 1, uv + k, m, b);
+    for (int i = 0; i < m; ++i) {
+      const Vec4f a = out[k + i];
+      out[k + i] = {a.x + (b[i].x - a.x) * f, a.y + (b[i].y - a.y) * f, a.z + (b[i].z - a.z) * f,
+                    a.w + (b[i].w - a.w) * f};
+    }
+  }
 }
 
 }  // namespace
@@ -87,17 +125,9 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv) {
 
 Vec4f sample_texture(const Texture& tex, Vec2f uv, float lod) {
   if (tex.empty()) return {1, 1, 1, 1};
-  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = {0, 0};
-  const int last = int(tex.levels.size()) - 1;
-  if (!(lod > 0) || last == 0) return sample_level(tex, 0, uv);  // magnification (or NaN): level 0
-  if (lod >= float(last)) return sample_level(tex, last, uv);
-  const int l0 = int(lod);
-  const float f = trilinear_weight(lod - float(l0));
-  if (f <= 0) return sample_level(tex, l0, uv);
-  if (f >= 1) return sample_level(tex, l0 + 1, uv);
-  const Vec4f a = sample_level(tex, l0, uv);
-  const Vec4f b = sample_level(tex, l0 + 1, uv);
-  return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+  Vec4f v;
+  sample_trilinear_n(tex, &uv, 1, lod, &v);
+  return v;
 }
 
 Vec4f sample_texture_nearest_level(const Texture& tex, Vec2f uv, float lod) {
@@ -120,12 +150,15 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy) {
   const int taps = std::min(kMaxAnisotropy, int(std::ceil(major / std::max(minor, 1e-6f))));
   const float lod = std::log2(std::max({minor, major / float(taps), 1.f}));
   const Vec2f axis = lx >= ly ? duvdx : duvdy;  // the long axis in uv
-  Vec4f sum{0, 0, 0, 0};
+  Vec2f at[kMaxAnisotropy];
   for (int i = 0; i < taps; ++i) {
     const float t = (float(i) + 0.5f) / float(taps) - 0.5f;
-    const Vec4f v = sample_texture(tex, {uv.x + axis.x * t, uv.y + axis.y * t}, lod);
-    sum = {sum.x + v.x, sum.y + v.y, sum.z + v.z, sum.w + v.w};
+    at[i] = {uv.x + axis.x * t, uv.y + axis.y * t};
   }
+  Vec4f v[kMaxAnisotropy];
+  sample_trilinear_n(tex, at, taps, lod, v);
+  Vec4f sum{0, 0, 0, 0};
+  for (int i = 0; i < taps; ++i) sum = {sum.x + v[i].x, sum.y + v[i].y, sum.z + v[i].z, sum.w + v[i].w};
   const float inv = 1.f / float(taps);
   return {sum.x * inv, sum.y * inv, sum.z * inv, sum.w * inv};
 }
