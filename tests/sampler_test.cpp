@@ -74,6 +74,13 @@ TEST(Sobol, FirstPointsOfDimensionsZeroAndOneAreNets) {
   EXPECT_EQ(sobol::dim0(2), 0x40000000u);
   EXPECT_EQ(sobol::dim1(2), 0xc0000000u);
   EXPECT_EQ(sobol::dim1(3), 0x40000000u);
+  // The bit-reversed tables the sampler reads dimension 1 through give reverse_bits(dim1(i)) (a
+  // wrong table entry for any byte value of any byte would show on these random indices).
+  Rng ri(4, 5, 6);
+  for (int n = 0; n < 4096; ++n) {
+    const uint32_t index = ri.next_u32();
+    ASSERT_EQ(sobol::dim1_reversed(index), sobol::reverse_bits(sobol::dim1(index))) << index;
+  }
 }
 
 TEST(Sobol, OwenScramblingAndShufflingKeepNets) {

@@ -8,6 +8,7 @@ void ZSobolSampler::start_pixel_sample(int x, int y, uint64_t sample) {
   const uint32_t sample_mask = (1u << log2_budget_) - 1;
   const uint32_t ux = uint32_t(x), uy = uint32_t(y);
   index_ = (sobol::morton2_8bit(ux & kBlockMask, uy & kBlockMask) << log2_budget_) | (uint32_t(sample) & sample_mask);
+  reversed_index_ = sobol::reverse_bits(index_);
   // What the 32-bit index does not hold: the block of 256 × 256 pixels and the epoch of 2^16 samples.
   const uint64_t block = (uint64_t(uy >> kLog2BlockSize) << 32) | uint64_t(ux >> kLog2BlockSize);
   const uint64_t epoch = sample >> log2_budget_;

@@ -86,6 +86,15 @@ constexpr std::array<std::array<uint32_t, 256>, 4> dim1_byte_tables() {
   return t;
 }
 inline constexpr std::array<std::array<uint32_t, 256>, 4> kDim1Tables = dim1_byte_tables();
+// The same product with the result bit-reversed (reverse_bits(dim1(i)), also linear in i), for the
+// Owen scramble that follows it, which works on the reversed value.
+constexpr std::array<std::array<uint32_t, 256>, 4> dim1_reversed_byte_tables() {
+  std::array<std::array<uint32_t, 256>, 4> t = dim1_byte_tables();
+  for (auto& table : t)
+    for (uint32_t& v : table) v = reverse_bits(v);
+  return t;
+}
+inline constexpr std::array<std::array<uint32_t, 256>, 4> kDim1ReversedTables = dim1_reversed_byte_tables();
 }  // namespace detail
 
 // The unscrambled Sobol' point `index` in dimension 0 (van der Corput: the radical inverse in
@@ -93,6 +102,12 @@ inline constexpr std::array<std::array<uint32_t, 256>, 4> kDim1Tables = dim1_byt
 constexpr uint32_t dim0(uint32_t index) { return reverse_bits(index); }
 constexpr uint32_t dim1(uint32_t index) {
   const auto& t = detail::kDim1Tables;
+  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^ t[3][index >> 24];
+}
+
+// reverse_bits(dim1(index)).
+constexpr uint32_t dim1_reversed(uint32_t index) {
+  const auto& t = detail::kDim1ReversedTables;
   return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^ t[3][index >> 24];
 }
 
@@ -142,18 +157,22 @@ class ZSobolSampler {
 
   void start_pixel_sample(int x, int y, uint64_t sample);
 
+  // (The shuffled index i = nested_uniform_scramble(index_, seed) is computed from the reversed
+  // index kept by start_pixel_sample, and dimension 1 is read through the reversed tables: the same
+  // numbers with fewer bit reversals.)
   float get_1d(uint32_t dim) const {
     const uint64_t h = dimension_hash(dim);
-    const uint32_t i = sobol::nested_uniform_scramble(index_, uint32_t(h));
+    const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
     // Owen-scrambled dimension 0: reverse(LK(reverse(reverse(i)))) = reverse(LK(i)).
     return sobol::to_unit_float(sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32))));
   }
 
   Vec2f get_2d(uint32_t dim) const {
     const uint64_t h = dimension_hash(dim), h2 = mix64(h);
-    const uint32_t i = sobol::nested_uniform_scramble(index_, uint32_t(h));
+    const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
     const uint32_t x = sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32)));
-    const uint32_t y = sobol::nested_uniform_scramble(sobol::dim1(i), uint32_t(h2));
+    // nested_uniform_scramble(dim1(i), h2) = reverse(LK(reverse(dim1(i)), h2)).
+    const uint32_t y = sobol::reverse_bits(sobol::laine_karras_permutation(sobol::dim1_reversed(i), uint32_t(h2)));
     return {sobol::to_unit_float(x), sobol::to_unit_float(y)};
   }
 
@@ -167,6 +186,7 @@ class ZSobolSampler {
   int log2_budget_;
   uint64_t stream_ = 0;  // hash of (seed, 256 × 256 block, epoch)
   uint32_t index_ = 0;
+  uint32_t reversed_index_ = 0;  // reverse_bits(index_)
 };
 
 static_assert(PixelSampler<ZSobolSampler>);
