@@ -49,6 +49,28 @@ Distribution1D::Distribution1D(std::vector<float> weights) : weights_(std::move(
   }
 }
 
+int Distribution1D::sample_index(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
+                                 float* u_remapped) {
+  u = clamp_below_one(std::isfinite(u) ? u : 0.f);
+  // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
+  // and is non-empty, so its weight is positive. The guide cell of u bounds the search; should
+  // rounding put u outside the cell's range, the check below falls back to the whole CDF.
+  const size_t cell = std::min(static_cast<size_t>(u * static_cast<float>(n)), static_cast<size_t>(n) - 1);
+  const float* first = cdf + guide[cell] + 1;
+  const float* last = cdf + std::min(static_cast<size_t>(guide[cell + 1]) + 2, static_cast<size_t>(n) + 1);
+  int i = static_cast<int>(std::upper_bound(first, last, u) - cdf) - 1;
+  if (!(cdf[i] <= u && u < cdf[i + 1])) i = static_cast<int>(std::upper_bound(cdf, cdf + n + 1, u) - cdf) - 1;
+  // u >= cdf[n] = 1 cannot happen after clamping, but a float CDF can reach 1 early (tiny tail
+  // weights); then fall back to the last entry that has a weight.
+  if (i >= n || i > last_nonzero) i = last_nonzero;
+  if (i < 0) i = 0;
+  if (u_remapped) {
+    const float lo = cdf[i], hi = cdf[i + 1];
+    *u_remapped = hi > lo ? clamp_below_one((u - lo) / (hi - lo)) : 0.f;
+  }
+  return i;
+}
+
 int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
   const int n = size();
   if (n == 0) {
@@ -56,25 +78,8 @@ int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
     if (u_remapped) *u_remapped = 0;
     return -1;
   }
-  u = clamp_below_one(std::isfinite(u) ? u : 0.f);
-  // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
-  // and is non-empty, so its weight is positive. The guide cell of u bounds the search; should
-  // rounding put u outside the cell's range, the check below falls back to the whole CDF.
-  const size_t cell = std::min(static_cast<size_t>(u * static_cast<float>(n)), static_cast<size_t>(n) - 1);
-  const auto first = cdf_.begin() + guide_[cell] + 1;
-  const auto last = cdf_.begin() + std::min(static_cast<size_t>(guide_[cell + 1]) + 2, cdf_.size());
-  int i = static_cast<int>(std::upper_bound(first, last, u) - cdf_.begin()) - 1;
-  if (!(cdf_[static_cast<size_t>(i)] <= u && u < cdf_[static_cast<size_t>(i) + 1]))
-    i = static_cast<int>(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()) - 1;
-  // u >= cdf[n] = 1 cannot happen after clamping, but a float CDF can reach 1 early (tiny tail
-  // weights); then fall back to the last entry that has a weight.
-  if (i >= n || i > last_nonzero_) i = last_nonzero_;
-  if (i < 0) i = 0;
+  const int i = sample_index(cdf_.data(), guide_.data(), n, last_nonzero_, u, u_remapped);
   if (pdf_mass) *pdf_mass = pdf(i);
-  if (u_remapped) {
-    const float lo = cdf_[static_cast<size_t>(i)], hi = cdf_[static_cast<size_t>(i) + 1];
-    *u_remapped = hi > lo ? clamp_below_one((u - lo) / (hi - lo)) : 0.f;
-  }
   return i;
 }
 
@@ -90,18 +95,33 @@ float Distribution1D::pdf(int i) const {
 Distribution2D::Distribution2D(int width, int height, const std::vector<float>& weights)
     : width_(std::max(width, 0)), height_(std::max(height, 0)) {
   if (width_ == 0 || height_ == 0) return;
-  conditional_.reserve(static_cast<size_t>(height_));
-  std::vector<float> row_sums(static_cast<size_t>(height_), 0.f);
-  for (int y = 0; y < height_; ++y) {
-    std::vector<float> row(static_cast<size_t>(width_), 0.f);
-    for (int x = 0; x < width_; ++x) {
-      size_t idx = static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x);
-      row[static_cast<size_t>(x)] = idx < weights.size() ? weights[idx] : 0.f;
+  const size_t w = static_cast<size_t>(width_), h = static_cast<size_t>(height_);
+  std::vector<Distribution1D> conditional;
+  conditional.reserve(h);
+  std::vector<float> row_sums(h, 0.f);
+  for (size_t y = 0; y < h; ++y) {
+    std::vector<float> row(w, 0.f);
+    for (size_t x = 0; x < w; ++x) {
+      const size_t idx = y * w + x;
+      row[x] = idx < weights.size() ? weights[idx] : 0.f;
     }
-    conditional_.emplace_back(std::move(row));
-    row_sums[static_cast<size_t>(y)] = conditional_.back().total();
+    conditional.emplace_back(std::move(row));
+    row_sums[y] = conditional.back().total();
   }
   marginal_ = Distribution1D(std::move(row_sums));
+  row_cdf_.resize(h * (w + 1));
+  row_guide_.resize(h * (w + 1));
+  row_last_nonzero_.resize(h);
+  density_.resize(h * w);
+  for (size_t y = 0; y < h; ++y) {
+    const Distribution1D& c = conditional[y];
+    std::copy(c.cdf_.begin(), c.cdf_.end(), row_cdf_.begin() + static_cast<std::ptrdiff_t>(y * (w + 1)));
+    std::copy(c.guide_.begin(), c.guide_.end(), row_guide_.begin() + static_cast<std::ptrdiff_t>(y * (w + 1)));
+    row_last_nonzero_[y] = c.last_nonzero_;
+    const float pm = marginal_.pdf(static_cast<int>(y));
+    for (size_t x = 0; x < w; ++x)
+      density_[y * w + x] = pm * c.pdf(static_cast<int>(x)) * static_cast<float>(width_) * static_cast<float>(height_);
+  }
 }
 
 Vec2f Distribution2D::sample(Vec2f u, float* pdf) const {
@@ -109,10 +129,12 @@ Vec2f Distribution2D::sample(Vec2f u, float* pdf) const {
     if (pdf) *pdf = 0;
     return {0, 0};
   }
-  float pm = 0, pc = 0, uy = 0, ux = 0;
-  const int row = marginal_.sample(u.y, &pm, &uy);
-  const int col = conditional_[static_cast<size_t>(row)].sample(u.x, &pc, &ux);
-  if (pdf) *pdf = pm * pc * static_cast<float>(width_) * static_cast<float>(height_);
+  float uy = 0, ux = 0;
+  const int row = marginal_.sample(u.y, nullptr, &uy);
+  const size_t r = static_cast<size_t>(row), w = static_cast<size_t>(width_);
+  const int col = Distribution1D::sample_index(&row_cdf_[r * (w + 1)], &row_guide_[r * (w + 1)], width_,
+                                               row_last_nonzero_[r], u.x, &ux);
+  if (pdf) *pdf = density_[r * w + static_cast<size_t>(col)];
   return {clamp_below_one((static_cast<float>(col) + ux) / static_cast<float>(width_)),
           clamp_below_one((static_cast<float>(row) + uy) / static_cast<float>(height_))};
 }
@@ -121,9 +143,8 @@ float Distribution2D::pdf(Vec2f p) const {
   if (width_ == 0 || height_ == 0) return 0;
   const int col = std::clamp(static_cast<int>(std::floor(p.x * static_cast<float>(width_))), 0, width_ - 1);
   const int row = std::clamp(static_cast<int>(std::floor(p.y * static_cast<float>(height_))), 0, height_ - 1);
-  // Same product as sample() reports: marginal mass * conditional mass * cell count.
-  return marginal_.pdf(row) * conditional_[static_cast<size_t>(row)].pdf(col) * static_cast<float>(width_) *
-         static_cast<float>(height_);
+  // Same value as sample() reports: marginal mass * conditional mass * cell count.
+  return density_[static_cast<size_t>(row) * static_cast<size_t>(width_) + static_cast<size_t>(col)];
 }
 
 // --- equirectangular mapping ---

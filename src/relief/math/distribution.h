@@ -34,6 +34,11 @@ class Distribution1D {
   float total() const { return total_; }   // sum of the (clamped) weights; 0 for the uniform fallback
   int size() const { return static_cast<int>(weights_.size()); }
   float weight(int i) const { return weights_[static_cast<size_t>(i)]; }
+  // The inverse CDF alone (the index sample(u) returns), on a CDF of n + 1 entries and its guide
+  // table; *u_remapped as in sample(). Distribution2D keeps its rows' tables in flat arrays and
+  // samples them with this.
+  static int sample_index(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
+                          float* u_remapped);
   // cdf()[i] = P(index < i); size() + 1 entries, cdf()[0] == 0, cdf().back() == 1 (non-empty).
   const std::vector<float>& cdf() const { return cdf_; }
 
@@ -45,6 +50,7 @@ class Distribution1D {
   std::vector<uint32_t> guide_;
   float total_ = 0;
   int last_nonzero_ = -1;  // largest index with a non-zero weight (size()-1 in the uniform fallback)
+  friend class Distribution2D;
 };
 
 // A piecewise-constant density over [0,1]^2 from a width x height grid of non-negative weights
@@ -67,8 +73,14 @@ class Distribution2D {
 
  private:
   int width_ = 0, height_ = 0;
-  std::vector<Distribution1D> conditional_;  // one per row
-  Distribution1D marginal_;                  // over rows, weighted by row sums
+  // The rows' conditional distributions (Distribution1D's tables, row after row in flat arrays, so
+  // that a lookup touches a few adjacent cache lines rather than three heap blocks per row):
+  std::vector<float> row_cdf_;          // height × (width + 1)
+  std::vector<uint32_t> row_guide_;     // height × (width + 1)
+  std::vector<int> row_last_nonzero_;   // height
+  // The density of each cell, marginal mass × conditional mass × cell count, as sample() reports it.
+  std::vector<float> density_;          // height × width
+  Distribution1D marginal_;             // over rows, weighted by row sums
 };
 
 // Equirectangular (latitude-longitude) mapping, Y up:
