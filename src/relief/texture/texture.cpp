@@ -22,19 +22,25 @@ Vec2f TextureTransform::apply_vector(Vec2f d) const {
 
 namespace {
 
-int wrap_coordinate(int i, int n, Wrap mode) {
+// (One remainder per wrap: i % p lies in (-p, p), so adding p once when it is negative gives the
+// floored remainder ((i % p) + p) % p without a second division.)
+[[gnu::always_inline]] inline int wrap_coordinate(int i, int n, Wrap mode) {
   if (i >= 0 && i < n) return i;  // the common case: no division
   switch (mode) {
     case Wrap::ClampToEdge:
       return std::clamp(i, 0, n - 1);
     case Wrap::MirroredRepeat: {
-      int period = 2 * n;
-      int m = ((i % period) + period) % period;
+      const int period = 2 * n;
+      int m = i % period;
+      if (m < 0) m += period;
       return m < n ? m : period - 1 - m;
     }
     case Wrap::Repeat:
-    default:
-      return ((i % n) + n) % n;
+    default: {
+      int m = i % n;
+      if (m < 0) m += n;
+      return m;
+    }
   }
 }
 
