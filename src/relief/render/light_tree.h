@@ -30,7 +30,9 @@ class LightTree {
  public:
   LightTree() = default;
   // Builds over lights[0..n). Light i keeps its index i in sample()/pmf().
-  explicit LightTree(const std::vector<LightBounds>& lights);
+  // Takes the bounds by value and frees them as soon as its build records exist, so a scene with
+  // many emitters (emissive textures) does not hold both at the peak of the build.
+  explicit LightTree(std::vector<LightBounds> lights);
 
   bool empty() const { return nodes_.empty(); }
   // p: the shading point; n: unit normal of the side being shaded, or Vec3f(0) for no receiver
@@ -67,12 +69,10 @@ class LightTree {
   };
 
  private:
-  struct Trail {
-    uint64_t bits = 0;  // bit k: the branch taken at depth k (1 = right)
-    int8_t depth = -1;  // -1: not in the tree
-  };
   std::vector<Node> nodes_;
-  std::vector<Trail> trails_;  // per input light
+  // Per input light, its path from the root (two arrays: 9 bytes a light instead of a padded 16):
+  std::vector<uint64_t> trail_bits_;   // bit k: the branch taken at depth k (1 = right)
+  std::vector<int8_t> trail_depth_;    // -1: not in the tree
   int max_depth_ = 0;
 };
 
