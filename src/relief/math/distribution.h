@@ -4,6 +4,7 @@
 // Every `u` argument is a uniform random number in [0,1) (components of a Vec2f likewise).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "relief/math/vec.h"
@@ -19,7 +20,12 @@ class Distribution1D {
   Distribution1D() = default;
   explicit Distribution1D(std::vector<float> weights);
 
-  // Picks an index by binary search on the CDF. Optionally returns its probability mass (== pdf(i))
+  // Picks the index i with cdf()[i] <= u < cdf()[i+1] (the inverse CDF). A guide table narrows the
+  // search to the entries that u's cell of [0,1) can land on (the "guide table" or cutpoint method,
+  // H.-C. Chen, Y. Asau 1974, "On Generating Random Variates from an Empirical Distribution", AIIE
+  // Trans. 6(2); L. Devroye 1986, "Non-Uniform Random Variate Generation", §III.2.4): the result is
+  // the same as a binary search over the whole CDF, in O(1) expected steps. Optionally returns its
+  // probability mass (== pdf(i))
   // and u re-scaled to [0,1) within the chosen entry's CDF interval, so that it can be reused.
   // Returns -1 only for an empty distribution.
   int sample(float u, float* pdf_mass = nullptr, float* u_remapped = nullptr) const;
@@ -28,14 +34,23 @@ class Distribution1D {
   float total() const { return total_; }   // sum of the (clamped) weights; 0 for the uniform fallback
   int size() const { return static_cast<int>(weights_.size()); }
   float weight(int i) const { return weights_[static_cast<size_t>(i)]; }
+  // The inverse CDF alone (the index sample(u) returns), on a CDF of n + 1 entries and its guide
+  // table; *u_remapped as in sample(). Distribution2D keeps its rows' tables in flat arrays and
+  // samples them with this.
+  static int sample_index(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
+                          float* u_remapped);
   // cdf()[i] = P(index < i); size() + 1 entries, cdf()[0] == 0, cdf().back() == 1 (non-empty).
   const std::vector<float>& cdf() const { return cdf_; }
 
  private:
   std::vector<float> weights_;
   std::vector<float> cdf_;
+  // guide_[j] = the inverse CDF at j / size(), j = 0..size(): a u in [j, j+1) / size() has its index
+  // in [guide_[j], guide_[j+1]].
+  std::vector<uint32_t> guide_;
   float total_ = 0;
   int last_nonzero_ = -1;  // largest index with a non-zero weight (size()-1 in the uniform fallback)
+  friend class Distribution2D;
 };
 
 // A piecewise-constant density over [0,1]^2 from a width x height grid of non-negative weights
@@ -58,8 +73,14 @@ class Distribution2D {
 
  private:
   int width_ = 0, height_ = 0;
-  std::vector<Distribution1D> conditional_;  // one per row
-  Distribution1D marginal_;                  // over rows, weighted by row sums
+  // The rows' conditional distributions (Distribution1D's tables, row after row in flat arrays, so
+  // that a lookup touches a few adjacent cache lines rather than three heap blocks per row):
+  std::vector<float> row_cdf_;          // height × (width + 1)
+  std::vector<uint32_t> row_guide_;     // height × (width + 1)
+  std::vector<int> row_last_nonzero_;   // height
+  // The density of each cell, marginal mass × conditional mass × cell count, as sample() reports it.
+  std::vector<float> density_;          // height × width
+  Distribution1D marginal_;             // over rows, weighted by row sums
 };
 
 // Equirectangular (latitude-longitude) mapping, Y up:
@@ -77,8 +98,12 @@ class EnvironmentSampler {
   EnvironmentSampler() = default;
   EnvironmentSampler(int width, int height, const std::vector<float>& luminance);
 
-  Vec3f sample(Vec2f u, float* pdf_solid_angle = nullptr) const;
+  // *uv_out (optional) gets the equirectangular point of the returned direction, as sampled (so a
+  // lookup of the map there needs no round trip through the direction).
+  Vec3f sample(Vec2f u, float* pdf_solid_angle = nullptr, Vec2f* uv_out = nullptr) const;
   float pdf(Vec3f dir) const;
+  // pdf() at the direction whose equirect_uv() is `uv`.
+  float pdf_at_uv(Vec2f uv) const;
   const Distribution2D& distribution() const { return dist_; }
 
  private:

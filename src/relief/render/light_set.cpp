@@ -188,10 +188,11 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
   if (!(fl.area > 0)) return false;
   float b0, b1, b2, dist, pdf;
   Vec3f wi;
-  const float omega = spherical_triangle_solid_angle(p, p0, p1, p2);
+  const SphericalTriangle spherical(p, p0, p1, p2);
+  const float omega = spherical.solid_angle();
   if (sample_by_solid_angle(omega)) {
     // Uniform in the solid angle the triangle subtends; then where that direction meets it.
-    if (!sample_spherical_triangle(p, p0, p1, p2, u, &wi)) return false;
+    if (!spherical.sample(u, &wi)) return false;
     const float denom = dot(ng, wi);
     dist = dot(p0 - p, ng) / denom;
     if (!(dist > 0) || !std::isfinite(dist)) return false;
@@ -254,6 +255,14 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
 float LightSet::pdf_environment(Vec3f dir) const {
   if (!environment_.present()) return 0;
   return infinite_pick_ * environment_.pdf(dir);
+}
+
+Vec3f LightSet::environment_radiance(Vec3f dir, float* pdf) const {
+  if (!pdf) return environment_.radiance(dir);
+  float p = 0;
+  const Vec3f le = environment_.radiance(dir, &p);
+  *pdf = environment_.present() ? infinite_pick_ * p : 0.f;
+  return le;
 }
 
 }  // namespace relief
