@@ -49,8 +49,7 @@ void add_load_options(CLI::App* app, relief::LoadOptions& o) {
 struct RenderArgs {
   relief::RenderOptions o;  // everything that decides the image (tools/render_job.h)
   std::string output = "relief.png";
-  std::string checkpoint, resume;
-  double checkpoint_every = 0;
+  relief::CheckpointOptions checkpoint;  // --checkpoint, --checkpoint-every, --resume
   std::string passes;  // FIRST:COUNT: render only those passes, to a part EXR (render/render_parts.h)
 };
 
@@ -67,12 +66,10 @@ int run_render(const RenderArgs& a) {
   const RenderSettings& s = job.settings;
   OutputOptions out = job.output;
 
-  if (!(a.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
-  if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
   std::optional<PassRange> part;
   if (!a.passes.empty()) {
     part = parse_pass_range("--passes", a.passes, s.spp);
-    if (!a.checkpoint.empty() || !a.resume.empty())
+    if (!a.checkpoint.checkpoint.empty() || !a.checkpoint.resume.empty())
       throw Error("--passes: cannot be combined with --checkpoint or --resume (a part is rerun whole)");
     const std::string ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
     if (ext != ".exr" && ext != ".EXR") throw file_error(a.output, "--passes writes a part EXR: the output must end in .exr");
@@ -81,18 +78,12 @@ int run_render(const RenderArgs& a) {
   if (!o.quiet)
     std::fprintf(stderr, "relief: %zu textures, %zu bytes of texels in memory\n", scene.textures.size(),
                  texture_memory_bytes(scene.textures));
-  const uint64_t hash = job.settings_hash;
-  Accumulation acc = part ? start_render_part(s.width, s.height, s.aovs, hash, *part)
-                          : Accumulation(s.width, s.height, s.aovs, hash);
-  if (!a.resume.empty()) {
-    acc = load_checkpoint(a.resume);
-    if (acc.settings_hash != hash || acc.width != s.width || acc.height != s.height || acc.aov_kinds != s.aovs)
-      throw file_error(a.resume, "checkpoint was made with another scene, camera, size, seed, depth, sampler or AOV list");
-  }
+  Accumulation acc = part ? start_render_part(s.width, s.height, s.aovs, job.settings_hash, *part)
+                          : start_accumulation(job, a.checkpoint);
   RenderControl control;
   control.cancel = &g_stop;
-  control.checkpoint_path = a.checkpoint;
-  control.checkpoint_every = a.checkpoint_every;
+  control.checkpoint_path = a.checkpoint.checkpoint;
+  control.checkpoint_every = a.checkpoint.checkpoint_every;
   if (part) control.stop_at_samples = part->end();
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
@@ -115,8 +106,8 @@ int run_render(const RenderArgs& a) {
   }
   if (!complete) {
     std::fprintf(stderr, "relief: interrupted by signal %d after %u of %d samples per pixel%s%s\n", int(g_signal),
-                 acc.samples_done, part ? int(part->end()) : s.spp, a.checkpoint.empty() ? "" : "; checkpoint in ",
-                 a.checkpoint.c_str());
+                 acc.samples_done, part ? int(part->end()) : s.spp, a.checkpoint.checkpoint.empty() ? "" : "; checkpoint in ",
+                 a.checkpoint.checkpoint.c_str());
     return 128 + (g_signal ? int(g_signal) : SIGINT);
   }
   return 0;
@@ -176,9 +167,9 @@ int main(int argc, char** argv) {
   render->add_option("--tonemap", ra.o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   render->add_flag("-q,--quiet", ra.o.quiet, "no progress or summary on stderr");
   add_load_options(render, ra.o.load);
-  render->add_option("--checkpoint", ra.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
-  render->add_option("--checkpoint-every", ra.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
-  render->add_option("--resume", ra.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
+  render->add_option("--checkpoint", ra.checkpoint.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
+  render->add_option("--checkpoint-every", ra.checkpoint.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
+  render->add_option("--resume", ra.checkpoint.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
   render->add_option("--passes", ra.passes,
                      "FIRST:COUNT: render only passes FIRST..FIRST+COUNT-1 of the --spp render, as a part EXR for `relief merge`");
 
