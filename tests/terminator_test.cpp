@@ -160,3 +160,53 @@ TEST(TerminatorOffset, SettingIsHashedAndTheFlagIsChecked) {
   test::TempDir dir;
   EXPECT_EQ(test::run_cli("render --width 8 --height 8 --spp 1 -q --terminator-offset off -o " + dir.file("a.png")).exit_code, 0);
 }
+
+// A smooth sphere (24 × 12 facets) under a small emissive quad straight above it, direct light only.
+// On the upper cap (shading normal within 60° of up) nothing is shadowed with or without the
+// offset, so the two renders, made with the same seed and hence the same numbers, differ only by
+// rounding in the shadow rays: their cap means must agree to 1 %. The shadow ray from the lifted
+// point used to keep the unlifted point's direction and distance and overshot into the emitter,
+// which occluded itself: the cap came out 20 times darker with the offset on.
+TEST(TerminatorOffset, AreaLightIsNotItsOwnOccluder) {
+  Scene s;
+  Mesh ball = make_uv_sphere({0, 0, 0}, 1.f, 24, 12);
+  ball.material = 0;
+  s.meshes.push_back(std::move(ball));
+  Mesh lamp = make_quad({0, 2.5f, 0}, {0, -1, 0}, 0.4f);
+  lamp.material = 1;
+  s.meshes.push_back(std::move(lamp));
+  Material diffuse;
+  diffuse.base_color = Vec3f(0.8f);
+  diffuse.metallic = 0;
+  diffuse.roughness = 1;
+  diffuse.specular = 0;
+  s.materials.push_back(diffuse);
+  Material emitter;
+  emitter.base_color = Vec3f(0);
+  emitter.emissive = Vec3f(40);
+  s.materials.push_back(emitter);
+  auto cap_mean = [&](bool offset) {
+    RenderSettings rs;
+    rs.width = rs.height = 48;
+    rs.spp = 4;
+    rs.seed = 5;
+    rs.progress = false;
+    rs.path.terminator_offset = offset;
+    rs.path.max_depth = 1;
+    rs.aovs = {Aov::Normal};
+    Camera c;
+    c.yfov = 45.f * kPi / 180.f;
+    c.camera_to_world = Mat4::look_at({0, 1.5f, 3}, {0, 0, 0}, {0, 1, 0});
+    const Film f = render(s, c, rs);
+    double sum = 0;
+    int n = 0;
+    for (int y = 0; y < f.height; ++y)
+      for (int x = 0; x < f.width; ++x)
+        if (f.aovs[0].at(x, y, 1) > 0.5f) sum += f.radiance.at(x, y, 0), ++n;
+    EXPECT_GT(n, 100);
+    return sum / std::max(n, 1);
+  };
+  const double on = cap_mean(true), off = cap_mean(false);
+  EXPECT_GT(off, 0.1);
+  EXPECT_NEAR(on / off, 1.0, 0.01) << "cap mean radiance, offset on " << on << ", off " << off;
+}

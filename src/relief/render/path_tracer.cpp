@@ -19,6 +19,20 @@ float power_heuristic(float pdf_a, float pdf_b) {
 
 bool finite_nonneg(Vec3f v) { return is_finite(v) && v.x >= 0 && v.y >= 0 && v.z >= 0; }
 
+// The shadow ray from `origin`, a point moved off the shading point p (the terminator offset lifts
+// it by up to ~1e-3 of a triangle's size), to the light point p + wi·distance: re-aimed at that
+// point and ending 1e-4 of the way short of it. Keeping wi and the distance from p instead would
+// let the segment overshoot by the lift's component along wi (often ten times the 1e-4 margin) and
+// hit the emitter itself, which then counts as its own occluder: smooth meshes went dark under
+// area lights. Infinite lights (distance ∞) keep wi: there is nothing to overshoot.
+Ray shadow_ray_to_light(Vec3f origin, Vec3f p, const LightSample& ls) {
+  if (std::isinf(ls.distance)) return Ray{origin, ls.wi, INFINITY};
+  const Vec3f d = p + ls.wi * ls.distance - origin;
+  const float len = length(d);
+  if (!(len > 0)) return Ray{origin, ls.wi, 0.f};
+  return Ray{origin, d / len, len * (1.f - 1e-4f)};
+}
+
 }  // namespace
 
 template <PixelSampler S>
@@ -90,7 +104,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
               smooth ? offset_ray_origin(terminator_offset_point(*hit.mesh, hit.triangle, rh.b1, rh.b2, sp.p, hit.front_face),
                                          sp.p_error, sp.ng)
                      : origin_front;
-          Ray shadow{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
+          const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
+                                    : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
