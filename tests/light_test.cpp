@@ -133,6 +133,37 @@ TEST(Lights, BackOfSingleSidedEmitterIsDark) {
   EXPECT_GT(centre_radiance(s, 16), 0.f);
 }
 
+// A black environment (`--env 0,0,0`, how the Cycles comparison says "none") is no light: the light
+// samples all go to the area light, so the render is bit for bit the one without an environment
+// (the same numbers reach the same light). It used to get half of the light samples, wasted.
+TEST(Environment, BlackEnvironmentTakesNoLightSamples) {
+  Scene s = lit_floor();
+  Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.5f);
+  q.material = 1;
+  s.meshes.push_back(q);
+  Material e;
+  e.base_color = Vec3f(0);
+  e.emissive = Vec3f(40);
+  s.materials.push_back(e);
+  RenderSettings rs;
+  rs.width = rs.height = 8;
+  rs.spp = 4;
+  rs.progress = false;
+  Camera cam;
+  cam.yfov = 1.f;
+  cam.camera_to_world = Mat4::look_at({0, 1, 0}, {0, 0, 0}, {0, 0, -1});
+  const Film none = render(s, cam, rs);
+  s.environment.kind = Environment::Kind::Constant;
+  s.environment.color = Vec3f(0);
+  const Film black = render(s, cam, rs);
+  ASSERT_EQ(none.radiance.pixels.size(), black.radiance.pixels.size());
+  EXPECT_GT(none.radiance.at(4, 4, 1), 0.f);
+  for (size_t i = 0; i < none.radiance.pixels.size(); ++i) ASSERT_EQ(none.radiance.pixels[i], black.radiance.pixels[i]) << i;
+  // A constant that is not black is a light: it changes the image.
+  s.environment.color = Vec3f(0.5f);
+  EXPECT_GT(render(s, cam, rs).radiance.at(4, 4, 1), none.radiance.at(4, 4, 1));
+}
+
 TEST(Environment, HdrFileBecomesLinearMap) {
   test::TempDir dir;
   const int w = 8, h = 4;

@@ -27,6 +27,7 @@ Image make_default_sky(int width, int height) {
 }
 
 EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), color_(env.color) {
+  if (kind_ == Environment::Kind::Constant) emits_ = max_component(color_) > 0;
   if (kind_ == Environment::Kind::Map || kind_ == Environment::Kind::DefaultSky) {
     const Image sky = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : Image();
     const Image& img = sky.empty() ? env.map : sky;
@@ -40,6 +41,7 @@ EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), co
       for (int x = 0; x < img.width; ++x) {
         float l = luminance(img.rgb(x, y));
         lum[size_t(y) * img.width + x] = std::isfinite(l) ? std::max(l, 0.f) : 0.f;
+        emits_ = emits_ || lum[size_t(y) * img.width + x] > 0;
       }
     sampler_ = EnvironmentSampler(img.width, img.height, lum);
   }

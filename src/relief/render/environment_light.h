@@ -17,7 +17,11 @@ Image make_default_sky(int width = 4, int height = 1024);
 class EnvironmentLight {
  public:
   explicit EnvironmentLight(const Environment& env);
-  bool present() const { return kind_ != Environment::Kind::None; }
+  // Whether it emits any light: not for Kind::None, nor for a black constant or an all-black map
+  // (`--env 0,0,0`, which the Cycles comparison passes for "no environment"). LightSet gives a
+  // present environment its own share of the light samples, so a black one would waste half of
+  // them (the lambert scene's RMSE doubled).
+  bool present() const { return emits_; }
   Vec3f radiance(Vec3f dir) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
   Vec3f sample(Vec2f u, Vec3f* radiance, float* pdf) const;
@@ -28,6 +32,7 @@ class EnvironmentLight {
   Vec3f color_;
   Texture map_;
   EnvironmentSampler sampler_;
+  bool emits_ = false;
 };
 
 }  // namespace relief
