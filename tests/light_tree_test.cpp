@@ -356,7 +356,7 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
         }
       } else if (!ls.delta) {
         ++env;
-        ASSERT_EQ(lights.pdf_environment(ls.wi), ls.pdf);
+        ASSERT_EQ(lights.pdf_environment(ls.wi, n), ls.pdf);
       }
     }
     EXPECT_GT(solid, 1000);

@@ -1,6 +1,9 @@
 #include "relief/render/environment_light.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "relief/math/frame.h"
 
 namespace relief {
 
@@ -55,12 +58,35 @@ Vec3f EnvironmentLight::radiance(Vec3f dir) const {
   }
 }
 
-Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) const {
+namespace {
+
+constexpr float kBelowOne = 0x1.fffffep-1f;
+
+// The density of the constant colour's mixture (EnvironmentLight::sample) in direction dir.
+float constant_mixture_pdf(Vec3f dir, Vec3f n) {
+  constexpr float s = EnvironmentLight::kConstantCosineShare;
+  return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
+}
+
+}  // namespace
+
+Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, Vec3f* radiance_out, float* pdf_out) const {
   Vec3f dir;
   float pdf = 0;
   if (kind_ == Environment::Kind::Constant) {
-    dir = sample_uniform_sphere(u);
-    pdf = uniform_sphere_pdf();
+    if (is_black(n)) {
+      dir = sample_uniform_sphere(u);
+      pdf = uniform_sphere_pdf();
+    } else {
+      constexpr float s = kConstantCosineShare;
+      const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+      if (ux < s) {
+        dir = Frame::from_normal(n).to_world(sample_cosine_hemisphere(std::min(ux / s, kBelowOne), u.y));
+      } else {
+        dir = sample_uniform_sphere({std::clamp((ux - s) / (1.f - s), 0.f, kBelowOne), u.y});
+      }
+      pdf = constant_mixture_pdf(dir, n);
+    }
   } else if (kind_ != Environment::Kind::None) {
     dir = sampler_.sample(u, &pdf);
   }
@@ -69,10 +95,10 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) con
   return dir;
 }
 
-float EnvironmentLight::pdf(Vec3f dir) const {
+float EnvironmentLight::pdf(Vec3f dir, Vec3f n) const {
   switch (kind_) {
     case Environment::Kind::None: return 0;
-    case Environment::Kind::Constant: return uniform_sphere_pdf();
+    case Environment::Kind::Constant: return is_black(n) ? uniform_sphere_pdf() : constant_mixture_pdf(dir, n);
     default: return sampler_.pdf(dir);
   }
 }

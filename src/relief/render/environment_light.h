@@ -1,6 +1,6 @@
 // EnvironmentLight: the radiance of rays that leave the scene, and its importance sampling.
-// Constant colours are sampled uniformly over the sphere; maps (loaded or the built-in default sky)
-// by luminance × solid angle (EnvironmentSampler).
+// Constant colours are sampled mostly cosine-weighted about the receiver's normal (see sample());
+// maps (loaded or the built-in default sky) by luminance × solid angle (EnvironmentSampler).
 #pragma once
 
 #include "relief/math/distribution.h"
@@ -24,8 +24,16 @@ class EnvironmentLight {
   bool present() const { return emits_; }
   Vec3f radiance(Vec3f dir) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
-  Vec3f sample(Vec2f u, Vec3f* radiance, float* pdf) const;
-  float pdf(Vec3f dir) const;
+  // n: the receiver's unit normal on the side being shaded, or Vec3f(0) when unknown. A constant
+  // colour is sampled, where n is known, from a mixture: with probability kConstantCosineShare the
+  // cosine-weighted hemisphere about n (what a diffuse receiver integrates: a uniform sphere spent
+  // half of its samples below the horizon, where they carry nothing), otherwise the uniform sphere,
+  // which keeps every direction reachable (the terminator offset and smooth normals let light in
+  // below n's horizon). u.x picks the component and, rescaled, goes on to place the direction, so
+  // the 2D points stay stratified. Maps ignore n (their luminance CDF does the work).
+  Vec3f sample(Vec2f u, Vec3f n, Vec3f* radiance, float* pdf) const;
+  float pdf(Vec3f dir, Vec3f n) const;
+  static constexpr float kConstantCosineShare = 0.9f;
 
  private:
   Environment::Kind kind_;

@@ -120,7 +120,7 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const {
       if (k == 0) {
         float pdf;
         Vec3f radiance;
-        out->wi = environment_.sample(u, &radiance, &pdf);
+        out->wi = environment_.sample(u, n, &radiance, &pdf);
         if (!(pdf > 0)) return false;
         out->distance = INFINITY;
         out->radiance = radiance;
@@ -250,9 +250,9 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
   return sel / fl.area * d2 / cos_l;
 }
 
-float LightSet::pdf_environment(Vec3f dir) const {
+float LightSet::pdf_environment(Vec3f dir, Vec3f n) const {
   if (!environment_.present()) return 0;
-  return infinite_pick_ * environment_.pdf(dir);
+  return infinite_pick_ * environment_.pdf(dir, n);
 }
 
 }  // namespace relief

@@ -65,7 +65,9 @@ class LightSet {
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
-  float pdf_environment(Vec3f dir) const;
+  // Solid-angle pdf with which sample(p, n, ...) would have produced environment direction dir
+  // (the constant colour's density depends on n, see EnvironmentLight::sample).
+  float pdf_environment(Vec3f dir, Vec3f n) const;
   const EnvironmentLight& environment() const { return environment_; }
   size_t emissive_triangle_count() const { return emissive_count_; }
 

@@ -52,7 +52,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
       Vec3f le = lights_.environment().radiance(ray.dir);
       if (!is_black(le)) {
-        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, lights_.pdf_environment(ray.dir));
+        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, lights_.pdf_environment(ray.dir, prev_ng));
         L += beta * le * w;
       }
       break;
