@@ -1,6 +1,7 @@
 // End-to-end renders of small scenes built in code, with fixed seeds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "relief/render/camera_rays.h"
@@ -131,9 +132,19 @@ TEST(Render, WhiteFurnaceSphereIsOneEverywhere) {
   std::printf("white furnace: single-sample sigma %.4f over %d values\n", sigma1, n);
   ASSERT_GT(sigma1, 0.0);
 
-  const int spp = 64;
+  // Per pixel, the single-sample estimates are bounded but far from Gaussian: BSDF sampling alone
+  // carries a constant sky above the horizon, so nearly all are exactly 1 and a rare one that
+  // leaves below the geometric surface (the silhouette's smooth normals) is 0, a 1/N step in its
+  // pixel, while σ₁ is the image's. So the pixel tolerance is Bernstein's inequality with σ₁ and
+  // the range R = max|X - 1| ≥ 1 (a path that dies gives X = 0; the 1-spp render's largest
+  // deviation if larger): |mean - 1| ≤ σ₁ √(2 ln(2/δ) / N) + 2 R ln(2/δ) / (3 N), δ = 1e-8 per
+  // value (< 1e-4 false alarms over the image).
+  double range = 1;
+  for (float v : f1.radiance.pixels) range = std::max(range, std::fabs(double(v) - 1.0));
+  const int spp = 256;
   Film f = render(s, front_camera(), small_settings(spp));
-  const double pixel_tol = 5.5 * sigma1 / std::sqrt(double(spp));  // 5.5σ: < 1e-6 false alarms for 7k values
+  const double log_term = std::log(2.0 / 1e-8);
+  const double pixel_tol = sigma1 * std::sqrt(2 * log_term / spp) + 2 * range * log_term / (3.0 * spp);
   double total = 0;
   for (float v : f.radiance.pixels) {
     total += v;

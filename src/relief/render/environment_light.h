@@ -1,5 +1,5 @@
 // EnvironmentLight: the radiance of rays that leave the scene, and its importance sampling.
-// Constant colours are sampled mostly cosine-weighted about the receiver's normal (see sample());
+// Constant colours are light-sampled only below the receiver's horizon (see sample());
 // maps (loaded or the built-in default sky) by luminance × solid angle (EnvironmentSampler).
 #pragma once
 
@@ -24,16 +24,19 @@ class EnvironmentLight {
   bool present() const { return emits_; }
   Vec3f radiance(Vec3f dir) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
-  // n: the receiver's unit normal on the side being shaded, or Vec3f(0) when unknown. A constant
-  // colour is sampled, where n is known, from a mixture: with probability kConstantCosineShare the
-  // cosine-weighted hemisphere about n (what a diffuse receiver integrates: a uniform sphere spent
-  // half of its samples below the horizon, where they carry nothing), otherwise the uniform sphere,
-  // which keeps every direction reachable (the terminator offset and smooth normals let light in
-  // below n's horizon). u.x picks the component and, rescaled, goes on to place the direction, so
-  // the 2D points stay stratified. Maps ignore n (their luminance CDF does the work).
+  // n: the receiver's unit geometric normal on the side being shaded, or Vec3f(0) when unknown.
+  // A constant colour with n known is sampled only below n's horizon, uniformly over that
+  // hemisphere (pdf 0 above it): above the horizon BSDF sampling carries a constant environment on
+  // its own, with MIS weight 1 — constant radiance times a BSDF sampled in proportion to itself
+  // needs no second technique, and a light sample there only adds a shadow ray and variance (the
+  // idea of MIS compensation: Karlík, Šik, Vévoda, Skřivan, Křivánek 2019, "MIS Compensation:
+  // Optimizing Sampling Techniques in Multiple Importance Sampling", ACM TOG 38(6)). Below the
+  // horizon BSDF samples end the path, but a smooth mesh with the terminator offset still takes
+  // light there (above its interpolated normal's horizon), so the light sample covers it. Without
+  // n it is the uniform sphere. Maps ignore n (their luminance CDF does the work).
   Vec3f sample(Vec2f u, Vec3f n, Vec3f* radiance, float* pdf) const;
   float pdf(Vec3f dir, Vec3f n) const;
-  static constexpr float kConstantCosineShare = 0.9f;
+  bool constant() const { return kind_ == Environment::Kind::Constant; }
 
  private:
   Environment::Kind kind_;

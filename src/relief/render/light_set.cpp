@@ -81,9 +81,12 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     power_distribution_ = Distribution1D(std::move(w));
   }
   infinite_count_ = (environment_.present() ? 1 : 0) + int(directional_.size());
+  environment_weight_ = !environment_.present() ? 0.f : environment_.constant() ? kConstantEnvironmentWeight : 1.f;
+  infinite_weight_ = environment_weight_ + float(directional_.size());
   if (infinite_count_ > 0) {
-    infinite_share_ = has_finite_ ? float(infinite_count_) / float(infinite_count_ + 1) : 1.f;
-    infinite_pick_ = infinite_share_ / float(infinite_count_);
+    infinite_share_ = has_finite_ ? infinite_weight_ / (infinite_weight_ + 1.f) : 1.f;
+    environment_pick_ = infinite_share_ * environment_weight_ / infinite_weight_;
+    directional_pick_ = infinite_share_ / infinite_weight_;
   }
   finite_share_ = has_finite_ ? 1.f - infinite_share_ : 0.f;
 }
@@ -110,29 +113,26 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const {
   out->triangle = 0;
   const float u_select = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kOneMinusEpsilon);
   if (infinite_count_ > 0 && (!has_finite_ || u_select < infinite_share_)) {
-    // Stage 1 chose the infinite lights: one of them uniformly (environment first).
+    // Stage 1 chose the infinite lights: one of them by weight (the environment's interval first).
     const float v = has_finite_ ? u_select / infinite_share_ : u_select;
-    int k = std::min(int(v * float(infinite_count_)), infinite_count_ - 1);
-    // What is left of u.x inside light k's interval places the environment sample.
-    u.x = std::clamp(v * float(infinite_count_) - float(k), 0.f, kOneMinusEpsilon);
-    const float sel = infinite_pick_;
-    if (environment_.present()) {
-      if (k == 0) {
-        float pdf;
-        Vec3f radiance;
-        out->wi = environment_.sample(u, n, &radiance, &pdf);
-        if (!(pdf > 0)) return false;
-        out->distance = INFINITY;
-        out->radiance = radiance;
-        out->pdf = pdf * sel;
-        out->delta = false;
-        return true;
-      }
-      --k;
+    const float x = v * infinite_weight_;
+    if (environment_weight_ > 0 && x < environment_weight_) {
+      // What is left of u.x inside the environment's interval places its sample.
+      u.x = std::clamp(x / environment_weight_, 0.f, kOneMinusEpsilon);
+      float pdf;
+      Vec3f radiance;
+      out->wi = environment_.sample(u, n, &radiance, &pdf);
+      if (!(pdf > 0)) return false;
+      out->distance = INFINITY;
+      out->radiance = radiance;
+      out->pdf = pdf * environment_pick_;
+      out->delta = false;
+      return true;
     }
+    const int k = std::clamp(int(x - environment_weight_), 0, int(directional_.size()) - 1);
     const PunctualLight& l = scene_.lights[directional_[size_t(k)]];  // KHR_lights_punctual: lux
     out->delta = true;
-    out->pdf = sel;
+    out->pdf = directional_pick_;
     out->wi = -l.direction;
     out->distance = INFINITY;
     out->radiance = l.color * l.intensity;
@@ -252,7 +252,7 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
 
 float LightSet::pdf_environment(Vec3f dir, Vec3f n) const {
   if (!environment_.present()) return 0;
-  return infinite_pick_ * environment_.pdf(dir, n);
+  return environment_pick_ * environment_.pdf(dir, n);
 }
 
 }  // namespace relief

@@ -4,7 +4,9 @@
 // Selection, in two stages from one uniform number:
 //   1. infinite lights (the environment, directional lights) against the finite ones: each
 //      infinite light and the finite lights as a whole get one equal share (an infinite light's
-//      power has no common scale with a triangle's without a scene size, so no power split);
+//      power has no common scale with a triangle's without a scene size, so no power split),
+//      except a constant-colour environment, which gets kConstantEnvironmentWeight of a share: its
+//      light samples only cover the directions below the receiver's horizon (EnvironmentLight);
 //   2. among the finite lights (emissive triangles, point and spot lights): a light tree
 //      (render/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
 //      shading point, or, for comparison, by power alone (LightSelection::Power).
@@ -47,6 +49,10 @@ enum class LightSelection {
 // margin, not the edge; area sampling is well defined there (the BSDF sample covers that case
 // well anyway: the light fills the hemisphere).
 constexpr float kMinSphericalSolidAngle = 3e-4f;
+// The selection weight of a constant-colour environment (a directional light or all finite lights
+// together weigh 1): BSDF sampling carries it above the horizon, its light samples only the sliver
+// below it that smooth normals light, so it should take few of the light samples from other lights.
+constexpr float kConstantEnvironmentWeight = 0.125f;
 constexpr float kMaxSphericalSolidAngle = 6.22f;
 
 class LightSet {
@@ -96,7 +102,10 @@ class LightSet {
   int infinite_count_ = 0;                  // environment (0/1) + directional lights
   bool has_finite_ = false;
   float infinite_share_ = 0;                // probability of stage 1 choosing an infinite light
-  float infinite_pick_ = 0;                 // infinite_share_ / infinite_count_
+  float environment_weight_ = 0;            // the environment's weight among the infinite lights
+  float infinite_weight_ = 0;               // environment_weight_ + one per directional light
+  float environment_pick_ = 0;              // probability of choosing the environment
+  float directional_pick_ = 0;              // ... and one directional light
   float finite_share_ = 0;                  // 1 - infinite_share_
 
   int select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const;

@@ -109,7 +109,10 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
-            float w = ls.delta ? 1.f : power_heuristic(ls.pdf, f_pdf);
+            // A direction below the geometric surface (lit through the terminator offset) is one
+            // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1.
+            const bool bsdf_reaches = dot(ls.wi, sp.ng) > 0;
+            float w = ls.delta || !bsdf_reaches ? 1.f : power_heuristic(ls.pdf, f_pdf);
             Vec3f contrib = beta * f * ls.radiance * (cos_i * w / ls.pdf);
             if (finite_nonneg(contrib)) L += contrib;
           }
