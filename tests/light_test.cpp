@@ -169,52 +169,60 @@ TEST(Environment, BlackEnvironmentTakesNoLightSamples) {
   EXPECT_GT(render(s, cam, rs).radiance.at(4, 4, 1), none.radiance.at(4, 4, 1));
 }
 
-// A constant environment seen from a receiver geometric normal n is light-sampled only below n's
-// horizon (above it BSDF sampling carries it alone, see EnvironmentLight::sample): uniformly over
-// that hemisphere. The returned pdf is the one pdf(dir, n) gives, bit for bit (MIS uses it), pdf()
-// is 0 above the horizon, and the directions follow it: Pearson's chi-square over 16 bands of
-// cos θ (to n) × 8 sectors of φ, against the exact cell probabilities (uniform in cos θ over
-// [-1, 0]), significance 1e-4 (fixed seed). Without n (Vec3f(0)) it is the uniform sphere.
-TEST(Environment, ConstantColourLightSamplesCoverBelowTheHorizon) {
+// A constant environment seen from a receiver geometric normal n is light-sampled either only below
+// n's horizon (below_horizon_only, where BSDF sampling is exact: uniform over that hemisphere, pdf
+// 0 above it) or from a mixture (90 % cosine about n, 10 % uniform sphere); see
+// EnvironmentLight::sample. The returned pdf is the one pdf(dir, n, ...) gives, bit for bit (MIS
+// weights on BSDF-sampled escapes use it), and the directions follow it: Pearson's chi-square over
+// 16 bands of cos θ (to n) × 8 sectors of φ against the exact cell probabilities (per band [a, b]:
+// max(0, min(b, 0) - a) below the horizon only; 0.9 (max(b, 0)² - max(a, 0)²) + 0.1 (b - a) / 2
+// for the mixture; a sector 1/8 of it), significance 1e-4 (fixed seed). Without n (Vec3f(0)) it
+// is the uniform sphere either way.
+TEST(Environment, ConstantColourLightSamplesFollowTheirPdf) {
   Environment env;
   env.kind = Environment::Kind::Constant;
   env.color = Vec3f(1.f);
   const EnvironmentLight light(env);
+  const float share = EnvironmentLight::kConstantCosineShare;
   const int kBands = 16, kSectors = 8, kN = 200000;
   Rng r(21, 0, 0);
-  for (Vec3f n : {Vec3f(0, 0, 1), normalize(Vec3f(0.3f, -0.8f, 0.5f)), Vec3f(0.f)}) {
-    const bool uniform = is_black(n);
-    const Frame f = Frame::from_normal(uniform ? Vec3f(0, 0, 1) : n);
-    if (!uniform) {
-      EXPECT_EQ(light.pdf(n, n), 0.f);
-      EXPECT_FLOAT_EQ(light.pdf(-n, n), 1.f / (2 * kPi));
+  for (bool below_only : {true, false})
+    for (Vec3f n : {Vec3f(0, 0, 1), normalize(Vec3f(0.3f, -0.8f, 0.5f)), Vec3f(0.f)}) {
+      const bool uniform = is_black(n);
+      const Frame f = Frame::from_normal(uniform ? Vec3f(0, 0, 1) : n);
+      if (!uniform && below_only) {
+        EXPECT_EQ(light.pdf(n, n, true), 0.f);
+        EXPECT_FLOAT_EQ(light.pdf(-n, n, true), 1.f / (2 * kPi));
+      }
+      std::vector<double> observed(size_t(kBands * kSectors), 0), expected(observed.size(), 0);
+      for (int k = 0; k < kN; ++k) {
+        float pdf = 0;
+        Vec3f radiance;
+        const Vec3f d = light.sample({r.uniform(), r.uniform()}, n, below_only, &radiance, &pdf);
+        ASSERT_EQ(pdf, light.pdf(d, n, below_only));
+        ASSERT_GT(pdf, 0.f);
+        ASSERT_NEAR(length(d), 1.f, 1e-5f);
+        const Vec3f l = f.to_local(d);
+        // (pdf > 0 says dot(d, n) <= 0 in world space; the local frame's rounding may put a
+        // horizon sample at z = +1e-8, which belongs to the band below 0.)
+        const float z = uniform || !below_only ? l.z : std::min(l.z, -1e-6f);
+        const int band = std::clamp(int((z + 1.f) * 0.5f * kBands), 0, kBands - 1);
+        const float phi = std::atan2(l.y, l.x) + kPi;
+        const int sector = std::clamp(int(phi / (2 * kPi) * kSectors), 0, kSectors - 1);
+        observed[size_t(band * kSectors + sector)] += 1;
+      }
+      for (int b = 0; b < kBands; ++b) {
+        const double lo = -1 + 2.0 * b / kBands, hi = -1 + 2.0 * (b + 1) / kBands;
+        const double cos_part = std::max(hi, 0.0) * std::max(hi, 0.0) - std::max(lo, 0.0) * std::max(lo, 0.0);
+        const double p = uniform      ? (hi - lo) / 2
+                         : below_only ? std::max(0.0, std::min(hi, 0.0) - lo)
+                                      : share * cos_part + (1 - share) * (hi - lo) / 2;
+        for (int k = 0; k < kSectors; ++k) expected[size_t(b * kSectors + k)] = kN * p / kSectors;
+      }
+      const test::ChiSquare c = test::chi_square(observed, expected, 1e-4);
+      EXPECT_FALSE(c.sample_where_pdf_is_zero);
+      EXPECT_LT(c.statistic, c.critical) << "n = " << n.x << "," << n.y << "," << n.z << " below_only " << below_only;
     }
-    std::vector<double> observed(size_t(kBands * kSectors), 0), expected(observed.size(), 0);
-    for (int k = 0; k < kN; ++k) {
-      float pdf = 0;
-      Vec3f radiance;
-      const Vec3f d = light.sample({r.uniform(), r.uniform()}, n, &radiance, &pdf);
-      ASSERT_EQ(pdf, light.pdf(d, n));
-      ASSERT_GT(pdf, 0.f);
-      ASSERT_NEAR(length(d), 1.f, 1e-5f);
-      const Vec3f l = f.to_local(d);
-      // (pdf > 0 says dot(d, n) <= 0 in world space; the local frame's rounding may put a
-      // horizon sample at z = +1e-8, which belongs to the band below 0.)
-      const float z = uniform ? l.z : std::min(l.z, -1e-6f);
-      const int band = std::clamp(int((z + 1.f) * 0.5f * kBands), 0, kBands - 1);
-      const float phi = std::atan2(l.y, l.x) + kPi;
-      const int sector = std::clamp(int(phi / (2 * kPi) * kSectors), 0, kSectors - 1);
-      observed[size_t(band * kSectors + sector)] += 1;
-    }
-    for (int b = 0; b < kBands; ++b) {
-      const double lo = -1 + 2.0 * b / kBands, hi = -1 + 2.0 * (b + 1) / kBands;
-      const double p = uniform ? (hi - lo) / 2 : std::max(0.0, std::min(hi, 0.0) - lo);
-      for (int k = 0; k < kSectors; ++k) expected[size_t(b * kSectors + k)] = kN * p / kSectors;
-    }
-    const test::ChiSquare c = test::chi_square(observed, expected, 1e-4);
-    EXPECT_FALSE(c.sample_where_pdf_is_zero);
-    EXPECT_LT(c.statistic, c.critical) << "n = " << n.x << "," << n.y << "," << n.z;
-  }
 }
 
 TEST(Environment, HdrFileBecomesLinearMap) {

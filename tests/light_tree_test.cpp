@@ -342,7 +342,8 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
       Vec3f p(rnd(r, -5, 5), rnd(r, 0, 3), rnd(r, -5, 5));
       Vec3f n = k % 3 ? rnd_dir(r) : Vec3f(0);
       LightSample ls;
-      if (!lights.sample(p, n, {r.uniform(), r.uniform()}, &ls)) continue;
+      const bool bsdf_exact = k % 2 == 0;  // both ways of sampling a constant environment
+      if (!lights.sample(p, n, {r.uniform(), r.uniform()}, &ls, bsdf_exact)) continue;
       if (ls.mesh >= 0) {
         const Mesh& m = s.meshes[size_t(ls.mesh)];
         float omega = spherical_triangle_solid_angle(p, m.vertex(ls.triangle, 0), m.vertex(ls.triangle, 1), m.vertex(ls.triangle, 2));
@@ -356,7 +357,7 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
         }
       } else if (!ls.delta) {
         ++env;
-        ASSERT_EQ(lights.pdf_environment(ls.wi, n), ls.pdf);
+        ASSERT_EQ(lights.pdf_environment(ls.wi, n, bsdf_exact), ls.pdf);
       }
     }
     EXPECT_GT(solid, 1000);

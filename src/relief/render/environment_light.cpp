@@ -1,6 +1,9 @@
 #include "relief/render/environment_light.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "relief/math/frame.h"
 
 namespace relief {
 
@@ -57,23 +60,39 @@ Vec3f EnvironmentLight::radiance(Vec3f dir) const {
 
 namespace {
 
-// The density of a constant colour's light samples (EnvironmentLight::sample) in direction dir:
-// uniform over the hemisphere below n's horizon (dot ≤ 0, where BSDF samples end the path).
-float constant_pdf(Vec3f dir, Vec3f n) {
+constexpr float kBelowOne = 0x1.fffffep-1f;
+
+// The density of a constant colour's light samples (EnvironmentLight::sample) in direction dir.
+float constant_pdf(Vec3f dir, Vec3f n, bool below_horizon_only) {
   if (is_black(n)) return uniform_sphere_pdf();
-  return dot(dir, n) <= 0 ? 2.f * uniform_sphere_pdf() : 0.f;
+  // Uniform over the hemisphere below n's horizon (dot <= 0, where BSDF samples end the path).
+  if (below_horizon_only) return dot(dir, n) <= 0 ? 2.f * uniform_sphere_pdf() : 0.f;
+  constexpr float s = EnvironmentLight::kConstantCosineShare;
+  return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
 }
 
 }  // namespace
 
-Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, Vec3f* radiance_out, float* pdf_out) const {
+Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance_out, float* pdf_out) const {
   Vec3f dir;
   float pdf = 0;
   if (kind_ == Environment::Kind::Constant) {
-    dir = sample_uniform_sphere(u);
-    // Mirrored through n's plane into the lower hemisphere (uniform there, stratification kept).
-    if (!is_black(n) && dot(dir, n) > 0) dir = normalize(dir - n * (2.f * dot(dir, n)));
-    pdf = constant_pdf(dir, n);
+    if (is_black(n)) {
+      dir = sample_uniform_sphere(u);
+    } else if (below_horizon_only) {
+      dir = sample_uniform_sphere(u);
+      // Mirrored through n's plane into the lower hemisphere (uniform there, stratification kept).
+      if (dot(dir, n) > 0) dir = normalize(dir - n * (2.f * dot(dir, n)));
+    } else {
+      constexpr float s = kConstantCosineShare;
+      const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+      if (ux < s) {
+        dir = Frame::from_normal(n).to_world(sample_cosine_hemisphere(std::min(ux / s, kBelowOne), u.y));
+      } else {
+        dir = sample_uniform_sphere({std::clamp((ux - s) / (1.f - s), 0.f, kBelowOne), u.y});
+      }
+    }
+    pdf = constant_pdf(dir, n, below_horizon_only);
   } else if (kind_ != Environment::Kind::None) {
     dir = sampler_.sample(u, &pdf);
   }
@@ -82,10 +101,10 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, Vec3f* radiance_out, float* pdf
   return dir;
 }
 
-float EnvironmentLight::pdf(Vec3f dir, Vec3f n) const {
+float EnvironmentLight::pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const {
   switch (kind_) {
     case Environment::Kind::None: return 0;
-    case Environment::Kind::Constant: return constant_pdf(dir, n);
+    case Environment::Kind::Constant: return constant_pdf(dir, n, below_horizon_only);
     default: return sampler_.pdf(dir);
   }
 }

@@ -25,17 +25,25 @@ class EnvironmentLight {
   Vec3f radiance(Vec3f dir) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
   // n: the receiver's unit geometric normal on the side being shaded, or Vec3f(0) when unknown.
-  // A constant colour with n known is sampled only below n's horizon, uniformly over that
-  // hemisphere (pdf 0 above it): above the horizon BSDF sampling carries a constant environment on
-  // its own, with MIS weight 1 — constant radiance times a BSDF sampled in proportion to itself
-  // needs no second technique, and a light sample there only adds a shadow ray and variance (the
-  // idea of MIS compensation: Karlík, Šik, Vévoda, Skřivan, Křivánek 2019, "MIS Compensation:
-  // Optimizing Sampling Techniques in Multiple Importance Sampling", ACM TOG 38(6)). Below the
-  // horizon BSDF samples end the path, but a smooth mesh with the terminator offset still takes
-  // light there (above its interpolated normal's horizon), so the light sample covers it. Without
-  // n it is the uniform sphere. Maps ignore n (their luminance CDF does the work).
-  Vec3f sample(Vec2f u, Vec3f n, Vec3f* radiance, float* pdf) const;
-  float pdf(Vec3f dir, Vec3f n) const;
+  // A constant colour with n known is sampled in one of two ways:
+  //  * below_horizon_only (where the receiver's BSDF sampling is exact, the microfacet mode):
+  //    uniformly below n's horizon only, pdf 0 above it. Above the horizon BSDF sampling carries a
+  //    constant environment alone, with MIS weight 1: constant radiance times a BSDF sampled in
+  //    proportion to itself needs no second technique, and a light sample there only adds a shadow
+  //    ray and variance (MIS compensation: Karlík, Šik, Vévoda, Skřivan, Křivánek 2019, "MIS
+  //    Compensation: Optimizing Sampling Techniques in Multiple Importance Sampling", ACM TOG
+  //    38(6)). Below the horizon BSDF samples end the path, but a smooth mesh with the terminator
+  //    offset still takes light there (above its interpolated normal's horizon): the light sample
+  //    covers that.
+  //  * otherwise (modes whose f has factors the BSDF sampler ignores, or that lose many BSDF
+  //    samples below the surface): a mixture, with probability kConstantCosineShare the
+  //    cosine-weighted hemisphere about n (a uniform sphere spent half of its samples below the
+  //    horizon), else the uniform sphere (every direction stays reachable); u.x picks the
+  //    component and, rescaled, places the direction, so the 2D points stay stratified.
+  // Without n: the uniform sphere. Maps ignore n (their luminance CDF does the work).
+  Vec3f sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance, float* pdf) const;
+  float pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const;
+  static constexpr float kConstantCosineShare = 0.9f;
   bool constant() const { return kind_ == Environment::Kind::Constant; }
 
  private:

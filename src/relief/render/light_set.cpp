@@ -107,7 +107,7 @@ int LightSet::select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_rema
   return tree_.sample(p, n, u, pmf, u_remapped);
 }
 
-bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const {
+bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact) const {
   if (empty()) return false;
   out->mesh = -1;
   out->triangle = 0;
@@ -121,7 +121,7 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const {
       u.x = std::clamp(x / environment_weight_, 0.f, kOneMinusEpsilon);
       float pdf;
       Vec3f radiance;
-      out->wi = environment_.sample(u, n, &radiance, &pdf);
+      out->wi = environment_.sample(u, n, bsdf_exact, &radiance, &pdf);
       if (!(pdf > 0)) return false;
       out->distance = INFINITY;
       out->radiance = radiance;
@@ -250,9 +250,9 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
   return sel / fl.area * d2 / cos_l;
 }
 
-float LightSet::pdf_environment(Vec3f dir, Vec3f n) const {
+float LightSet::pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact) const {
   if (!environment_.present()) return 0;
-  return environment_pick_ * environment_.pdf(dir, n);
+  return environment_pick_ * environment_.pdf(dir, n, bsdf_exact);
 }
 
 }  // namespace relief

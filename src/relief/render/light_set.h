@@ -50,8 +50,10 @@ enum class LightSelection {
 // well anyway: the light fills the hemisphere).
 constexpr float kMinSphericalSolidAngle = 3e-4f;
 // The selection weight of a constant-colour environment (a directional light or all finite lights
-// together weigh 1): BSDF sampling carries it above the horizon, its light samples only the sliver
-// below it that smooth normals light, so it should take few of the light samples from other lights.
+// together weigh 1): for the default (microfacet) mode BSDF sampling carries it above the horizon
+// and its light samples only the sliver below it that smooth normals light, so it should take few
+// of the light samples from other lights. (The same for every mode: the selection stays
+// independent of the receiver's BSDF, so pdf_emitter needs no more than it had.)
 constexpr float kConstantEnvironmentWeight = 0.125f;
 constexpr float kMaxSphericalSolidAngle = 6.22f;
 
@@ -67,13 +69,15 @@ class LightSet {
   // the 2D points stay stratified across the lights. A quad light is two triangles; with a separate
   // choice number each triangle would get a random half of the Sobol' points, no longer a net.
   // (Each choice spends bits of u.x: after a walk of depth d about 24 - d bits remain for the point.)
-  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const;
+  // bsdf_exact: the receiver's BSDF sampling is exact (the microfacet shading-normal mode), so a
+  // constant environment is light-sampled below the horizon only (EnvironmentLight::sample).
+  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact = true) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced environment direction dir
   // (the constant colour's density depends on n, see EnvironmentLight::sample).
-  float pdf_environment(Vec3f dir, Vec3f n) const;
+  float pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact = true) const;
   const EnvironmentLight& environment() const { return environment_; }
   size_t emissive_triangle_count() const { return emissive_count_; }
 

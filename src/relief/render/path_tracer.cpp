@@ -43,6 +43,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
   Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
+  bool prev_bsdf_exact = true;  // its BSDF sampling was exact (LightSet::sample's bsdf_exact)
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
@@ -52,7 +53,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
       Vec3f le = lights_.environment().radiance(ray.dir);
       if (!is_black(le)) {
-        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, lights_.pdf_environment(ray.dir, prev_ng));
+        float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, lights_.pdf_environment(ray.dir, prev_ng, prev_bsdf_exact));
         L += beta * le * w;
       }
       break;
@@ -88,7 +89,10 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     LightSample ls;
     // One 2D point both chooses the light and places the sample on it (LightSet::sample).
     const Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
-    if (lights_.sample(sp.p, sp.ng, u_light, &ls) && !is_black(ls.radiance)) {
+    // The microfacet mode samples its BSDF exactly (its walk's density is closed form); the other
+    // modes' f has factors (shadowing, the flip repair) that their sampling ignores.
+    const bool bsdf_exact = sp.normals.mode == ShadingNormalMode::Microfacet;
+    if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
       // no light even when the shading normal says it would. With the terminator offset, a smooth
       // mesh's surface is the one its vertex normals describe: the light counts above the
@@ -110,9 +114,13 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
             // A direction below the geometric surface (lit through the terminator offset) is one
-            // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1.
+            // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1 where
+            // the BSDF is sampled exactly. The other modes keep the power heuristic there: their
+            // frame is the mapped normal's, whose cosine can be large in that sliver, and weight 1
+            // on a light pdf that is small there made fireflies (flip: noise RMSE x1.9); the
+            // weight < 1 loses a sliver's worth of light (0.05 % on nmsphere), as it always did.
             const bool bsdf_reaches = dot(ls.wi, sp.ng) > 0;
-            float w = ls.delta || !bsdf_reaches ? 1.f : power_heuristic(ls.pdf, f_pdf);
+            float w = ls.delta || (bsdf_exact && !bsdf_reaches) ? 1.f : power_heuristic(ls.pdf, f_pdf);
             Vec3f contrib = beta * f * ls.radiance * (cos_i * w / ls.pdf);
             if (finite_nonneg(contrib)) L += contrib;
           }
@@ -138,6 +146,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     prev_was_camera = bs->delta;  // after a Dirac event, as after the camera, no MIS: weight 1
     prev_p = sp.p;
     prev_ng = sp.ng;
+    prev_bsdf_exact = bsdf_exact;
     ray = Ray{origin_front, normalize(wi), INFINITY};
     cone = RayCone{footprint, cone.spread + ggx_alpha(sp.bsdf.roughness)};  // rough lobes spread the path
 
