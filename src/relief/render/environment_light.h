@@ -26,7 +26,8 @@ class EnvironmentLight {
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
   // n: the receiver's unit geometric normal on the side being shaded, or Vec3f(0) when unknown.
   // A constant colour with n known is sampled in one of two ways:
-  //  * below_horizon_only (where the receiver's BSDF sampling is exact, the microfacet mode):
+  //  * below_horizon_only (where the receiver's BSDF is sampled nearly in proportion to f·cos,
+  //    the microfacet mode):
   //    uniformly below n's horizon only, pdf 0 above it. Above the horizon BSDF sampling carries a
   //    constant environment alone, with MIS weight 1: constant radiance times a BSDF sampled in
   //    proportion to itself needs no second technique, and a light sample there only adds a shadow

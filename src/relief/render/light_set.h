@@ -69,8 +69,9 @@ class LightSet {
   // the 2D points stay stratified across the lights. A quad light is two triangles; with a separate
   // choice number each triangle would get a random half of the Sobol' points, no longer a net.
   // (Each choice spends bits of u.x: after a walk of depth d about 24 - d bits remain for the point.)
-  // bsdf_exact: the receiver's BSDF sampling is exact (the microfacet shading-normal mode), so a
-  // constant environment is light-sampled below the horizon only (EnvironmentLight::sample).
+  // bsdf_exact: the receiver's BSDF is sampled nearly in proportion to f·cos (the microfacet
+  // shading-normal mode), so a constant environment is light-sampled below the horizon only
+  // (EnvironmentLight::sample's below_horizon_only); pdf_environment must be told the same.
   bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact = true) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).

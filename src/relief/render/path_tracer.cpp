@@ -43,7 +43,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
   Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
-  bool prev_bsdf_exact = true;  // its BSDF sampling was exact (LightSet::sample's bsdf_exact)
+  bool prev_bsdf_exact = true;  // its BSDF was sampled nearly exactly (LightSet::sample's bsdf_exact)
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
@@ -89,8 +89,10 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     LightSample ls;
     // One 2D point both chooses the light and places the sample on it (LightSet::sample).
     const Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
-    // The microfacet mode samples its BSDF exactly (its walk's density is closed form); the other
-    // modes' f has factors (shadowing, the flip repair) that their sampling ignores.
+    // The microfacet mode samples its BSDF nearly in proportion to f·cos (the walk's density is
+    // closed form; measured on nmsphere, its BSDF samples alone carry a constant sky with less
+    // noise than with light samples added); the other modes' f has factors (shadowing, the flip
+    // repair) that their sampling ignores, and they keep light samples above the horizon.
     const bool bsdf_exact = sp.normals.mode == ShadingNormalMode::Microfacet;
     if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
