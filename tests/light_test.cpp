@@ -4,9 +4,14 @@
 
 #include <stb_image_write.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "relief/cli/cli_values.h"
+#include "relief/math/frame.h"
+#include "relief/math/rng.h"
+#include "relief/render/environment_light.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
 #include "test_support.h"
@@ -131,6 +136,93 @@ TEST(Lights, BackOfSingleSidedEmitterIsDark) {
   EXPECT_EQ(centre_radiance(s, 16), 0.f);
   s.materials[1].double_sided = true;  // double-sided emitters light both ways
   EXPECT_GT(centre_radiance(s, 16), 0.f);
+}
+
+// A black environment (`--env 0,0,0`, how the Cycles comparison says "none") is no light: the light
+// samples all go to the area light, so the render is bit for bit the one without an environment
+// (the same numbers reach the same light). It used to get half of the light samples, wasted.
+TEST(Environment, BlackEnvironmentTakesNoLightSamples) {
+  Scene s = lit_floor();
+  Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.5f);
+  q.material = 1;
+  s.meshes.push_back(q);
+  Material e;
+  e.base_color = Vec3f(0);
+  e.emissive = Vec3f(40);
+  s.materials.push_back(e);
+  RenderSettings rs;
+  rs.width = rs.height = 8;
+  rs.spp = 4;
+  rs.progress = false;
+  Camera cam;
+  cam.yfov = 1.f;
+  cam.camera_to_world = Mat4::look_at({0, 1, 0}, {0, 0, 0}, {0, 0, -1});
+  const Film none = render(s, cam, rs);
+  s.environment.kind = Environment::Kind::Constant;
+  s.environment.color = Vec3f(0);
+  const Film black = render(s, cam, rs);
+  ASSERT_EQ(none.radiance.pixels.size(), black.radiance.pixels.size());
+  EXPECT_GT(none.radiance.at(4, 4, 1), 0.f);
+  for (size_t i = 0; i < none.radiance.pixels.size(); ++i) ASSERT_EQ(none.radiance.pixels[i], black.radiance.pixels[i]) << i;
+  // A constant that is not black is a light: it changes the image.
+  s.environment.color = Vec3f(0.5f);
+  EXPECT_GT(render(s, cam, rs).radiance.at(4, 4, 1), none.radiance.at(4, 4, 1));
+}
+
+// A constant environment seen from a receiver geometric normal n is light-sampled either only below
+// n's horizon (below_horizon_only, where BSDF sampling is exact: uniform over that hemisphere, pdf
+// 0 above it) or from a mixture (90 % cosine about n, 10 % uniform sphere); see
+// EnvironmentLight::sample. The returned pdf is the one pdf(dir, n, ...) gives, bit for bit (MIS
+// weights on BSDF-sampled escapes use it), and the directions follow it: Pearson's chi-square over
+// 16 bands of cos θ (to n) × 8 sectors of φ against the exact cell probabilities (per band [a, b]:
+// max(0, min(b, 0) - a) below the horizon only; 0.9 (max(b, 0)² - max(a, 0)²) + 0.1 (b - a) / 2
+// for the mixture; a sector 1/8 of it), significance 1e-4 (fixed seed). Without n (Vec3f(0)) it
+// is the uniform sphere either way.
+TEST(Environment, ConstantColourLightSamplesFollowTheirPdf) {
+  Environment env;
+  env.kind = Environment::Kind::Constant;
+  env.color = Vec3f(1.f);
+  const EnvironmentLight light(env);
+  const float share = EnvironmentLight::kConstantCosineShare;
+  const int kBands = 16, kSectors = 8, kN = 200000;
+  Rng r(21, 0, 0);
+  for (bool below_only : {true, false})
+    for (Vec3f n : {Vec3f(0, 0, 1), normalize(Vec3f(0.3f, -0.8f, 0.5f)), Vec3f(0.f)}) {
+      const bool uniform = is_black(n);
+      const Frame f = Frame::from_normal(uniform ? Vec3f(0, 0, 1) : n);
+      if (!uniform && below_only) {
+        EXPECT_EQ(light.pdf(n, n, true), 0.f);
+        EXPECT_FLOAT_EQ(light.pdf(-n, n, true), 1.f / (2 * kPi));
+      }
+      std::vector<double> observed(size_t(kBands * kSectors), 0), expected(observed.size(), 0);
+      for (int k = 0; k < kN; ++k) {
+        float pdf = 0;
+        Vec3f radiance;
+        const Vec3f d = light.sample({r.uniform(), r.uniform()}, n, below_only, &radiance, &pdf);
+        ASSERT_EQ(pdf, light.pdf(d, n, below_only));
+        ASSERT_GT(pdf, 0.f);
+        ASSERT_NEAR(length(d), 1.f, 1e-5f);
+        const Vec3f l = f.to_local(d);
+        // (pdf > 0 says dot(d, n) <= 0 in world space; the local frame's rounding may put a
+        // horizon sample at z = +1e-8, which belongs to the band below 0.)
+        const float z = uniform || !below_only ? l.z : std::min(l.z, -1e-6f);
+        const int band = std::clamp(int((z + 1.f) * 0.5f * kBands), 0, kBands - 1);
+        const float phi = std::atan2(l.y, l.x) + kPi;
+        const int sector = std::clamp(int(phi / (2 * kPi) * kSectors), 0, kSectors - 1);
+        observed[size_t(band * kSectors + sector)] += 1;
+      }
+      for (int b = 0; b < kBands; ++b) {
+        const double lo = -1 + 2.0 * b / kBands, hi = -1 + 2.0 * (b + 1) / kBands;
+        const double cos_part = std::max(hi, 0.0) * std::max(hi, 0.0) - std::max(lo, 0.0) * std::max(lo, 0.0);
+        const double p = uniform      ? (hi - lo) / 2
+                         : below_only ? std::max(0.0, std::min(hi, 0.0) - lo)
+                                      : share * cos_part + (1 - share) * (hi - lo) / 2;
+        for (int k = 0; k < kSectors; ++k) expected[size_t(b * kSectors + k)] = kN * p / kSectors;
+      }
+      const test::ChiSquare c = test::chi_square(observed, expected, 1e-4);
+      EXPECT_FALSE(c.sample_where_pdf_is_zero);
+      EXPECT_LT(c.statistic, c.critical) << "n = " << n.x << "," << n.y << "," << n.z << " below_only " << below_only;
+    }
 }
 
 TEST(Environment, HdrFileBecomesLinearMap) {

@@ -1,6 +1,9 @@
 #include "relief/render/environment_light.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "relief/math/frame.h"
 
 namespace relief {
 
@@ -27,6 +30,7 @@ Image make_default_sky(int width, int height) {
 }
 
 EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), color_(env.color) {
+  if (kind_ == Environment::Kind::Constant) emits_ = max_component(color_) > 0;
   if (kind_ == Environment::Kind::Map || kind_ == Environment::Kind::DefaultSky) {
     const Image sky = kind_ == Environment::Kind::DefaultSky && env.map.empty() ? make_default_sky() : Image();
     const Image& img = sky.empty() ? env.map : sky;
@@ -40,6 +44,7 @@ EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), co
       for (int x = 0; x < img.width; ++x) {
         float l = luminance(img.rgb(x, y));
         lum[size_t(y) * img.width + x] = std::isfinite(l) ? std::max(l, 0.f) : 0.f;
+        emits_ = emits_ || lum[size_t(y) * img.width + x] > 0;
       }
     sampler_ = EnvironmentSampler(img.width, img.height, lum);
   }
@@ -59,13 +64,42 @@ Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
   }
 }
 
-Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) const {
+namespace {
+
+constexpr float kBelowOne = 0x1.fffffep-1f;
+
+// The density of a constant colour's light samples (EnvironmentLight::sample) in direction dir.
+float constant_pdf(Vec3f dir, Vec3f n, bool below_horizon_only) {
+  if (is_black(n)) return uniform_sphere_pdf();
+  // Uniform over the hemisphere below n's horizon (dot <= 0, where BSDF samples end the path).
+  if (below_horizon_only) return dot(dir, n) <= 0 ? 2.f * uniform_sphere_pdf() : 0.f;
+  constexpr float s = EnvironmentLight::kConstantCosineShare;
+  return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
+}
+
+}  // namespace
+
+Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance_out, float* pdf_out) const {
   Vec3f dir;
   float pdf = 0;
   if (kind_ == Environment::Kind::Constant) {
-    dir = sample_uniform_sphere(u);
-    pdf = uniform_sphere_pdf();
-    *radiance_out = color_;
+    if (is_black(n)) {
+      dir = sample_uniform_sphere(u);
+    } else if (below_horizon_only) {
+      dir = sample_uniform_sphere(u);
+      // Mirrored through n's plane into the lower hemisphere (uniform there, stratification kept).
+      if (dot(dir, n) > 0) dir = normalize(dir - n * (2.f * dot(dir, n)));
+    } else {
+      constexpr float s = kConstantCosineShare;
+      const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+      if (ux < s) {
+        dir = Frame::from_normal(n).to_world(sample_cosine_hemisphere(std::min(ux / s, kBelowOne), u.y));
+      } else {
+        dir = sample_uniform_sphere({std::clamp((ux - s) / (1.f - s), 0.f, kBelowOne), u.y});
+      }
+    }
+    pdf = constant_pdf(dir, n, below_horizon_only);
+    *radiance_out = pdf > 0 ? color_ : Vec3f(0.f);
   } else if (kind_ != Environment::Kind::None) {
     // The map is read at the sampled point itself, not at equirect_uv(dir) (the same point up to
     // the round trip's rounding).
@@ -79,10 +113,10 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f* radiance_out, float* pdf_out) con
   return dir;
 }
 
-float EnvironmentLight::pdf(Vec3f dir) const {
+float EnvironmentLight::pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const {
   switch (kind_) {
     case Environment::Kind::None: return 0;
-    case Environment::Kind::Constant: return uniform_sphere_pdf();
+    case Environment::Kind::Constant: return constant_pdf(dir, n, below_horizon_only);
     default: return sampler_.pdf(dir);
   }
 }

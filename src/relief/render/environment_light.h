@@ -1,6 +1,6 @@
 // EnvironmentLight: the radiance of rays that leave the scene, and its importance sampling.
-// Constant colours are sampled uniformly over the sphere; maps (loaded or the built-in default sky)
-// by luminance × solid angle (EnvironmentSampler).
+// Constant colours are light-sampled only below the receiver's horizon (see sample());
+// maps (loaded or the built-in default sky) by luminance × solid angle (EnvironmentSampler).
 #pragma once
 
 #include "relief/math/distribution.h"
@@ -17,19 +17,44 @@ Image make_default_sky(int width = 4, int height = 1024);
 class EnvironmentLight {
  public:
   explicit EnvironmentLight(const Environment& env);
-  bool present() const { return kind_ != Environment::Kind::None; }
+  // Whether it emits any light: not for Kind::None, nor for a black constant or an all-black map
+  // (`--env 0,0,0`, which the Cycles comparison passes for "no environment"). LightSet gives a
+  // present environment its own share of the light samples, so a black one would waste half of
+  // them (the lambert scene's RMSE doubled).
+  bool present() const { return emits_; }
   Vec3f radiance(Vec3f dir) const;
   // radiance(dir) and, unless pdf is null, pdf(dir) (one direction-to-map conversion for both).
   Vec3f radiance(Vec3f dir, float* pdf) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
-  Vec3f sample(Vec2f u, Vec3f* radiance, float* pdf) const;
-  float pdf(Vec3f dir) const;
+  // n: the receiver's unit geometric normal on the side being shaded, or Vec3f(0) when unknown.
+  // A constant colour with n known is sampled in one of two ways:
+  //  * below_horizon_only (where the receiver's BSDF is sampled nearly in proportion to f·cos,
+  //    the microfacet mode):
+  //    uniformly below n's horizon only, pdf 0 above it. Above the horizon BSDF sampling carries a
+  //    constant environment alone, with MIS weight 1: constant radiance times a BSDF sampled in
+  //    proportion to itself needs no second technique, and a light sample there only adds a shadow
+  //    ray and variance (MIS compensation: Karlík, Šik, Vévoda, Skřivan, Křivánek 2019, "MIS
+  //    Compensation: Optimizing Sampling Techniques in Multiple Importance Sampling", ACM TOG
+  //    38(6)). Below the horizon BSDF samples end the path, but a smooth mesh with the terminator
+  //    offset still takes light there (above its interpolated normal's horizon): the light sample
+  //    covers that.
+  //  * otherwise (modes whose f has factors the BSDF sampler ignores, or that lose many BSDF
+  //    samples below the surface): a mixture, with probability kConstantCosineShare the
+  //    cosine-weighted hemisphere about n (a uniform sphere spent half of its samples below the
+  //    horizon), else the uniform sphere (every direction stays reachable); u.x picks the
+  //    component and, rescaled, places the direction, so the 2D points stay stratified.
+  // Without n: the uniform sphere. Maps ignore n (their luminance CDF does the work).
+  Vec3f sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance, float* pdf) const;
+  float pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const;
+  static constexpr float kConstantCosineShare = 0.9f;
+  bool constant() const { return kind_ == Environment::Kind::Constant; }
 
  private:
   Environment::Kind kind_;
   Vec3f color_;
   Texture map_;
   EnvironmentSampler sampler_;
+  bool emits_ = false;
 };
 
 }  // namespace relief

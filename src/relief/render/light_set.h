@@ -4,7 +4,9 @@
 // Selection, in two stages from one uniform number:
 //   1. infinite lights (the environment, directional lights) against the finite ones: each
 //      infinite light and the finite lights as a whole get one equal share (an infinite light's
-//      power has no common scale with a triangle's without a scene size, so no power split);
+//      power has no common scale with a triangle's without a scene size, so no power split),
+//      except a constant-colour environment, which gets kConstantEnvironmentWeight of a share: its
+//      light samples only cover the directions below the receiver's horizon (EnvironmentLight);
 //   2. among the finite lights (emissive triangles, point and spot lights): a light tree
 //      (render/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
 //      shading point, or, for comparison, by power alone (LightSelection::Power).
@@ -47,6 +49,12 @@ enum class LightSelection {
 // margin, not the edge; area sampling is well defined there (the BSDF sample covers that case
 // well anyway: the light fills the hemisphere).
 constexpr float kMinSphericalSolidAngle = 3e-4f;
+// The selection weight of a constant-colour environment (a directional light or all finite lights
+// together weigh 1): for the default (microfacet) mode BSDF sampling carries it above the horizon
+// and its light samples only the sliver below it that smooth normals light, so it should take few
+// of the light samples from other lights. (The same for every mode: the selection stays
+// independent of the receiver's BSDF, so pdf_emitter needs no more than it had.)
+constexpr float kConstantEnvironmentWeight = 0.125f;
 constexpr float kMaxSphericalSolidAngle = 6.22f;
 
 class LightSet {
@@ -61,14 +69,19 @@ class LightSet {
   // the 2D points stay stratified across the lights. A quad light is two triangles; with a separate
   // choice number each triangle would get a random half of the Sobol' points, no longer a net.
   // (Each choice spends bits of u.x: after a walk of depth d about 24 - d bits remain for the point.)
-  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out) const;
+  // bsdf_exact: the receiver's BSDF is sampled nearly in proportion to f·cos (the microfacet
+  // shading-normal mode), so a constant environment is light-sampled below the horizon only
+  // (EnvironmentLight::sample's below_horizon_only); pdf_environment must be told the same.
+  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact = true) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
-  float pdf_environment(Vec3f dir) const;
-  // The environment's radiance along dir, and (pdf not null) *pdf = pdf_environment(dir), from one
-  // map conversion.
-  Vec3f environment_radiance(Vec3f dir, float* pdf) const;
+  // Solid-angle pdf with which sample(p, n, ...) would have produced environment direction dir
+  // (the constant colour's density depends on n, see EnvironmentLight::sample).
+  float pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact = true) const;
+  // The environment's radiance along dir, and (pdf not null) *pdf = pdf_environment(dir, n,
+  // bsdf_exact), a map's from the same direction-to-map conversion.
+  Vec3f environment_radiance(Vec3f dir, Vec3f n, bool bsdf_exact, float* pdf) const;
   const EnvironmentLight& environment() const { return environment_; }
   size_t emissive_triangle_count() const { return emissive_count_; }
 
@@ -97,7 +110,10 @@ class LightSet {
   int infinite_count_ = 0;                  // environment (0/1) + directional lights
   bool has_finite_ = false;
   float infinite_share_ = 0;                // probability of stage 1 choosing an infinite light
-  float infinite_pick_ = 0;                 // infinite_share_ / infinite_count_
+  float environment_weight_ = 0;            // the environment's weight among the infinite lights
+  float infinite_weight_ = 0;               // environment_weight_ + one per directional light
+  float environment_pick_ = 0;              // probability of choosing the environment
+  float directional_pick_ = 0;              // ... and one directional light
   float finite_share_ = 0;                  // 1 - infinite_share_
 
   int select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const;

@@ -19,6 +19,20 @@ float power_heuristic(float pdf_a, float pdf_b) {
 
 bool finite_nonneg(Vec3f v) { return is_finite(v) && v.x >= 0 && v.y >= 0 && v.z >= 0; }
 
+// The shadow ray from `origin`, a point moved off the shading point p (the terminator offset lifts
+// it by up to ~1e-3 of a triangle's size), to the light point p + wi·distance: re-aimed at that
+// point and ending 1e-4 of the way short of it. Keeping wi and the distance from p instead would
+// let the segment overshoot by the lift's component along wi (often ten times the 1e-4 margin) and
+// hit the emitter itself, which then counts as its own occluder: smooth meshes went dark under
+// area lights. Infinite lights (distance ∞) keep wi: there is nothing to overshoot.
+Ray shadow_ray_to_light(Vec3f origin, Vec3f p, const LightSample& ls) {
+  if (std::isinf(ls.distance)) return Ray{origin, ls.wi, INFINITY};
+  const Vec3f d = p + ls.wi * ls.distance - origin;
+  const float len = length(d);
+  if (!(len > 0)) return Ray{origin, ls.wi, 0.f};
+  return Ray{origin, d / len, len * (1.f - 1e-4f)};
+}
+
 }  // namespace
 
 template <PixelSampler S>
@@ -29,6 +43,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   bool prev_was_camera = true;
   Vec3f prev_p;              // the vertex `ray` left from
   Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
+  bool prev_bsdf_exact = true;  // its BSDF was sampled nearly exactly (LightSet::sample's bsdf_exact)
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
@@ -37,7 +52,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     if (!rh.hit) {
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
       float env_pdf = 0;
-      const Vec3f le = lights_.environment_radiance(ray.dir, prev_was_camera ? nullptr : &env_pdf);
+      const Vec3f le = lights_.environment_radiance(ray.dir, prev_ng, prev_bsdf_exact, prev_was_camera ? nullptr : &env_pdf);
       if (!is_black(le)) {
         float w = prev_was_camera ? 1.f : power_heuristic(prev_bsdf_pdf, env_pdf);
         L += beta * le * w;
@@ -75,7 +90,12 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     LightSample ls;
     // One 2D point both chooses the light and places the sample on it (LightSet::sample).
     const Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
-    if (lights_.sample(sp.p, sp.ng, u_light, &ls) && !is_black(ls.radiance)) {
+    // The microfacet mode samples its BSDF nearly in proportion to f·cos (the walk's density is
+    // closed form; measured on nmsphere, its BSDF samples alone carry a constant sky with less
+    // noise than with light samples added); the other modes' f has factors (shadowing, the flip
+    // repair) that their sampling ignores, and they keep light samples above the horizon.
+    const bool bsdf_exact = sp.normals.mode == ShadingNormalMode::Microfacet;
+    if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact) && !is_black(ls.radiance)) {
       // No light leaks: a direction below the geometric surface, on the side being shaded, carries
       // no light even when the shading normal says it would. With the terminator offset, a smooth
       // mesh's surface is the one its vertex normals describe: the light counts above the
@@ -91,11 +111,19 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
               smooth ? offset_ray_origin(terminator_offset_point(*hit.mesh, hit.triangle, rh.b1, rh.b2, sp.p, hit.front_face),
                                          sp.p_error, sp.ng)
                      : origin_front;
-          Ray shadow{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
+          const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
+                                    : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
-            float w = ls.delta ? 1.f : power_heuristic(ls.pdf, f_pdf);
+            // A direction below the geometric surface (lit through the terminator offset) is one
+            // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1 where
+            // the BSDF is sampled exactly. The other modes keep the power heuristic there: their
+            // frame is the mapped normal's, whose cosine can be large in that sliver, and weight 1
+            // on a light pdf that is small there made fireflies (flip: noise RMSE x1.9); the
+            // weight < 1 loses a sliver's worth of light (0.05 % on nmsphere), as it always did.
+            const bool bsdf_reaches = dot(ls.wi, sp.ng) > 0;
+            float w = ls.delta || (bsdf_exact && !bsdf_reaches) ? 1.f : power_heuristic(ls.pdf, f_pdf);
             Vec3f contrib = beta * f * ls.radiance * (cos_i * w / ls.pdf);
             if (finite_nonneg(contrib)) L += contrib;
           }
@@ -121,6 +149,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
     prev_was_camera = bs->delta;  // after a Dirac event, as after the camera, no MIS: weight 1
     prev_p = sp.p;
     prev_ng = sp.ng;
+    prev_bsdf_exact = bsdf_exact;
     ray = Ray{origin_front, normalize(wi), INFINITY};
     cone = RayCone{footprint, cone.spread + ggx_alpha(sp.bsdf.roughness)};  // rough lobes spread the path
 
