@@ -36,7 +36,10 @@ std::string hash_hex(uint64_t h) {
 
 std::string aov_list_string(const std::vector<Aov>& aovs) {
   std::string s;
-  for (Aov a : aovs) s += (s.empty() ? "" : ",") + std::string(aov_name(a));
+  for (Aov a : aovs) {
+    if (!s.empty()) s.push_back(',');
+    s.append(aov_name(a));
+  }
   return s;
 }
 
