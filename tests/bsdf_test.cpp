@@ -18,19 +18,8 @@
 namespace relief {
 namespace {
 
-constexpr double kPiD = 3.14159265358979323846;
-
-// Deterministic uniform floats in [0,1).
-struct Rng {
-  std::mt19937 gen;
-  std::uniform_real_distribution<float> dist{0.f, 1.f};
-  explicit Rng(unsigned seed) : gen(seed) {}
-  float next() { return std::min(dist(gen), 0x1.fffffep-1f); }
-  Vec3f next3() {
-    float a = next(), b = next(), c = next();
-    return {a, b, c};
-  }
-};
+using test::kPiD;
+using Rng = test::UniformRng;
 
 Vec3f spherical(double theta, double phi) {
   return {static_cast<float>(std::sin(theta) * std::cos(phi)), static_cast<float>(std::sin(theta) * std::sin(phi)),

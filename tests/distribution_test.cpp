@@ -15,18 +15,8 @@
 namespace relief {
 namespace {
 
-constexpr double kPiD = 3.14159265358979323846;
-
-struct Rng {
-  std::mt19937 gen;
-  std::uniform_real_distribution<float> dist{0.f, 1.f};
-  explicit Rng(unsigned seed) : gen(seed) {}
-  float next() { return std::min(dist(gen), 0x1.fffffep-1f); }
-  Vec2f next2() {
-    float a = next(), b = next();
-    return {a, b};
-  }
-};
+using test::kPiD;
+using Rng = test::UniformRng;
 
 using test::chi_square_critical;
 

@@ -1,12 +1,35 @@
 // Helpers shared by the tests: temporary folders, running the CLI, the test data location (tests/data).
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <initializer_list>
+#include <random>
 #include <string>
 #include <vector>
 
+#include "relief/math/vec.h"
+
 namespace relief::test {
+
+constexpr double kPiD = 3.14159265358979323846;
+
+// Deterministic uniform floats in [0, 1) for the sampling tests (never exactly 1, as samplers
+// promise their callers).
+struct UniformRng {
+  std::mt19937 gen;
+  std::uniform_real_distribution<float> dist{0.f, 1.f};
+  explicit UniformRng(unsigned seed) : gen(seed) {}
+  float next() { return std::min(dist(gen), 0x1.fffffep-1f); }
+  Vec2f next2() {
+    float a = next(), b = next();
+    return {a, b};
+  }
+  Vec3f next3() {
+    float a = next(), b = next(), c = next();
+    return {a, b, c};
+  }
+};
 
 // A fresh empty folder under the system temp dir, removed when the object dies.
 struct TempDir {

@@ -152,6 +152,25 @@ RawImage float_raw(int w, int h, int channels) {
   return img;
 }
 
+// A data window's width and height, refused (check_dimensions) outside the limits.
+struct WindowSize {
+  int width, height;
+};
+WindowSize checked_window_size(const Imath::Box2i& dw, const std::string& name, const ImageLimits& limits) {
+  const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+  check_dimensions(w, h, name, limits);
+  return {int(w), int(h)};
+}
+
+// An OpenEXR exception as relief's one-line error "NAME: cannot decode EXR: what" (OpenEXR's
+// messages can span lines).
+[[noreturn]] void throw_exr_error(const std::string& name, const std::exception& e) {
+  std::string msg = e.what();
+  for (char& c : msg)
+    if (c == '\n' || c == '\r') c = ' ';
+  throw file_error(name, "cannot decode EXR: " + msg);
+}
+
 RawImage decode_exr(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   check_exr_headers(data, size, name, limits);
   try {
@@ -171,9 +190,8 @@ RawImage decode_exr(const unsigned char* data, size_t size, const std::string& n
     }
     if (!names.empty()) {
       Imath::Box2i dw = probe.header().dataWindow();
-      const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
-      check_dimensions(w64, h64, name, limits);
-      const int w = int(w64), h = int(h64), c = int(names.size());
+      const auto [w, h] = checked_window_size(dw, name, limits);
+      const int c = int(names.size());
       RawImage img = float_raw(w, h, c);
       float* px = reinterpret_cast<float*>(img.data.data());
       Imf::FrameBuffer fb;
@@ -187,9 +205,7 @@ RawImage decode_exr(const unsigned char* data, size_t size, const std::string& n
     MemoryIStream stream(data, size, name);
     Imf::RgbaInputFile file(stream);
     Imath::Box2i dw = file.dataWindow();
-    const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
-    check_dimensions(w64, h64, name, limits);
-    const int w = int(w64), h = int(h64);
+    const auto [w, h] = checked_window_size(dw, name, limits);
     Imf::Array2D<Imf::Rgba> px(h, w);
     file.setFrameBuffer(&px[0][0] - dw.min.x - ptrdiff_t(dw.min.y) * w, 1, size_t(w));
     file.readPixels(dw.min.y, dw.max.y);
@@ -205,10 +221,7 @@ RawImage decode_exr(const unsigned char* data, size_t size, const std::string& n
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg)
-      if (c == '\n' || c == '\r') c = ' ';
-    throw file_error(name, "cannot decode EXR: " + msg);
+    throw_exr_error(name, e);
   }
 }
 
@@ -482,11 +495,10 @@ ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const st
     Imf::InputFile file(stream);
     const Imf::Header& header = file.header();
     const Imath::Box2i dw = header.dataWindow();
-    const int64_t w64 = int64_t(dw.max.x) - dw.min.x + 1, h64 = int64_t(dw.max.y) - dw.min.y + 1;
-    check_dimensions(w64, h64, name, limits);
+    const WindowSize size_px = checked_window_size(dw, name, limits);
     ExrChannels out;
-    out.width = int(w64);
-    out.height = int(h64);
+    out.width = size_px.width;
+    out.height = size_px.height;
     for (auto it = header.begin(); it != header.end(); ++it)
       if (const auto* a = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) out.attributes[it.name()] = a->value();
     // Each channel is a full float plane: the pixel limit alone would let a header with thousands
@@ -517,10 +529,7 @@ ExrChannels decode_exr_channels(const unsigned char* data, size_t size, const st
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg)
-      if (c == '\n' || c == '\r') c = ' ';
-    throw file_error(name, "cannot decode EXR: " + msg);
+    throw_exr_error(name, e);
   }
 }
 
