@@ -29,11 +29,7 @@ int add_height(Scene& s, int w, int h, const std::function<float(float, float)>&
 }
 
 Material displacing(int texture, float scale, float midlevel, HeightMode mode = HeightMode::Displacement) {
-  Material m;
-  m.metallic = 0;
-  m.roughness = 1;
-  m.specular = 0;
-  m.base_color = {0.8f, 0.8f, 0.8f};
+  Material m = test::diffuse_material({0.8f, 0.8f, 0.8f});
   m.height_texture.texture = texture;
   m.displacement_scale = m.bump_scale = scale;
   m.height_midlevel = midlevel;

@@ -25,11 +25,7 @@ constexpr float kAlbedo = 0.5f;
 Scene lit_floor() {
   Scene s;
   s.meshes.push_back(make_floor(20.f, 0.f, 1.f));
-  Material m;
-  m.base_color = Vec3f(kAlbedo);
-  m.metallic = 0;
-  m.specular = 0;  // pure Lambertian: radiance = albedo/π · irradiance
-  s.materials.push_back(m);
+  s.materials.push_back(test::diffuse_material(Vec3f(kAlbedo)));  // radiance = albedo/π · irradiance
   return s;
 }
 
@@ -112,10 +108,7 @@ TEST(Lights, SmallAreaLightMatchesItsSolidAngle) {
   Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.1f);
   q.material = 1;
   s.meshes.push_back(q);
-  Material e;
-  e.base_color = Vec3f(0);
-  e.emissive = Vec3f(400);
-  s.materials.push_back(e);
+  s.materials.push_back(test::emitter_material(Vec3f(400)));
   float spread = 0;
   const int spp = 256;
   float got = centre_radiance(s, spp, &spread);
@@ -129,10 +122,7 @@ TEST(Lights, BackOfSingleSidedEmitterIsDark) {
   Mesh q = make_quad({0, 2, 0}, {0, 1, 0}, 0.1f);  // faces away from the floor
   q.material = 1;
   s.meshes.push_back(q);
-  Material e;
-  e.base_color = Vec3f(0);
-  e.emissive = Vec3f(400);
-  s.materials.push_back(e);
+  s.materials.push_back(test::emitter_material(Vec3f(400)));
   EXPECT_EQ(centre_radiance(s, 16), 0.f);
   s.materials[1].double_sided = true;  // double-sided emitters light both ways
   EXPECT_GT(centre_radiance(s, 16), 0.f);
@@ -146,10 +136,7 @@ TEST(Environment, BlackEnvironmentTakesNoLightSamples) {
   Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.5f);
   q.material = 1;
   s.meshes.push_back(q);
-  Material e;
-  e.base_color = Vec3f(0);
-  e.emissive = Vec3f(40);
-  s.materials.push_back(e);
+  s.materials.push_back(test::emitter_material(Vec3f(40)));
   RenderSettings rs;
   rs.width = rs.height = 8;
   rs.spp = 4;

@@ -16,6 +16,7 @@
 #include "relief/render/renderer.h"
 #include "relief/render/spherical_triangle.h"
 #include "relief/scene/mesh_shapes.h"
+#include "test_support.h"
 
 using namespace relief;
 
@@ -31,11 +32,7 @@ Vec3f rnd_dir(Rng& r) { return sample_uniform_sphere({r.uniform(), r.uniform()})
 Scene many_lights(int meshes, int per_mesh, int punctual, bool facing_down, float ylo = 1, float yhi = 4, uint64_t seed = 1) {
   Scene s;
   Rng r(seed, 0, 0);
-  Material floor;
-  floor.base_color = Vec3f(0.5f);
-  floor.metallic = 0;
-  floor.specular = 0;
-  s.materials.push_back(floor);
+  s.materials.push_back(test::diffuse_material(Vec3f(0.5f)));  // the floor
   for (int mi = 0; mi < meshes; ++mi) {
     Mesh m;
     m.material = int(s.materials.size());
@@ -79,11 +76,7 @@ Scene many_lights(int meshes, int per_mesh, int punctual, bool facing_down, floa
 Scene ceiling_grid(int side, int punctual, uint64_t seed) {
   Scene s;
   Rng r(seed, 0, 0);
-  Material floor;
-  floor.base_color = Vec3f(0.5f);
-  floor.metallic = 0;
-  floor.specular = 0;
-  s.materials.push_back(floor);
+  s.materials.push_back(test::diffuse_material(Vec3f(0.5f)));  // the floor
   std::vector<Mesh> meshes(16);
   for (int k = 0; k < 16; ++k) {
     Material e;

@@ -7,6 +7,7 @@
 #include "relief/render/camera_rays.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
+#include "test_support.h"
 
 using namespace relief;
 
@@ -28,15 +29,6 @@ Environment constant_env(float v) {
   e.kind = Environment::Kind::Constant;
   e.color = Vec3f(v);
   return e;
-}
-
-Material diffuse(Vec3f albedo) {
-  Material m;
-  m.base_color = albedo;
-  m.metallic = 0;
-  m.roughness = 1;
-  m.specular = 0;  // KHR_materials_specular 0: pure Lambertian
-  return m;
 }
 
 int add_constant_texture(Scene& s, Vec3f value) {
@@ -68,7 +60,7 @@ Camera front_camera() {
 }  // namespace
 
 TEST(Render, FlatNormalMapRendersLikeNoNormalMap) {
-  Material m = diffuse({0.8f, 0.5f, 0.3f});
+  Material m = test::diffuse_material({0.8f, 0.5f, 0.3f});
   m.specular = 1;
   m.roughness = 0.4f;
   Environment sky;
@@ -93,7 +85,7 @@ TEST(Render, FlatNormalMapRendersLikeNoNormalMap) {
 }
 
 TEST(Render, RedNormalMapTurnsShadingNormalIntoTangent) {
-  Scene s = sphere_scene(diffuse(Vec3f(0.5f)), constant_env(1));
+  Scene s = sphere_scene(test::diffuse_material(Vec3f(0.5f)), constant_env(1));
   s.materials[0].normal_texture.texture = add_constant_texture(s, {1.f, 0.5f, 0.5f});
   RenderSettings rs = small_settings(2);
   rs.aovs = {Aov::Normal, Aov::Tangent};
@@ -116,7 +108,7 @@ TEST(Render, WhiteFurnaceSphereIsOneEverywhere) {
   // variance: a 1-spp render gives single-sample estimates whose spread σ₁ we measure over the
   // image (background pixels are exactly 1, which only lowers σ₁ and makes the test stricter);
   // the N-spp pixel means then have standard error σ₁/√N and the image mean σ₁/√(N·P).
-  Scene s = sphere_scene(diffuse(Vec3f(1)), constant_env(1));
+  Scene s = sphere_scene(test::diffuse_material(Vec3f(1)), constant_env(1));
   RenderSettings one = small_settings(1);
   one.seed = 99;
   Film f1 = render(s, front_camera(), one);
@@ -156,7 +148,7 @@ TEST(Render, WhiteFurnaceSphereIsOneEverywhere) {
 
 TEST(Render, WhiteFurnaceCatchesEnergyLoss) {
   // The same measure must notice a 10 % darker albedo: shows the test above can fail.
-  Scene s = sphere_scene(diffuse(Vec3f(0.9f)), constant_env(1));
+  Scene s = sphere_scene(test::diffuse_material(Vec3f(0.9f)), constant_env(1));
   Film f = render(s, front_camera(), small_settings(16));
   int far = 0;
   for (float v : f.radiance.pixels) far += v < 0.97f;
@@ -164,7 +156,7 @@ TEST(Render, WhiteFurnaceCatchesEnergyLoss) {
 }
 
 TEST(Render, SameImageForOneAndTwoThreads) {
-  Material m = diffuse({0.7f, 0.6f, 0.5f});
+  Material m = test::diffuse_material({0.7f, 0.6f, 0.5f});
   m.specular = 1;
   m.roughness = 0.3f;
   Environment sky;
@@ -195,7 +187,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
       Scene s;
       Mesh floor = make_floor(50.f, 0.f, 8.f);
       s.meshes.push_back(floor);
-      Material m = diffuse(Vec3f(0.8f));
+      Material m = test::diffuse_material(Vec3f(0.8f));
       m.double_sided = false;
       s.materials.push_back(m);
       s.materials[0].normal_texture.texture = add_constant_texture(s, {0.95f, 0.5f, 0.6f});
@@ -226,7 +218,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
 TEST(Render, EachSamplerGivesTheSameImageForOneAndTwoThreads) {
   // Long paths (Russian roulette from bounce 3) under the sky, with a normal map: both samplers are
   // deterministic per (seed, pixel, sample), and they give different images.
-  Material m = diffuse({0.8f, 0.7f, 0.6f});
+  Material m = test::diffuse_material({0.8f, 0.7f, 0.6f});
   m.specular = 1;
   m.roughness = 0.5f;
   Environment sky;
@@ -256,11 +248,11 @@ TEST(Render, SobolHasLowerErrorThanIndependentAtEqualSamples) {
   // fixed seed this is deterministic; it fails if the Sobol' points were not stratified.
   Scene s;
   s.meshes.push_back(make_floor(3.f, 0.f, 1.f));
-  s.materials.push_back(diffuse(Vec3f(0.5f)));
+  s.materials.push_back(test::diffuse_material(Vec3f(0.5f)));
   Mesh light = make_quad({0, 1.5f, 0}, {0, -1, 0}, 0.6f);
   light.material = 1;
   s.meshes.push_back(light);
-  Material e = diffuse(Vec3f(0));
+  Material e = test::diffuse_material(Vec3f(0));
   e.emissive = Vec3f(4);
   s.materials.push_back(e);
   Mesh blocker = make_quad({0.25f, 0.5f, 0.1f}, {0, 1, 0}, 0.4f);

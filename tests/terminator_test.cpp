@@ -58,12 +58,7 @@ Scene sphere(int nu, int nv) {
   Mesh m = make_uv_sphere({0, 0, 0}, 1.f, nu, nv);
   m.material = 0;
   s.meshes.push_back(std::move(m));
-  Material mat;
-  mat.base_color = Vec3f(0.8f);
-  mat.metallic = 0;
-  mat.roughness = 1;
-  mat.specular = 0;
-  s.materials.push_back(mat);
+  s.materials.push_back(test::diffuse_material(Vec3f(0.8f)));
   PunctualLight sun;
   sun.type = PunctualLight::Type::Directional;
   sun.direction = normalize(Vec3f(-1.f, -0.25f, 0.35f));  // from +x, slightly above and behind
@@ -175,16 +170,8 @@ TEST(TerminatorOffset, AreaLightIsNotItsOwnOccluder) {
   Mesh lamp = make_quad({0, 2.5f, 0}, {0, -1, 0}, 0.4f);
   lamp.material = 1;
   s.meshes.push_back(std::move(lamp));
-  Material diffuse;
-  diffuse.base_color = Vec3f(0.8f);
-  diffuse.metallic = 0;
-  diffuse.roughness = 1;
-  diffuse.specular = 0;
-  s.materials.push_back(diffuse);
-  Material emitter;
-  emitter.base_color = Vec3f(0);
-  emitter.emissive = Vec3f(40);
-  s.materials.push_back(emitter);
+  s.materials.push_back(test::diffuse_material(Vec3f(0.8f)));
+  s.materials.push_back(test::emitter_material(Vec3f(40)));
   auto cap_mean = [&](bool offset) {
     RenderSettings rs;
     rs.width = rs.height = 48;

@@ -9,10 +9,29 @@
 #include <vector>
 
 #include "relief/math/vec.h"
+#include "relief/scene/scene.h"
 
 namespace relief::test {
 
 constexpr double kPiD = 3.14159265358979323846;
+
+// A pure Lambertian material (KHR_materials_specular 0, not metallic): radiance = albedo/π · E.
+inline Material diffuse_material(Vec3f albedo) {
+  Material m;
+  m.base_color = albedo;
+  m.metallic = 0;
+  m.roughness = 1;
+  m.specular = 0;
+  return m;
+}
+
+// An emitter of radiance `le`, black otherwise (single-sided unless the caller says so).
+inline Material emitter_material(Vec3f le) {
+  Material m;
+  m.base_color = Vec3f(0);
+  m.emissive = le;
+  return m;
+}
 
 // Deterministic uniform floats in [0, 1) for the sampling tests (never exactly 1, as samplers
 // promise their callers).
