@@ -18,16 +18,12 @@
 namespace relief {
 namespace {
 
-using test::kPiD;
-using Rng = test::UniformRng;
-
-Vec3f spherical(double theta, double phi) {
-  return {static_cast<float>(std::sin(theta) * std::cos(phi)), static_cast<float>(std::sin(theta) * std::sin(phi)),
-          static_cast<float>(std::cos(theta))};
-}
-
 using test::chi_square;
 using test::ChiSquare;
+using test::integrate_hemisphere;
+using test::kPiD;
+using test::spherical;
+using Rng = test::UniformRng;
 
 struct Material {
   const char* name;
@@ -56,19 +52,6 @@ std::vector<Material> test_materials(float roughness) {
 const float kRoughness[] = {0.2f, 0.5f, 1.0f};
 const double kWoTheta[] = {0.0, 0.7, 1.3};  // radians: normal, ~40°, ~75°
 
-// ∫ f(θ, φ) dω over the upper hemisphere by the midpoint rule in (θ, φ).
-template <typename F>
-double integrate_hemisphere(F f, int n_theta, int n_phi) {
-  const double dt = 0.5 * kPiD / n_theta, dp = 2 * kPiD / n_phi;
-  double sum = 0;
-  for (int i = 0; i < n_theta; ++i) {
-    const double t = (i + 0.5) * dt, st = std::sin(t);
-    double row = 0;
-    for (int j = 0; j < n_phi; ++j) row += f(spherical(t, (j + 0.5) * dp));
-    sum += row * st;
-  }
-  return sum * dt * dp;
-}
 
 // (b) GGX normalisation: ∫ D(m) (m·n) dω = 1, and the visible normal distribution integrates to 1.
 TEST(Ggx, DistributionIsNormalised) {

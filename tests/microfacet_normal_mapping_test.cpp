@@ -16,28 +16,12 @@
 namespace relief {
 namespace {
 
-using test::kPiD;
-using Rng = test::UniformRng;
-
-Vec3f spherical(double theta, double phi) {
-  return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta))};
-}
-
 using test::chi_square;
 using test::ChiSquare;
-
-template <typename F>
-double integrate_hemisphere(F f, int n_theta, int n_phi) {
-  const double dt = 0.5 * kPiD / n_theta, dp = 2 * kPiD / n_phi;
-  double sum = 0;
-  for (int i = 0; i < n_theta; ++i) {
-    const double t = (i + 0.5) * dt, st = std::sin(t);
-    double row = 0;
-    for (int j = 0; j < n_phi; ++j) row += f(spherical(t, (j + 0.5) * dp));
-    sum += row * st;
-  }
-  return sum * dt * dp;
-}
+using test::integrate_hemisphere;
+using test::kPiD;
+using test::spherical;
+using Rng = test::UniformRng;
 
 BsdfParams lambert() {
   BsdfParams p;

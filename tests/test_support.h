@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <initializer_list>
 #include <random>
@@ -14,6 +15,25 @@
 namespace relief::test {
 
 constexpr double kPiD = 3.14159265358979323846;
+
+// The unit vector at polar angle theta (from +z) and azimuth phi.
+inline Vec3f spherical(double theta, double phi) {
+  return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta))};
+}
+
+// ∫ f(ω) dω over the upper hemisphere (z > 0) by the midpoint rule on n_theta × n_phi (θ, φ) cells.
+template <typename F>
+double integrate_hemisphere(F f, int n_theta, int n_phi) {
+  const double dt = 0.5 * kPiD / n_theta, dp = 2 * kPiD / n_phi;
+  double sum = 0;
+  for (int i = 0; i < n_theta; ++i) {
+    const double t = (i + 0.5) * dt, st = std::sin(t);
+    double row = 0;
+    for (int j = 0; j < n_phi; ++j) row += f(spherical(t, (j + 0.5) * dp));
+    sum += row * st;
+  }
+  return sum * dt * dp;
+}
 
 // A pure Lambertian material (KHR_materials_specular 0, not metallic): radiance = albedo/π · E.
 inline Material diffuse_material(Vec3f albedo) {
