@@ -140,15 +140,15 @@ void check_exr_headers(const unsigned char* data, size_t size, const std::string
   if (!any_window) throw file_error(name, "EXR header has no dataWindow");
 }
 
-// Float texels of width x height x channels as a RawImage.
-RawImage float_raw(int w, int h, int channels) {
+// A RawImage of width x height x channels texels in `format`, its bytes allocated (zero).
+RawImage raw_image(int w, int h, int channels, PixelFormat format) {
   RawImage img;
   img.width = w;
   img.height = h;
   img.channels = channels;
-  img.format = PixelFormat::F32;
-  img.source_bits = 32;
-  img.data.resize(pixel_bytes(PixelFormat::F32, w, h, channels));
+  img.format = format;
+  img.source_bits = format == PixelFormat::F32 ? 32 : format == PixelFormat::U16 ? 16 : 8;
+  img.data.resize(pixel_bytes(format, w, h, channels));
   return img;
 }
 
@@ -192,7 +192,7 @@ RawImage decode_exr(const unsigned char* data, size_t size, const std::string& n
       Imath::Box2i dw = probe.header().dataWindow();
       const auto [w, h] = checked_window_size(dw, name, limits);
       const int c = int(names.size());
-      RawImage img = float_raw(w, h, c);
+      RawImage img = raw_image(w, h, c, PixelFormat::F32);
       float* px = reinterpret_cast<float*>(img.data.data());
       Imf::FrameBuffer fb;
       const size_t xs = sizeof(float) * size_t(c), ys = xs * size_t(w);
@@ -209,7 +209,7 @@ RawImage decode_exr(const unsigned char* data, size_t size, const std::string& n
     Imf::Array2D<Imf::Rgba> px(h, w);
     file.setFrameBuffer(&px[0][0] - dw.min.x - ptrdiff_t(dw.min.y) * w, 1, size_t(w));
     file.readPixels(dw.min.y, dw.max.y);
-    RawImage img = float_raw(w, h, 4);
+    RawImage img = raw_image(w, h, 4, PixelFormat::F32);
     float* out = reinterpret_cast<float*>(img.data.data());
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -325,13 +325,7 @@ RawImage decode_jpeg(const unsigned char* data, size_t size, const std::string& 
     throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
   check_dimensions(w, h, name, limits);
   const int channels = colorspace == TJCS_GRAY ? 1 : 3;
-  RawImage img;
-  img.width = w;
-  img.height = h;
-  img.channels = channels;
-  img.format = PixelFormat::U8;
-  img.source_bits = 8;
-  img.data.resize(size_t(w) * size_t(h) * size_t(channels));
+  RawImage img = raw_image(w, h, channels, PixelFormat::U8);
   if (tjDecompress2(tj.get(), data, (unsigned long)size, img.data.data(), w, 0, h, channels == 1 ? TJPF_GRAY : TJPF_RGB,
                     TJFLAG_ACCURATEDCT | TJFLAG_STOPONWARNING) != 0)
     throw file_error(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(tj.get()));
@@ -368,38 +362,29 @@ RawImage decode_image_raw(const unsigned char* data, size_t size, const std::str
     if (w2 != w || h2 != h || c2 != comp) throw file_error(name, "cannot decode image: inconsistent header");
   };
   RawImage img;
-  img.width = w;
-  img.height = h;
-  img.channels = comp;
-  const size_t values = size_t(w) * size_t(h) * size_t(comp);
   int w2 = 0, h2 = 0, c2 = 0;
   if (hdr) {
     float* p = stbi_loadf_from_memory(data, len, &w2, &h2, &c2, 0);
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<float, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.format = PixelFormat::F32;
-    img.source_bits = 32;
-    img.data.resize(values * sizeof(float));
-    std::memcpy(img.data.data(), p, values * sizeof(float));
+    img = raw_image(w, h, comp, PixelFormat::F32);
+    std::memcpy(img.data.data(), p, img.data.size());
   } else if (stbi_is_16_bit_from_memory(data, len)) {
     // 16-bit PNG: every bit kept (stbi_load_16 returns the file's samples unscaled).
     stbi_us* p = stbi_load_16_from_memory(data, len, &w2, &h2, &c2, 0);
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<stbi_us, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.format = PixelFormat::U16;
-    img.source_bits = 16;
-    img.data.resize(values * sizeof(uint16_t));
-    std::memcpy(img.data.data(), p, values * sizeof(uint16_t));
+    img = raw_image(w, h, comp, PixelFormat::U16);
+    std::memcpy(img.data.data(), p, img.data.size());
   } else {
     stbi_uc* p = stbi_load_from_memory(data, len, &w2, &h2, &c2, 0);
     if (!p) throw file_error(name, stb_reason());
     std::unique_ptr<stbi_uc, void (*)(void*)> hold(p, stbi_image_free);
     same_shape(w2, h2, c2);
-    img.format = PixelFormat::U8;
-    img.source_bits = 8;
-    img.data.assign(p, p + values);
+    img = raw_image(w, h, comp, PixelFormat::U8);
+    std::memcpy(img.data.data(), p, img.data.size());
   }
   return img;
 }
