@@ -43,14 +43,15 @@ struct Mailbox {
   bool new_pass = false, finished = false;
 };
 
-RenderResult make_result(const RenderJob& job, const Accumulation& acc, bool complete, const RenderStats& stats) {
+// The result's arrays take the film's pixels (moved, not copied).
+RenderResult make_result(const RenderJob& job, const Accumulation& acc, Film&& film, bool complete,
+                         const RenderStats& stats) {
   RenderResult r;
-  const Film film = acc.to_film();  // zeros when no pass finished
   const py::ssize_t h = film.height, w = film.width;
-  r.radiance = to_numpy(std::vector<float>(film.radiance.pixels), {h, w, 3});
+  r.radiance = to_numpy(std::move(film.radiance.pixels), {h, w, 3});
   for (size_t i = 0; i < film.aov_kinds.size(); ++i)
     r.aovs[aov_name(film.aov_kinds[i])] =
-        to_numpy(std::vector<float>(film.aovs[i].pixels), {h, w, py::ssize_t(aov_channels(film.aov_kinds[i]))});
+        to_numpy(std::move(film.aovs[i].pixels), {h, w, py::ssize_t(aov_channels(film.aov_kinds[i]))});
   r.samples_done = acc.samples_done;
   r.spp = job.settings.spp;
   r.complete = complete;
@@ -154,12 +155,15 @@ RenderResult render(py::object scene, py::object progress, py::kwargs kwargs) {
   if (python_error) throw std::move(*python_error);
   if (render_error) std::rethrow_exception(render_error);
 
-  RenderResult result = make_result(job, acc, complete, stats);
+  Film film = acc.to_film();  // zeros when no pass finished
+  std::vector<std::string> files;
   if (!k.output.empty() && acc.samples_done > 0) {
     OutputOptions out = job.output;
     out.samples_per_pixel = acc.samples_done;
-    result.files = write_film(acc.to_film(), k.output, out);
+    files = write_film(film, k.output, out);
   }
+  RenderResult result = make_result(job, acc, std::move(film), complete, stats);
+  result.files = std::move(files);
   return result;
 }
 
