@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <random>
 #include <set>
 #include <tuple>
 #include <vector>
@@ -398,4 +399,49 @@ TEST(SamplerCli, FlagChoosesTheSamplerAndRejectsBadValues) {
   EXPECT_CONTAINS(bad.output, "--sampler");
   EXPECT_CONTAINS(bad.output, "halton");
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
+}
+
+TEST(Sobol, ReverseBitsReversesEveryBit) {
+  // The bswap-based reversal against the definition, bit by bit.
+  std::mt19937 rng(77);
+  for (int n = 0; n < 20000; ++n) {
+    const uint32_t v = n < 32 ? (1u << n) : uint32_t(rng());
+    uint32_t expected = 0;
+    for (int b = 0; b < 32; ++b) expected |= ((v >> b) & 1u) << (31 - b);
+    ASSERT_EQ(sobol::reverse_bits(v), expected) << v;
+  }
+  static_assert(sobol::reverse_bits(1u) == 0x80000000u && sobol::reverse_bits(0x0000f00du) == 0xb00f0000u);
+}
+
+TEST(ZSobol, CachedDimensionSeedsGiveTheNumbersOfTheDefinition) {
+  // The sampler keeps each request's seeds in tables refilled when the stream (block, epoch)
+  // changes. Whatever the order of pixels, blocks and epochs visited, every number must be the one
+  // the header's definition gives, recomputed here from sobol:: and mix64 alone.
+  const uint64_t seed = 1234;
+  const int k = 4;
+  auto expected_2d = [&](int x, int y, uint64_t i, uint32_t dim) {
+    const uint32_t index = (sobol::morton2_8bit(uint32_t(x) & 255u, uint32_t(y) & 255u) << k) | (uint32_t(i) & 15u);
+    const uint64_t block = (uint64_t(uint32_t(y) >> 8) << 32) | uint64_t(uint32_t(x) >> 8);
+    const uint64_t stream = mix64(seed ^ mix64(block ^ mix64((i >> k) + 0x5a0b01d5eed5ull)));
+    const uint64_t h = mix64(stream ^ uint64_t(dim)), h2 = mix64(h);
+    const uint32_t shuffled = sobol::nested_uniform_scramble(index, uint32_t(h));
+    const uint32_t ux = sobol::nested_uniform_scramble(sobol::dim0(shuffled), uint32_t(h >> 32));
+    const uint32_t uy = sobol::nested_uniform_scramble(sobol::dim1(shuffled), uint32_t(h2));
+    return Vec2f(sobol::to_unit_float(ux), sobol::to_unit_float(uy));
+  };
+  ZSobolSampler s(seed, k);
+  const std::vector<uint32_t> dims = {0, 1, 2, 9, 40, 71, 72, 73, 500, sample_dim::shading_walk(0), sample_dim::shading_walk(9),
+                                      sample_dim::shading_walk(10), sample_dim::shading_walk(0) + 1};
+  int checked = 0;
+  for (auto [x, y, i] : {std::tuple{3, 5, uint64_t(0)}, {3, 5, uint64_t(1)}, {300, 5, uint64_t(1)}, {3, 5, uint64_t(1)},
+                         {3, 5, uint64_t(17)}, {3, 600, uint64_t(17)}, {3, 5, uint64_t(2)}, {255, 255, uint64_t(15)}})
+    for (uint32_t d : dims) {
+      s.start_pixel_sample(x, y, i);
+      const Vec2f want = expected_2d(x, y, i, d), got = s.get_2d(d);
+      ASSERT_EQ(got.x, want.x) << x << "," << y << " sample " << i << " dim " << d;
+      ASSERT_EQ(got.y, want.y) << x << "," << y << " sample " << i << " dim " << d;
+      ASSERT_EQ(s.get_1d(d), want.x);  // a 1D request is the 2D request's first coordinate
+      ++checked;
+    }
+  EXPECT_EQ(checked, 8 * 13);
 }

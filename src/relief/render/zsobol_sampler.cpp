@@ -12,7 +12,18 @@ void ZSobolSampler::start_pixel_sample(int x, int y, uint64_t sample) {
   // What the 32-bit index does not hold: the block of 256 × 256 pixels and the epoch of 2^16 samples.
   const uint64_t block = (uint64_t(uy >> kLog2BlockSize) << 32) | uint64_t(ux >> kLog2BlockSize);
   const uint64_t epoch = sample >> log2_budget_;
-  stream_ = mix64(seed_ ^ mix64(block ^ mix64(epoch + 0x5a0b01d5eed5ull)));
+  if (stream_valid_ && block == stream_block_ && epoch == stream_epoch_) return;
+  stream_valid_ = true;
+  stream_block_ = block;
+  stream_epoch_ = epoch;
+  set_stream(mix64(seed_ ^ mix64(block ^ mix64(epoch + 0x5a0b01d5eed5ull))));
+}
+
+void ZSobolSampler::set_stream(uint64_t stream) {
+  stream_ = stream;
+  for (uint32_t d = 0; d < kCachedDims; ++d) dims_[d] = hash_dimension(stream, d);
+  for (uint32_t b = 0; b < kCachedWalkBounces; ++b)
+    walk_dims_[b] = hash_dimension(stream, sample_dim::shading_walk(int(b)));
 }
 
 }  // namespace relief

@@ -52,12 +52,14 @@ namespace relief {
 
 namespace sobol {
 
+// The bits of v in reverse order. The byte order is reversed by one bswap instruction (gcc's
+// builtin, constexpr), then the bits inside each byte by three swap steps: two steps fewer than the
+// five-step shift-and-mask network, and this runs several times per sampler request.
 constexpr uint32_t reverse_bits(uint32_t v) {
+  v = __builtin_bswap32(v);
   v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
   v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
-  v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
-  v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
-  return (v >> 16) | (v << 16);
+  return ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
 }
 
 namespace detail {
@@ -161,14 +163,15 @@ class ZSobolSampler {
   // index kept by start_pixel_sample, and dimension 1 is read through the reversed tables: the same
   // numbers with fewer bit reversals.)
   float get_1d(uint32_t dim) const {
-    const uint64_t h = dimension_hash(dim);
+    const uint64_t h = dimension_hash(dim).first;
     const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
     // Owen-scrambled dimension 0: reverse(LK(reverse(reverse(i)))) = reverse(LK(i)).
     return sobol::to_unit_float(sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32))));
   }
 
   Vec2f get_2d(uint32_t dim) const {
-    const uint64_t h = dimension_hash(dim), h2 = mix64(h);
+    const DimensionHash dh = dimension_hash(dim);
+    const uint64_t h = dh.first, h2 = dh.second;
     const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
     const uint32_t x = sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32)));
     // nested_uniform_scramble(dim1(i), h2) = reverse(LK(reverse(dim1(i)), h2)).
@@ -180,13 +183,38 @@ class ZSobolSampler {
   uint32_t index() const { return index_; }
 
  private:
-  uint64_t dimension_hash(uint32_t dim) const { return mix64(stream_ ^ uint64_t(dim)); }
+  // A request's seeds: h = mix64(stream ^ dim) and, for the second coordinate of a 2D request,
+  // mix64(h). The stream changes only between 256 × 256 blocks and sample epochs, so for the
+  // dimensions the path tracer asks for (the per-bounce blocks of sampler.h up to kCachedDims, and
+  // the first kCachedWalkBounces microfacet-walk requests) both are kept in tables refilled when it
+  // changes: two 64-bit hashes fewer per request. Any other dimension is hashed on the spot, to the
+  // same values.
+  struct DimensionHash {
+    uint64_t first, second;
+  };
+  static constexpr uint32_t kCachedDims = 2 + 7 * 10;   // camera + bounces 0..9
+  static constexpr uint32_t kCachedWalkBounces = 10;    // shading_walk(0..9)
+  static DimensionHash hash_dimension(uint64_t stream, uint32_t dim) {
+    const uint64_t h = mix64(stream ^ uint64_t(dim));
+    return {h, mix64(h)};
+  }
+  DimensionHash dimension_hash(uint32_t dim) const {
+    if (dim < kCachedDims) return dims_[dim];
+    const uint32_t walk = dim - sample_dim::kShadingWalkBase;
+    if (walk < 2 * kCachedWalkBounces && walk % 2 == 0) return walk_dims_[walk / 2];
+    return hash_dimension(stream_, dim);
+  }
+  void set_stream(uint64_t stream);
 
   uint64_t seed_;
   int log2_budget_;
   uint64_t stream_ = 0;  // hash of (seed, 256 × 256 block, epoch)
+  bool stream_valid_ = false;
+  uint64_t stream_block_ = 0, stream_epoch_ = 0;  // what stream_ was made from
   uint32_t index_ = 0;
   uint32_t reversed_index_ = 0;  // reverse_bits(index_)
+  std::array<DimensionHash, kCachedDims> dims_{};
+  std::array<DimensionHash, kCachedWalkBounces> walk_dims_{};
 };
 
 static_assert(PixelSampler<ZSobolSampler>);
