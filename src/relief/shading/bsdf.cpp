@@ -46,48 +46,21 @@ Vec3f fresnel_schlick(Vec3f f0, Vec3f f90, float v_dot_h) {
   return f0 + (f90 - f0) * t;
 }
 
-// sqrt(alpha^2 (x^2 + y^2) + z^2): the common factor of GGX's Smith Λ. With it
-// Λ(w) = (s / |w.z| - 1) / 2 (Heitz 2014, eq. 72 in tan form: (-1 + sqrt(1 + α² tan²θ)) / 2).
-float smith_root(Vec3f w, float alpha2) {
-  return std::sqrt(alpha2 * (w.x * w.x + w.y * w.y) + w.z * w.z);
-}
-
-// Height-correlated G2 divided by the BRDF denominator 4 |wo.z| |wi.z| (the "visibility" term):
-//   G2 / (4 zo zi) = 1 / (4 zo zi (1 + Λo + Λi)),  1 + Λo + Λi = (so/zo + si/zi) / 2
-//   =>            = 0.5 / (so zi + si zo).
-// Finite even at grazing angles, and symmetric in (wo, wi).
-float smith_visibility(Vec3f wo, Vec3f wi, float alpha2) {
-  const float so = smith_root(wo, alpha2), si = smith_root(wi, alpha2);
-  const float denom = so * wi.z + si * wo.z;
-  return denom > 0 ? 0.5f / denom : 0.f;
-}
-
-struct Lobes {
-  Vec3f f0, f90;  // dielectric Fresnel parameters (KHR_materials_specular)
-  float metallic, specular;
-};
-
-Lobes lobes(const BsdfParams& p) {
-  Lobes l;
-  l.metallic = clamp01(p.metallic);
-  l.specular = clamp01(p.specular);  // specularFactor is defined on [0, 1]
-  l.f0 = vmin(p.specular_color * kDielectricF0, Vec3f(1.f)) * l.specular;
-  l.f90 = Vec3f(l.specular);
-  return l;
-}
-
 // Probability of sampling the specular lobe for this wo: the ratio of rough lobe weights, with the
 // Fresnel terms evaluated at the macro-normal (Schlick at cos θo; sample-direction independent, so
 // it is a valid one-sample MIS selection probability). 0 when there is no specular lobe at all
 // (specular == 0 and metallic == 0), 1 for pure metal (no diffuse lobe).
-float specular_probability(const BsdfParams& p, const Lobes& l, Vec3f wo) {
+float specular_probability(const BsdfParams& p, const BsdfLobes& l, Vec3f wo) {
   if (l.metallic >= 1.f) return 1.f;
   if (l.metallic <= 0.f && l.specular <= 0.f) return 0.f;
   const float cos_o = clamp01(wo.z);
   const float fd = max_component(fresnel_schlick(l.f0, l.f90, cos_o));
-  const float fm = max_component(fresnel_schlick(p.base_color, Vec3f(1.f), cos_o));
-  const float w_spec = (1.f - l.metallic) * fd + l.metallic * fm;
-  const float w_diff = (1.f - l.metallic) * (1.f - fd) * std::max(max_component(p.base_color), 0.f);
+  // (1 - m) fd + m fm; for a dielectric (m == 0) that is exactly fd (fm is finite), so the metal
+  // Fresnel term is only computed where it counts.
+  const float w_spec =
+      l.metallic > 0.f ? (1.f - l.metallic) * fd + l.metallic * max_component(fresnel_schlick(p.base_color, Vec3f(1.f), cos_o))
+                       : fd;
+  const float w_diff = (1.f - l.metallic) * (1.f - fd) * l.base_max;
   const float sum = w_spec + w_diff;
   if (!(sum > 0)) return 0.5f;
   if (w_diff <= 0) return 1.f;
@@ -99,13 +72,62 @@ float specular_probability(const BsdfParams& p, const Lobes& l, Vec3f wo) {
 
 Vec3f reflect(Vec3f w, Vec3f n) { return n * (2.f * dot(w, n)) - w; }
 
-// Solid-angle density of the specular lobe's wi: D_wo(h) / (4 |wo·h|) (Heitz 2018, eq. 17 with the
-// reflection Jacobian of Walter et al. 2007, eq. 14).
-float specular_pdf(Vec3f wo, Vec3f wi, float alpha) {
-  const Vec3f h = normalize(wo + wi);
-  const float o_dot_h = dot(wo, h);
-  if (!(o_dot_h > 0)) return 0.f;
-  return ggx_vndf_pdf(wo, h, alpha) / (4.f * o_dot_h);
+// sqrt(alpha^2 (x^2 + y^2) + z^2): the common factor of GGX's Smith Λ. With it
+// Λ(w) = (s / |w.z| - 1) / 2 (Heitz 2014, eq. 72 in tan form: (-1 + sqrt(1 + α² tan²θ)) / 2).
+float smith_root(Vec3f w, float alpha2) {
+  return std::sqrt(alpha2 * (w.x * w.x + w.y * w.y) + w.z * w.z);
+}
+
+// Height-correlated G2 divided by the BRDF denominator 4 |wo.z| |wi.z| (the "visibility" term):
+//   G2 / (4 zo zi) = 1 / (4 zo zi (1 + Λo + Λi)),  1 + Λo + Λi = (so/zo + si/zi) / 2
+//   =>            = 0.5 / (so zi + si zo),
+// from the two Smith roots. Finite even at grazing angles, and symmetric in (wo, wi).
+inline float smith_visibility(const BsdfDir& o, const BsdfDir& i) {
+  const float denom = o.smith * i.w.z + i.smith * o.w.z;
+  return denom > 0 ? 0.5f / denom : 0.f;
+}
+
+// D(m) = α² / (π (cos²θ (α² - 1) + 1)²) = α² / (π (sin²θ + α² cos²θ)²) for unit m; the second form
+// avoids the cancellation in 1 - cos²θ near the normal.
+inline float ggx_d_of(Vec3f m, float alpha) {
+  if (!(m.z > 0)) return 0.f;
+  const float a2 = alpha * alpha;
+  const float len2 = dot(m, m);
+  const float t = (m.x * m.x + m.y * m.y + a2 * m.z * m.z) / len2;
+  return a2 / (kPi * t * t);
+}
+
+// G1 = 1 / (1 + Λ) = 2 z / (z + sqrt(α² (x² + y²) + z²)), from the Smith root s.
+inline float g1_of(float z, float s) { return z > 0 ? 2.f * z / (z + s) : 0.f; }
+
+// The one-sample MIS density of both lobes for wi (bsdf_pdf), from the pair's wo·h and D(h).
+// The specular lobe's is D_wo(h) / (4 |wo·h|) (Heitz 2018, eq. 17 with the reflection Jacobian of
+// Walter et al. 2007, eq. 14), D_wo(h) = G1(wo) (wo·h) D(h) / wo.z.
+inline float lobe_density(const BsdfView& o, float wi_z, float v_dot_h, float d) {
+  float density = 0.f;
+  if (o.ps > 0.f) {
+    float spdf = 0.f;
+    if (v_dot_h > 0) spdf = o.g1 * v_dot_h * d / o.w.z / (4.f * v_dot_h);
+    density += o.ps * spdf;
+  }
+  if (o.ps < 1.f) density += (1.f - o.ps) * cosine_hemisphere_pdf(wi_z);
+  return density;
+}
+
+// bsdf_pdf for wo, wi above the horizon.
+float pdf_above(const BsdfLobes& l, const BsdfView& o, Vec3f wi) {
+  const Vec3f h = normalize(o.w + wi);
+  return lobe_density(o, wi.z, dot(o.w, h), ggx_d_of(h, l.alpha));
+}
+
+BsdfView view_of(const BsdfParams& p, const BsdfLobes& l, Vec3f wo, bool with_ps) {
+  BsdfView v;
+  v.w = wo;
+  v.smith = smith_root(wo, l.alpha2);
+  if (!(wo.z > 0)) return v;  // no sample, no density: ps and g1 stay 0
+  v.ps = with_ps ? specular_probability(p, l, wo) : 0.f;
+  v.g1 = g1_of(wo.z, v.smith);
+  return v;
 }
 
 }  // namespace
@@ -115,21 +137,9 @@ float ggx_alpha(float roughness) {
   return std::max(r * r, kMinAlpha);
 }
 
-float ggx_d(Vec3f m, float alpha) {
-  if (!(m.z > 0)) return 0.f;
-  // D(m) = α² / (π (cos²θ (α² - 1) + 1)²) = α² / (π (sin²θ + α² cos²θ)²) for unit m; the second form
-  // avoids the cancellation in 1 - cos²θ near the normal.
-  const float a2 = alpha * alpha;
-  const float len2 = dot(m, m);
-  const float t = (m.x * m.x + m.y * m.y + a2 * m.z * m.z) / len2;
-  return a2 / (kPi * t * t);
-}
+float ggx_d(Vec3f m, float alpha) { return ggx_d_of(m, alpha); }
 
-float ggx_g1(Vec3f w, float alpha) {
-  if (!(w.z > 0)) return 0.f;
-  // G1 = 1 / (1 + Λ) = 2 z / (z + sqrt(α² (x² + y²) + z²)).
-  return 2.f * w.z / (w.z + smith_root(w, alpha * alpha));
-}
+float ggx_g1(Vec3f w, float alpha) { return g1_of(w.z, smith_root(w, alpha * alpha)); }
 
 float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha) {
   if (!(wo.z > 0)) return 0.f;
@@ -159,19 +169,19 @@ Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2) {
 
 namespace {
 
-// f(wo, wi) and, when `pdf` is given, bsdf_pdf(wo, wi) in one go: the half vector, D(h), the lobe
-// parameters and the lobe selection probability are computed once and shared. Every value is the
-// same expression, in the same order, as the separate functions compute it, so the results are
-// bit-identical to calling bsdf_eval and bsdf_pdf (performance only). `ps` < 0: compute it here.
-Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, float ps, float* pdf,
+// f(wo, wi) and, when `pdf` is given, bsdf_pdf(wo, wi) in one go, for wo and wi above the horizon:
+// the half vector, D(h), the lobe parameters, the Smith roots and the lobe selection probability
+// are computed once and shared. Every value is the same expression, in the same order, as the
+// separate functions compute it, so the results are bit-identical to calling bsdf_eval and bsdf_pdf
+// (performance only).
+Vec3f eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf,
                    Vec3f* diffuse = nullptr) {
-  const float alpha = ggx_alpha(p.roughness);
+  const Vec3f wo = o.w, wi = i.w;
   const Vec3f h = normalize(wo + wi);
   const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
-  const float a2 = alpha * alpha;
-  const float d = ggx_d(h, alpha);
+  const float d = ggx_d_of(h, l.alpha);
   // Microfacet specular_brdf without Fresnel: D G2 / (4 |wo.z| |wi.z|).
-  const float spec = d * smith_visibility(wo, wi, a2);
+  const float spec = d * smith_visibility(o, i);
 
   Vec3f f(0.f);
   if (l.metallic < 1.f) {
@@ -188,26 +198,70 @@ Vec3f eval_and_pdf(const BsdfParams& p, const Lobes& l, Vec3f wo, Vec3f wi, floa
     const Vec3f metal = fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h) * spec;
     f += metal * l.metallic;
   }
-  if (pdf) {
-    if (ps < 0.f) ps = specular_probability(p, l, wo);
-    float density = 0.f;
-    if (ps > 0.f) {
-      // specular_pdf(wo, wi, alpha) = ggx_vndf_pdf(wo, h, alpha) / (4 wo·h), with D(h) shared.
-      float spdf = 0.f;
-      if (v_dot_h > 0) spdf = ggx_g1(wo, alpha) * v_dot_h * d / wo.z / (4.f * v_dot_h);
-      density += ps * spdf;
-    }
-    if (ps < 1.f) density += (1.f - ps) * cosine_hemisphere_pdf(wi.z);
-    *pdf = density;
-  }
+  if (pdf) *pdf = lobe_density(o, wi.z, v_dot_h, d);
   return f;
 }
 
+// The direction bsdf_sample draws, before its pdf check (wo above the horizon).
+std::optional<Vec3f> draw_direction(const BsdfLobes& l, const BsdfView& o, Vec3f u) {
+  // The lobe is chosen by u.y, which is then rescaled to [0, 1) inside the chosen lobe's share
+  // and goes on, with u.z, to sample the direction: the 2D points (u.y, u.z) stay stratified
+  // across both lobes, where a separate choice number would hand each lobe a random subset of
+  // them (Sobol' nets would no longer be nets). u.x is not used.
+  constexpr float kBelowOne = 0x1.fffffep-1f;
+  const float ps = o.ps;
+  const float uc = std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
+  Vec3f wi;
+  if (uc < ps) {
+    const Vec3f m = ggx_sample_vndf(o.w, l.alpha, std::min(uc / ps, kBelowOne), u.z);
+    wi = normalize(reflect(o.w, m));
+  } else {
+    wi = sample_cosine_hemisphere(std::clamp((uc - ps) / (1.f - ps), 0.f, kBelowOne), u.z);
+  }
+  if (!(wi.z > 0)) return std::nullopt;
+  return wi;
+}
+
+bool usable_pdf(float pdf) { return pdf > 0 && std::isfinite(pdf); }
+
 }  // namespace
+
+BsdfLobes bsdf_lobes(const BsdfParams& p) {
+  BsdfLobes l;
+  l.metallic = clamp01(p.metallic);
+  l.specular = clamp01(p.specular);  // specularFactor is defined on [0, 1]
+  l.f0 = vmin(p.specular_color * kDielectricF0, Vec3f(1.f)) * l.specular;
+  l.f90 = Vec3f(l.specular);
+  l.alpha = ggx_alpha(p.roughness);
+  l.alpha2 = l.alpha * l.alpha;
+  l.base_max = std::max(max_component(p.base_color), 0.f);
+  return l;
+}
+
+BsdfDir bsdf_dir(const BsdfLobes& l, Vec3f w) { return {w, smith_root(w, l.alpha2)}; }
+
+BsdfView bsdf_view(const BsdfParams& p, const BsdfLobes& l, Vec3f wo) { return view_of(p, l, wo, true); }
+
+Vec3f bsdf_eval_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf) {
+  if (!(o.w.z > 0) || !(i.w.z > 0)) {
+    *pdf = 0.f;
+    return Vec3f(0.f);
+  }
+  return eval_and_pdf(p, l, o, i, pdf);
+}
+
+std::optional<Vec3f> bsdf_sample_direction(const BsdfParams&, const BsdfLobes& l, const BsdfView& o, Vec3f u) {
+  if (!(o.w.z > 0)) return std::nullopt;
+  const std::optional<Vec3f> wi = draw_direction(l, o, u);
+  // bsdf_sample's pdf is eval_and_pdf's, which is pdf_above's, bit for bit.
+  if (!wi || !usable_pdf(pdf_above(l, o, *wi))) return std::nullopt;
+  return wi;
+}
 
 Vec3f bsdf_eval(const BsdfParams& p, Vec3f wo, Vec3f wi) {
   if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, nullptr);
+  const BsdfLobes l = bsdf_lobes(p);
+  return eval_and_pdf(p, l, view_of(p, l, wo, false), bsdf_dir(l, wi), nullptr);
 }
 
 Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf) {
@@ -215,7 +269,8 @@ Vec3f bsdf_eval_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf) {
     *pdf = 0.f;
     return Vec3f(0.f);
   }
-  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, pdf);
+  const BsdfLobes l = bsdf_lobes(p);
+  return eval_and_pdf(p, l, view_of(p, l, wo, true), bsdf_dir(l, wi), pdf);
 }
 
 Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf, Vec3f* diffuse) {
@@ -224,46 +279,31 @@ Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf,
     *diffuse = Vec3f(0.f);
     return Vec3f(0.f);
   }
-  return eval_and_pdf(p, lobes(p), wo, wi, -1.f, pdf, diffuse);
+  const BsdfLobes l = bsdf_lobes(p);
+  return eval_and_pdf(p, l, view_of(p, l, wo, true), bsdf_dir(l, wi), pdf, diffuse);
 }
 
 float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi) {
   if (!(wo.z > 0) || !(wi.z > 0)) return 0.f;
-  const Lobes l = lobes(p);
-  const float ps = specular_probability(p, l, wo);
-  float pdf = 0.f;
-  if (ps > 0.f) pdf += ps * specular_pdf(wo, wi, ggx_alpha(p.roughness));
-  if (ps < 1.f) pdf += (1.f - ps) * cosine_hemisphere_pdf(wi.z);
-  return pdf;
+  const BsdfLobes l = bsdf_lobes(p);
+  return pdf_above(l, view_of(p, l, wo, true), wi);
 }
 
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u) {
   if (!(wo.z > 0)) return std::nullopt;
-  const Lobes l = lobes(p);
-  const float ps = specular_probability(p, l, wo);
-  // The lobe is chosen by u.y, which is then rescaled to [0, 1) inside the chosen lobe's share
-  // and goes on, with u.z, to sample the direction: the 2D points (u.y, u.z) stay stratified
-  // across both lobes, where a separate choice number would hand each lobe a random subset of
-  // them (Sobol' nets would no longer be nets). u.x is not used.
-  constexpr float kBelowOne = 0x1.fffffep-1f;
-  const float uc = std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
-  Vec3f wi;
-  if (uc < ps) {
-    const Vec3f m = ggx_sample_vndf(wo, ggx_alpha(p.roughness), std::min(uc / ps, kBelowOne), u.z);
-    wi = normalize(reflect(wo, m));
-  } else {
-    wi = sample_cosine_hemisphere(std::clamp((uc - ps) / (1.f - ps), 0.f, kBelowOne), u.z);
-  }
-  if (!(wi.z > 0)) return std::nullopt;
+  const BsdfLobes l = bsdf_lobes(p);
+  const BsdfView o = view_of(p, l, wo, true);
+  const std::optional<Vec3f> wi = draw_direction(l, o, u);
+  if (!wi) return std::nullopt;
   // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does, and f computed
   // exactly as bsdf_eval does, sharing the lobe parameters, ps, the half vector and D(h).
   float pdf = 0.f;
-  const Vec3f f = eval_and_pdf(p, l, wo, wi, ps, &pdf);
-  if (!(pdf > 0) || !std::isfinite(pdf)) return std::nullopt;
+  const Vec3f f = eval_and_pdf(p, l, o, bsdf_dir(l, *wi), &pdf);
+  if (!usable_pdf(pdf)) return std::nullopt;
   BsdfSample s;
-  s.wi = wi;
+  s.wi = *wi;
   s.pdf = pdf;
-  s.value = f * (wi.z / pdf);
+  s.value = f * (wi->z / pdf);
   return s;
 }
 

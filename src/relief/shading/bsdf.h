@@ -42,6 +42,37 @@ Vec3f bsdf_eval_pdf_diffuse(const BsdfParams& p, Vec3f wo, Vec3f wi, float* pdf,
 // lobe and, rescaled, samples the direction with u.z (u.x is unused).
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u);
 
+// --- The same BSDF in parts, for a caller that evaluates one material at several direction pairs
+// (microfacet_normal_mapping.cpp: up to four pairs made of two directions on each side). What
+// depends on the material only (BsdfLobes) or on one direction only (BsdfDir; BsdfView for a wo) is
+// computed once and shared among the pairs. Every value is the same expression, in the same order,
+// as in bsdf_eval_pdf / bsdf_pdf / bsdf_sample, so the results are bit-identical to those calls.
+struct BsdfLobes {
+  Vec3f f0, f90;                     // dielectric Fresnel parameters (KHR_materials_specular)
+  float metallic = 0, specular = 0;  // clamped to [0, 1]
+  float alpha = 1, alpha2 = 1;       // GGX alpha (ggx_alpha) and its square
+  float base_max = 0;                // max(max_component(base_color), 0): the diffuse lobe's weight
+};
+BsdfLobes bsdf_lobes(const BsdfParams& p);
+
+struct BsdfDir {
+  Vec3f w{0, 0, 1};  // local frame
+  float smith = 1;   // sqrt(α² (x² + y²) + z²): the root in GGX's Smith Λ(w)
+};
+BsdfDir bsdf_dir(const BsdfLobes& l, Vec3f w);
+
+struct BsdfView : BsdfDir {  // a wo
+  float ps = 0;  // probability that bsdf_sample picks the specular lobe (0 for wo below the horizon)
+  float g1 = 0;  // ggx_g1(wo, alpha)
+};
+BsdfView bsdf_view(const BsdfParams& p, const BsdfLobes& l, Vec3f wo);
+
+// bsdf_eval_pdf(p, o.w, i.w, pdf).
+Vec3f bsdf_eval_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf);
+// The direction bsdf_sample(p, o.w, u) returns, without its f and value: nothing exactly where
+// bsdf_sample returns nothing (wo or wi below the horizon, or a zero or non-finite pdf).
+std::optional<Vec3f> bsdf_sample_direction(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f u);
+
 // GGX pieces, exposed for tests.
 float ggx_alpha(float roughness);
 float ggx_d(Vec3f m, float alpha);                     // normal distribution D(m)

@@ -39,11 +39,69 @@ void branch_weights(const MicrofacetSurface& s, Vec3f wo, float* kp, float* kt, 
   *kt = lt * r;
 }
 
-// The wrapped BSDF on ωp: f · <ω_in,ωp> and the pdf, both directions in the ωg frame.
-Vec3f on_facet(const BsdfParams& p, const MicrofacetSurface& s, Vec3f w_in, Vec3f w_out, float* pdf) {
-  const Vec3f a = s.fp.to_local(w_in), b = s.fp.to_local(w_out);
-  const Vec3f f = bsdf_eval_pdf(p, a, b, pdf);
-  return f * std::max(b.z, 0.f);
+// The wrapped BSDF on ωp, with the terms each direction brings computed once however many of the
+// walk's branches it is in: the material's lobes, ωo and ωo' as incoming directions on ωp (BsdfView)
+// and ωi, ωi' as outgoing ones (BsdfDir), each moved into the facet frame once.
+struct FacetBsdf {
+  const BsdfParams& p;
+  const MicrofacetSurface& s;
+  BsdfLobes l;
+  FacetBsdf(const BsdfParams& params, const MicrofacetSurface& surface)
+      : p(params), s(surface), l(bsdf_lobes(params)) {}
+  BsdfView view(Vec3f w_in) const { return bsdf_view(p, l, s.fp.to_local(w_in)); }
+  BsdfDir dir(Vec3f w_out) const { return bsdf_dir(l, s.fp.to_local(w_out)); }
+  // f · <ω_out,ωp> and the pdf, both directions in the ωg frame.
+  Vec3f eval(const BsdfView& in, const BsdfDir& out, float* pdf) const {
+    const Vec3f f = bsdf_eval_pdf(p, l, in, out, pdf);
+    return f * std::max(out.w.z, 0.f);
+  }
+};
+
+// The first-facet branches for one ωo (branch_weights).
+struct Branches {
+  float kp = 0, kt = 0;
+  Vec3f wo_t;
+};
+
+Branches branches(const MicrofacetSurface& s, Vec3f wo) {
+  Branches b;
+  branch_weights(s, wo, &b.kp, &b.kt, &b.wo_t);
+  return b;
+}
+
+// microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon. `known`, when given, is
+// the BsdfView of ωo (known_is_t: of ωo') that the caller already has (the sampled branch's).
+Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, bool known_is_t,
+                float* pdf) {
+  const MicrofacetSurface& s = fb.s;
+  const Vec3f wi_t = mirror_t(s, wi);
+  const float g_direct = dot(wi, s.wp) > 0 ? microfacet_g1(s, wi) : 0.f;  // leaves ωp toward ωi
+  const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - microfacet_g1(s, wi_t) : 0.f;  // meets ωt, then ωi
+  const bool use_direct = g_direct > 0, use_via_t = g_via_t > 0;
+  // A branch with zero weight adds nothing (the four sums below skip it), so only the directions of
+  // the branches that count are prepared.
+  BsdfDir d_direct, d_via_t;
+  if (use_direct) d_direct = fb.dir(wi);
+  if (use_via_t) d_via_t = fb.dir(wi_t);
+  Vec3f sum(0.f);
+  float density = 0.f;
+  auto add = [&](float k, const BsdfView& in, const BsdfDir& out, float g) {
+    float q = 0;
+    const Vec3f fc = fb.eval(in, out, &q);
+    sum += fc * (k * g);
+    density += k * g * q;
+  };
+  auto first_facet = [&](float k, Vec3f w_in, bool is_t) {
+    if (!(k > 0) || (!use_direct && !use_via_t)) return;
+    BsdfView v;
+    const BsdfView& in = known && known_is_t == is_t ? *known : (v = fb.view(w_in));
+    if (use_direct) add(k, in, d_direct, g_direct);
+    if (use_via_t) add(k, in, d_via_t, g_via_t);
+  };
+  first_facet(br.kp, wo, false);
+  first_facet(br.kt, br.wo_t, true);
+  *pdf = density;
+  return sum / wi.z;
 }
 
 // The colour of the light that leaves by the tangent facet's mirror: the paper's facet is a white
@@ -114,41 +172,19 @@ Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f
   if (s.flat) return bsdf_eval_pdf(p, wo, wi, pdf);
   *pdf = 0.f;
   if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  float kp, kt;
-  Vec3f wo_t;
-  branch_weights(s, wo, &kp, &kt, &wo_t);
-  const Vec3f wi_t = mirror_t(s, wi);
-  const float g_direct = dot(wi, s.wp) > 0 ? microfacet_g1(s, wi) : 0.f;  // leaves ωp toward ωi
-  const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - microfacet_g1(s, wi_t) : 0.f;  // meets ωt, then ωi
-  Vec3f sum(0.f);
-  float density = 0.f;
-  auto add = [&](float k, Vec3f w_in, Vec3f w_out, float g) {
-    if (!(k > 0) || !(g > 0)) return;
-    float q = 0;
-    const Vec3f fc = on_facet(p, s, w_in, w_out, &q);
-    sum += fc * (k * g);
-    density += k * g * q;
-  };
-  add(kp, wo, wi, g_direct);
-  add(kp, wo, wi_t, g_via_t);
-  add(kt, wo_t, wi, g_direct);
-  add(kt, wo_t, wi_t, g_via_t);
-  *pdf = density;
-  return sum / wi.z;
+  return eval_walk(FacetBsdf(p, s), wo, wi, branches(s, wo), nullptr, false, pdf);
 }
 
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
                                             Vec2f u_walk) {
   if (s.flat) return bsdf_sample(p, wo, u);
   if (!(wo.z > 0)) return std::nullopt;
-  float kp, kt;
-  Vec3f wo_t;
-  branch_weights(s, wo, &kp, &kt, &wo_t);
-  Vec3f w_in;
-  if (u_walk.x < kp) {
-    w_in = wo;  // first meets ωp
-  } else if (u_walk.x < kp + kt) {
-    w_in = wo_t;  // meets ωt, is reflected onto ωp
+  const Branches br = branches(s, wo);
+  bool via_t = false;
+  if (u_walk.x < br.kp) {
+    // first meets ωp
+  } else if (u_walk.x < br.kp + br.kt) {
+    via_t = true;  // meets ωt, is reflected onto ωp
   } else {
     // Meets ωt and leaves by mirror reflection: the Dirac lobe, chosen with exactly its weight.
     BsdfSample d;
@@ -159,14 +195,18 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
     d.delta = true;
     return d;
   }
-  std::optional<BsdfSample> inner = bsdf_sample(p, s.fp.to_local(w_in), u);
+  const FacetBsdf fb(p, s);
+  // Only the direction of the wrapped BSDF's sample is used: its f and pdf are not those of the
+  // walk, whose own come from eval_walk (sharing this branch's BsdfView).
+  const BsdfView in = fb.view(via_t ? br.wo_t : wo);
+  const std::optional<Vec3f> inner = bsdf_sample_direction(p, fb.l, in, u);
   if (!inner) return std::nullopt;
-  Vec3f wi = normalize(s.fp.to_world(inner->wi));
+  Vec3f wi = normalize(s.fp.to_world(*inner));
   if (!(u_walk.y < microfacet_g1(s, wi))) wi = normalize(mirror_t(s, wi));  // meets ωt on the way out
   if (!(wi.z > 0)) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
-  const Vec3f f = microfacet_eval_pdf(p, s, wo, wi, &out.pdf);
+  const Vec3f f = eval_walk(fb, wo, wi, br, &in, via_t, &out.pdf);
   if (!(out.pdf > 0) || !std::isfinite(out.pdf)) return std::nullopt;
   out.value = f * (wi.z / out.pdf);
   return out;
