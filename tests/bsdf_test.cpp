@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -345,6 +346,45 @@ TEST(Bsdf, LobeSelectionExtremes) {
       ASSERT_NEAR(bsdf_pdf(metal, wo, wi), expect, 1e-5f * expect);
     }
   }
+}
+
+// The BSDF in parts (BsdfLobes, BsdfView, BsdfDir) is the same BSDF bit for bit: the prepared
+// bsdf_eval_pdf equals the plain one, and bsdf_sample_direction returns a direction exactly when
+// bsdf_sample returns a sample, and the same one. Directions cover grazing and below-horizon wo
+// (z down to -0.1), and the lobe numbers include the ends of [0, 1).
+TEST(Bsdf, PartsAreTheSameBsdfBitForBit) {
+  Rng rng(21);
+  const float kEdges[] = {0.f, 0x1.fffffep-1f, 1.f};
+  int sampled = 0;
+  for (float r : {0.f, 0.2f, 0.5f, 1.0f}) {
+    std::vector<Material> mats = test_materials(r);
+    BsdfParams lambert;
+    lambert.specular = 0;
+    lambert.roughness = r;
+    mats.push_back({"lambert", lambert});
+    for (const Material& mat : mats) {
+      const BsdfLobes l = bsdf_lobes(mat.params);
+      for (int i = 0; i < 4000; ++i) {
+        const Vec3f wo = spherical(std::acos(1.1 * rng.next() - 0.1), 6.28 * rng.next());
+        const Vec3f wi = spherical(std::acos(1.1 * rng.next() - 0.1), 6.28 * rng.next());
+        const BsdfView o = bsdf_view(mat.params, l, wo);
+        float pa = -1, pb = -2;
+        const Vec3f fa = bsdf_eval_pdf(mat.params, wo, wi, &pa);
+        const Vec3f fb = bsdf_eval_pdf(mat.params, l, o, bsdf_dir(l, wi), &pb);
+        ASSERT_EQ(pa, pb) << mat.name;
+        ASSERT_TRUE(fa == fb) << mat.name;
+        Vec3f u = rng.next3();
+        if (i % 8 == 0) u.y = kEdges[(i / 8) % 3];
+        const std::optional<BsdfSample> s = bsdf_sample(mat.params, wo, u);
+        const std::optional<Vec3f> d = bsdf_sample_direction(mat.params, l, o, u);
+        ASSERT_EQ(s.has_value(), d.has_value()) << mat.name << " wo.z " << wo.z;
+        if (!s) continue;
+        ++sampled;
+        ASSERT_TRUE(s->wi == *d) << mat.name;
+      }
+    }
+  }
+  EXPECT_GT(sampled, 40000);  // most of the 64000 draws have wo above the horizon
 }
 
 }  // namespace
