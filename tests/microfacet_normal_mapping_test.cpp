@@ -257,5 +257,57 @@ TEST(MicrofacetNormalMapping, FlatSurfaceIsThePlainBsdf) {
   }
 }
 
+// microfacet_eval_pdf evaluates the wrapped BSDF twice for the walk's four branches, using the
+// tangent facet's mirror symmetry (f(ωo', ωi') = f(ωo, ωi) for the isotropic BSDF; see eval_walk).
+// Its f and pdf must equal the header's four-term sum with each term evaluated on its own by the
+// plain BSDF in the facet frame. The two differ by float rounding only: directions rounded to
+// ~1e-7 move D(h) of a rough-0.2 lobe (α = 0.04) by up to ~1e-7 · 2 tanθ/α² relative, which is
+// measured at a few 1e-5 (the worst printed); 1e-3 of the larger value still fails by far for a
+// lost or doubled term, which carries 5-50% of f for these normals.
+TEST(MicrofacetNormalMapping, TwoEvaluationsEqualTheFourBranchSum) {
+  Rng rng(17);
+  double worst = 0;
+  int nonzero = 0;
+  for (const BsdfParams& p : {plastic(0.2f), plastic(0.4f), plastic(1.f), conductor(0.3f)}) {
+    for (int i = 0; i < 20000; ++i) {
+      const MicrofacetSurface s =
+          make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
+      const Vec3f wo = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+      const Vec3f wi = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+      if (!(wo.z > 0) || !(wi.z > 0)) continue;
+      const float kp = microfacet_lambda_p(s, wo);
+      const float kt = std::max(0.f, 1.f - kp - microfacet_mirror_weight(s, wo));
+      auto mirror = [&](Vec3f w) { return w - s.wt * (2.f * dot(w, s.wt)); };
+      const Vec3f wo_t = mirror(wo), wi_t = mirror(wi);
+      const float g_direct = dot(wi, s.wp) > 0 ? microfacet_g1(s, wi) : 0.f;
+      const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - microfacet_g1(s, wi_t) : 0.f;
+      double ref_f = 0, ref_pdf = 0;
+      auto term = [&](float k, Vec3f w_in, Vec3f w_out, float g) {
+        const Vec3f a = s.fp.to_local(w_in), b = s.fp.to_local(w_out);
+        float q = 0;
+        const Vec3f f = bsdf_eval_pdf(p, a, b, &q);
+        ref_f += double(f.y) * std::max(b.z, 0.f) * k * g;
+        ref_pdf += double(q) * k * g;
+      };
+      term(kp, wo, wi, g_direct);
+      term(kp, wo, wi_t, g_via_t);
+      term(kt, wo_t, wi, g_direct);
+      term(kt, wo_t, wi_t, g_via_t);
+      ref_f /= wi.z;
+      float pdf = -1;
+      const float f = microfacet_eval_pdf(p, s, wo, wi, &pdf).y;
+      if (ref_pdf > 0) ++nonzero;
+      const double df = std::fabs(f - ref_f) / std::max(ref_f, 1e-3);
+      const double dp = std::fabs(pdf - ref_pdf) / std::max(ref_pdf, 1e-3);
+      worst = std::max({worst, df, dp});
+      ASSERT_LT(df, 1e-3) << "f " << f << " four-branch sum " << ref_f;
+      ASSERT_LT(dp, 1e-3) << "pdf " << pdf << " four-branch sum " << ref_pdf;
+    }
+  }
+  std::printf("microfacet two evaluations vs four-branch sum: worst relative difference %.3g over %d nonzero\n", worst,
+              nonzero);
+  EXPECT_GT(nonzero, 40000);
+}
+
 }  // namespace
 }  // namespace relief

@@ -70,36 +70,41 @@ Branches branches(const MicrofacetSurface& s, Vec3f wo) {
 }
 
 // microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon. `known`, when given, is
-// the BsdfView of ωo (known_is_t: of ωo') that the caller already has (the sampled branch's).
-Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, bool known_is_t,
-                float* pdf) {
+// ωo's BsdfView, which the caller already has.
+//
+// Two evaluations of the wrapped BSDF serve the four branches. The tangent facet's mirror
+// ω ↦ ω' = ω - 2<ω,ωt>ωt is a reflection whose plane contains ωp (ωt ⊥ ωp): it keeps every
+// direction's height <ω,ωp> and the angle between any two directions. The wrapped BSDF is isotropic
+// about ωp: f and pdf depend on their directions only through those (the heights, and via the half
+// vector h: h's height and <ωo,h>; D, G2, G1, Schlick F, the lobe probability and the cosine pdf are
+// all functions of these, bsdf.cpp). So f(ωo', ωi') = f(ωo, ωi) and f(ωo', ωi) = f(ωo, ωi'), with the
+// same for the pdf and the factor <ω_out,ωp>, and the header's sum of four terms is
+//   E(ωo, ωi) (kp g_direct + kt g_via_t) + E(ωo, ωi') (kp g_via_t + kt g_direct),
+// E(a, b) = f(a, b) <b,ωp> (and the pdf likewise). Exact in real arithmetic; in floats it differs
+// from the four evaluations by rounding only.
+Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, float* pdf) {
   const MicrofacetSurface& s = fb.s;
   const Vec3f wi_t = mirror_t(s, wi);
   const float g_direct = dot(wi, s.wp) > 0 ? microfacet_g1(s, wi) : 0.f;  // leaves ωp toward ωi
   const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - microfacet_g1(s, wi_t) : 0.f;  // meets ωt, then ωi
-  const bool use_direct = g_direct > 0, use_via_t = g_via_t > 0;
-  // A branch with zero weight adds nothing (the four sums below skip it), so only the directions of
-  // the branches that count are prepared.
-  BsdfDir d_direct, d_via_t;
-  if (use_direct) d_direct = fb.dir(wi);
-  if (use_via_t) d_via_t = fb.dir(wi_t);
+  // A branch's weight k g; one with k or g not positive adds nothing.
+  auto weight = [](float k, float g) { return k > 0 && g > 0 ? k * g : 0.f; };
+  const float w_same = weight(br.kp, g_direct) + weight(br.kt, g_via_t);   // E(ωo, ωi) = E(ωo', ωi')
+  const float w_cross = weight(br.kp, g_via_t) + weight(br.kt, g_direct);  // E(ωo, ωi') = E(ωo', ωi)
   Vec3f sum(0.f);
   float density = 0.f;
-  auto add = [&](float k, const BsdfView& in, const BsdfDir& out, float g) {
-    float q = 0;
-    const Vec3f fc = fb.eval(in, out, &q);
-    sum += fc * (k * g);
-    density += k * g * q;
-  };
-  auto first_facet = [&](float k, Vec3f w_in, bool is_t) {
-    if (!(k > 0) || (!use_direct && !use_via_t)) return;
-    BsdfView v;
-    const BsdfView& in = known && known_is_t == is_t ? *known : (v = fb.view(w_in));
-    if (use_direct) add(k, in, d_direct, g_direct);
-    if (use_via_t) add(k, in, d_via_t, g_via_t);
-  };
-  first_facet(br.kp, wo, false);
-  first_facet(br.kt, br.wo_t, true);
+  if (w_same > 0 || w_cross > 0) {
+    const BsdfView in = known ? *known : fb.view(wo);
+    auto add = [&](float w, Vec3f w_out) {
+      if (!(w > 0)) return;
+      float q = 0;
+      const Vec3f fc = fb.eval(in, fb.dir(w_out), &q);
+      sum += fc * w;
+      density += w * q;
+    };
+    add(w_same, wi);
+    add(w_cross, wi_t);
+  }
   *pdf = density;
   return sum / wi.z;
 }
@@ -172,7 +177,7 @@ Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f
   if (s.flat) return bsdf_eval_pdf(p, wo, wi, pdf);
   *pdf = 0.f;
   if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  return eval_walk(FacetBsdf(p, s), wo, wi, branches(s, wo), nullptr, false, pdf);
+  return eval_walk(FacetBsdf(p, s), wo, wi, branches(s, wo), nullptr, pdf);
 }
 
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
@@ -206,7 +211,9 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
   if (!(wi.z > 0)) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
-  const Vec3f f = eval_walk(fb, wo, wi, br, &in, via_t, &out.pdf);
+  // The walk's own f and pdf, from ωo's view (reused when this branch started on ωp), so that they
+  // are microfacet_eval_pdf's bit for bit.
+  const Vec3f f = eval_walk(fb, wo, wi, br, via_t ? nullptr : &in, &out.pdf);
   if (!(out.pdf > 0) || !std::isfinite(out.pdf)) return std::nullopt;
   out.value = f * (wi.z / out.pdf);
   return out;
