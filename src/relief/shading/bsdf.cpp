@@ -72,11 +72,8 @@ float specular_probability(const BsdfParams& p, const BsdfLobes& l, Vec3f wo) {
 
 Vec3f reflect(Vec3f w, Vec3f n) { return n * (2.f * dot(w, n)) - w; }
 
-// sqrt(alpha^2 (x^2 + y^2) + z^2): the common factor of GGX's Smith Λ. With it
-// Λ(w) = (s / |w.z| - 1) / 2 (Heitz 2014, eq. 72 in tan form: (-1 + sqrt(1 + α² tan²θ)) / 2).
-float smith_root(Vec3f w, float alpha2) {
-  return std::sqrt(alpha2 * (w.x * w.x + w.y * w.y) + w.z * w.z);
-}
+// ggx_smith_root(w, α²) = sqrt(α² (x² + y²) + z²) (bsdf.h) is the common factor of GGX's Smith Λ.
+// With it Λ(w) = (s / |w.z| - 1) / 2 (Heitz 2014, eq. 72 in tan form: (-1 + sqrt(1 + α² tan²θ)) / 2).
 
 // Height-correlated G2 divided by the BRDF denominator 4 |wo.z| |wi.z| (the "visibility" term):
 //   G2 / (4 zo zi) = 1 / (4 zo zi (1 + Λo + Λi)),  1 + Λo + Λi = (so/zo + si/zi) / 2
@@ -123,7 +120,7 @@ float pdf_above(const BsdfLobes& l, const BsdfView& o, Vec3f wi) {
 BsdfView view_of(const BsdfParams& p, const BsdfLobes& l, Vec3f wo, bool with_ps) {
   BsdfView v;
   v.w = wo;
-  v.smith = smith_root(wo, l.alpha2);
+  v.smith = ggx_smith_root(wo, l.alpha2);
   if (!(wo.z > 0)) return v;  // no sample, no density: ps and g1 stay 0
   v.ps = with_ps ? specular_probability(p, l, wo) : 0.f;
   v.g1 = g1_of(wo.z, v.smith);
@@ -139,7 +136,7 @@ float ggx_alpha(float roughness) {
 
 float ggx_d(Vec3f m, float alpha) { return ggx_d_of(m, alpha); }
 
-float ggx_g1(Vec3f w, float alpha) { return g1_of(w.z, smith_root(w, alpha * alpha)); }
+float ggx_g1(Vec3f w, float alpha) { return g1_of(w.z, ggx_smith_root(w, alpha * alpha)); }
 
 float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha) {
   if (!(wo.z > 0)) return 0.f;
@@ -174,8 +171,8 @@ namespace {
 // are computed once and shared. Every value is the same expression, in the same order, as the
 // separate functions compute it, so the results are bit-identical to calling bsdf_eval and bsdf_pdf
 // (performance only).
-Vec3f eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf,
-                   Vec3f* diffuse = nullptr) {
+[[gnu::always_inline]] inline Vec3f eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o,
+                                                 const BsdfDir& i, float* pdf, Vec3f* diffuse = nullptr) {
   const Vec3f wo = o.w, wi = i.w;
   const Vec3f h = normalize(wo + wi);
   const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
@@ -237,8 +234,6 @@ BsdfLobes bsdf_lobes(const BsdfParams& p) {
   l.base_max = std::max(max_component(p.base_color), 0.f);
   return l;
 }
-
-BsdfDir bsdf_dir(const BsdfLobes& l, Vec3f w) { return {w, smith_root(w, l.alpha2)}; }
 
 BsdfView bsdf_view(const BsdfParams& p, const BsdfLobes& l, Vec3f wo) { return view_of(p, l, wo, true); }
 

@@ -7,6 +7,7 @@
 // sees a normal map or a tangent; ShadingFrame builds the frame.
 #pragma once
 
+#include <cmath>
 #include <optional>
 
 #include "relief/math/vec.h"
@@ -55,11 +56,15 @@ struct BsdfLobes {
 };
 BsdfLobes bsdf_lobes(const BsdfParams& p);
 
+// sqrt(α² (x² + y²) + z²): the root in GGX's Smith Λ(w) (bsdf.cpp). Inline, as bsdf_dir, because
+// the microfacet walk calls them per direction.
+inline float ggx_smith_root(Vec3f w, float alpha2) { return std::sqrt(alpha2 * (w.x * w.x + w.y * w.y) + w.z * w.z); }
+
 struct BsdfDir {
   Vec3f w{0, 0, 1};  // local frame
-  float smith = 1;   // sqrt(α² (x² + y²) + z²): the root in GGX's Smith Λ(w)
+  float smith = 1;   // ggx_smith_root(w, α²)
 };
-BsdfDir bsdf_dir(const BsdfLobes& l, Vec3f w);
+inline BsdfDir bsdf_dir(const BsdfLobes& l, Vec3f w) { return {w, ggx_smith_root(w, l.alpha2)}; }
 
 struct BsdfView : BsdfDir {  // a wo
   float ps = 0;  // probability that bsdf_sample picks the specular lobe (0 for wo below the horizon)

@@ -18,6 +18,14 @@ float projected_area(const MicrofacetSurface& s, Vec3f w, float* pa) {
   return *pa + std::max(dot(w, s.wt), 0.f) * s.at;
 }
 
+// microfacet_g1, inlined where the walk uses it.
+inline float g1_of(const MicrofacetSurface& s, Vec3f w) {
+  if (!(w.z > 0)) return 0.f;
+  float pa = 0;
+  const float total = projected_area(s, w, &pa);
+  return total > 0 ? std::min(1.f, w.z / total) : 0.f;
+}
+
 // The weights of the two first-facet branches that continue on ωp: kp = λp(ωo), kt = λt(ωo) r(ωo).
 // Their sum is at most 1; the rest is the mirror lobe. `wo_t` gets ωo'.
 void branch_weights(const MicrofacetSurface& s, Vec3f wo, float* kp, float* kt, Vec3f* wo_t) {
@@ -85,8 +93,8 @@ Branches branches(const MicrofacetSurface& s, Vec3f wo) {
 Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, float* pdf) {
   const MicrofacetSurface& s = fb.s;
   const Vec3f wi_t = mirror_t(s, wi);
-  const float g_direct = dot(wi, s.wp) > 0 ? microfacet_g1(s, wi) : 0.f;  // leaves ωp toward ωi
-  const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - microfacet_g1(s, wi_t) : 0.f;  // meets ωt, then ωi
+  const float g_direct = dot(wi, s.wp) > 0 ? g1_of(s, wi) : 0.f;  // leaves ωp toward ωi
+  const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - g1_of(s, wi_t) : 0.f;  // meets ωt, then ωi
   // A branch's weight k g; one with k or g not positive adds nothing.
   auto weight = [](float k, float g) { return k > 0 && g > 0 ? k * g : 0.f; };
   const float w_same = weight(br.kp, g_direct) + weight(br.kt, g_via_t);   // E(ωo, ωi) = E(ωo', ωi')
@@ -152,12 +160,7 @@ MicrofacetSurface make_microfacet_surface(Vec3f wp) {
   return s;
 }
 
-float microfacet_g1(const MicrofacetSurface& s, Vec3f w) {
-  if (!(w.z > 0)) return 0.f;
-  float pa = 0;
-  const float total = projected_area(s, w, &pa);
-  return total > 0 ? std::min(1.f, w.z / total) : 0.f;
-}
+float microfacet_g1(const MicrofacetSurface& s, Vec3f w) { return g1_of(s, w); }
 
 float microfacet_lambda_p(const MicrofacetSurface& s, Vec3f w) {
   float pa = 0;
@@ -207,7 +210,7 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
   const std::optional<Vec3f> inner = bsdf_sample_direction(p, fb.l, in, u);
   if (!inner) return std::nullopt;
   Vec3f wi = normalize(s.fp.to_world(*inner));
-  if (!(u_walk.y < microfacet_g1(s, wi))) wi = normalize(mirror_t(s, wi));  // meets ωt on the way out
+  if (!(u_walk.y < g1_of(s, wi))) wi = normalize(mirror_t(s, wi));  // meets ωt on the way out
   if (!(wi.z > 0)) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
