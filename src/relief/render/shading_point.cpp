@@ -166,8 +166,11 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     const Vec3f nb = ensure_valid_reflection(repair_shading_normal(tbn.n, ng, wo), ng, wo);
     sp.frame = shading_frame_from(nb, tbn.t);
     // (A bump perturbs the normal just as a normal map does: both become the facet.)
-    if (has_normal_map || has_bump)
-      sp.normals.micro = make_microfacet_surface(shading_frame_from(tbn.n, tbn.t).to_local(ns));
+    // (The repair rules usually leave the normal as it is, and then sp.frame is that frame already.)
+    if (has_normal_map || has_bump) {
+      const bool unrepaired = nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z;
+      sp.normals.micro = make_microfacet_surface((unrepaired ? sp.frame : shading_frame_from(tbn.n, tbn.t)).to_local(ns));
+    }
     return sp;
   }
   ns = ensure_valid_reflection(repair_shading_normal(ns, ng, wo), ng, wo);

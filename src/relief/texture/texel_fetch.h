@@ -14,6 +14,10 @@ namespace relief::texture_detail {
 // code -> value tables: linear (k / 255, k / 65535) and sRGB-decoded (IEC 61966-2-1), filled at
 // program start (namespace-scope, so a fetch reads them without a guard).
 extern float kLinear8[256], kSrgb8[256], kLinear16[65536], kSrgb16[65536];
+// reconstruct_z_encoded(kLinear8[x], kLinear8[y]) at [x << 8 | y]: the Z of a linear 8-bit
+// two-channel normal map's texel is a function of its two codes, so its fetch reads it instead of
+// computing a square root per texel (a third of an anisotropic lookup's instructions on nmsphere).
+extern float kReconstructZ8[65536];
 inline const float* linear8_table() { return kLinear8; }
 inline const float* srgb8_table() { return kSrgb8; }
 inline const float* linear16_table() { return kLinear16; }
@@ -41,6 +45,8 @@ template <PixelFormat F, int C>
     const float* lin = linear8_table();
     const float* srgb = d.srgb ? srgb8_table() : lin;
     for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[p[c]];
+    if constexpr (C == 2)
+      if (d.reconstruct_z && !d.srgb) return {v[0], v[1], kReconstructZ8[size_t(p[0]) << 8 | p[1]], 1};
   } else if constexpr (F == PixelFormat::U16) {
     const uint8_t* p = L.data.data() + i * C * 2;
     uint16_t q[C];

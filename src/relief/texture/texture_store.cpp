@@ -13,7 +13,7 @@ namespace relief {
 
 namespace texture_detail {
 
-float kLinear8[256], kSrgb8[256], kLinear16[65536], kSrgb16[65536];
+float kLinear8[256], kSrgb8[256], kLinear16[65536], kSrgb16[65536], kReconstructZ8[65536];
 
 namespace {
 
@@ -22,6 +22,7 @@ struct FillTables {
   FillTables() {
     for (int k = 0; k < 256; ++k) kLinear8[k] = float(k) / 255.f, kSrgb8[k] = srgb_to_linear(float(k) / 255.f);
     for (int k = 0; k < 65536; ++k) kLinear16[k] = float(k) / 65535.f, kSrgb16[k] = srgb_to_linear(float(k) / 65535.f);
+    for (int k = 0; k < 65536; ++k) kReconstructZ8[k] = reconstruct_z_encoded(kLinear8[k >> 8], kLinear8[k & 255]);
   }
 } const fill_tables;
 
