@@ -221,3 +221,30 @@ TEST(TextureStore, MetallicRoughnessKeepsOnlyGreenAndBlue) {
   EXPECT_FALSE(g.green_blue);
   EXPECT_EQ(g.texel(5, 6).y, grey.data[6 * 32 + 5] / 255.f);
 }
+
+// The fetch of a linear 8-bit two-channel normal map reads Z from a table of the two codes
+// (texel_fetch.h kReconstructZ8): every code pair must give bit for bit the square-root formula's
+// value (z depends on x² + y², so a table indexed with the codes swapped would still pass; a wrong
+// shift, a signed-code or off-by-one index would not).
+TEST(TextureStore, ReconstructedZTableEqualsTheFormulaForEveryCodePair) {
+  Texture t;
+  t.role = TextureRole::Normal;
+  t.reconstruct_z = true;
+  TexelLevel L;
+  L.width = L.height = 256;
+  L.format = PixelFormat::U8;
+  L.channels = 2;
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256; ++x) L.data.insert(L.data.end(), {uint8_t(x), uint8_t(255 - y)});
+  t.levels.push_back(std::move(L));
+  int mismatches = 0;
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256; ++x) {
+      const float ex = float(x) / 255.f, ey = float(255 - y) / 255.f;
+      const float nx = 2 * ex - 1, ny = 2 * ey - 1;
+      const float z = 0.5f * std::sqrt(std::max(0.f, 1.f - nx * nx - ny * ny)) + 0.5f;
+      const Vec4f v = t.texel(x, y);
+      mismatches += v.x != ex || v.y != ey || v.z != z || v.w != 1.f;
+    }
+  EXPECT_EQ(mismatches, 0);
+}

@@ -53,6 +53,14 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return f - std::floor(f / period) * period;
 }
 
+// floor(f) as an int for f within int range (reduce_coordinate's output): a truncation corrected
+// downward for negative non-integers, cheaper than std::floor followed by a conversion where SSE4.1's
+// roundss is not available (the build targets baseline x86-64), and the same value.
+[[gnu::always_inline]] inline int floor_to_int(float f) {
+  const int i = int(f);
+  return float(i) > f ? i - 1 : i;
+}
+
 // Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
@@ -62,13 +70,12 @@ template <PixelFormat F, int C>
   const float fx = reduce_coordinate(uv.x * L.width - 0.5f, L.width, tex.wrap_s);
   const float fy = reduce_coordinate(uv.y * L.height - 0.5f, L.height, tex.wrap_t);
   if (tex.filter == Filter::Nearest) {
-    int x = wrap_coordinate(int(std::floor(fx + 0.5f)), L.width, tex.wrap_s);
-    int y = wrap_coordinate(int(std::floor(fy + 0.5f)), L.height, tex.wrap_t);
+    int x = wrap_coordinate(floor_to_int(fx + 0.5f), L.width, tex.wrap_s);
+    int y = wrap_coordinate(floor_to_int(fy + 0.5f), L.height, tex.wrap_t);
     return fetch<F, C>(L, x, y, d);
   }
-  const float flx = std::floor(fx), fly = std::floor(fy);
-  const int x0 = int(flx), y0 = int(fly);
-  const float tx = fx - flx, ty = fy - fly;
+  const int x0 = floor_to_int(fx), y0 = floor_to_int(fy);
+  const float tx = fx - float(x0), ty = fy - float(y0);
   const int xa = wrap_coordinate(x0, L.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, L.width, tex.wrap_s);
   const int ya = wrap_coordinate(y0, L.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, L.height, tex.wrap_t);
   const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
