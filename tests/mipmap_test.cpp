@@ -282,3 +282,44 @@ TEST(Mipmap, SrgbLevelsStoreTheNearestCodeOfTheLinearAverage) {
   }
   EXPECT_GT(checked, 16000);
 }
+
+// The bilinear and trilinear lookups are the formulas of texture.h bit for bit (the lookup's floor
+// by corrected truncation and its four-wide blends must not round differently): a random 16x16
+// four-channel float texture, 500 random points, u and v from just left of the first texel
+// centre's half-texel border (texel coordinate -0.98, where the floor of a negative matters and
+// repeat reads the last column) to 1; the expected values are built from texel() here.
+TEST(Mipmap, BilinearAndTrilinearLookupsEqualTheirFormulasBitForBit) {
+  constexpr int kSize = 16;
+  Image img(kSize, kSize, 4);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> value(0.f, 1.f), coord(-0.03f, 1.f);
+  for (float& p : img.pixels) p = value(rng);
+  Texture t = make_texture(img, TextureRole::Data, "random");
+  t.wrap_s = t.wrap_t = Wrap::Repeat;
+  ASSERT_GT(t.levels.size(), 2u);
+  auto bilinear = [&](int level, Vec2f uv) {
+    const int n = t.levels[size_t(level)].width;
+    const float fx = uv.x * float(n) - 0.5f, fy = uv.y * float(n) - 0.5f;
+    const float flx = std::floor(fx), fly = std::floor(fy);
+    const float tx = fx - flx, ty = fy - fly;
+    const int x0 = (int(flx) + n) % n, x1 = (int(flx) + 1 + n) % n, y0 = (int(fly) + n) % n, y1 = (int(fly) + 1 + n) % n;
+    const Vec4f a = t.texel(x0, y0, level), b = t.texel(x1, y0, level), c = t.texel(x0, y1, level), e = t.texel(x1, y1, level);
+    const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
+    return Vec4f{a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
+                 a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+  };
+  auto same = [](Vec4f p, Vec4f q) { return p.x == q.x && p.y == q.y && p.z == q.z && p.w == q.w; };
+  int bilinear_mismatches = 0, trilinear_mismatches = 0, negative_points = 0;
+  const float lod = 1.5f, f = trilinear_weight(0.5f);
+  for (int i = 0; i < 500; ++i) {
+    const Vec2f uv{coord(rng), coord(rng)};
+    negative_points += uv.x * kSize - 0.5f < 0 || uv.y * kSize - 0.5f < 0;
+    bilinear_mismatches += !same(sample_texture(t, uv), bilinear(0, uv));
+    const Vec4f a = bilinear(1, uv), b = bilinear(2, uv);
+    const Vec4f expected{a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+    trilinear_mismatches += !same(sample_texture(t, uv, lod), expected);
+  }
+  EXPECT_EQ(bilinear_mismatches, 0);
+  EXPECT_EQ(trilinear_mismatches, 0);
+  EXPECT_GT(negative_points, 20);  // the negative-floor case was exercised
+}

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "relief/texture/texel_fetch.h"
 
@@ -53,6 +56,60 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return f - std::floor(f / period) * period;
 }
 
+#if defined(__SSE2__)
+// (From the four floats, not a 16-byte load: a Vec4f just built in registers would otherwise be
+// stored and reloaded, which stalls store forwarding.)
+[[gnu::always_inline]] inline __m128 m128_of(Vec4f a) { return _mm_set_ps(a.w, a.z, a.y, a.x); }
+#endif
+
+// a·wa + b·wb + c·wc + e·wd per channel, summed left to right as the scalar expression would be
+// (so bit-identical to it); four channels in one SSE register where the target has SSE2.
+[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
+#if defined(__SSE2__)
+  const __m128 r = _mm_add_ps(
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(m128_of(a), _mm_set1_ps(wa)), _mm_mul_ps(m128_of(b), _mm_set1_ps(wb))),
+                 _mm_mul_ps(m128_of(c), _mm_set1_ps(wc))),
+      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd)));
+  Vec4f out;
+  _mm_storeu_ps(&out.x, r);
+  return out;
+#else
+  return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
+          a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+#endif
+}
+
+// a + (b - a)·f, a + b and a·s per channel, as their scalar forms (the same operations in the
+// same order, so the same values), in one register each where the target has SSE2.
+[[gnu::always_inline]] inline Vec4f lerp4(Vec4f a, Vec4f b, float f) {
+#if defined(__SSE2__)
+  const __m128 va = m128_of(a);
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_add_ps(va, _mm_mul_ps(_mm_sub_ps(m128_of(b), va), _mm_set1_ps(f))));
+  return out;
+#else
+  return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+#endif
+}
+[[gnu::always_inline]] inline Vec4f add4(Vec4f a, Vec4f b) {
+#if defined(__SSE2__)
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_add_ps(m128_of(a), m128_of(b)));
+  return out;
+#else
+  return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+#endif
+}
+[[gnu::always_inline]] inline Vec4f scale4(Vec4f a, float s) {
+#if defined(__SSE2__)
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_mul_ps(m128_of(a), _mm_set1_ps(s)));
+  return out;
+#else
+  return {a.x * s, a.y * s, a.z * s, a.w * s};
+#endif
+}
+
 // floor(f) as an int for f within int range (reduce_coordinate's output): a truncation corrected
 // downward for negative non-integers, cheaper than std::floor followed by a conversion where SSE4.1's
 // roundss is not available (the build targets baseline x86-64), and the same value.
@@ -81,8 +138,7 @@ template <PixelFormat F, int C>
   const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
               e = fetch<F, C>(L, xb, yb, d);
   const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
-  return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
-          a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+  return blend4(a, wa, b, wb, c, wc, e, wd);
 }
 
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
@@ -120,11 +176,7 @@ void sample_trilinear_n(const Texture& tex, const Vec2f* uv, int n, float lod, V
     const int m = std::min(kMaxAnisotropy, n - k);
     sample_level_n(tex, l0, uv + k, m, out + k);
     sample_level_n(tex, l0 + 1, uv + k, m, b);
-    for (int i = 0; i < m; ++i) {
-      const Vec4f a = out[k + i];
-      out[k + i] = {a.x + (b[i].x - a.x) * f, a.y + (b[i].y - a.y) * f, a.z + (b[i].z - a.z) * f,
-                    a.w + (b[i].w - a.w) * f};
-    }
+    for (int i = 0; i < m; ++i) out[k + i] = lerp4(out[k + i], b[i], f);
   }
 }
 
@@ -171,9 +223,8 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy) {
   Vec4f v[kMaxAnisotropy];
   sample_trilinear_n(tex, at, taps, lod, v);
   Vec4f sum{0, 0, 0, 0};
-  for (int i = 0; i < taps; ++i) sum = {sum.x + v[i].x, sum.y + v[i].y, sum.z + v[i].z, sum.w + v[i].w};
-  const float inv = 1.f / float(taps);
-  return {sum.x * inv, sum.y * inv, sum.z * inv, sum.w * inv};
+  for (int i = 0; i < taps; ++i) sum = add4(sum, v[i]);
+  return scale4(sum, 1.f / float(taps));
 }
 
 }  // namespace relief
