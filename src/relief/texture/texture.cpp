@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "relief/texture/texel_fetch.h"
 
@@ -53,6 +56,68 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return f - std::floor(f / period) * period;
 }
 
+#if defined(__SSE2__)
+// (From the four floats, not a 16-byte load: a Vec4f just built in registers would otherwise be
+// stored and reloaded, which stalls store forwarding.)
+[[gnu::always_inline]] inline __m128 m128_of(Vec4f a) { return _mm_set_ps(a.w, a.z, a.y, a.x); }
+#endif
+
+// a·wa + b·wb + c·wc + e·wd per channel, summed left to right as the scalar expression would be
+// (so bit-identical to it); four channels in one SSE register where the target has SSE2.
+[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
+#if defined(__SSE2__)
+  const __m128 r = _mm_add_ps(
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(m128_of(a), _mm_set1_ps(wa)), _mm_mul_ps(m128_of(b), _mm_set1_ps(wb))),
+                 _mm_mul_ps(m128_of(c), _mm_set1_ps(wc))),
+      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd)));
+  Vec4f out;
+  _mm_storeu_ps(&out.x, r);
+  return out;
+#else
+  return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
+          a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+#endif
+}
+
+// a + (b - a)·f, a + b and a·s per channel, as their scalar forms (the same operations in the
+// same order, so the same values), in one register each where the target has SSE2.
+[[gnu::always_inline]] inline Vec4f lerp4(Vec4f a, Vec4f b, float f) {
+#if defined(__SSE2__)
+  const __m128 va = m128_of(a);
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_add_ps(va, _mm_mul_ps(_mm_sub_ps(m128_of(b), va), _mm_set1_ps(f))));
+  return out;
+#else
+  return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
+#endif
+}
+[[gnu::always_inline]] inline Vec4f add4(Vec4f a, Vec4f b) {
+#if defined(__SSE2__)
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_add_ps(m128_of(a), m128_of(b)));
+  return out;
+#else
+  return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+#endif
+}
+[[gnu::always_inline]] inline Vec4f scale4(Vec4f a, float s) {
+#if defined(__SSE2__)
+  Vec4f out;
+  _mm_storeu_ps(&out.x, _mm_mul_ps(m128_of(a), _mm_set1_ps(s)));
+  return out;
+#else
+  return {a.x * s, a.y * s, a.z * s, a.w * s};
+#endif
+}
+
+// floor(f) as an int for f within int range (reduce_coordinate's output): a truncation corrected
+// downward for negative non-integers, cheaper than std::floor followed by a conversion where SSE4.1's
+// roundss is not available (the build targets baseline x86-64), and the same value.
+[[gnu::always_inline]] inline int floor_to_int(float f) {
+  const int i = int(f);
+  return float(i) > f ? i - 1 : i;
+}
+
 // Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
@@ -62,20 +127,18 @@ template <PixelFormat F, int C>
   const float fx = reduce_coordinate(uv.x * L.width - 0.5f, L.width, tex.wrap_s);
   const float fy = reduce_coordinate(uv.y * L.height - 0.5f, L.height, tex.wrap_t);
   if (tex.filter == Filter::Nearest) {
-    int x = wrap_coordinate(int(std::floor(fx + 0.5f)), L.width, tex.wrap_s);
-    int y = wrap_coordinate(int(std::floor(fy + 0.5f)), L.height, tex.wrap_t);
+    int x = wrap_coordinate(floor_to_int(fx + 0.5f), L.width, tex.wrap_s);
+    int y = wrap_coordinate(floor_to_int(fy + 0.5f), L.height, tex.wrap_t);
     return fetch<F, C>(L, x, y, d);
   }
-  const float flx = std::floor(fx), fly = std::floor(fy);
-  const int x0 = int(flx), y0 = int(fly);
-  const float tx = fx - flx, ty = fy - fly;
+  const int x0 = floor_to_int(fx), y0 = floor_to_int(fy);
+  const float tx = fx - float(x0), ty = fy - float(y0);
   const int xa = wrap_coordinate(x0, L.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, L.width, tex.wrap_s);
   const int ya = wrap_coordinate(y0, L.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, L.height, tex.wrap_t);
   const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
               e = fetch<F, C>(L, xb, yb, d);
   const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
-  return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
-          a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
+  return blend4(a, wa, b, wb, c, wc, e, wd);
 }
 
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
@@ -113,11 +176,7 @@ void sample_trilinear_n(const Texture& tex, const Vec2f* uv, int n, float lod, V
     const int m = std::min(kMaxAnisotropy, n - k);
     sample_level_n(tex, l0, uv + k, m, out + k);
     sample_level_n(tex, l0 + 1, uv + k, m, b);
-    for (int i = 0; i < m; ++i) {
-      const Vec4f a = out[k + i];
-      out[k + i] = {a.x + (b[i].x - a.x) * f, a.y + (b[i].y - a.y) * f, a.z + (b[i].z - a.z) * f,
-                    a.w + (b[i].w - a.w) * f};
-    }
+    for (int i = 0; i < m; ++i) out[k + i] = lerp4(out[k + i], b[i], f);
   }
 }
 
@@ -164,9 +223,8 @@ Vec4f sample_texture(const Texture& tex, Vec2f uv, Vec2f duvdx, Vec2f duvdy) {
   Vec4f v[kMaxAnisotropy];
   sample_trilinear_n(tex, at, taps, lod, v);
   Vec4f sum{0, 0, 0, 0};
-  for (int i = 0; i < taps; ++i) sum = {sum.x + v[i].x, sum.y + v[i].y, sum.z + v[i].z, sum.w + v[i].w};
-  const float inv = 1.f / float(taps);
-  return {sum.x * inv, sum.y * inv, sum.z * inv, sum.w * inv};
+  for (int i = 0; i < taps; ++i) sum = add4(sum, v[i]);
+  return scale4(sum, 1.f / float(taps));
 }
 
 }  // namespace relief
