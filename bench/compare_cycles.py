@@ -3,7 +3,7 @@
 
   python3 bench/compare_cycles.py [--relief build-bench/relief] [--blender blender]
       [--size 256] [--ref-spp 1024] [--spp 64] [--depth 5] [--threads 2]
-      [--scenes lambert,nmsphere] [--cache bench/.cache/cycles] [--refresh]
+      [--scenes lambert,nmsphere,emitters] [--reps 3] [--cache bench/.cache/cycles] [--refresh]
 
 For each scene it writes a glTF file (plain JSON + a binary buffer, made here: the same file goes
 to both renderers), renders a converged reference with each renderer (--ref-spp, cached), renders
@@ -320,6 +320,12 @@ def rmse(a, x, y):
     return float(re.search(r"rmse ([0-9.eE+-]+)", text).group(1))
 
 
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
 def cached(path, refresh, make):
     if refresh or not os.path.exists(path):
         t0 = time.time()
@@ -336,7 +342,8 @@ def main():
     p.add_argument("--spp", type=int, default=64, help="Cycles' measured sample count (default 64)")
     p.add_argument("--depth", type=int, default=5, help="relief --max-depth (Cycles: max_bounces = depth - 1)")
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--scenes", default="lambert,nmsphere")
+    p.add_argument("--scenes", default="lambert,nmsphere,emitters")
+    p.add_argument("--reps", type=int, default=3, help="timed repetitions of each renderer, alternated (medians used)")
     p.add_argument("--cache", default=os.environ.get("RELIEF_BENCH_CACHE_CYCLES", os.path.join(HERE, ".cache", "cycles")))
     p.add_argument("--refresh", action="store_true", help="re-render the references")
     a = p.parse_args()
@@ -357,6 +364,10 @@ def main():
         # Cycles at --spp, timed.
         # Times are CPU seconds (all threads), which other load on a shared machine inflates far less
         # than wall time; wall seconds are printed alongside.
+        # This machine is shared and its speed drifts by 10-20 % within a minute, so with --reps R
+        # each renderer is timed R times, alternately (Cycles, relief, Cycles, relief, ...), and the
+        # medians are compared. Every repetition renders the same image (same seed): RMSEs are
+        # those of one repetition.
         out_c = os.path.join(folder, "cycles_%s_%dspp.exr" % (tag, a.spp))
         w_c, t_c = cycles_render(a, scene, env, out_c, a.spp)
         e_c = rmse(a, out_c, ref_c)
@@ -366,6 +377,16 @@ def main():
         spp_r = max(1, int(round(16 * t_c / t16)))
         out_r = os.path.join(folder, "relief_%s_matched.exr" % tag)
         w_r, t_r = relief_render(a, scene, env, out_r, spp_r)
+        times_c, times_r, walls_c, walls_r = [t_c], [t_r], [w_c], [w_r]
+        for _ in range(a.reps - 1):
+            w, t = cycles_render(a, scene, env, out_c, a.spp)
+            times_c.append(t), walls_c.append(w)
+            w, t = relief_render(a, scene, env, out_r, spp_r)
+            times_r.append(t), walls_r.append(w)
+        t_c, t_r, w_c, w_r = median(times_c), median(times_r), median(walls_c), median(walls_r)
+        if a.reps > 1:
+            print("  CPU seconds per repetition: cycles %s, relief %s (medians used)"
+                  % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r)), flush=True)
         e_r_measured = rmse(a, out_r, ref_r)
         adjusted = abs(t_r / t_c - 1) > 0.03
         e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
@@ -378,7 +399,8 @@ def main():
         rows.append((name, rate_r / rate_c, e_r, e_c, adjusted))
     print()
     print("%dx%d, relief --max-depth %d (Cycles max_bounces %d), %d threads, references %d spp each; samples/s per"
-          " CPU second (relief's includes its glTF load)" % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp))
+          " CPU second (relief's includes its glTF load), median of %d alternated repetitions"
+          % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp, a.reps))
     print("| scene | relief samples/s ÷ Cycles' | RMSE at Cycles' %d-spp time: relief | Cycles |" % a.spp)
     print("| --- | --- | --- | --- |")
     for name, ratio, e_r, e_c, adjusted in rows:
