@@ -67,7 +67,7 @@ EmbreeCost embree_cost(const Mesh& m) {
   g_embree_bytes = 0;
   const auto t0 = Clock::now();
   RTCScene scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);  // as relief::Accel
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                         3 * sizeof(float), m.positions.size() + 1));
@@ -152,7 +152,7 @@ int run_displacement_bench(int argc, char** argv) {
 
   std::printf("relief_bench displacement: %dx%d image, %d spp (depth 3) per render, %s thread(s); budget off\n", size,
               size, spp, threads > 0 ? std::to_string(threads).c_str() : "all");
-  std::printf("bytes: relief's micro-mesh arrays + Embree's allocations (memory monitor, build quality high)\n");
+  std::printf("bytes: relief's micro-mesh arrays + Embree's allocations (memory monitor, build quality medium as relief::Accel)\n");
   std::printf("%-16s %5s %10s %8s %8s %8s %8s %8s %8s %9s %8s\n", "scene", "rate", "micro-tris", "tess s", "accel s",
               "MiB", "B/tri", "Embr B/t", "grid B/t", "peak MiB", "M smp/s");
   for (bool sphere : {false, true}) {

@@ -65,8 +65,9 @@ struct DisplacementSettings {
 };
 
 // Embree's own memory per micro-triangle (vertex + index buffer copies and BVH at build quality
-// high), the estimate the budget uses; bench/displacement_bench.cpp measures the real figure.
-constexpr uint64_t kEmbreeBytesPerTriangle = 100;  // measured 82-97 (relief_bench --part displacement)
+// medium, as relief::Accel builds it), the estimate the budget uses; bench/displacement_bench.cpp
+// measures the real figure.
+constexpr uint64_t kEmbreeBytesPerTriangle = 100;  // measured 80-88 (relief_bench --part displacement)
 constexpr float kOutsideFrustumFactor = 8;
 
 struct DisplacementStats {
