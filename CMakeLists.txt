@@ -35,7 +35,10 @@ set_source_files_properties(src/relief/mesh/mikktspace.cpp PROPERTIES COMPILE_OP
 # Position-independent so the Python module (a shared object) can link it.
 set_target_properties(relief_lib PROPERTIES OUTPUT_NAME relief POSITION_INDEPENDENT_CODE ON)
 target_include_directories(relief_lib PUBLIC src)
-target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+# -fno-math-errno: sqrt and friends never set errno (relief never reads it), so sqrt is the bare
+# instruction instead of one plus a guarded library call; results are unchanged (IEEE sqrt is
+# correctly rounded either way).
+target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers -fno-math-errno)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
   OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG)
 
