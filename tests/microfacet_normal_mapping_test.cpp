@@ -209,6 +209,26 @@ TEST(MicrofacetNormalMapping, SampleValueIsEvalCosOverPdf) {
   }
 }
 
+// The walk's sample carries microfacet_eval_pdf's own f and pdf, bit for bit (microfacet_sample
+// reuses what its walk computed, ωo's view and G1(ωi), rather than evaluating afresh).
+TEST(MicrofacetNormalMapping, SampleCarriesEvalPdfBitForBit) {
+  Rng rng(11);
+  const BsdfParams p = plastic(0.3f);
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const MicrofacetSurface s = make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
+    const Vec3f wo = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+    auto smp = microfacet_sample(p, s, wo, rng.next3(), rng.next2());
+    if (!smp || smp->delta) continue;
+    float pdf;
+    const Vec3f f = microfacet_eval_pdf(p, s, wo, smp->wi, &pdf);
+    ASSERT_EQ(smp->pdf, pdf) << i;
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(smp->value[c], f[c] * (smp->wi.z / pdf)) << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10000);
+}
+
 // Grazing views and grazing perturbed normals: every value finite and non-negative, through the
 // SurfaceBsdf dispatch the path tracer uses.
 TEST(MicrofacetNormalMapping, FiniteAtGrazingAngles) {

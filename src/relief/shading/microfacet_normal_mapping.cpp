@@ -78,7 +78,7 @@ Branches branches(const MicrofacetSurface& s, Vec3f wo) {
 }
 
 // microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon. `known`, when given, is
-// ωo's BsdfView, which the caller already has.
+// ωo's BsdfView, which the caller already has; `g1_wi`, when not negative, is g1_of(s, wi), likewise.
 //
 // Two evaluations of the wrapped BSDF serve the four branches. The tangent facet's mirror
 // ω ↦ ω' = ω - 2<ω,ωt>ωt is a reflection whose plane contains ωp (ωt ⊥ ωp): it keeps every
@@ -90,10 +90,11 @@ Branches branches(const MicrofacetSurface& s, Vec3f wo) {
 //   E(ωo, ωi) (kp g_direct + kt g_via_t) + E(ωo, ωi') (kp g_via_t + kt g_direct),
 // E(a, b) = f(a, b) <b,ωp> (and the pdf likewise). Exact in real arithmetic; in floats it differs
 // from the four evaluations by rounding only.
-Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, float* pdf) {
+Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, float* pdf,
+                float g1_wi = -1.f) {
   const MicrofacetSurface& s = fb.s;
   const Vec3f wi_t = mirror_t(s, wi);
-  const float g_direct = dot(wi, s.wp) > 0 ? g1_of(s, wi) : 0.f;  // leaves ωp toward ωi
+  const float g_direct = dot(wi, s.wp) > 0 ? (g1_wi >= 0 ? g1_wi : g1_of(s, wi)) : 0.f;  // leaves ωp toward ωi
   const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - g1_of(s, wi_t) : 0.f;  // meets ωt, then ωi
   // A branch's weight k g; one with k or g not positive adds nothing.
   auto weight = [](float k, float g) { return k > 0 && g > 0 ? k * g : 0.f; };
@@ -210,13 +211,17 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
   const std::optional<Vec3f> inner = bsdf_sample_direction(p, fb.l, in, u);
   if (!inner) return std::nullopt;
   Vec3f wi = normalize(s.fp.to_world(*inner));
-  if (!(u_walk.y < g1_of(s, wi))) wi = normalize(mirror_t(s, wi));  // meets ωt on the way out
+  float g1_wi = g1_of(s, wi);  // escape probability; eval_walk's G1(ωi) while ωi stays as it is
+  if (!(u_walk.y < g1_wi)) {
+    wi = normalize(mirror_t(s, wi));  // meets ωt on the way out
+    g1_wi = -1.f;
+  }
   if (!(wi.z > 0)) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
   // The walk's own f and pdf, from ωo's view (reused when this branch started on ωp), so that they
   // are microfacet_eval_pdf's bit for bit.
-  const Vec3f f = eval_walk(fb, wo, wi, br, via_t ? nullptr : &in, &out.pdf);
+  const Vec3f f = eval_walk(fb, wo, wi, br, via_t ? nullptr : &in, &out.pdf, g1_wi);
   if (!(out.pdf > 0) || !std::isfinite(out.pdf)) return std::nullopt;
   out.value = f * (wi.z / out.pdf);
   return out;
