@@ -1,11 +1,29 @@
 #include "relief/render/accel.h"
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
 #include "relief/error.h"
 
 namespace relief {
+
+namespace {
+
+// A closest-hit answer of Embree (one ray or one lane of a packet) as relief's RayHit.
+RayHit ray_hit_from(unsigned geom_id, unsigned prim_id, float tfar, float u, float v) {
+  RayHit out;
+  if (geom_id == RTC_INVALID_GEOMETRY_ID) return out;
+  out.hit = true;
+  out.t = tfar;
+  out.mesh = geom_id;
+  out.triangle = prim_id;
+  out.b1 = u;
+  out.b2 = v;
+  return out;
+}
+
+}  // namespace
 
 Accel::Accel(const Scene& scene) {
   device_ = rtcNewDevice(nullptr);
@@ -58,15 +76,40 @@ RayHit Accel::intersect(const Ray& ray) const {
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
-  RayHit out;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return out;
-  out.hit = true;
-  out.t = rh.ray.tfar;
-  out.mesh = rh.hit.geomID;
-  out.triangle = rh.hit.primID;
-  out.b1 = rh.hit.u;
-  out.b2 = rh.hit.v;
-  return out;
+  return ray_hit_from(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v);
+}
+
+void Accel::intersect_packet(const Ray* rays, int count, RayHit* out) const {
+  static_assert(kPacketSize == 8, "intersect_packet fills an RTCRayHit8");
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  // Embree wants the packet and its valid mask aligned to the packet's width (32 bytes for 8).
+  alignas(32) int valid[kPacketSize];
+  alignas(32) RTCRayHit8 rh;
+  for (int k = 0; k < kPacketSize; ++k) {
+    // Lanes past `count` are masked off; they copy ray 0 with tfar = -inf (Embree's mark of an
+    // inactive ray) all the same, so that no lane of the SIMD code ever holds garbage.
+    const bool on = k < count;
+    const Ray& ray = rays[on ? k : 0];
+    valid[k] = on ? -1 : 0;
+    rh.ray.org_x[k] = ray.origin.x;
+    rh.ray.org_y[k] = ray.origin.y;
+    rh.ray.org_z[k] = ray.origin.z;
+    rh.ray.dir_x[k] = ray.dir.x;
+    rh.ray.dir_y[k] = ray.dir.y;
+    rh.ray.dir_z[k] = ray.dir.z;
+    rh.ray.tnear[k] = 0;
+    rh.ray.tfar[k] = on ? ray.tmax : -INFINITY;
+    rh.ray.mask[k] = 0xFFFFFFFFu;
+    rh.ray.time[k] = 0;
+    rh.ray.flags[k] = 0;
+    rh.ray.id[k] = unsigned(k);
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect8(valid, scene_, &ctx, &rh);
+  for (int k = 0; k < count; ++k)
+    out[k] = ray_hit_from(rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k], rh.hit.u[k], rh.hit.v[k]);
 }
 
 bool Accel::occluded(const Ray& ray) const {

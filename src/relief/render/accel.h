@@ -33,6 +33,12 @@ class Accel {
   Accel& operator=(const Accel&) = delete;
 
   RayHit intersect(const Ray& ray) const;
+  // The closest hits of up to kPacketSize rays at once (out[k] for rays[k], k < count; 1 <= count
+  // <= kPacketSize), through Embree's 8-wide packet traversal: one walk of the BVH for the whole
+  // packet, which is cheaper than `count` single-ray walks when the rays are coherent (neighbouring
+  // camera rays). Each out[k] is what intersect(rays[k]) returns (tests/accel_packet_test.cpp).
+  static constexpr int kPacketSize = 8;
+  void intersect_packet(const Ray* rays, int count, RayHit* out) const;
   bool occluded(const Ray& ray) const;  // any hit in (0, tmax)
 
  private:

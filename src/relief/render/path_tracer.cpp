@@ -36,7 +36,8 @@ Ray shadow_ray_to_light(Vec3f origin, Vec3f p, const LightSample& ls) {
 }  // namespace
 
 template <PixelSampler S>
-Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const {
+Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& sampler, FirstHit* first,
+                           uint64_t* rays) const {
   Vec3f L(0.f), beta(1.f);
   Ray ray = camera_ray;
   float prev_bsdf_pdf = 0;   // solid-angle pdf of the BSDF sample that made `ray`
@@ -47,7 +48,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
-    RayHit rh = accel_.intersect(ray);
+    const RayHit rh = bounce == 0 ? camera_hit : accel_.intersect(ray);
     ++*rays;
     if (!rh.hit) {
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
@@ -163,7 +164,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, S& sampler, FirstHit* first, u
   return L;
 }
 
-template Vec3f PathTracer::radiance<IndependentSampler>(const Ray&, IndependentSampler&, FirstHit*, uint64_t*) const;
-template Vec3f PathTracer::radiance<ZSobolSampler>(const Ray&, ZSobolSampler&, FirstHit*, uint64_t*) const;
+template Vec3f PathTracer::radiance<IndependentSampler>(const Ray&, const RayHit&, IndependentSampler&, FirstHit*,
+                                                       uint64_t*) const;
+template Vec3f PathTracer::radiance<ZSobolSampler>(const Ray&, const RayHit&, ZSobolSampler&, FirstHit*, uint64_t*) const;
 
 }  // namespace relief

@@ -41,7 +41,14 @@ class PathTracer {
   // Every random number comes from `sampler` (already started on this pixel sample) through the
   // fixed dimension layout of render/sampler.h. Instantiated for IndependentSampler and ZSobolSampler.
   template <PixelSampler S>
-  Vec3f radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const;
+  Vec3f radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const {
+    return radiance(camera_ray, accel_.intersect(camera_ray), sampler, first, rays);
+  }
+  // The same, with the camera ray's closest hit already found (the renderer traces camera rays in
+  // packets, Accel::intersect_packet): the path goes on from `camera_hit` exactly as it would from
+  // Accel::intersect(camera_ray), and the camera ray still counts in `rays`.
+  template <PixelSampler S>
+  Vec3f radiance(const Ray& camera_ray, const RayHit& camera_hit, S& sampler, FirstHit* first, uint64_t* rays) const;
 
  private:
   const Scene& scene_;

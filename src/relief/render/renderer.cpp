@@ -58,55 +58,86 @@ void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
   for (size_t a = 0; a < from.aovs.size(); ++a) copy_rows(from.aovs[a], to.aovs[a], aov_channels(from.aov_kinds[a]));
 }
 
+// Starts `sampler` on sample `i` of pixel (x, y) and returns the film position of that sample's
+// camera ray (box filter: a uniform position inside the pixel). The renderer calls it twice per
+// path: once to aim the camera ray of the packet, and once more just before the path goes on, so
+// that the path finds the sampler exactly as a path traced alone would (IndependentSampler draws
+// its numbers in call order; the other paths of the packet have used the sampler in between).
+template <PixelSampler Sampler>
+Vec2f start_camera_sample(Sampler& sampler, int x, int y, uint32_t i) {
+  sampler.start_pixel_sample(x, y, uint64_t(i));
+  const Vec2f u = sampler.get_2d(sample_dim::kPixel);
+  return {float(x) + u.x, float(y) + u.y};
+}
+
+// Adds one path's first-hit attributes to the AOV sums of its pixel.
+void add_aovs(const RenderSettings& s, Accumulation& acc, uint64_t pixel, const FirstHit& hit) {
+  for (size_t a = 0; a < s.aovs.size(); ++a) {
+    Vec3f v;
+    switch (s.aovs[a]) {
+      case Aov::Normal: v = hit.normal; break;
+      case Aov::GeometricNormal: v = hit.geometric_normal; break;
+      case Aov::Tangent: v = hit.tangent; break;
+      case Aov::Bitangent: v = hit.bitangent; break;
+      case Aov::Albedo: v = hit.albedo; break;
+      case Aov::Uv: v = {hit.uv.x, hit.uv.y, 0}; break;
+      case Aov::Depth: v = Vec3f(hit.depth); break;
+    }
+    const int channels = aov_channels(s.aovs[a]);
+    float* dst = &acc.aovs[a][pixel * channels];
+    for (int c = 0; c < channels; ++c) dst[c] += v[c];
+  }
+}
+
 // Adds the samples [first, last) of every pixel of one tile to the accumulation, with the numbers
 // of `sampler` (a copy per tile), started on each (pixel, sample) in turn.
+//
+// Camera rays go to Embree in packets (Accel::intersect_packet): the same sample of up to
+// kPacketSize neighbouring pixels of a row, whose rays are coherent enough to share one BVH walk.
+// Each path then continues from its packet's hit alone. Every number a path uses, its camera ray
+// and its hit are those of the path traced alone, and each pixel still adds its samples in
+// increasing order, so the sums are those of a pixel-by-pixel loop.
 template <PixelSampler Sampler>
-void render_tile_with(Sampler sampler, const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s,
-                      Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
-  const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
-  const int x1 = std::min(x0 + kTile, s.width), y1 = std::min(y0 + kTile, s.height);
+void render_tile_with(Sampler sampler, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
+                      const RenderSettings& s, Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last,
+                      uint64_t* rays) {
+  constexpr int kPacket = Accel::kPacketSize;
+  const PixelRect r = tile_rect(tile, tiles_x, s.width, s.height);
   const bool want_aovs = !s.aovs.empty();
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) {
-      const uint64_t pixel = uint64_t(y) * s.width + x;
-      float* sum = &acc.radiance[pixel * 3];
-      for (uint32_t i = first; i < last; ++i) {
-        sampler.start_pixel_sample(x, y, uint64_t(i));
-        // Box filter: a uniform position inside the pixel.
-        const Vec2f u = sampler.get_2d(sample_dim::kPixel);
-        const float fx = x + u.x, fy = y + u.y;
-        FirstHit hit;
-        const Vec3f L = tracer.radiance(camera_rays.generate(fx, fy), sampler, want_aovs ? &hit : nullptr, rays);
-        sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
-        if (!want_aovs || !hit.hit) continue;
-        for (size_t a = 0; a < s.aovs.size(); ++a) {
-          Vec3f v;
-          switch (s.aovs[a]) {
-            case Aov::Normal: v = hit.normal; break;
-            case Aov::GeometricNormal: v = hit.geometric_normal; break;
-            case Aov::Tangent: v = hit.tangent; break;
-            case Aov::Bitangent: v = hit.bitangent; break;
-            case Aov::Albedo: v = hit.albedo; break;
-            case Aov::Uv: v = {hit.uv.x, hit.uv.y, 0}; break;
-            case Aov::Depth: v = Vec3f(hit.depth); break;
-          }
-          const int channels = aov_channels(s.aovs[a]);
-          float* dst = &acc.aovs[a][pixel * channels];
-          for (int c = 0; c < channels; ++c) dst[c] += v[c];
+  Ray camera_ray[kPacket];
+  RayHit camera_hit[kPacket];
+  for (uint32_t i = first; i < last; ++i)
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int xp = r.x0; xp < r.x1; xp += kPacket) {
+        const int count = std::min(kPacket, r.x1 - xp);
+        for (int k = 0; k < count; ++k) {
+          const Vec2f film = start_camera_sample(sampler, xp + k, y, i);
+          camera_ray[k] = camera_rays.generate(film.x, film.y);
+        }
+        accel.intersect_packet(camera_ray, count, camera_hit);
+        for (int k = 0; k < count; ++k) {
+          const int x = xp + k;
+          const uint64_t pixel = uint64_t(y) * s.width + x;
+          start_camera_sample(sampler, x, y, i);
+          FirstHit hit;
+          const Vec3f L = tracer.radiance(camera_ray[k], camera_hit[k], sampler, want_aovs ? &hit : nullptr, rays);
+          float* sum = &acc.radiance[pixel * 3];
+          sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
+          if (want_aovs && hit.hit) add_aovs(s, acc, pixel, hit);
         }
       }
-    }
 }
 
 // render_tile_with the sampler that settings.sampler names.
-void render_tile(const PathTracer& tracer, const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc,
-                 int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
+void render_tile(const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays, const RenderSettings& s,
+                 Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
   switch (s.sampler) {
     case SamplerKind::Independent:
-      return render_tile_with(IndependentSampler(s.seed, s.width), tracer, camera_rays, s, acc, tile, tiles_x, first, last, rays);
+      return render_tile_with(IndependentSampler(s.seed, s.width), tracer, accel, camera_rays, s, acc, tile, tiles_x,
+                              first, last, rays);
     case SamplerKind::Sobol:
-      return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), tracer, camera_rays, s, acc, tile,
-                              tiles_x, first, last, rays);
+      return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), tracer, accel, camera_rays, s, acc,
+                              tile, tiles_x, first, last, rays);
   }
 }
 
@@ -205,7 +236,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
           copy_tile(acc, before, tile_rect(tile, tiles_x, s.width, s.height));
           tile_ran[tile] = 1;  // one writer per tile; read after the parallel_for joins
         }
-        render_tile(tracer, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
+        render_tile(tracer, accel, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
         const int tx = tile % tiles_x, ty = tile / tiles_x;
         progress.add(uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
       }
