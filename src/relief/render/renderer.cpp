@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "relief/error.h"
 #include "relief/math/rng.h"
@@ -58,18 +59,6 @@ void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
   for (size_t a = 0; a < from.aovs.size(); ++a) copy_rows(from.aovs[a], to.aovs[a], aov_channels(from.aov_kinds[a]));
 }
 
-// Starts `sampler` on sample `i` of pixel (x, y) and returns the film position of that sample's
-// camera ray (box filter: a uniform position inside the pixel). The renderer calls it twice per
-// path: once to aim the camera ray of the packet, and once more just before the path goes on, so
-// that the path finds the sampler exactly as a path traced alone would (IndependentSampler draws
-// its numbers in call order; the other paths of the packet have used the sampler in between).
-template <PixelSampler Sampler>
-Vec2f start_camera_sample(Sampler& sampler, int x, int y, uint32_t i) {
-  sampler.start_pixel_sample(x, y, uint64_t(i));
-  const Vec2f u = sampler.get_2d(sample_dim::kPixel);
-  return {float(x) + u.x, float(y) + u.y};
-}
-
 // Adds one path's first-hit attributes to the AOV sums of its pixel.
 void add_aovs(const RenderSettings& s, Accumulation& acc, uint64_t pixel, const FirstHit& hit) {
   for (size_t a = 0; a < s.aovs.size(); ++a) {
@@ -90,20 +79,23 @@ void add_aovs(const RenderSettings& s, Accumulation& acc, uint64_t pixel, const 
 }
 
 // Adds the samples [first, last) of every pixel of one tile to the accumulation, with the numbers
-// of `sampler` (a copy per tile), started on each (pixel, sample) in turn.
+// of `sampler` (copies per tile), started on each (pixel, sample) in turn.
 //
 // Camera rays go to Embree in packets (Accel::intersect_packet): the same sample of up to
 // kPacketSize neighbouring pixels of a row, whose rays are coherent enough to share one BVH walk.
-// Each path then continues from its packet's hit alone. Every number a path uses, its camera ray
-// and its hit are those of the path traced alone, and each pixel still adds its samples in
-// increasing order, so the sums are those of a pixel-by-pixel loop.
+// Each path then continues alone from its packet's hit, with a sampler of its own (a copy, started
+// on its pixel sample before its camera ray was made), so that it draws the numbers a path traced
+// alone would draw (IndependentSampler draws in call order). Each path's camera ray and hit are
+// those of the path traced alone, and each pixel still adds its samples in increasing order, so
+// the sums are those of a pixel-by-pixel loop.
 template <PixelSampler Sampler>
-void render_tile_with(Sampler sampler, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
+void render_tile_with(const Sampler& sampler, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
                       const RenderSettings& s, Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last,
                       uint64_t* rays) {
   constexpr int kPacket = Accel::kPacketSize;
   const PixelRect r = tile_rect(tile, tiles_x, s.width, s.height);
   const bool want_aovs = !s.aovs.empty();
+  std::vector<Sampler> path_sampler(kPacket, sampler);
   Ray camera_ray[kPacket];
   RayHit camera_hit[kPacket];
   for (uint32_t i = first; i < last; ++i)
@@ -111,16 +103,17 @@ void render_tile_with(Sampler sampler, const PathTracer& tracer, const Accel& ac
       for (int xp = r.x0; xp < r.x1; xp += kPacket) {
         const int count = std::min(kPacket, r.x1 - xp);
         for (int k = 0; k < count; ++k) {
-          const Vec2f film = start_camera_sample(sampler, xp + k, y, i);
-          camera_ray[k] = camera_rays.generate(film.x, film.y);
+          path_sampler[k].start_pixel_sample(xp + k, y, uint64_t(i));
+          // Box filter: a uniform position inside the pixel.
+          const Vec2f u = path_sampler[k].get_2d(sample_dim::kPixel);
+          camera_ray[k] = camera_rays.generate(float(xp + k) + u.x, float(y) + u.y);
         }
         accel.intersect_packet(camera_ray, count, camera_hit);
         for (int k = 0; k < count; ++k) {
-          const int x = xp + k;
-          const uint64_t pixel = uint64_t(y) * s.width + x;
-          start_camera_sample(sampler, x, y, i);
+          const uint64_t pixel = uint64_t(y) * s.width + uint64_t(xp + k);
           FirstHit hit;
-          const Vec3f L = tracer.radiance(camera_ray[k], camera_hit[k], sampler, want_aovs ? &hit : nullptr, rays);
+          const Vec3f L =
+              tracer.radiance(camera_ray[k], camera_hit[k], path_sampler[k], want_aovs ? &hit : nullptr, rays);
           float* sum = &acc.radiance[pixel * 3];
           sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
           if (want_aovs && hit.hit) add_aovs(s, acc, pixel, hit);
