@@ -95,7 +95,11 @@ void render_tile_with(const Sampler& sampler, const PathTracer& tracer, const Ac
   constexpr int kPacket = Accel::kPacketSize;
   const PixelRect r = tile_rect(tile, tiles_x, s.width, s.height);
   const bool want_aovs = !s.aovs.empty();
-  std::vector<Sampler> path_sampler(kPacket, sampler);
+  // Copies of a sampler already started in this tile: they share what it caches per block of
+  // pixels (ZSobolSampler's dimension hashes), which each copy would otherwise rebuild.
+  Sampler started = sampler;
+  started.start_pixel_sample(r.x0, r.y0, uint64_t(first));
+  std::vector<Sampler> path_sampler(kPacket, started);
   Ray camera_ray[kPacket];
   RayHit camera_hit[kPacket];
   for (uint32_t i = first; i < last; ++i)
