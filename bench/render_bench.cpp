@@ -170,8 +170,12 @@ struct RaySetResult {
   uint64_t hits = 0;
 };
 
-// Times `reps` passes of accel.intersect() (or occluded()) over `rays`, in parallel.
-RaySetResult time_rays(const Accel& accel, const std::vector<Ray>& rays, int reps, bool occlusion) {
+// How a ray set goes to Embree: closest hits one ray at a time, in packets of consecutive rays
+// (Accel::intersect_packet, as the renderer traces its camera rays), or any-hit shadow queries.
+enum class RayQuery { Intersect, IntersectPacket, Occluded };
+
+// Times `reps` passes of `query` over `rays`, in parallel.
+RaySetResult time_rays(const Accel& accel, const std::vector<Ray>& rays, int reps, RayQuery query) {
   std::vector<double> times;
   uint64_t hits = 0;
   for (int r = 0; r < reps; ++r) {
@@ -179,10 +183,21 @@ RaySetResult time_rays(const Accel& accel, const std::vector<Ray>& rays, int rep
     auto t0 = Clock::now();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const tbb::blocked_range<size_t>& range) {
       uint64_t local = 0;
-      if (occlusion) {
-        for (size_t i = range.begin(); i != range.end(); ++i) local += accel.occluded(rays[i]);
-      } else {
-        for (size_t i = range.begin(); i != range.end(); ++i) local += accel.intersect(rays[i]).hit;
+      switch (query) {
+        case RayQuery::Intersect:
+          for (size_t i = range.begin(); i != range.end(); ++i) local += accel.intersect(rays[i]).hit;
+          break;
+        case RayQuery::IntersectPacket:
+          for (size_t i = range.begin(); i < range.end(); i += Accel::kPacketSize) {
+            const int n = int(std::min<size_t>(Accel::kPacketSize, range.end() - i));
+            RayHit hits[Accel::kPacketSize];
+            accel.intersect_packet(&rays[i], n, hits);
+            for (int k = 0; k < n; ++k) local += hits[k].hit;
+          }
+          break;
+        case RayQuery::Occluded:
+          for (size_t i = range.begin(); i != range.end(); ++i) local += accel.occluded(rays[i]);
+          break;
       }
       count += local;
     });
@@ -310,14 +325,18 @@ int run_render_bench(const Options& opt) {
   struct EmbreeRow {
     const char* name;
     const std::vector<Ray>* rays;
-    bool occlusion;
+    RayQuery query;
     std::vector<double> wall, cpu;  // per ray set (one pass)
     uint64_t hits = 0;
     int passes = 1;
   };
-  EmbreeRow embree[] = {{"embree intersect, primary", &primary, false, {}, {}},
-                        {"embree intersect, incoherent", &incoherent, false, {}, {}},
-                        {"embree occluded, incoherent", &incoherent, true, {}, {}}};
+  // The packet row traces the primary set in packets of 8 consecutive rays (ray_spp rays of one
+  // pixel, then the next pixel's), as coherent as the renderer's 8 neighbouring pixels of a row.
+  EmbreeRow embree[] = {{"embree intersect, primary", &primary, RayQuery::Intersect, {}, {}},
+                        {"embree intersect8, primary", &primary, RayQuery::IntersectPacket, {}, {}},
+                        {"embree intersect, incoherent", &incoherent, RayQuery::Intersect, {}, {}},
+                        {"embree occluded, incoherent", &incoherent, RayQuery::Occluded, {}, {}}};
+  const EmbreeRow& inc = embree[2];  // the reference of the ratio lines
   auto render_settings = [&](bool normal_maps) {
     RenderSettings s;
     s.width = opt.width;
@@ -335,7 +354,7 @@ int run_render_bench(const Options& opt) {
   };
   // Calibrate the number of Embree passes per repetition from one pass of each set.
   for (EmbreeRow& e : embree) {
-    const RaySetResult one = time_rays(accel, *e.rays, 1, e.occlusion);
+    const RaySetResult one = time_rays(accel, *e.rays, 1, e.query);
     e.passes = std::max(1, int(std::lround(opt.embree_seconds / std::max(one.t.best, 1e-6))));
   }
   std::vector<double> ratio_wall[2], ratio_cpu[2];
@@ -352,13 +371,12 @@ int run_render_bench(const Options& opt) {
     }
     for (EmbreeRow& e : embree) {
       const double c0 = cpu_seconds();
-      const RaySetResult res = time_rays(accel, *e.rays, e.passes, e.occlusion);
+      const RaySetResult res = time_rays(accel, *e.rays, e.passes, e.query);
       e.cpu.push_back((cpu_seconds() - c0) / e.passes);
       // The median pass of this repetition (the best would favour Embree over the renders).
       e.wall.push_back(res.t.median);
       e.hits = res.hits;
     }
-    const EmbreeRow& inc = embree[1];
     for (int k = 0; k < 2; ++k) {
       const RenderRow& row = renders[size_t(k)];
       const double n_inc = double(inc.rays->size());
@@ -389,7 +407,7 @@ int run_render_bench(const Options& opt) {
   }
   rule();
   const double inc_n = double(incoherent.size());
-  const Timing inc_t = summarize(embree[1].wall);
+  const Timing inc_t = summarize(inc.wall);
   for (int k = 0; k < 2; ++k) {
     const RenderRow& r = renders[size_t(k)];
     const Timing t = summarize(r.wall);
@@ -408,10 +426,13 @@ int run_render_bench(const Options& opt) {
               opt.ray_spp, 100.0 * embree[0].hits / primary.size());
   std::printf("          offset_ray_origin along ng, uniform hemisphere dirs; they hit %.1f%% (intersect), %.1f%% "
               "(occluded)\n",
-              100.0 * embree[1].hits / std::max<size_t>(1, incoherent.size()),
-              100.0 * embree[2].hits / std::max<size_t>(1, incoherent.size()));
-  std::printf("          %d/%d/%d passes per repetition (about %.2f s each, --embree-seconds); seconds = one pass,\n"
+              100.0 * inc.hits / std::max<size_t>(1, incoherent.size()),
+              100.0 * embree[3].hits / std::max<size_t>(1, incoherent.size()));
+  std::printf("          intersect8: the primary set in packets of 8 consecutive rays (Accel::intersect_packet);\n"
+              "          primary hit %.1f%% (must equal intersect's)\n",
+              100.0 * embree[1].hits / primary.size());
+  std::printf("          %d/%d/%d/%d passes per repetition (about %.2f s each, --embree-seconds); seconds = one pass,\n"
               "          best [median] over repetitions of each repetition's median pass\n",
-              embree[0].passes, embree[1].passes, embree[2].passes, opt.embree_seconds);
+              embree[0].passes, embree[1].passes, embree[2].passes, embree[3].passes, opt.embree_seconds);
   return 0;
 }
