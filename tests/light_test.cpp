@@ -237,3 +237,73 @@ TEST(Environment, UniformMapLightsLikeConstant) {
   float got = centre_radiance(s, 256, &spread);
   EXPECT_NEAR(got, kAlbedo, 0.01f + 5 * spread / 4);
 }
+
+// A constant environment sampled below the horizon only, told where below the horizon light counts
+// (lit_below: a smooth mesh's interpolated normal m): the samples it makes must be those of the
+// uniform lower hemisphere that land where dot(d, m) > 0, and no others. So (1) every sample lies
+// below n's horizon and above m's, with the uniform hemisphere's pdf 1/(2π), the one pdf() gives;
+// (2) the fraction of successful samples is the lune's share θ/π of the hemisphere (θ the angle
+// between n and m), within 5 binomial standard deviations (fixed seed); (3) the samples are
+// uniform in the lune: Pearson's chi-square over 8 bands of d·e3 (e3 = n × m normalised, the
+// lune's axis, along which a uniform spherical sample is uniform: Archimedes) × 4 sectors of the
+// angle ψ = atan2(d·e2, d·n) ∈ [π/2, π/2 + θ] (e2 = m's part normal to n), at significance 1e-4;
+// (4) m = n refuses every sample, m = -n gives the whole hemisphere, and lit_below = 0 nothing.
+TEST(Environment, BelowHorizonSamplesAreMadeOnlyWhereLightCounts) {
+  Environment env;
+  env.kind = Environment::Kind::Constant;
+  env.color = Vec3f(1.f);
+  const EnvironmentLight light(env);
+  Rng r(77, 0, 0);
+  const Vec3f n = normalize(Vec3f(0.2f, 0.3f, 0.9f));
+  for (float theta_deg : {2.f, 20.f, 90.f, 150.f}) {
+    const float theta = theta_deg * kPi / 180.f;
+    const Vec3f t = normalize(cross(n, Vec3f(1, 0, 0)));
+    const Vec3f m = normalize(n * std::cos(theta) + t * std::sin(theta));
+    const Vec3f e2 = normalize(m - n * dot(n, m)), e3 = cross(n, e2);
+    const int kN = 400000, kBands = 8, kSectors = 4;
+    std::vector<double> observed(size_t(kBands * kSectors), 0), expected(observed.size(), 0);
+    int made = 0;
+    for (int k = 0; k < kN; ++k) {
+      float pdf = -1;
+      Vec3f radiance;
+      const Vec3f d = light.sample({r.uniform(), r.uniform()}, n, true, &radiance, &pdf, &m);
+      if (!(pdf > 0)) {
+        ASSERT_EQ(pdf, 0.f);
+        continue;
+      }
+      ++made;
+      ASSERT_EQ(pdf, light.pdf(d, n, true));
+      ASSERT_FLOAT_EQ(pdf, 1.f / (2 * kPi));
+      ASSERT_NEAR(length(d), 1.f, 1e-5f);
+      ASSERT_LE(dot(d, n), 1e-6f);
+      ASSERT_GE(dot(d, m), -1e-6f);
+      const int band = std::clamp(int((dot(d, e3) + 1.f) * 0.5f * kBands), 0, kBands - 1);
+      const float psi = std::atan2(dot(d, e2), dot(d, n));  // in [π/2, π/2 + θ] (mod 2π)
+      const float psi_wrapped = psi < 0 ? psi + 2 * kPi : psi;
+      const int sector = std::clamp(int((psi_wrapped - 0.5f * kPi) / theta * kSectors), 0, kSectors - 1);
+      observed[size_t(band * kSectors + sector)] += 1;
+    }
+    const double share = theta / kPi, sd = std::sqrt(kN * share * (1 - share));
+    EXPECT_NEAR(made, kN * share, 5 * sd) << theta_deg;
+    for (double& e : expected) e = double(made) / (kBands * kSectors);
+    const test::ChiSquare c = test::chi_square(observed, expected, 1e-4);
+    EXPECT_LT(c.statistic, c.critical) << "theta " << theta_deg;
+  }
+  // The degenerate lunes.
+  int same = 0, opposite = 0, none = 0;
+  const Vec3f minus_n = -n, zero(0.f);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2f u{r.uniform(), r.uniform()};
+    float pdf = -1;
+    Vec3f radiance;
+    light.sample(u, n, true, &radiance, &pdf, &n);
+    same += pdf > 0;
+    const Vec3f d = light.sample(u, n, true, &radiance, &pdf, &minus_n);
+    opposite += pdf > 0 && dot(d, n) <= 1e-6f;
+    light.sample(u, n, true, &radiance, &pdf, &zero);
+    none += pdf > 0;
+  }
+  EXPECT_EQ(same, 0);
+  EXPECT_EQ(opposite, 2000);
+  EXPECT_EQ(none, 0);
+}

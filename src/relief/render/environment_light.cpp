@@ -77,14 +77,56 @@ float constant_pdf(Vec3f dir, Vec3f n, bool below_horizon_only) {
   return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
 }
 
+// A direction uniform over the lower hemisphere of unit n (dot <= 0) restricted to the lune where
+// it is also above unit m's horizon (dot > 0): false with the probability the hemisphere puts
+// outside the lune. The lune between the two great circles has solid angle 2θ (θ the angle
+// between n and m) out of the hemisphere's 2π, so u.x < θ/π decides, and u.x rescaled to [0, 1)
+// with u.y places the direction uniformly in it: in the basis e1 = n, e2 = m's part normal to n,
+// e3 = e1 × e2, d = sqrt(1 - z²) (cos ψ e1 + sin ψ e2) + z e3 with z = 1 - 2 u.y uniform (the
+// sphere's area is uniform in z, Archimedes) and ψ uniform in [π/2, π/2 + θ], where d·n =
+// sqrt(1 - z²) cos ψ <= 0 and d·m = sqrt(1 - z²) cos(ψ - θ) >= 0.
+bool sample_lower_hemisphere_lune(Vec2f u, Vec3f n, Vec3f m, Vec3f* dir) {
+  const float c = dot(n, m);
+  const Vec3f t = m - n * c;
+  const float s = length(t);
+  const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+  if (!(s > 1e-6f)) {
+    if (!(c < 0)) return false;  // m = n (or m = 0): the lune is empty
+    // m = -n: the whole lower hemisphere (mirrored uniform sphere, as without m).
+    Vec3f d = sample_uniform_sphere({ux, u.y});
+    if (dot(d, n) > 0) d = normalize(d - n * (2.f * dot(d, n)));
+    *dir = d;
+    return true;
+  }
+  // θ <= π/2 · sin θ for θ <= π/2 (sin is concave there): most samples of a thin lune are refused
+  // before the arctangent (the factor's extra 1e-4 covers |m| = 1 up to rounding).
+  if (c > 0 && ux >= 0.50005f * s) return false;
+  const float theta = std::atan2(s, c);
+  const float share = theta * kInvPi;
+  if (!(ux < share)) return false;
+  const float psi = 0.5f * kPi + theta * std::min(ux / share, kBelowOne);
+  const Vec3f e2 = t / s, e3 = cross(n, e2);
+  const float z = 1.f - 2.f * std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
+  const float r = std::sqrt(std::max(0.f, 1.f - z * z));
+  *dir = normalize(n * (r * std::cos(psi)) + e2 * (r * std::sin(psi)) + e3 * z);
+  return true;
+}
+
 }  // namespace
 
-Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance_out, float* pdf_out) const {
+Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance_out, float* pdf_out,
+                               const Vec3f* lit_below) const {
   Vec3f dir;
   float pdf = 0;
   if (kind_ == Environment::Kind::Constant) {
     if (is_black(n)) {
       dir = sample_uniform_sphere(u);
+    } else if (below_horizon_only && lit_below) {
+      if (!sample_lower_hemisphere_lune(u, n, *lit_below, &dir)) {
+        *radiance_out = Vec3f(0.f);
+        *pdf_out = 0.f;
+        return Vec3f(0.f);
+      }
     } else if (below_horizon_only) {
       dir = sample_uniform_sphere(u);
       // Mirrored through n's plane into the lower hemisphere (uniform there, stratification kept).

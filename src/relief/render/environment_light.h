@@ -44,7 +44,17 @@ class EnvironmentLight {
   //    horizon), else the uniform sphere (every direction stays reachable); u.x picks the
   //    component and, rescaled, places the direction, so the 2D points stay stratified.
   // Without n: the uniform sphere. Maps ignore n (their luminance CDF does the work).
-  Vec3f sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance, float* pdf) const;
+  //
+  // lit_below (below_horizon_only only; null: not used): the receiver takes light below n's
+  // horizon only where it is also above the horizon of *lit_below (a smooth mesh's interpolated
+  // normal, with the terminator offset; Vec3f(0): nowhere). Samples outside that region would be
+  // refused by the caller, so they are not made: the sample fails (pdf 0) with exactly the
+  // probability the uniform lower hemisphere puts outside it, and otherwise is uniform in the
+  // region (a lune between the two horizons, of solid angle 2θ for normals θ apart), with the
+  // same pdf 1/(2π). The estimator is the rejection one's, without the cost of every rejected
+  // direction (4-5 % of nmsphere's render time).
+  Vec3f sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance, float* pdf,
+               const Vec3f* lit_below = nullptr) const;
   float pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const;
   static constexpr float kConstantCosineShare = 0.9f;
   bool constant() const { return kind_ == Environment::Kind::Constant; }

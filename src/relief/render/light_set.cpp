@@ -108,7 +108,7 @@ int LightSet::select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_rema
   return tree_.sample(p, n, u, pmf, u_remapped);
 }
 
-bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact) const {
+bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact, const Vec3f* lit_below) const {
   if (empty()) return false;
   out->mesh = -1;
   out->triangle = 0;
@@ -122,7 +122,7 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exa
       u.x = std::clamp(x / environment_weight_, 0.f, kOneMinusEpsilon);
       float pdf;
       Vec3f radiance;
-      out->wi = environment_.sample(u, n, bsdf_exact, &radiance, &pdf);
+      out->wi = environment_.sample(u, n, bsdf_exact, &radiance, &pdf, lit_below);
       if (!(pdf > 0)) return false;
       out->distance = INFINITY;
       out->radiance = radiance;

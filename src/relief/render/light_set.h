@@ -72,7 +72,9 @@ class LightSet {
   // bsdf_exact: the receiver's BSDF is sampled nearly in proportion to f·cos (the microfacet
   // shading-normal mode), so a constant environment is light-sampled below the horizon only
   // (EnvironmentLight::sample's below_horizon_only); pdf_environment must be told the same.
-  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact = true) const;
+  // lit_below: passed on to EnvironmentLight::sample (where below n's horizon light counts).
+  bool sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exact = true,
+              const Vec3f* lit_below = nullptr) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced the direction that hit emissive
   // triangle (mesh, triangle) at point `hit_p` (for MIS on BSDF-sampled hits).
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;

@@ -96,13 +96,16 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     // noise than with light samples added); the other modes' f has factors (shadowing, the flip
     // repair) that their sampling ignores, and they keep light samples above the horizon.
     const bool bsdf_exact = sp.normals.mode == ShadingNormalMode::Microfacet;
-    if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact) && !is_black(ls.radiance)) {
-      // No light leaks: a direction below the geometric surface, on the side being shaded, carries
-      // no light even when the shading normal says it would. With the terminator offset, a smooth
-      // mesh's surface is the one its vertex normals describe: the light counts above the
-      // interpolated normal's horizon too, and the shadow ray (from the lifted point) decides.
-      const bool smooth = settings_.terminator_offset && !hit.mesh->normals.empty();
-      const Vec3f n_smooth = hit.front_face ? hit.n : -hit.n;
+    // No light leaks: a direction below the geometric surface, on the side being shaded, carries
+    // no light even when the shading normal says it would. With the terminator offset, a smooth
+    // mesh's surface is the one its vertex normals describe: the light counts above the
+    // interpolated normal's horizon too, and the shadow ray (from the lifted point) decides.
+    // (The light set is told where below the horizon light counts, so that a constant environment
+    // sampled below the horizon only does not make directions this test refuses.)
+    const bool smooth = settings_.terminator_offset && !hit.mesh->normals.empty();
+    const Vec3f n_smooth = hit.front_face ? hit.n : -hit.n;
+    const Vec3f lit_below = smooth ? n_smooth : Vec3f(0.f);
+    if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact, &lit_below) && !is_black(ls.radiance)) {
       if (dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0)) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
