@@ -376,17 +376,26 @@ def main():
         _, t16 = relief_render(a, scene, env, out_r, 16)
         spp_r = max(1, int(round(16 * t_c / t16)))
         out_r = os.path.join(folder, "relief_%s_matched.exr" % tag)
-        w_r, t_r = relief_render(a, scene, env, out_r, spp_r)
-        times_c, times_r, walls_c, walls_r = [t_c], [t_r], [w_c], [w_r]
-        for _ in range(a.reps - 1):
-            w, t = cycles_render(a, scene, env, out_c, a.spp)
-            times_c.append(t), walls_c.append(w)
-            w, t = relief_render(a, scene, env, out_r, spp_r)
-            times_r.append(t), walls_r.append(w)
-        t_c, t_r, w_c, w_r = median(times_c), median(times_r), median(walls_c), median(walls_r)
-        if a.reps > 1:
-            print("  CPU seconds per repetition: cycles %s, relief %s (medians used)"
-                  % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r)), flush=True)
+        times_c, walls_c = [t_c], [w_c]
+        # The 16-spp calibration includes the fixed costs once and sees one moment of the machine:
+        # when the matched repetitions' median misses Cycles' by more than 3 %, relief's sample
+        # count is corrected from that median (the same workload) and its repetitions are redone.
+        for attempt in range(2):
+            times_r, walls_r = [], []
+            for k in range(a.reps):
+                if attempt == 0 and k > 0 or attempt == 1:
+                    w, t = cycles_render(a, scene, env, out_c, a.spp)
+                    times_c.append(t), walls_c.append(w)
+                w, t = relief_render(a, scene, env, out_r, spp_r)
+                times_r.append(t), walls_r.append(w)
+            t_c, t_r, w_c, w_r = median(times_c), median(times_r), median(walls_c), median(walls_r)
+            if a.reps > 1:
+                print("  CPU seconds per repetition: cycles %s, relief %s at %d spp (medians used)"
+                      % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r), spp_r),
+                      flush=True)
+            if abs(t_r / t_c - 1) <= 0.03 or attempt == 1:
+                break
+            spp_r = max(1, int(round(spp_r * t_c / t_r)))
         e_r_measured = rmse(a, out_r, ref_r)
         adjusted = abs(t_r / t_c - 1) > 0.03
         e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
