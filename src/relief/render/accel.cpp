@@ -29,10 +29,10 @@ Accel::Accel(const Scene& scene) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw Error("embree: cannot create device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   scene_ = rtcNewScene(device_);
-  // Medium quality: Embree's SAH build without spatial splits (HIGH adds them), which is also
-  // Cycles' default. Measured with callgrind (nmsphere 128², 8 spp; demo 128², 4 spp): the build
-  // took 7.5× and 6.8× fewer instructions, 255 M → 34 M and 275 M → 41 M, while traversal grew by
-  // 0.09 % and 0.03 %. The build is in every render's time (and a whole render of a small image).
+  // Medium quality: Embree's SAH build without the spatial splits that HIGH adds. Measured with
+  // callgrind (nmsphere 128², 8 spp; demo 128², 4 spp): the build took 7.5× and 6.8× fewer
+  // instructions, 255 M → 34 M and 275 M → 41 M, while traversal grew by 0.09 % and 0.03 %. The
+  // build is in every render's time (and a whole render of a small image).
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const Mesh& m = scene.meshes[i];
