@@ -376,7 +376,7 @@ TEST(Bsdf, PartsAreTheSameBsdfBitForBit) {
         Vec3f u = rng.next3();
         if (i % 8 == 0) u.y = kEdges[(i / 8) % 3];
         const std::optional<BsdfSample> s = bsdf_sample(mat.params, wo, u);
-        const std::optional<Vec3f> d = bsdf_sample_direction(mat.params, l, o, u);
+        const std::optional<Vec3f> d = bsdf_sample_direction(l, o, u);
         ASSERT_EQ(s.has_value(), d.has_value()) << mat.name << " wo.z " << wo.z;
         if (!s) continue;
         ++sampled;

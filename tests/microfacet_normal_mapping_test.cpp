@@ -193,27 +193,12 @@ TEST(MicrofacetNormalMapping, SamplesMatchPdfChiSquare) {
   }
 }
 
-// A sample's value is f <ωi,ωg> / pdf with the pdf of microfacet_eval_pdf (what MIS uses).
-TEST(MicrofacetNormalMapping, SampleValueIsEvalCosOverPdf) {
-  Rng rng(5);
-  const BsdfParams p = plastic(0.4f);
-  for (int i = 0; i < 20000; ++i) {
-    const MicrofacetSurface s = make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
-    const Vec3f wo = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
-    auto smp = microfacet_sample(p, s, wo, rng.next3(), rng.next2());
-    if (!smp || smp->delta) continue;
-    float pdf;
-    const Vec3f f = microfacet_eval_pdf(p, s, wo, smp->wi, &pdf);
-    ASSERT_NEAR(smp->pdf, pdf, 1e-5f * std::max(1.f, pdf));
-    for (int c = 0; c < 3; ++c) ASSERT_NEAR(smp->value[c], f[c] * smp->wi.z / pdf, 1e-4f * std::max(1.f, smp->value[c]));
-  }
-}
-
-// The walk's sample carries microfacet_eval_pdf's own f and pdf, bit for bit (microfacet_sample
-// reuses what its walk computed, ωo's view and G1(ωi), rather than evaluating afresh).
-TEST(MicrofacetNormalMapping, SampleCarriesEvalPdfBitForBit) {
-  Rng rng(11);
-  const BsdfParams p = plastic(0.3f);
+// 20000 random walks (perturbed normal up to 78° from ωg, ωo over the hemisphere) of material p:
+// `check(i, sample, f, pdf)` for every non-Dirac sample, with microfacet_eval_pdf's f and pdf
+// for its direction. Returns how many were checked.
+template <class Check>
+int for_each_walk_sample(unsigned seed, const BsdfParams& p, Check check) {
+  Rng rng(seed);
   int checked = 0;
   for (int i = 0; i < 20000; ++i) {
     const MicrofacetSurface s = make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
@@ -222,10 +207,28 @@ TEST(MicrofacetNormalMapping, SampleCarriesEvalPdfBitForBit) {
     if (!smp || smp->delta) continue;
     float pdf;
     const Vec3f f = microfacet_eval_pdf(p, s, wo, smp->wi, &pdf);
-    ASSERT_EQ(smp->pdf, pdf) << i;
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(smp->value[c], f[c] * (smp->wi.z / pdf)) << i;
+    check(i, *smp, f, pdf);
+    if (::testing::Test::HasFatalFailure()) return checked;
     ++checked;
   }
+  return checked;
+}
+
+// A sample's value is f <ωi,ωg> / pdf with the pdf of microfacet_eval_pdf (what MIS uses).
+TEST(MicrofacetNormalMapping, SampleValueIsEvalCosOverPdf) {
+  for_each_walk_sample(5, plastic(0.4f), [](int, const BsdfSample& smp, Vec3f f, float pdf) {
+    ASSERT_NEAR(smp.pdf, pdf, 1e-5f * std::max(1.f, pdf));
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(smp.value[c], f[c] * smp.wi.z / pdf, 1e-4f * std::max(1.f, smp.value[c]));
+  });
+}
+
+// The walk's sample carries microfacet_eval_pdf's own f and pdf, bit for bit (microfacet_sample
+// reuses what its walk computed, ωo's view and G1(ωi), rather than evaluating afresh).
+TEST(MicrofacetNormalMapping, SampleCarriesEvalPdfBitForBit) {
+  const int checked = for_each_walk_sample(11, plastic(0.3f), [](int i, const BsdfSample& smp, Vec3f f, float pdf) {
+    ASSERT_EQ(smp.pdf, pdf) << i;
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(smp.value[c], f[c] * (smp.wi.z / pdf)) << i;
+  });
   EXPECT_GT(checked, 10000);
 }
 

@@ -245,7 +245,7 @@ Vec3f bsdf_eval_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, 
   return eval_and_pdf(p, l, o, i, pdf);
 }
 
-std::optional<Vec3f> bsdf_sample_direction(const BsdfParams&, const BsdfLobes& l, const BsdfView& o, Vec3f u) {
+std::optional<Vec3f> bsdf_sample_direction(const BsdfLobes& l, const BsdfView& o, Vec3f u) {
   if (!(o.w.z > 0)) return std::nullopt;
   const std::optional<Vec3f> wi = draw_direction(l, o, u);
   // bsdf_sample's pdf is eval_and_pdf's, which is pdf_above's, bit for bit.

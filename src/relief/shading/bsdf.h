@@ -74,9 +74,10 @@ BsdfView bsdf_view(const BsdfParams& p, const BsdfLobes& l, Vec3f wo);
 
 // bsdf_eval_pdf(p, o.w, i.w, pdf).
 Vec3f bsdf_eval_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf);
-// The direction bsdf_sample(p, o.w, u) returns, without its f and value: nothing exactly where
-// bsdf_sample returns nothing (wo or wi below the horizon, or a zero or non-finite pdf).
-std::optional<Vec3f> bsdf_sample_direction(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f u);
+// The direction bsdf_sample(p, o.w, u) returns (l and o made from p), without its f and value:
+// nothing exactly where bsdf_sample returns nothing (wo or wi below the horizon, or a zero or
+// non-finite pdf).
+std::optional<Vec3f> bsdf_sample_direction(const BsdfLobes& l, const BsdfView& o, Vec3f u);
 
 // GGX pieces, exposed for tests.
 float ggx_alpha(float roughness);

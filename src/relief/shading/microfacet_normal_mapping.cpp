@@ -26,25 +26,32 @@ inline float g1_of(const MicrofacetSurface& s, Vec3f w) {
   return total > 0 ? std::min(1.f, w.z / total) : 0.f;
 }
 
-// The weights of the two first-facet branches that continue on ωp: kp = λp(ωo), kt = λt(ωo) r(ωo).
-// Their sum is at most 1; the rest is the mirror lobe. `wo_t` gets ωo'.
-void branch_weights(const MicrofacetSurface& s, Vec3f wo, float* kp, float* kt, Vec3f* wo_t) {
+// The first-facet branches for one ωo: the weights of the two that continue on ωp, kp = λp(ωo) and
+// kt = λt(ωo) r(ωo) (their sum is at most 1; the rest is the mirror lobe), and ωo'.
+struct Branches {
+  float kp = 0, kt = 0;
+  Vec3f wo_t;
+};
+
+Branches branch_weights(const MicrofacetSurface& s, Vec3f wo) {
+  Branches b;
   float pa = 0;
   const float total = projected_area(s, wo, &pa);
   const float lp = total > 0 ? pa / total : 1.f;
-  *kp = lp;
-  *wo_t = mirror_t(s, wo);
+  b.kp = lp;
+  b.wo_t = mirror_t(s, wo);
   const float lt = 1.f - lp;
   float r = 1.f;
   if (!(dot(wo, s.wp) > 0)) {
     r = 0.f;  // the reflected ray moves away from ωp
-  } else if (!(wo_t->z > 0)) {
+  } else if (!(b.wo_t.z > 0)) {
     // Only part of the ωt-reflected light reaches ωp: pa(ωo') / ta(ωo), where ta(ωo) > pa(ωo')
     // because <ωo',ωg> = pa(ωo') - ta(ωo) < 0.
     const float ta = std::max(dot(wo, s.wt), 0.f) * s.at;
-    r = ta > 0 ? std::clamp(std::max(dot(*wo_t, s.wp), 0.f) * s.ap / ta, 0.f, 1.f) : 0.f;
+    r = ta > 0 ? std::clamp(std::max(dot(b.wo_t, s.wp), 0.f) * s.ap / ta, 0.f, 1.f) : 0.f;
   }
-  *kt = lt * r;
+  b.kt = lt * r;
+  return b;
 }
 
 // The wrapped BSDF on ωp, with the terms each direction brings computed once however many of the
@@ -64,18 +71,6 @@ struct FacetBsdf {
     return f * std::max(out.w.z, 0.f);
   }
 };
-
-// The first-facet branches for one ωo (branch_weights).
-struct Branches {
-  float kp = 0, kt = 0;
-  Vec3f wo_t;
-};
-
-Branches branches(const MicrofacetSurface& s, Vec3f wo) {
-  Branches b;
-  branch_weights(s, wo, &b.kp, &b.kt, &b.wo_t);
-  return b;
-}
 
 // microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon. `known`, when given, is
 // ωo's BsdfView, which the caller already has; `g1_wi`, when not negative, is g1_of(s, wi), likewise.
@@ -171,24 +166,22 @@ float microfacet_lambda_p(const MicrofacetSurface& s, Vec3f w) {
 
 float microfacet_mirror_weight(const MicrofacetSurface& s, Vec3f wo) {
   if (s.flat || !(wo.z > 0)) return 0.f;
-  float kp, kt;
-  Vec3f wo_t;
-  branch_weights(s, wo, &kp, &kt, &wo_t);
-  return std::max(0.f, 1.f - kp - kt);
+  const Branches b = branch_weights(s, wo);
+  return std::max(0.f, 1.f - b.kp - b.kt);
 }
 
 Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f wi, float* pdf) {
   if (s.flat) return bsdf_eval_pdf(p, wo, wi, pdf);
   *pdf = 0.f;
   if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  return eval_walk(FacetBsdf(p, s), wo, wi, branches(s, wo), nullptr, pdf);
+  return eval_walk(FacetBsdf(p, s), wo, wi, branch_weights(s, wo), nullptr, pdf);
 }
 
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
                                             Vec2f u_walk) {
   if (s.flat) return bsdf_sample(p, wo, u);
   if (!(wo.z > 0)) return std::nullopt;
-  const Branches br = branches(s, wo);
+  const Branches br = branch_weights(s, wo);
   bool via_t = false;
   if (u_walk.x < br.kp) {
     // first meets ωp
@@ -208,7 +201,7 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
   // Only the direction of the wrapped BSDF's sample is used: its f and pdf are not those of the
   // walk, whose own come from eval_walk (sharing this branch's BsdfView).
   const BsdfView in = fb.view(via_t ? br.wo_t : wo);
-  const std::optional<Vec3f> inner = bsdf_sample_direction(p, fb.l, in, u);
+  const std::optional<Vec3f> inner = bsdf_sample_direction(fb.l, in, u);
   if (!inner) return std::nullopt;
   Vec3f wi = normalize(s.fp.to_world(*inner));
   float g1_wi = g1_of(s, wi);  // escape probability; eval_walk's G1(ωi) while ωi stays as it is

@@ -60,19 +60,21 @@ float reduce_coordinate(float f, int n, Wrap mode) {
 // (From the four floats, not a 16-byte load: a Vec4f just built in registers would otherwise be
 // stored and reloaded, which stalls store forwarding.)
 [[gnu::always_inline]] inline __m128 m128_of(Vec4f a) { return _mm_set_ps(a.w, a.z, a.y, a.x); }
+[[gnu::always_inline]] inline Vec4f vec4_of(__m128 r) {
+  Vec4f out;
+  _mm_storeu_ps(&out.x, r);
+  return out;
+}
 #endif
 
 // a·wa + b·wb + c·wc + e·wd per channel, summed left to right as the scalar expression would be
 // (so bit-identical to it); four channels in one SSE register where the target has SSE2.
 [[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
 #if defined(__SSE2__)
-  const __m128 r = _mm_add_ps(
+  return vec4_of(_mm_add_ps(
       _mm_add_ps(_mm_add_ps(_mm_mul_ps(m128_of(a), _mm_set1_ps(wa)), _mm_mul_ps(m128_of(b), _mm_set1_ps(wb))),
                  _mm_mul_ps(m128_of(c), _mm_set1_ps(wc))),
-      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd)));
-  Vec4f out;
-  _mm_storeu_ps(&out.x, r);
-  return out;
+      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd))));
 #else
   return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
           a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
@@ -84,27 +86,21 @@ float reduce_coordinate(float f, int n, Wrap mode) {
 [[gnu::always_inline]] inline Vec4f lerp4(Vec4f a, Vec4f b, float f) {
 #if defined(__SSE2__)
   const __m128 va = m128_of(a);
-  Vec4f out;
-  _mm_storeu_ps(&out.x, _mm_add_ps(va, _mm_mul_ps(_mm_sub_ps(m128_of(b), va), _mm_set1_ps(f))));
-  return out;
+  return vec4_of(_mm_add_ps(va, _mm_mul_ps(_mm_sub_ps(m128_of(b), va), _mm_set1_ps(f))));
 #else
   return {a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f, a.z + (b.z - a.z) * f, a.w + (b.w - a.w) * f};
 #endif
 }
 [[gnu::always_inline]] inline Vec4f add4(Vec4f a, Vec4f b) {
 #if defined(__SSE2__)
-  Vec4f out;
-  _mm_storeu_ps(&out.x, _mm_add_ps(m128_of(a), m128_of(b)));
-  return out;
+  return vec4_of(_mm_add_ps(m128_of(a), m128_of(b)));
 #else
   return {a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
 #endif
 }
 [[gnu::always_inline]] inline Vec4f scale4(Vec4f a, float s) {
 #if defined(__SSE2__)
-  Vec4f out;
-  _mm_storeu_ps(&out.x, _mm_mul_ps(m128_of(a), _mm_set1_ps(s)));
-  return out;
+  return vec4_of(_mm_mul_ps(m128_of(a), _mm_set1_ps(s)));
 #else
   return {a.x * s, a.y * s, a.z * s, a.w * s};
 #endif
