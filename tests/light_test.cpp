@@ -29,6 +29,14 @@ Scene lit_floor() {
   return s;
 }
 
+// Adds a square emitter (make_quad: centre, facing `normal`, side `size`) of radiance `le`.
+void add_emitter_quad(Scene& s, Vec3f centre, Vec3f normal, float size, Vec3f le) {
+  Mesh q = make_quad(centre, normal, size);
+  q.material = int(s.materials.size());
+  s.meshes.push_back(std::move(q));
+  s.materials.push_back(test::emitter_material(le));
+}
+
 // Mean radiance of the central 4×4 pixels seen by a camera 1 unit above the origin looking down.
 float centre_radiance(const Scene& s, int spp, float* spread = nullptr) {
   RenderSettings rs;
@@ -105,10 +113,7 @@ TEST(Lights, SmallAreaLightMatchesItsSolidAngle) {
   // Estimates vary between samples (light sample points, MIS with BSDF hits); the tolerance is the
   // approximation error plus 5 standard errors of the 16-pixel mean, measured from the pixels.
   Scene s = lit_floor();
-  Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.1f);
-  q.material = 1;
-  s.meshes.push_back(q);
-  s.materials.push_back(test::emitter_material(Vec3f(400)));
+  add_emitter_quad(s, {0, 2, 0}, {0, -1, 0}, 0.1f, Vec3f(400));
   float spread = 0;
   const int spp = 256;
   float got = centre_radiance(s, spp, &spread);
@@ -119,10 +124,7 @@ TEST(Lights, SmallAreaLightMatchesItsSolidAngle) {
 
 TEST(Lights, BackOfSingleSidedEmitterIsDark) {
   Scene s = lit_floor();
-  Mesh q = make_quad({0, 2, 0}, {0, 1, 0}, 0.1f);  // faces away from the floor
-  q.material = 1;
-  s.meshes.push_back(q);
-  s.materials.push_back(test::emitter_material(Vec3f(400)));
+  add_emitter_quad(s, {0, 2, 0}, {0, 1, 0}, 0.1f, Vec3f(400));  // faces away from the floor
   EXPECT_EQ(centre_radiance(s, 16), 0.f);
   s.materials[1].double_sided = true;  // double-sided emitters light both ways
   EXPECT_GT(centre_radiance(s, 16), 0.f);
@@ -133,10 +135,7 @@ TEST(Lights, BackOfSingleSidedEmitterIsDark) {
 // (the same numbers reach the same light). It used to get half of the light samples, wasted.
 TEST(Environment, BlackEnvironmentTakesNoLightSamples) {
   Scene s = lit_floor();
-  Mesh q = make_quad({0, 2, 0}, {0, -1, 0}, 0.5f);
-  q.material = 1;
-  s.meshes.push_back(q);
-  s.materials.push_back(test::emitter_material(Vec3f(40)));
+  add_emitter_quad(s, {0, 2, 0}, {0, -1, 0}, 0.5f, Vec3f(40));
   RenderSettings rs;
   rs.width = rs.height = 8;
   rs.spp = 4;
