@@ -497,6 +497,40 @@ TEST(RobustImage, DimensionCaps) {
   }
 }
 
+// An EXR attribute whose length field disagrees with its type is refused from the header, before
+// OpenEXR reads it by its type and then takes the next attribute from the wrong bytes (a fuzzer's
+// render part with a 40-byte displayWindow made OpenEXR allocate gigabytes for a string).
+TEST(RobustImage, ExrAttributeLengthsMustMatchTheirTypes) {
+  TempDir dir;
+  const Bytes good = exr_bytes(dir, 4, 4);
+  ASSERT_EQ(try_image(good), "") << "the unmodified file loads";
+  // The attribute's length field, after name\0 type\0.
+  auto length_at = [&](const Bytes& b, const std::string& attr, const std::string& type) {
+    const std::string key = attr + '\0' + type + '\0';
+    auto it = std::search(b.begin(), b.end(), key.begin(), key.end());
+    return it == b.end() ? size_t(0) : size_t(it - b.begin()) + key.size();
+  };
+  // A fixed-size type (box2i is 16 bytes) with a length of 24: the file is grown by 8 bytes there.
+  const size_t display = length_at(good, "displayWindow", "box2i");
+  ASSERT_NE(display, 0u);
+  Bytes grown = good;
+  const int32_t longer = 24;
+  std::memcpy(grown.data() + display, &longer, 4);
+  grown.insert(grown.begin() + ptrdiff_t(display + 4 + 16), 8, 0);
+  EXPECT_CONTAINS(try_image(grown), "img: EXR attribute displayWindow (box2i) is 24 bytes, not 16");
+  // A channel list whose declared length leaves bytes after its terminating empty name.
+  const size_t channels = length_at(good, "channels", "chlist");
+  ASSERT_NE(channels, 0u);
+  int32_t chlist_length;
+  std::memcpy(&chlist_length, good.data() + channels, 4);
+  Bytes padded = good;
+  const int32_t padded_length = chlist_length + 4;
+  std::memcpy(padded.data() + channels, &padded_length, 4);
+  padded.insert(padded.begin() + ptrdiff_t(channels + 4 + size_t(chlist_length)), 4, 0);
+  EXPECT_CONTAINS(try_image(padded), "img: EXR attribute channels (chlist) does not fill its " +
+                                         std::to_string(padded_length) + " bytes as its type says");
+}
+
 // --- Regression inputs (found by fuzzing) -------------------------------------------------------
 
 TEST(RobustRegressions, CommittedInputsGiveErrorsNotCrashes) {

@@ -84,23 +84,93 @@ class MemoryIStream : public Imf::IStream {
   size_t pos_ = 0;
 };
 
+// The value size of the fixed-size attribute types of the OpenEXR file layout (openexr.com,
+// "OpenEXR File Layout", attribute types); 0 for the others. OpenEXR reads these by their own size
+// whatever an attribute's length field says, so a header whose length disagrees would be parsed
+// differently by OpenEXR than by the walk below.
+size_t exr_fixed_attribute_size(const std::string& type) {
+  static const std::pair<const char*, size_t> kSizes[] = {
+      {"box2i", 16}, {"box2f", 16},         {"chromaticities", 32}, {"compression", 1}, {"double", 8},
+      {"envmap", 1}, {"float", 4},          {"int", 4},             {"keycode", 28},    {"lineOrder", 1},
+      {"m33f", 36},  {"m33d", 72},          {"m44f", 64},           {"m44d", 128},      {"rational", 8},
+      {"tiledesc", 9}, {"timecode", 8},     {"v2i", 8},             {"v2f", 8},         {"v2d", 16},
+      {"v3i", 12},   {"v3f", 12},           {"v3d", 24},            {"deepImageState", 1}};
+  for (const auto& [t, n] : kSizes)
+    if (type == t) return n;
+  return 0;
+}
+
 // Walks the EXR header(s) (attribute list: name\0 type\0 int32 size, value; an empty name ends a
 // header; multi-part files have several headers and an empty one after the last) and checks every
-// dataWindow against the limits before OpenEXR sees the file (it sizes its tables from it).
+// dataWindow against the limits before OpenEXR sees the file (it sizes its tables from it). Every
+// attribute must also be one OpenEXR parses exactly as this walk does: fixed-size types of their
+// size, and the types OpenEXR reads by their contents (a channel list, a preview, a string vector,
+// a float vector) filling exactly their declared length. Otherwise OpenEXR would read the next
+// attribute from the wrong bytes, e.g. a string length of gigabytes, and allocate it (a fuzzer
+// found a 752-byte render part with a 40-byte displayWindow that did so).
 void check_exr_headers(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits) {
   auto truncated = [&]() { return file_error(name, "EXR header is truncated"); };
   if (size < 8) throw truncated();
   uint32_t version;
   std::memcpy(&version, data + 4, 4);
   const bool multipart = (version & 0x1000) != 0;
+  constexpr size_t max_name = 255;
   size_t pos = 8;
+  // A NUL-terminated name of at most max_name characters starting at `at` (< end); returns the
+  // position after its NUL.
+  auto name_end = [&](size_t at, size_t end) {
+    if (at >= end) throw truncated();
+    const void* nul = std::memchr(data + at, 0, std::min(end - at, max_name + 1));
+    if (!nul) throw end - at <= max_name ? truncated() : file_error(name, "EXR header has an overlong attribute name");
+    return size_t(static_cast<const unsigned char*>(nul) - data) + 1;
+  };
   auto read_string = [&]() {
-    if (pos >= size) throw truncated();
-    const void* end = std::memchr(data + pos, 0, std::min<size_t>(size - pos, 256));
-    if (!end) throw size - pos < 256 ? truncated() : file_error(name, "EXR header has an overlong attribute name");
+    const size_t next = name_end(pos, size);
     std::string s(reinterpret_cast<const char*>(data + pos));
-    pos = size_t(static_cast<const unsigned char*>(end) - data) + 1;
+    pos = next;
     return s;
+  };
+  auto bad_attribute = [&](const std::string& attr, const std::string& type, int32_t length, size_t fixed) {
+    const std::string what = "EXR attribute " + attr + " (" + type + ") ";
+    if (fixed != 0)
+      return file_error(name, what + "is " + std::to_string(length) + " bytes, not " + std::to_string(fixed));
+    return file_error(name, what + "does not fill its " + std::to_string(length) + " bytes as its type says");
+  };
+  // Whether the value [at, at + length) of a variable-size type parses to exactly its length.
+  auto fills_exactly = [&](const std::string& type, size_t at, size_t length) {
+    const size_t end = at + length;
+    auto u32 = [&](size_t p) {
+      uint32_t v;
+      std::memcpy(&v, data + p, 4);
+      return v;
+    };
+    if (type == "chlist") {
+      // Entries name\0 + 16 bytes (pixel type, pLinear and reserved, x and y sampling), then \0.
+      for (size_t p = at;;) {
+        if (p >= end) return false;
+        if (data[p] == 0) return p + 1 == end;
+        p = name_end(p, end);
+        if (end - std::min(end, p) < 16) return false;
+        p += 16;
+      }
+    }
+    if (type == "preview") {  // width, height (uint32), then 4 bytes per pixel
+      if (length < 8) return false;
+      const uint64_t pixels = uint64_t(u32(at)) * u32(at + 4);  // < 2^64
+      return pixels <= (length - 8) / 4 && pixels * 4 + 8 == length;
+    }
+    if (type == "stringvector") {  // (int32 length, characters) repeated
+      for (size_t p = at; p < end;) {
+        if (end - p < 4) return false;
+        const uint32_t n = u32(p);
+        p += 4;
+        if (n > end - p) return false;
+        p += n;
+      }
+      return true;
+    }
+    if (type == "floatvector") return length % 4 == 0;
+    return true;  // strings and other types are read by their length
   };
   bool any_window = false;
   for (int header = 0; header < 1 << 16; ++header) {
@@ -133,6 +203,9 @@ void check_exr_headers(const unsigned char* data, size_t size, const std::string
           throw file_error(name, "EXR tiles are " + std::to_string(tile[0]) + "x" + std::to_string(tile[1]) +
                                      ", larger than the limit");
       }
+      const size_t fixed = exr_fixed_attribute_size(type);
+      if ((fixed != 0 && size_t(length) != fixed) || (fixed == 0 && !fills_exactly(type, pos, size_t(length))))
+        throw bad_attribute(attr, type, length, fixed);
       pos += size_t(length);
     }
     if (!multipart) break;
