@@ -4,9 +4,11 @@
 // 1200 emitters against that sum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "relief/math/frame.h"
@@ -170,6 +172,51 @@ Estimate estimate_irradiance(const LightSet& lights, Vec3f p, Vec3f n, int count
   return {mean, std::max(0.0, sum2 / count - mean * mean)};
 }
 
+// The importance of LightTree::importance written as plain scalar code with branches (Conty &
+// Kulla 2018, §5.1, in the form light_tree.h states): the oracle for the tree's four-lane version.
+float scalar_importance(const LightBounds& b, Vec3f p, Vec3f n) {
+  const Vec3f center = b.box.center(), diag = b.box.diagonal(), half = diag * 0.5f;
+  const float r2 = 0.25f * dot(diag, diag);
+  const float cos_o = std::cos(b.theta_o), sin_o = std::max(0.f, std::sin(b.theta_o)), cos_e = std::cos(b.theta_e);
+  const Vec3f d = p - center;
+  const float dist2 = dot(d, d);
+  const bool has_n = !(n.x == 0 && n.y == 0 && n.z == 0);
+  if (has_n && dot(half, vabs(n)) - dot(d, n) <= 0) return 0;
+  if (cos_o == 1 && dot(d, b.axis) + dot(half, vabs(b.axis)) <= 0) return 0;
+  float importance;
+  if (dist2 > r2 && dist2 > 1e-20f) {
+    const float inv_dist = 1.f / std::sqrt(dist2);
+    const float inv_dist2 = inv_dist * inv_dist;
+    importance = b.phi * inv_dist2;
+    const Vec3f wd = d * inv_dist;
+    const float sin2_u = std::min(r2 * inv_dist2, 1.f);
+    const float sin_u = std::sqrt(sin2_u), cos_u = std::sqrt(std::max(0.f, 1 - sin2_u));
+    const float cos_t = std::clamp(dot(b.axis, wd), -1.f, 1.f);
+    float cos_p = 1;
+    if (cos_t < cos_o) {
+      const float sin_t = std::sqrt(std::max(0.f, 1 - cos_t * cos_t));
+      const float c1 = cos_t * cos_o + sin_t * sin_o;
+      const float s1 = sin_t * cos_o - cos_t * sin_o;
+      if (c1 < cos_u) cos_p = c1 * cos_u + std::max(s1, 0.f) * sin_u;
+    }
+    if (cos_p <= cos_e) return 0;
+    float cos_r = 1;
+    if (has_n) {
+      const float cos_i = std::clamp(-dot(n, wd), -1.f, 1.f);
+      if (cos_i < cos_u) {
+        const float sin_i = std::sqrt(std::max(0.f, 1 - cos_i * cos_i));
+        cos_r = cos_i * cos_u + sin_i * sin_u;
+        if (cos_r <= 0) return 0;
+      }
+    }
+    importance *= cos_p * cos_r;
+  } else {
+    importance = b.phi / std::max(r2, 1e-20f);
+  }
+  if (!(importance > 0)) return 0;
+  return std::min(importance, 1e30f);
+}
+
 }  // namespace
 
 // Σ_i pmf(i) = 1 over all 1200 triangles and 90 punctual lights, at random points, without and with
@@ -233,6 +280,42 @@ TEST(LightTree, ContributingLightsAreNeverCulled) {
     }
   }
   EXPECT_GT(checked, 10000);
+}
+
+// The tree evaluates the importance four nodes at a time with lane selects for the branches
+// (math/float4.h); every lane must equal the scalar formula bit for bit, over bounds of every kind
+// (single facing θ_o = 0, wide and full cones, points, flat and thick boxes, huge φ) and points
+// near, inside and far from them, with and without a receiver normal, on and off every branch.
+TEST(LightTree, LaneImportanceEqualsScalarFormula) {
+  Rng r(41, 0, 0);
+  int positive = 0, zero = 0, inside = 0;
+  for (int k = 0; k < 400000; ++k) {
+    LightBounds b;
+    const Vec3f c(rnd(r, -2, 2), rnd(r, -2, 2), rnd(r, -2, 2));
+    const int shape = k % 4;
+    const Vec3f ext = shape == 0 ? Vec3f(0) : shape == 1 ? Vec3f(rnd(r, 0, 1), 0, rnd(r, 0, 1))
+                                                         : Vec3f(rnd(r, 0, 2), rnd(r, 0, 2), rnd(r, 0, 2));
+    b.box.extend(c - ext * 0.5f);
+    b.box.extend(c + ext * 0.5f);
+    b.axis = rnd_dir(r);
+    const int cone = (k / 4) % 4;
+    b.theta_o = cone == 0 ? 0.f : cone == 1 ? rnd(r, 0, 1.5f) : cone == 2 ? kPi : rnd(r, 0, kPi);
+    b.theta_e = (k / 16) % 2 ? 0.5f * kPi : rnd(r, 0, 0.5f * kPi);
+    b.phi = (k / 32) % 8 == 0 ? 1e36f : std::exp(rnd(r, -10, 10));
+    const float reach = rnd(r, 0, 1) < 0.2f ? 0.3f : 6.f;
+    const Vec3f p = (k / 64) % 16 == 0 ? c : c + Vec3f(rnd(r, -reach, reach), rnd(r, -reach, reach), rnd(r, -reach, reach));
+    const Vec3f n = k % 3 == 0 ? Vec3f(0) : k % 3 == 1 ? rnd_dir(r) : -b.axis;
+    const float want = scalar_importance(b, p, n);
+    const float got = LightTree::importance(b, p, n);
+    ASSERT_EQ(std::memcmp(&want, &got, sizeof want), 0) << "case " << k << ": " << want << " vs " << got;
+    (want > 0 ? positive : zero) += 1;
+    const Vec3f d = p - b.box.center();
+    if (dot(d, d) <= 0.25f * dot(b.box.diagonal(), b.box.diagonal())) ++inside;
+  }
+  // The cases reach both outcomes and the inside-the-sphere branch.
+  EXPECT_GT(positive, 50000);
+  EXPECT_GT(zero, 50000);
+  EXPECT_GT(inside, 5000);
 }
 
 // An emissive floor of 800 triangles that is also lit (a glowing diffuse panel): from points on

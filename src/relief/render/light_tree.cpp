@@ -19,6 +19,7 @@
 #include <array>
 #include <cmath>
 
+#include "relief/math/float4.h"
 #include "relief/math/frame.h"
 
 namespace relief {
@@ -102,79 +103,18 @@ struct Bin {
   }
 };
 
-// Importance of a node at p (see LightTree::importance). Angles are combined through their sines
-// and cosines: cos(θ − θ_o) = cos θ cos θ_o + sin θ sin θ_o, and likewise for θ_u.
-float node_importance(const LightTree::Node& nd, Vec3f p, Vec3f n) {
-  const float r2 = nd.radius2;
-  const Vec3f d = p - nd.center;  // from the centre toward p
-  const float dist2 = dot(d, d);
-  // Whole-box plane tests, exact where the sphere bounds below are loose (coplanar lights, points
-  // inside the sphere): max over the box of dot(q − p, v) is dot(centre − p, v) + dot(half, |v|).
-  const bool has_n = !(n.x == 0 && n.y == 0 && n.z == 0);
-  if (has_n && dot(nd.half, vabs(n)) - dot(d, n) <= 0) return 0;  // all on or below the receiver's plane
-  if (nd.cos_o == 1 && dot(d, nd.axis) + dot(nd.half, vabs(nd.axis)) <= 0) return 0;  // p sees only backs
-  float importance;
-  if (dist2 > r2 && dist2 > 1e-20f) {  // outside the bounding sphere; inside it every direction is possible
-    const float inv_dist = 1.f / std::sqrt(dist2);
-    const float inv_dist2 = inv_dist * inv_dist;
-    importance = nd.phi * inv_dist2;
-    const Vec3f wd = d * inv_dist;
-    const float sin2_u = std::min(r2 * inv_dist2, 1.f);
-    const float sin_u = std::sqrt(sin2_u), cos_u = std::sqrt(std::max(0.f, 1 - sin2_u));
-    // Emitter side: θ' = max(0, θ − θ_o − θ_u) must stay below θ_e.
-    float cos_t = std::clamp(dot(nd.axis, wd), -1.f, 1.f);
-    float cos_p = 1;
-    if (cos_t < nd.cos_o) {
-      const float sin_t = std::sqrt(std::max(0.f, 1 - cos_t * cos_t));
-      const float c1 = cos_t * nd.cos_o + sin_t * nd.sin_o;  // cos(θ − θ_o), θ − θ_o in (0, π]
-      const float s1 = sin_t * nd.cos_o - cos_t * nd.sin_o;
-      if (c1 < cos_u) cos_p = c1 * cos_u + std::max(s1, 0.f) * sin_u;
-    }
-    if (cos_p <= nd.cos_e) return 0;
-    // Receiver side: θ'_i = max(0, θ_i − θ_u) below π/2.
-    float cos_r = 1;
-    if (has_n) {
-      const float cos_i = std::clamp(-dot(n, wd), -1.f, 1.f);
-      if (cos_i < cos_u) {
-        const float sin_i = std::sqrt(std::max(0.f, 1 - cos_i * cos_i));
-        cos_r = cos_i * cos_u + sin_i * sin_u;
-        if (cos_r <= 0) return 0;
-      }
-    }
-    importance *= cos_p * cos_r;
-  } else {
-    importance = nd.phi / std::max(r2, 1e-20f);
-  }
-  if (!(importance > 0)) return 0;
-  return std::min(importance, 1e30f);
-}
+// A node's bounds as the build makes them (LightTree keeps them in lanes, put_lane).
+struct Node {
+  Vec3f center;   // of the box
+  float radius2;  // squared radius of the box's bounding sphere (half its diagonal)
+  Vec3f half;     // half the box's extent per axis
+  Vec3f axis;
+  float cos_o, sin_o, cos_e;
+  float phi;
+};
 
-// The probability of the left child of interior node `node`. One out-of-line function for sample()
-// and pmf() alike, so that both compute it with the same instructions (no differing contraction or
-// reassociation after inlining).
-//
-// Where neither child has any importance although the walk got here (the node's looser bounds let
-// it through: two back-facing triangles under one wide cone), the children are weighed by φ
-// alone, so that the pmf over all lights still sums to one. Those lights contribute nothing at p
-// (the bounds are conservative), so such a sample is wasted either way; returning "no light"
-// instead would lose the same probability mass without a proper pmf.
-[[gnu::noinline]] float left_probability(const LightTree::Node* nodes, int node, Vec3f p, Vec3f n) {
-  const LightTree::Node& l = nodes[node + 1];
-  const LightTree::Node& r = nodes[nodes[node].right];
-  const float il = node_importance(l, p, n);
-  const float ir = node_importance(r, p, n);
-  const float sum = il + ir;
-  if (sum > 0) return il / sum;
-  return l.phi / (l.phi + r.phi);  // φ > 0 for every node
-}
-
-// Whether anything under the root can light p at all (out of line for the same reason).
-[[gnu::noinline]] bool root_has_importance(const LightTree::Node* nodes, Vec3f p, Vec3f n) {
-  return node_importance(nodes[0], p, n) > 0;
-}
-
-LightTree::Node make_node(const Bounds3f& box, const Cone& cone, float phi) {
-  LightTree::Node nd;
+Node make_node(const Bounds3f& box, const Cone& cone, float phi) {
+  Node nd;
   nd.center = box.center();
   const Vec3f diag = box.diagonal();
   nd.radius2 = 0.25f * dot(diag, diag);
@@ -184,19 +124,110 @@ LightTree::Node make_node(const Bounds3f& box, const Cone& cone, float phi) {
   nd.sin_o = std::max(0.f, std::sin(cone.theta_o));  // sin(float(π)) < 0
   nd.cos_e = std::cos(cone.theta_e);
   nd.phi = phi;
-  nd.right = -1;
-  nd.light = -1;
   return nd;
 }
 
+template <int W>
+void put_lane(LightTree::NodeLanes<W>& l, int i, const Node& nd) {
+  l.cx[i] = nd.center.x, l.cy[i] = nd.center.y, l.cz[i] = nd.center.z;
+  l.radius2[i] = nd.radius2;
+  l.hx[i] = nd.half.x, l.hy[i] = nd.half.y, l.hz[i] = nd.half.z;
+  l.ax[i] = nd.axis.x, l.ay[i] = nd.axis.y, l.az[i] = nd.axis.z;
+  l.cos_o[i] = nd.cos_o, l.sin_o[i] = nd.sin_o, l.cos_e[i] = nd.cos_e;
+  l.back[i] = dot(nd.half, vabs(nd.axis));
+  l.phi[i] = nd.phi;
+}
+
+// The shading point and receiver normal, in every lane.
+struct Query {
+  Float4 px, py, pz, nx, ny, nz, anx, any, anz;
+  Mask4 has_n;
+  Query(Vec3f p, Vec3f n)
+      : px(splat4(p.x)), py(splat4(p.y)), pz(splat4(p.z)), nx(splat4(n.x)), ny(splat4(n.y)), nz(splat4(n.z)),
+        anx(splat4(std::fabs(n.x))), any(splat4(std::fabs(n.y))), anz(splat4(std::fabs(n.z))),
+        has_n(mask_all(!(n.x == 0 && n.y == 0 && n.z == 0))) {}
+};
+
+Float4 load_lanes(const float (&f)[4]) { return load4(f); }
+Float4 load_lanes(const float (&f)[2]) { return load2(f); }
+
+// Importance (LightTree::importance) of the nodes in the lanes of `nd` at the query point, in lanes
+// 0..W-1 of `out`. The scalar formula with its branches turned into lane selects: every lane takes
+// the same operations on the same values as the scalar code would, so each result is the scalar
+// result bit for bit (the remaining lanes hold garbage). Angles are combined through their sines and
+// cosines: cos(θ − θ_o) = cos θ cos θ_o + sin θ sin θ_o, and likewise for θ_u. Out of line, so that
+// sample() and pmf() run the same instructions.
+template <int W>
+[[gnu::noinline]] void lanes_importance(const LightTree::NodeLanes<W>& nd, const Query& q, float* out) {
+  const Float4 zero = splat4(0.f), one = splat4(1.f);
+  const Float4 r2 = load_lanes(nd.radius2), phi = load_lanes(nd.phi);
+  // From the centre toward p.
+  const Float4 dx = q.px - load_lanes(nd.cx), dy = q.py - load_lanes(nd.cy), dz = q.pz - load_lanes(nd.cz);
+  const Float4 dist2 = dx * dx + dy * dy + dz * dz;
+  const Float4 ax = load_lanes(nd.ax), ay = load_lanes(nd.ay), az = load_lanes(nd.az);
+  // Whole-box plane tests, exact where the sphere bounds below are loose (coplanar lights, points
+  // inside the sphere): max over the box of dot(q − p, v) is dot(centre − p, v) + dot(half, |v|).
+  // All on or below the receiver's plane; p sees only backs (a cluster of one facing).
+  const Float4 reach_n = load_lanes(nd.hx) * q.anx + load_lanes(nd.hy) * q.any + load_lanes(nd.hz) * q.anz;
+  Mask4 culled = q.has_n & (reach_n - (dx * q.nx + dy * q.ny + dz * q.nz) <= zero);
+  culled = culled | ((load_lanes(nd.cos_o) == one) & (dx * ax + dy * ay + dz * az + load_lanes(nd.back) <= zero));
+  // Outside the bounding sphere; inside it every direction is possible.
+  const Mask4 outside = (dist2 > r2) & (dist2 > splat4(1e-20f));
+  const Float4 inv_dist = one / sqrt4(dist2);
+  const Float4 inv_dist2 = inv_dist * inv_dist;
+  const Float4 wx = dx * inv_dist, wy = dy * inv_dist, wz = dz * inv_dist;
+  const Float4 sin2_u = min4(r2 * inv_dist2, one);
+  const Float4 sin_u = sqrt4(sin2_u), cos_u = sqrt4(max4(zero, one - sin2_u));
+  // Emitter side: θ' = max(0, θ − θ_o − θ_u) must stay below θ_e.
+  const Float4 cos_o = load_lanes(nd.cos_o), sin_o = load_lanes(nd.sin_o);
+  const Float4 cos_t = clamp4(ax * wx + ay * wy + az * wz, splat4(-1.f), one);
+  const Float4 sin_t = sqrt4(max4(zero, one - cos_t * cos_t));
+  const Float4 c1 = cos_t * cos_o + sin_t * sin_o;  // cos(θ − θ_o), θ − θ_o in (0, π]
+  const Float4 s1 = sin_t * cos_o - cos_t * sin_o;
+  const Float4 cos_p = select4((cos_t < cos_o) & (c1 < cos_u), c1 * cos_u + max4(s1, zero) * sin_u, one);
+  Mask4 outside_culled = cos_p <= load_lanes(nd.cos_e);
+  // Receiver side: θ'_i = max(0, θ_i − θ_u) below π/2.
+  const Float4 cos_i = clamp4(-(q.nx * wx + q.ny * wy + q.nz * wz), splat4(-1.f), one);
+  const Float4 sin_i = sqrt4(max4(zero, one - cos_i * cos_i));
+  const Mask4 tilted = q.has_n & (cos_i < cos_u);
+  const Float4 cos_r = select4(tilted, cos_i * cos_u + sin_i * sin_u, one);
+  outside_culled = outside_culled | (tilted & (cos_r <= zero));
+  const Float4 importance =
+      select4(outside, phi * inv_dist2 * (cos_p * cos_r), phi / max4(r2, splat4(1e-20f)));
+  culled = culled | (outside & outside_culled) | mask_not(importance > zero);
+  const Float4 result = select4(culled, zero, min4(importance, splat4(1e30f)));
+  float all[4];
+  store4(all, result);
+  for (int i = 0; i < W; ++i) out[i] = all[i];
+}
+
+// The probability of the left child of an interior node whose children have importance il, ir and
+// intensity phil, phir. Out of line: sample() and pmf() compute it with the same instructions.
+//
+// Where neither child has any importance although the walk got here (the node's looser bounds let
+// it through: two back-facing triangles under one wide cone), the children are weighed by φ
+// alone, so that the pmf over all lights still sums to one. Those lights contribute nothing at p
+// (the bounds are conservative), so such a sample is wasted either way; returning "no light"
+// instead would lose the same probability mass without a proper pmf.
+[[gnu::noinline]] float left_probability(float il, float ir, float phil, float phir) {
+  const float sum = il + ir;
+  if (sum > 0) return il / sum;
+  return phil / (phil + phir);  // φ > 0 for every node
+}
+
 struct Builder {
-  std::vector<LightTree::Node>& nodes;
+  std::vector<LightTree::Link>& links;
+  std::vector<LightTree::NodeLanes<2>>& pairs;
   std::vector<uint64_t>& bits;   // per light: its trail (LightTree::trail_bits_)
   std::vector<int8_t>& depths;   // per light: its depth (LightTree::trail_depth_)
 
-  // Builds items[0, count) into nodes[at, at + 2·count − 1). `known`: the items' bounds as the
-  // parent's split already merged them (bins), or null.
-  void build(Item* items, int count, int at, int depth, uint64_t trail, const Bin* known) {
+  // Builds items[0, count) into links[at, at + 2·count − 1) and pairs[pair_at, pair_at + count − 1)
+  // (a subtree over k lights has k − 1 interior nodes, so its pairs' range is fixed before its
+  // children are built too), and the bounds of its root into lane `lane` of `slot`, its parent's
+  // pair. `known`: the items' bounds as the parent's split already merged them (bins), or null.
+  template <int W>
+  void build(Item* items, int count, int at, int pair_at, int depth, uint64_t trail, const Bin* known,
+             LightTree::NodeLanes<W>* slot, int lane) {
     Bin all;
     Bounds3f cbox;
     if (known) {
@@ -208,9 +239,9 @@ struct Builder {
         cbox.extend(items[i].centroid);
       }
     }
-    nodes[at] = make_node(all.box, all.cone, all.phi);
+    put_lane(*slot, lane, make_node(all.box, all.cone, all.phi));
     if (count == 1) {
-      nodes[at].light = items[0].light;
+      links[size_t(at)] = {-1, items[0].light};
       bits[items[0].light] = trail;
       depths[items[0].light] = static_cast<int8_t>(depth);
       return;
@@ -219,10 +250,12 @@ struct Builder {
     bool have_bins = false;
     const int mid = split(items, count, all.box, cbox, depth, &lb, &rb, &have_bins);
     const int left_at = at + 1, right_at = at + 2 * mid;
-    nodes[at].right = right_at;
-    auto left = [&] { build(items, mid, left_at, depth + 1, trail, have_bins ? &lb : nullptr); };
+    links[size_t(at)] = {right_at, pair_at};
+    LightTree::NodeLanes<2>* children = &pairs[size_t(pair_at)];
+    auto left = [&] { build(items, mid, left_at, pair_at + 1, depth + 1, trail, have_bins ? &lb : nullptr, children, 0); };
     auto right = [&] {
-      build(items + mid, count - mid, right_at, depth + 1, trail | (uint64_t(1) << depth), have_bins ? &rb : nullptr);
+      build(items + mid, count - mid, right_at, pair_at + mid, depth + 1, trail | (uint64_t(1) << depth),
+            have_bins ? &rb : nullptr, children, 1);
     };
     if (count >= kParallelMin) {
       tbb::parallel_invoke(left, right);
@@ -306,7 +339,11 @@ struct Builder {
 
 float LightTree::importance(const LightBounds& b, Vec3f p, Vec3f n) {
   Cone c = make_cone(b.axis, b.theta_o, b.theta_e);
-  return node_importance(make_node(b.box, c, b.phi), p, n);
+  NodeLanes<4> lanes{};
+  put_lane(lanes, 0, make_node(b.box, c, b.phi));
+  float out[4];
+  lanes_importance(lanes, Query(p, n), out);
+  return out[0];
 }
 
 LightTree::LightTree(std::vector<LightBounds> lights) {
@@ -327,22 +364,47 @@ LightTree::LightTree(std::vector<LightBounds> lights) {
   trail_depth_.assign(count, -1);
   if (items.empty()) return;
   const int n = int(items.size());
-  nodes_.resize(size_t(2 * n - 1));
-  Builder b{nodes_, trail_bits_, trail_depth_};
-  b.build(items.data(), n, 0, 0, 0, nullptr);
+  links_.resize(size_t(2 * n - 1));
+  pairs_.resize(size_t(n - 1));
+  Builder b{links_, pairs_, trail_bits_, trail_depth_};
+  b.build(items.data(), n, 0, 0, 0, 0, nullptr, &top_, 0);
+  if (n > 1) {  // the root's children, beside it for the walk's first step
+    for (int lane = 0; lane < 2; ++lane) {
+      const NodeLanes<2>& c = pairs_[0];
+      top_.cx[lane + 1] = c.cx[lane], top_.cy[lane + 1] = c.cy[lane], top_.cz[lane + 1] = c.cz[lane];
+      top_.radius2[lane + 1] = c.radius2[lane];
+      top_.hx[lane + 1] = c.hx[lane], top_.hy[lane + 1] = c.hy[lane], top_.hz[lane + 1] = c.hz[lane];
+      top_.ax[lane + 1] = c.ax[lane], top_.ay[lane + 1] = c.ay[lane], top_.az[lane + 1] = c.az[lane];
+      top_.cos_o[lane + 1] = c.cos_o[lane], top_.sin_o[lane + 1] = c.sin_o[lane], top_.cos_e[lane + 1] = c.cos_e[lane];
+      top_.back[lane + 1] = c.back[lane];
+      top_.phi[lane + 1] = c.phi[lane];
+    }
+  }
   for (size_t i = 0; i < count; ++i) {
     max_depth_ = std::max(max_depth_, int(trail_depth_[i]));
   }
 }
 
+namespace {
+// The walk: at each interior node, its children's importance and intensity.
+struct ChildWeights {
+  float il, ir, phil, phir;
+};
+}  // namespace
+
 int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const {
   *pmf = 0;
-  if (nodes_.empty() || !root_has_importance(nodes_.data(), p, n)) return -1;
+  if (links_.empty()) return -1;
+  const Query q(p, n);
+  float top[4];
+  lanes_importance(top_, q, top);  // the root and its children
+  if (!(top[0] > 0)) return -1;
   u = std::clamp(std::isfinite(u) ? u : 0.f, 0.f, kOneMinusEpsilon);
   float prob = 1;
   int node = 0;
-  while (nodes_[node].light < 0) {
-    const float pl = left_probability(nodes_.data(), node, p, n);
+  ChildWeights w{top[1], top[2], top_.phi[1], top_.phi[2]};
+  while (links_[size_t(node)].right >= 0) {
+    const float pl = left_probability(w.il, w.ir, w.phil, w.phir);
     if (u < pl) {
       u = std::min(u / pl, kOneMinusEpsilon);
       prob *= pl;
@@ -351,29 +413,46 @@ int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) 
       const float pr = 1 - pl;
       u = std::clamp((u - pl) / pr, 0.f, kOneMinusEpsilon);
       prob *= pr;
-      node = nodes_[node].right;
+      node = links_[size_t(node)].right;
+    }
+    const Link& l = links_[size_t(node)];
+    if (l.right >= 0) {
+      const NodeLanes<2>& c = pairs_[size_t(l.index)];
+      float imp[2];
+      lanes_importance(c, q, imp);
+      w = {imp[0], imp[1], c.phi[0], c.phi[1]};
     }
   }
   *pmf = prob;
   if (u_remapped) *u_remapped = u;
-  return nodes_[node].light;
+  return links_[size_t(node)].index;
 }
 
 float LightTree::pmf(int light, Vec3f p, Vec3f n) const {
   if (light < 0 || size_t(light) >= trail_depth_.size() || trail_depth_[light] < 0) return 0;
-  if (!root_has_importance(nodes_.data(), p, n)) return 0;
+  const Query q(p, n);
+  float top[4];
+  lanes_importance(top_, q, top);
+  if (!(top[0] > 0)) return 0;
   const uint64_t bits = trail_bits_[light];
   const int depth = trail_depth_[light];
   float prob = 1;
   int node = 0;
+  ChildWeights w{top[1], top[2], top_.phi[1], top_.phi[2]};
   for (int k = 0; k < depth; ++k) {
-    const float pl = left_probability(nodes_.data(), node, p, n);
+    const float pl = left_probability(w.il, w.ir, w.phil, w.phir);
     if ((bits >> k) & 1) {
       prob *= 1 - pl;
-      node = nodes_[node].right;
+      node = links_[size_t(node)].right;
     } else {
       prob *= pl;
       node = node + 1;
+    }
+    if (k + 1 < depth) {
+      const NodeLanes<2>& c = pairs_[size_t(links_[size_t(node)].index)];
+      float imp[2];
+      lanes_importance(c, q, imp);
+      w = {imp[0], imp[1], c.phi[0], c.phi[1]};
     }
   }
   return prob;

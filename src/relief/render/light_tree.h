@@ -34,7 +34,7 @@ class LightTree {
   // many emitters (emissive textures) does not hold both at the peak of the build.
   explicit LightTree(std::vector<LightBounds> lights);
 
-  bool empty() const { return nodes_.empty(); }
+  bool empty() const { return links_.empty(); }
   // p: the shading point; n: unit normal of the side being shaded, or Vec3f(0) for no receiver
   // cosine; u in [0,1), rescaled at every node to the chosen child's interval, so this one number
   // drives the whole walk. Returns the chosen light's index and its probability, or -1 where the
@@ -44,7 +44,7 @@ class LightTree {
   // The probability that sample(p, n, ·) returns `light` (0 for a light not in the tree).
   float pmf(int light, Vec3f p, Vec3f n) const;
 
-  size_t node_count() const { return nodes_.size(); }
+  size_t node_count() const { return links_.size(); }
   int max_depth() const { return max_depth_; }
 
   // Conty & Kulla's importance of a cluster (box, cone, φ) at p with receiver normal n (0 = none):
@@ -57,19 +57,28 @@ class LightTree {
   // surface is not chosen from points on itself, nor from inside its bounding sphere.
   static float importance(const LightBounds& b, Vec3f p, Vec3f n);
 
-  struct Node {
-    Vec3f center;      // of the box
-    float radius2;     // squared radius of the box's bounding sphere (half its diagonal)
-    Vec3f half;        // half the box's extent per axis
-    Vec3f axis;
-    float cos_o, sin_o, cos_e;
-    float phi;
-    int32_t right;     // interior: index of the right child (the left child is this + 1)
-    int32_t light;     // leaf: the light's index; -1 for interior nodes
+  // The bounds of W nodes, lane by lane, as the importance needs them (the cone's angles as
+  // cosines and sines, the back-face test's box term precomputed): the walk evaluates a node's two
+  // children in one pass of four-lane arithmetic (math/float4.h), bit for bit the scalar formula.
+  template <int W>
+  struct NodeLanes {
+    float cx[W], cy[W], cz[W];  // box centre
+    float radius2[W];           // squared radius of the box's bounding sphere (half its diagonal)
+    float hx[W], hy[W], hz[W];  // half the box's extent per axis
+    float ax[W], ay[W], az[W];  // cone axis
+    float cos_o[W], sin_o[W], cos_e[W];
+    float back[W];              // dot(half, |axis|): the box's reach along the axis
+    float phi[W];
+  };
+  struct Link {
+    int32_t right;  // interior: index of the right child (the left child is this + 1); leaf: -1
+    int32_t index;  // interior: its entry in pairs_; leaf: the light's index
   };
 
  private:
-  std::vector<Node> nodes_;
+  std::vector<Link> links_;            // per node, depth first from the root
+  std::vector<NodeLanes<2>> pairs_;    // per interior node: its children, left in lane 0, right in 1
+  NodeLanes<4> top_{};                 // the root in lane 0 and, if interior, its children in 1 and 2
   // Per input light, its path from the root (two arrays: 9 bytes a light instead of a padded 16):
   std::vector<uint64_t> trail_bits_;   // bit k: the branch taken at depth k (1 = right)
   std::vector<int8_t> trail_depth_;    // -1: not in the tree
