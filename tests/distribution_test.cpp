@@ -121,6 +121,59 @@ TEST(Distribution1D, AllZeroFallsBackToUniform) {
   EXPECT_EQ(empty.size(), 0);
 }
 
+// The guide table with its forward scan is a faster way to the same inverse CDF: sample() must
+// return exactly the index and the remapped u of a plain binary search over the whole CDF (with the
+// same fallback to the last weighted entry), over distributions of 1 to 700 entries with runs of
+// zero weights, tiny weights next to huge ones (one guide cell spanning hundreds of entries), and
+// at random u, at every CDF value and at its float neighbours.
+TEST(Distribution1D, GuideTableEqualsBinarySearch) {
+  Rng rng(77);
+  int checked = 0, long_cells = 0;
+  for (int t = 0; t < 400; ++t) {
+    const int n = 1 + static_cast<int>(rng.next() * (t % 4 == 0 ? 700.f : 40.f));
+    std::vector<float> w(static_cast<size_t>(n));
+    const int kind = t % 5;
+    for (int i = 0; i < n; ++i) {
+      const float x = rng.next();
+      if (kind == 0) w[size_t(i)] = x < 0.5f ? 0.f : x;                              // many zeros
+      else if (kind == 1) w[size_t(i)] = i == n / 2 ? 1e6f : (x < 0.3f ? 0.f : 1e-3f * x);  // one huge
+      else if (kind == 2) w[size_t(i)] = std::exp(40.f * (x - 0.5f));                // 17 decades
+      else if (kind == 3) w[size_t(i)] = (i / 7) % 2 ? 0.f : x;                      // zero runs
+      else w[size_t(i)] = x;
+    }
+    const Distribution1D d(w);
+    const std::vector<float>& cdf = d.cdf();
+    int last_nonzero = n - 1;
+    if (d.total() > 0)
+      while (!(w[size_t(last_nonzero)] > 0)) --last_nonzero;
+    std::vector<float> us;
+    for (int k = 0; k < 300; ++k) us.push_back(rng.next());
+    for (float c : cdf)
+      for (float x : {std::nextafter(c, -1.f), c, std::nextafter(c, 2.f)}) us.push_back(x);
+    for (float u : us) {
+      const float uc = std::min(std::max(u, 0.f), 0x1.fffffep-1f);
+      int want = static_cast<int>(std::upper_bound(cdf.begin(), cdf.end(), uc) - cdf.begin()) - 1;
+      if (want >= n || want > last_nonzero) want = last_nonzero;
+      if (want < 0) want = 0;
+      const float lo = cdf[size_t(want)], hi = cdf[size_t(want) + 1];
+      const float want_u = hi > lo ? std::min(std::max((uc - lo) / (hi - lo), 0.f), 0x1.fffffep-1f) : 0.f;
+      float got_u = -1, mass = -1;
+      const int got = d.sample(u, &mass, &got_u);
+      ASSERT_EQ(got, want) << "distribution " << t << " u " << u;
+      ASSERT_EQ(got_u, want_u) << "distribution " << t << " u " << u;
+      ASSERT_EQ(mass, d.pdf(got));
+      ++checked;
+      // Count lookups whose guide cell holds more than the scan's few entries.
+      const int cell = std::min(static_cast<int>(uc * static_cast<float>(n)), n - 1);
+      const int lo_i = static_cast<int>(std::upper_bound(cdf.begin(), cdf.end(), float(double(cell) / n)) - cdf.begin());
+      const int hi_i = static_cast<int>(std::upper_bound(cdf.begin(), cdf.end(), float(double(cell + 1) / n)) - cdf.begin());
+      if (hi_i - lo_i > 8) ++long_cells;
+    }
+  }
+  EXPECT_GT(checked, 100000);
+  EXPECT_GT(long_cells, 100);  // the binary-search continuation was exercised
+}
+
 // --- Distribution2D ---
 
 std::vector<float> test_grid(int w, int h, unsigned seed) {

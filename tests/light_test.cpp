@@ -12,8 +12,10 @@
 #include "relief/math/frame.h"
 #include "relief/math/rng.h"
 #include "relief/render/environment_light.h"
+#include "relief/render/light_set.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
+#include "relief/texture/texture.h"
 #include "test_support.h"
 
 using namespace relief;
@@ -120,6 +122,45 @@ TEST(Lights, SmallAreaLightMatchesItsSolidAngle) {
   float expected = kAlbedo / kPi * 400 * 0.01f / 4;
   EXPECT_NEAR(got, expected, 0.004f * expected + 5 * spread / 4);
   EXPECT_GT(got, 0.9f * expected);
+}
+
+// An emitter with an emissive texture: a light sample's radiance is the texture at the point it
+// landed on (LightSet works out that point's texture coordinates only for textured emitters). A
+// quad whose two texels (nearest filter) are red on the u < 1/2 half and green on the other,
+// sampled from points below it, both by solid angle (near) and by area (far): every sample away from
+// the seam has the colour of its half, and both halves come up.
+TEST(Lights, TexturedEmitterSamplesReadTheirPoint) {
+  Scene s = lit_floor();
+  const Vec3f centre{0, 2, 0}, normal{0, -1, 0};
+  const float size = 0.5f;
+  add_emitter_quad(s, centre, normal, size, Vec3f(3));
+  Image img(2, 1, 3);
+  img.at(0, 0, 0) = 1;  // texel (0, 0): red
+  img.at(1, 0, 1) = 1;  // texel (1, 0): green
+  Texture tex = make_texture(img, TextureRole::Data, "two texels");
+  tex.filter = Filter::Nearest;
+  s.textures.push_back(std::move(tex));
+  s.materials.back().emissive_texture.texture = 0;
+  const LightSet lights(s);
+  const Frame f = Frame::from_normal(normal);  // make_quad's u runs along f.t
+  Rng r(7, 0, 0);
+  int halves[2] = {0, 0};
+  for (float height : {1.9f, -40.f}) {  // 0.1 below it: solid angle; 42 below: area sampling
+    const Vec3f p{0.05f, height, -0.03f};
+    for (int k = 0; k < 2000; ++k) {
+      LightSample ls;
+      ASSERT_TRUE(lights.sample(p, {0, 1, 0}, {r.uniform(), r.uniform()}, &ls));
+      const Vec3f q = p + ls.wi * ls.distance;
+      const float u = 0.5f + dot(q - centre, f.t) / size;
+      if (std::fabs(u - 0.5f) < 1e-3f) continue;
+      const int half = u < 0.5f ? 0 : 1;
+      ++halves[half];
+      const Vec3f want = half == 0 ? Vec3f(3, 0, 0) : Vec3f(0, 3, 0);
+      ASSERT_EQ(ls.radiance, want) << "u " << u << " height " << height;
+    }
+  }
+  EXPECT_GT(halves[0], 1000);
+  EXPECT_GT(halves[1], 1000);
 }
 
 TEST(Lights, BackOfSingleSidedEmitterIsDark) {

@@ -13,6 +13,15 @@ constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;  // largest float below 1
 
 float clamp_below_one(float x) { return std::min(std::max(x, 0.f), kOneMinusEpsilon); }
 
+// clamp(floor(x · n), 0, n − 1), NaN to 0, without a call to floor: truncation is the floor for
+// the positive products, which are the only ones that reach the conversion.
+int cell_index(float x, int n) {
+  const float t = x * static_cast<float>(n);
+  if (!(t > 0)) return 0;
+  if (t >= static_cast<float>(n)) return n - 1;
+  return static_cast<int>(t);
+}
+
 }  // namespace
 
 // --- Distribution1D ---
@@ -53,12 +62,21 @@ int Distribution1D::sample_index(const float* cdf, const uint32_t* guide, int n,
                                  float* u_remapped) {
   u = clamp_below_one(std::isfinite(u) ? u : 0.f);
   // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
-  // and is non-empty, so its weight is positive. The guide cell of u bounds the search; should
-  // rounding put u outside the cell's range, the check below falls back to the whole CDF.
-  const size_t cell = std::min(static_cast<size_t>(u * static_cast<float>(n)), static_cast<size_t>(n) - 1);
-  const float* first = cdf + guide[cell] + 1;
-  const float* last = cdf + std::min(static_cast<size_t>(guide[cell + 1]) + 2, static_cast<size_t>(n) + 1);
-  int i = static_cast<int>(std::upper_bound(first, last, u) - cdf) - 1;
+  // and is non-empty, so its weight is positive. The guide cell of u bounds the search to entries
+  // (guide[cell], min(guide[cell + 1] + 2, n + 1)); there a forward scan finds the first entry > u
+  // (the CDF is sorted, so it is what a binary search over the range finds), in about one step on
+  // average (Devroye 1986, §III.2.4: with as many cells as entries, the expected number of
+  // comparisons is below 2). A cell that spans many entries (tiny weights) goes on by binary search
+  // after a few steps, so no lookup is slower than one over the whole CDF. Should rounding put u
+  // outside the cell's range, the check below falls back to the whole CDF.
+  // (u < 1 and n < 2^31, so the product converts to int64_t exactly as the floor.)
+  const int64_t cell = std::min(static_cast<int64_t>(u * static_cast<float>(n)), static_cast<int64_t>(n) - 1);
+  int64_t j = static_cast<int64_t>(guide[cell]) + 1;
+  const int64_t end = std::min(static_cast<int64_t>(guide[cell + 1]) + 2, static_cast<int64_t>(n) + 1);
+  constexpr int kScanSteps = 4;
+  for (int step = 0; step < kScanSteps && j < end && !(u < cdf[j]); ++step) ++j;
+  if (j < end && !(u < cdf[j])) j = std::upper_bound(cdf + j, cdf + end, u) - cdf;
+  int i = static_cast<int>(j) - 1;
   if (!(cdf[i] <= u && u < cdf[i + 1])) i = static_cast<int>(std::upper_bound(cdf, cdf + n + 1, u) - cdf) - 1;
   // u >= cdf[n] = 1 cannot happen after clamping, but a float CDF can reach 1 early (tiny tail
   // weights); then fall back to the last entry that has a weight.
@@ -141,8 +159,7 @@ Vec2f Distribution2D::sample(Vec2f u, float* pdf) const {
 
 float Distribution2D::pdf(Vec2f p) const {
   if (width_ == 0 || height_ == 0) return 0;
-  const int col = std::clamp(static_cast<int>(std::floor(p.x * static_cast<float>(width_))), 0, width_ - 1);
-  const int row = std::clamp(static_cast<int>(std::floor(p.y * static_cast<float>(height_))), 0, height_ - 1);
+  const int col = cell_index(p.x, width_), row = cell_index(p.y, height_);
   // Same value as sample() reports: marginal mass * conditional mass * cell count.
   return density_[static_cast<size_t>(row) * static_cast<size_t>(width_) + static_cast<size_t>(col)];
 }

@@ -33,11 +33,14 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     if (!mat.emits()) continue;
     emitter_index_offset_[mi] = static_cast<int>(finite_.size());
     const float le = luminance(mat.emissive);
+    // As material_emission (render/shading_point.cpp) decides: only a texture makes the emission
+    // vary over the triangle, and only then does sample_triangle need the point's barycentrics.
+    const bool textured = mat.emissive_texture.valid() && !is_black(mat.emissive);
     for (uint32_t t = 0; t < m.triangle_count(); ++t) {
       Vec3f p0 = m.vertex(t, 0), p1 = m.vertex(t, 1), p2 = m.vertex(t, 2);
       Vec3f c = cross(p1 - p0, p2 - p0);
       float area = 0.5f * length(c);
-      finite_.push_back({int32_t(mi), t, area});
+      finite_.push_back({int32_t(mi), t, area, m.geometric_normal(t), textured});
       LightBounds b;
       b.box.extend(p0);
       b.box.extend(p1);
@@ -56,7 +59,7 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
       directional_.push_back(li);
       continue;
     }
-    finite_.push_back({-1, li, 0.f});
+    finite_.push_back({-1, li, 0.f, Vec3f(0.f), false});
     LightBounds b;
     b.box.extend(l.position);
     b.phi = std::min(l.intensity * luminance(l.color), kMaxPhi);
@@ -184,9 +187,9 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
   const uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
   const Vec3f p0 = m.positions[i0], p1 = m.positions[i1], p2 = m.positions[i2];
   const Material& mat = scene_.materials[m.material];
-  const Vec3f ng = m.geometric_normal(t);
+  const Vec3f ng = fl.ng;
   if (!(fl.area > 0)) return false;
-  float b0, b1, b2, dist, pdf;
+  float b0 = 0, b1 = 0, b2 = 0, dist, pdf;
   Vec3f wi;
   const SphericalTriangle spherical(p, p0, p1, p2);
   const float omega = spherical.solid_angle();
@@ -196,14 +199,16 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
     const float denom = dot(ng, wi);
     dist = dot(p0 - p, ng) / denom;
     if (!(dist > 0) || !std::isfinite(dist)) return false;
-    const Vec3f q = p + wi * dist;
-    const Vec3f e1 = p1 - p0, e2 = p2 - p0, nn = cross(e1, e2);
-    const float inv = 1.f / dot(nn, nn);
-    b1 = std::clamp(dot(cross(q - p0, e2), nn) * inv, 0.f, 1.f);
-    b2 = std::clamp(dot(cross(e1, q - p0), nn) * inv, 0.f, 1.f - b1);
-    b0 = 1 - b1 - b2;
-    pdf = sel * spherical_triangle_pdf(omega);
     if (dot(ng, -wi) <= 0 && !mat.double_sided) return false;  // the light's back faces p
+    if (fl.textured) {  // the point's barycentrics, for the emission's texture coordinates
+      const Vec3f q = p + wi * dist;
+      const Vec3f e1 = p1 - p0, e2 = p2 - p0, nn = cross(e1, e2);
+      const float inv = 1.f / dot(nn, nn);
+      b1 = std::clamp(dot(cross(q - p0, e2), nn) * inv, 0.f, 1.f);
+      b2 = std::clamp(dot(cross(e1, q - p0), nn) * inv, 0.f, 1.f - b1);
+      b0 = 1 - b1 - b2;
+    }
+    pdf = sel * spherical_triangle_pdf(omega);
   } else {
     // Uniform by area, converted to solid angle.
     Vec2f b = sample_uniform_triangle(u);
@@ -220,11 +225,13 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
     if (cos_l < 1e-7f) return false;
     pdf = sel / fl.area * d2 / cos_l;  // area density → solid angle
   }
-  Vec2f uv[2];
-  if (!m.uv0.empty()) uv[0] = m.uv0[i0] * b0 + m.uv0[i1] * b1 + m.uv0[i2] * b2;
-  if (!m.uv1.empty()) uv[1] = m.uv1[i0] * b0 + m.uv1[i1] * b1 + m.uv1[i2] * b2;
   out->wi = wi;
   out->distance = dist;
+  Vec2f uv[2];  // material_emission reads them only for a texture
+  if (fl.textured) {
+    if (!m.uv0.empty()) uv[0] = m.uv0[i0] * b0 + m.uv0[i1] * b1 + m.uv0[i2] * b2;
+    if (!m.uv1.empty()) uv[1] = m.uv1[i0] * b0 + m.uv1[i1] * b1 + m.uv1[i2] * b2;
+  }
   out->radiance = material_emission(scene_, mat, uv);
   out->pdf = pdf;
   out->delta = false;
@@ -244,7 +251,7 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
   const Mesh& m = scene_.meshes[mesh];
   const float omega = spherical_triangle_solid_angle(p, m.vertex(triangle, 0), m.vertex(triangle, 1), m.vertex(triangle, 2));
   if (sample_by_solid_angle(omega)) return sel * spherical_triangle_pdf(omega);
-  const Vec3f ng = m.geometric_normal(triangle);
+  const Vec3f ng = fl.ng;
   Vec3f d = hit_p - p;
   float d2 = dot(d, d);
   float cos_l = std::fabs(dot(ng, normalize(d)));

@@ -99,6 +99,8 @@ class LightSet {
     int32_t mesh;        // emissive triangle: mesh index; -1: punctual light `index`
     uint32_t index;      // triangle in the mesh, or index into Scene::lights
     float area;
+    Vec3f ng;            // emissive triangle: Mesh::geometric_normal
+    bool textured;       // emissive triangle: its emission depends on the point (an emissive texture)
   };
   const Scene& scene_;
   EnvironmentLight environment_;

@@ -23,8 +23,10 @@ D3 normd(D3 a) {
 // The part of x orthogonal to the unit vector y, normalised (Arvo's "orth" operator).
 D3 orth(D3 x, D3 y) { return normd(sub(x, mul(y, dotd(x, y)))); }
 
-double solid_angle_d(D3 a, D3 b, D3 c) {
-  const double la = lend(a), lb = lend(b), lc = lend(c);
+// a / la for la = lend(a): normd(a) without recomputing the length.
+D3 unit(D3 a, double la) { return la > 0 ? mul(a, 1.0 / la) : D3{0, 0, 0}; }
+
+double solid_angle_d(D3 a, D3 b, D3 c, double la, double lb, double lc) {
   const double num = std::fabs(dotd(a, crossd(b, c)));
   const double den = la * lb * lc + dotd(a, b) * lc + dotd(a, c) * lb + dotd(b, c) * la;
   const double omega = 2.0 * std::atan2(num, den);
@@ -38,13 +40,14 @@ SphericalTriangle::SphericalTriangle(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2) {
   a_ = sub(to_d(v0), pd);
   b_ = sub(to_d(v1), pd);
   c_ = sub(to_d(v2), pd);
-  area_ = solid_angle_d(a_, b_, c_);
+  la_ = lend(a_), lb_ = lend(b_), lc_ = lend(c_);
+  area_ = solid_angle_d(a_, b_, c_, la_, lb_, lc_);
 }
 
 bool SphericalTriangle::sample(Vec2f u, Vec3f* dir) const {
   if (!(solid_angle() > 0)) return false;
   // The triangle's vertices projected onto the unit sphere around p.
-  const D3 A = normd(a_), B = normd(b_), C = normd(c_);
+  const D3 A = unit(a_, la_), B = unit(b_, lb_), C = unit(c_, lc_);
   // The internal angle α at A is the dihedral angle between the planes of the arcs AB and AC, i.e.
   // between their normals A×B and A×C. Since (A×B)×(A×C) = (A·(B×C)) A for unit A,
   //   cos α = (A×B)·(A×C) / (|A×B| |A×C|),  sin α = |A·(B×C)| / (|A×B| |A×C|),

@@ -36,6 +36,7 @@ class SphericalTriangle {
 
  private:
   D3 a_, b_, c_;  // the vertices relative to p
+  double la_, lb_, lc_;  // their lengths
   double area_;   // the solid angle, in double
 };
 
