@@ -50,8 +50,6 @@ EnvironmentLight::EnvironmentLight(const Environment& env) : kind_(env.kind), co
   }
 }
 
-Vec3f EnvironmentLight::radiance(Vec3f dir) const { return radiance(dir, nullptr); }
-
 Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
   switch (kind_) {
     case Environment::Kind::None: if (pdf) *pdf = 0; return Vec3f(0.f);
@@ -67,15 +65,6 @@ Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
 namespace {
 
 constexpr float kBelowOne = 0x1.fffffep-1f;
-
-// The density of a constant colour's light samples (EnvironmentLight::sample) in direction dir.
-float constant_pdf(Vec3f dir, Vec3f n, bool below_horizon_only) {
-  if (is_black(n)) return uniform_sphere_pdf();
-  // Uniform over the hemisphere below n's horizon (dot <= 0, where BSDF samples end the path).
-  if (below_horizon_only) return dot(dir, n) <= 0 ? 2.f * uniform_sphere_pdf() : 0.f;
-  constexpr float s = EnvironmentLight::kConstantCosineShare;
-  return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
-}
 
 // A direction uniform over the lower hemisphere of unit n (dot <= 0) restricted to the lune where
 // it is also above unit m's horizon (dot > 0): false with the probability the hemisphere puts
@@ -155,12 +144,8 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f*
   return dir;
 }
 
-float EnvironmentLight::pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const {
-  switch (kind_) {
-    case Environment::Kind::None: return 0;
-    case Environment::Kind::Constant: return constant_pdf(dir, n, below_horizon_only);
-    default: return sampler_.pdf(dir);
-  }
+float EnvironmentLight::map_pdf(Vec3f dir) const {
+  return kind_ == Environment::Kind::None ? 0.f : sampler_.pdf(dir);
 }
 
 }  // namespace relief

@@ -22,7 +22,8 @@ class EnvironmentLight {
   // present environment its own share of the light samples, so a black one would waste half of
   // them (the lambert scene's RMSE doubled).
   bool present() const { return emits_; }
-  Vec3f radiance(Vec3f dir) const;
+  // (The constant colour, what most renders have, inline: it is asked for on every escaped ray.)
+  Vec3f radiance(Vec3f dir) const { return kind_ == Environment::Kind::Constant ? color_ : radiance(dir, nullptr); }
   // radiance(dir) and, unless pdf is null, pdf(dir) (one direction-to-map conversion for both).
   Vec3f radiance(Vec3f dir, float* pdf) const;
   // Samples a direction toward the environment: returns it, with its radiance and solid-angle pdf.
@@ -55,11 +56,22 @@ class EnvironmentLight {
   // direction (4-5 % of nmsphere's render time).
   Vec3f sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f* radiance, float* pdf,
                const Vec3f* lit_below = nullptr) const;
-  float pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const;
+  float pdf(Vec3f dir, Vec3f n, bool below_horizon_only) const {
+    return kind_ == Environment::Kind::Constant ? constant_pdf(dir, n, below_horizon_only) : map_pdf(dir);
+  }
   static constexpr float kConstantCosineShare = 0.9f;
+  // The density of a constant colour's light samples (sample()) in direction dir.
+  static float constant_pdf(Vec3f dir, Vec3f n, bool below_horizon_only) {
+    if (is_black(n)) return uniform_sphere_pdf();
+    // Uniform over the hemisphere below n's horizon (dot <= 0, where BSDF samples end the path).
+    if (below_horizon_only) return dot(dir, n) <= 0 ? 2.f * uniform_sphere_pdf() : 0.f;
+    constexpr float s = kConstantCosineShare;
+    return s * cosine_hemisphere_pdf(dot(dir, n)) + (1.f - s) * uniform_sphere_pdf();
+  }
   bool constant() const { return kind_ == Environment::Kind::Constant; }
 
  private:
+  float map_pdf(Vec3f dir) const;  // a map's pdf(dir) (0 for Kind::None)
   Environment::Kind kind_;
   Vec3f color_;
   Texture map_;

@@ -264,6 +264,9 @@ float LightSet::pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact) const {
   return environment_pick_ * environment_.pdf(dir, n, bsdf_exact);
 }
 
+// (The path tracer asks on every escaped ray; for a constant colour, EnvironmentLight's inline
+// radiance() and pdf() make the answer a few instructions. Out of line itself: inlined into the
+// path tracer, it cost the path tracer's own code more than the call.)
 Vec3f LightSet::environment_radiance(Vec3f dir, Vec3f n, bool bsdf_exact, float* pdf) const {
   if (!pdf) return environment_.radiance(dir);
   if (!environment_.present() || environment_.constant()) {
