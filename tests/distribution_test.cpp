@@ -300,8 +300,11 @@ std::vector<float> test_env(int w, int h) {
 TEST(EnvironmentSampler, PdfIntegratesToOneOverSphere) {
   const int w = 32, h = 16;
   EnvironmentSampler env(w, h, test_env(w, h));
-  // Midpoint rule in (θ, φ) on a grid finer than (and not aligned with) the texels.
-  const int nt = 1000, np = 2000;
+  // Midpoint rule in (θ, φ) on a grid finer than the texels and with no point on a texel edge: the
+  // midpoints (2i + 1)/(2·nt) of θ/π and (2j + 1)/(2·np) of φ/2π are odd multiples of 1/2048 and
+  // 1/4096, the edges k/16 and k/32 even ones. (With 1000 × 2000 a row of midpoints lay on the
+  // sun's texel edge, and which side it fell on was a matter of the last bit of acos.)
+  const int nt = 1024, np = 2048;
   double sum = 0;
   for (int i = 0; i < nt; ++i) {
     const double t = (i + 0.5) * kPiD / nt;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "relief/math/fast_inverse_trig.h"
+
 namespace relief {
 
 namespace {
@@ -173,10 +175,13 @@ Vec3f equirect_direction(Vec2f uv) {
   return {s * std::sin(phi), std::cos(theta), -s * std::cos(phi)};
 }
 
-Vec2f equirect_uv(Vec3f dir) {
+Vec2f equirect_uv(Vec3f dir, float* sin_theta) {
   dir = normalize(dir);
-  const float u = 0.5f + std::atan2(dir.x, -dir.z) * (0.5f * kInvPi);
-  const float v = std::acos(std::clamp(dir.y, -1.f, 1.f)) * kInvPi;
+  // The polynomial inverse trigonometry is within 4e-7 rad (math/fast_inverse_trig.h): a
+  // thousandth of a texel of the largest maps.
+  const float u = 0.5f + fast_atan2(dir.x, -dir.z) * (0.5f * kInvPi);
+  const float v = fast_acos(std::clamp(dir.y, -1.f, 1.f)) * kInvPi;
+  if (sin_theta) *sin_theta = std::sqrt(dir.x * dir.x + dir.z * dir.z);
   return {std::clamp(u, 0.f, 1.f), std::clamp(v, 0.f, 1.f)};
 }
 
@@ -211,10 +216,15 @@ Vec3f EnvironmentSampler::sample(Vec2f u, float* pdf_solid_angle, Vec2f* uv_out)
   return {sin_theta * std::sin(phi), std::cos(theta), -sin_theta * std::cos(phi)};
 }
 
-float EnvironmentSampler::pdf(Vec3f dir) const { return pdf_at_uv(equirect_uv(dir)); }
+float EnvironmentSampler::pdf(Vec3f dir) const {
+  float sin_theta = 0;
+  const Vec2f uv = equirect_uv(dir, &sin_theta);
+  return pdf_at_uv(uv, sin_theta);
+}
 
-float EnvironmentSampler::pdf_at_uv(Vec2f uv) const {
-  const float sin_theta = std::sin(kPi * uv.y);
+float EnvironmentSampler::pdf_at_uv(Vec2f uv) const { return pdf_at_uv(uv, std::sin(kPi * uv.y)); }
+
+float EnvironmentSampler::pdf_at_uv(Vec2f uv, float sin_theta) const {
   if (!(sin_theta > 0)) return 0;
   return dist_.pdf(uv) / (2.f * kPi * kPi * sin_theta);
 }

@@ -87,7 +87,9 @@ class Distribution2D {
 //   u = 0.5 + atan2(x, -z) / (2π),  v = acos(y) / π,  u, v in [0,1]; v = 0 is +Y (image row 0).
 // So the image centre (u = 0.5, v = 0.5) looks down -Z, u = 0.75 toward +X.
 Vec3f equirect_direction(Vec2f uv);
-Vec2f equirect_uv(Vec3f dir);  // dir need not be normalised (must be non-zero)
+// dir need not be normalised (must be non-zero). *sin_theta (optional) gets sin θ of the direction,
+// sqrt(x² + z²) of the normalised dir (the solid-angle density's factor, without a sine of v).
+Vec2f equirect_uv(Vec3f dir, float* sin_theta = nullptr);
 
 // Importance sampling of an equirectangular environment map by luminance. The weight of pixel
 // (x, y) is luminance[y * width + x] * sin θ_y with θ_y = π (y + 0.5) / height (the row's solid angle),
@@ -104,6 +106,8 @@ class EnvironmentSampler {
   float pdf(Vec3f dir) const;
   // pdf() at the direction whose equirect_uv() is `uv`.
   float pdf_at_uv(Vec2f uv) const;
+  // The same with that direction's sin θ given (equirect_uv's *sin_theta).
+  float pdf_at_uv(Vec2f uv, float sin_theta) const;
   const Distribution2D& distribution() const { return dist_; }
 
  private:

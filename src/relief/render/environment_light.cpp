@@ -55,8 +55,9 @@ Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
     case Environment::Kind::None: if (pdf) *pdf = 0; return Vec3f(0.f);
     case Environment::Kind::Constant: if (pdf) *pdf = uniform_sphere_pdf(); return color_;
     default: {
-      const Vec2f uv = equirect_uv(dir);
-      if (pdf) *pdf = sampler_.pdf_at_uv(uv);
+      float sin_theta = 0;
+      const Vec2f uv = equirect_uv(dir, &sin_theta);
+      if (pdf) *pdf = sampler_.pdf_at_uv(uv, sin_theta);
       return sample_texture(map_, uv).xyz();
     }
   }
