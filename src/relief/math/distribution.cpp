@@ -176,12 +176,14 @@ Vec3f equirect_direction(Vec2f uv) {
 }
 
 Vec2f equirect_uv(Vec3f dir, float* sin_theta) {
-  dir = normalize(dir);
   // The polynomial inverse trigonometry is within 4e-7 rad (math/fast_inverse_trig.h): a
-  // thousandth of a texel of the largest maps.
+  // thousandth of a texel of the largest maps. atan2 does not care for the length, so only y (for
+  // acos) and sin θ are scaled by it.
+  const float len2 = dot(dir, dir);
+  const float inv_len = len2 > 0 ? 1.f / std::sqrt(len2) : 0.f;
   const float u = 0.5f + fast_atan2(dir.x, -dir.z) * (0.5f * kInvPi);
-  const float v = fast_acos(std::clamp(dir.y, -1.f, 1.f)) * kInvPi;
-  if (sin_theta) *sin_theta = std::sqrt(dir.x * dir.x + dir.z * dir.z);
+  const float v = fast_acos(std::clamp(dir.y * inv_len, -1.f, 1.f)) * kInvPi;
+  if (sin_theta) *sin_theta = std::sqrt(dir.x * dir.x + dir.z * dir.z) * inv_len;
   return {std::clamp(u, 0.f, 1.f), std::clamp(v, 0.f, 1.f)};
 }
 

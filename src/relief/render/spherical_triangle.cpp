@@ -73,8 +73,10 @@ bool SphericalTriangle::sample(Vec2f u, Vec3f* dir) const {
   const D3 C_hat = add(mul(A, q), mul(orth(C, A), std::sqrt(std::max(0.0, 1 - q * q))));
   const double z = 1 - double(std::clamp(u.y, 0.f, 1.f)) * (1 - dotd(C_hat, B));
   const D3 P = add(mul(B, z), mul(orth(C_hat, B), std::sqrt(std::max(0.0, 1 - z * z))));
-  const D3 Pn = normd(P);
-  if (!(lend(Pn) > 0.5)) return false;
+  // normd(P), refusing what would not be a unit vector (a zero, infinite or NaN length).
+  const double lp = lend(P);
+  if (!(lp > 0 && lp < INFINITY)) return false;
+  const D3 Pn = mul(P, 1.0 / lp);
   *dir = normalize(Vec3f(float(Pn.x), float(Pn.y), float(Pn.z)));
   return true;
 }
