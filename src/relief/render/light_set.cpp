@@ -259,11 +259,6 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
   return sel / fl.area * d2 / cos_l;
 }
 
-float LightSet::pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact) const {
-  if (!environment_.present()) return 0;
-  return environment_pick_ * environment_.pdf(dir, n, bsdf_exact);
-}
-
 // (The path tracer asks on every escaped ray; for a constant colour, EnvironmentLight's inline
 // radiance() and pdf() make the answer a few instructions. Out of line itself: inlined into the
 // path tracer, it cost the path tracer's own code more than the call.)

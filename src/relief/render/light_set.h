@@ -80,7 +80,10 @@ class LightSet {
   float pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, Vec3f hit_p) const;
   // Solid-angle pdf with which sample(p, n, ...) would have produced environment direction dir
   // (the constant colour's density depends on n, see EnvironmentLight::sample).
-  float pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact = true) const;
+  float pdf_environment(Vec3f dir, Vec3f n, bool bsdf_exact = true) const {
+    if (!environment_.present()) return 0;
+    return environment_pick_ * environment_.pdf(dir, n, bsdf_exact);
+  }
   // The environment's radiance along dir, and (pdf not null) *pdf = pdf_environment(dir, n,
   // bsdf_exact), a map's from the same direction-to-map conversion.
   Vec3f environment_radiance(Vec3f dir, Vec3f n, bool bsdf_exact, float* pdf) const;
