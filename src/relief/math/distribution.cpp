@@ -60,8 +60,11 @@ Distribution1D::Distribution1D(std::vector<float> weights) : weights_(std::move(
   }
 }
 
-int Distribution1D::sample_index(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
-                                 float* u_remapped) {
+namespace {
+
+// Distribution1D::sample_index, inlined into the samplers (a 2D sample makes two lookups).
+[[gnu::always_inline]] inline int inverse_cdf(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
+                                              float* u_remapped) {
   u = clamp_below_one(std::isfinite(u) ? u : 0.f);
   // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
   // and is non-empty, so its weight is positive. The guide cell of u bounds the search to entries
@@ -91,6 +94,13 @@ int Distribution1D::sample_index(const float* cdf, const uint32_t* guide, int n,
   return i;
 }
 
+}  // namespace
+
+int Distribution1D::sample_index(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
+                                 float* u_remapped) {
+  return inverse_cdf(cdf, guide, n, last_nonzero, u, u_remapped);
+}
+
 int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
   const int n = size();
   if (n == 0) {
@@ -98,7 +108,7 @@ int Distribution1D::sample(float u, float* pdf_mass, float* u_remapped) const {
     if (u_remapped) *u_remapped = 0;
     return -1;
   }
-  const int i = sample_index(cdf_.data(), guide_.data(), n, last_nonzero_, u, u_remapped);
+  const int i = inverse_cdf(cdf_.data(), guide_.data(), n, last_nonzero_, u, u_remapped);
   if (pdf_mass) *pdf_mass = pdf(i);
   return i;
 }
@@ -150,10 +160,9 @@ Vec2f Distribution2D::sample(Vec2f u, float* pdf) const {
     return {0, 0};
   }
   float uy = 0, ux = 0;
-  const int row = marginal_.sample(u.y, nullptr, &uy);
+  const int row = inverse_cdf(marginal_.cdf_.data(), marginal_.guide_.data(), height_, marginal_.last_nonzero_, u.y, &uy);
   const size_t r = static_cast<size_t>(row), w = static_cast<size_t>(width_);
-  const int col = Distribution1D::sample_index(&row_cdf_[r * (w + 1)], &row_guide_[r * (w + 1)], width_,
-                                               row_last_nonzero_[r], u.x, &ux);
+  const int col = inverse_cdf(&row_cdf_[r * (w + 1)], &row_guide_[r * (w + 1)], width_, row_last_nonzero_[r], u.x, &ux);
   if (pdf) *pdf = density_[r * w + static_cast<size_t>(col)];
   return {clamp_below_one((static_cast<float>(col) + ux) / static_cast<float>(width_)),
           clamp_below_one((static_cast<float>(row) + uy) / static_cast<float>(height_))};
