@@ -280,6 +280,57 @@ TEST(MicrofacetNormalMapping, FlatSurfaceIsThePlainBsdf) {
   }
 }
 
+// The path tracer makes one SurfaceBsdfView per vertex and uses it for the light sample's
+// evaluation and then the BSDF sample (or only the sample). Whichever it does first, and whatever
+// the view made on first use, each result must be the one a fresh computation gives, bit for bit:
+// flip's against the plain BSDF (bsdf_eval_pdf, bsdf_sample), the other modes' against the
+// per-call surface_bsdf_* functions.
+TEST(MicrofacetNormalMapping, SharedSurfaceBsdfViewIsBitIdentical) {
+  auto same_sample = [](const std::optional<BsdfSample>& a, const std::optional<BsdfSample>& b) {
+    if (a.has_value() != b.has_value()) return false;
+    if (!a) return true;
+    return a->wi == b->wi && a->value == b->value && a->pdf == b->pdf && a->delta == b->delta;
+  };
+  Rng rng(17);
+  int samples = 0, evaluated = 0;
+  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
+                                 ShadingNormalMode::Estevez}) {
+    for (const BsdfParams& p : {lambert(), plastic(0.3f), conductor(0.2f)}) {
+      for (int i = 0; i < 3000; ++i) {
+        ShadingNormalModel m;
+        m.mode = mode;
+        m.micro = make_microfacet_surface(spherical(std::acos(0.2 + 0.8 * rng.next()), 2 * kPiD * rng.next()));
+        m.ng = spherical(std::acos(0.5 + 0.5 * rng.next()), 2 * kPiD * rng.next());
+        // Some wo below the horizon too (no walk, nothing to sample).
+        const Vec3f wo = spherical(std::acos(1.1 * rng.next() - 0.1), 2 * kPiD * rng.next());
+        const Vec3f wi = spherical(std::acos(rng.next()), 2 * kPiD * rng.next());
+        const Vec3f u = rng.next3();
+        const Vec2f u_walk = rng.next2();
+        float pdf_ref = -1;
+        const Vec3f f_ref = mode == ShadingNormalMode::Flip ? bsdf_eval_pdf(p, wo, wi, &pdf_ref)
+                                                            : surface_bsdf_eval_pdf(p, m, wo, wi, &pdf_ref);
+        const std::optional<BsdfSample> s_ref =
+            mode == ShadingNormalMode::Flip ? bsdf_sample(p, wo, u) : surface_bsdf_sample(p, m, wo, u, u_walk);
+        const bool eval_first = i % 3 != 0, eval_at_all = i % 3 != 2;
+        const SurfaceBsdfView view = surface_bsdf_view(p, m, wo);
+        float pdf = -2;
+        Vec3f f(-1.f);
+        if (eval_first) f = surface_bsdf_eval_pdf(view, wi, &pdf);
+        const std::optional<BsdfSample> smp = surface_bsdf_sample(view, u, u_walk);
+        if (!eval_first && eval_at_all) f = surface_bsdf_eval_pdf(view, wi, &pdf);
+        ASSERT_TRUE(same_sample(smp, s_ref)) << int(mode) << " " << i;
+        samples += smp.has_value();
+        if (!eval_at_all) continue;
+        ASSERT_EQ(pdf, pdf_ref) << int(mode) << " " << i;
+        ASSERT_TRUE(f == f_ref) << int(mode) << " " << i;
+        evaluated += pdf > 0;
+      }
+    }
+  }
+  EXPECT_GT(samples, 20000);  // of 36000: the comparisons were not all of empty results
+  EXPECT_GT(evaluated, 15000);
+}
+
 // microfacet_eval_pdf evaluates the wrapped BSDF twice for the walk's four branches, using the
 // tangent facet's mirror symmetry (f(ωo', ωi') = f(ωo, ωi) for the isotropic BSDF; see eval_walk).
 // Its f and pdf must equal the header's four-term sum with each term evaluated on its own by the

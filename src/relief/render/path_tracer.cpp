@@ -84,6 +84,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     if (bounce >= settings_.max_depth) break;
 
     const Vec3f wo_local = sp.frame.to_local(wo);
+    // The BSDF seen from wo, shared by the light sample's evaluation and the BSDF sample below.
+    const SurfaceBsdfView bsdf = surface_bsdf_view(sp.bsdf, sp.normals, wo_local);
     // Offsets go along the geometric normal, to the side the new ray leaves toward.
     const Vec3f origin_front = offset_ray_origin(sp.p, sp.p_error, sp.ng);
 
@@ -109,7 +111,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
       if (dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0)) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
-        Vec3f f = surface_bsdf_eval_pdf(sp.bsdf, sp.normals, wo_local, wi_local, &f_pdf);
+        Vec3f f = surface_bsdf_eval_pdf(bsdf, wi_local, &f_pdf);
         if (!is_black(f)) {
           const Vec3f origin_shadow =
               smooth ? offset_ray_origin(terminator_offset_point(*hit.mesh, hit.triangle, rh.b1, rh.b2, sp.p, hit.front_face),
@@ -143,7 +145,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     const Vec2f u_walk = sp.normals.mode == ShadingNormalMode::Microfacet && !sp.normals.micro.flat
                              ? sampler.get_2d(sample_dim::shading_walk(bounce))
                              : Vec2f(0.f, 0.f);
-    std::optional<BsdfSample> bs = surface_bsdf_sample(sp.bsdf, sp.normals, wo_local, u_bsdf, u_walk);
+    std::optional<BsdfSample> bs = surface_bsdf_sample(bsdf, u_bsdf, u_walk);
     if (!bs || !(bs->delta || bs->pdf > 0)) break;
     Vec3f wi = sp.frame.to_world(bs->wi);
     if (dot(wi, sp.ng) <= 0) break;  // below the geometric surface: the path carries nothing

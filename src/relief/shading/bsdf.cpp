@@ -28,7 +28,6 @@ namespace relief {
 
 namespace {
 
-constexpr float kMinAlpha = 1e-3f;
 // Dielectric F0 for ior 1.5: ((1.5 - 1) / (1.5 + 1))^2.
 constexpr float kDielectricF0 = 0.04f;
 
@@ -128,11 +127,6 @@ BsdfView view_of(const BsdfParams& p, const BsdfLobes& l, Vec3f wo, bool with_ps
 }
 
 }  // namespace
-
-float ggx_alpha(float roughness) {
-  const float r = clamp01(roughness);
-  return std::max(r * r, kMinAlpha);
-}
 
 float ggx_d(Vec3f m, float alpha) { return ggx_d_of(m, alpha); }
 
@@ -287,7 +281,11 @@ float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi) {
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u) {
   if (!(wo.z > 0)) return std::nullopt;
   const BsdfLobes l = bsdf_lobes(p);
-  const BsdfView o = view_of(p, l, wo, true);
+  return bsdf_sample(p, l, view_of(p, l, wo, true), u);
+}
+
+std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f u) {
+  if (!(o.w.z > 0)) return std::nullopt;
   const std::optional<Vec3f> wi = draw_direction(l, o, u);
   if (!wi) return std::nullopt;
   // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does, and f computed

@@ -7,6 +7,7 @@
 // sees a normal map or a tangent; ShadingFrame builds the frame.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -74,13 +75,21 @@ BsdfView bsdf_view(const BsdfParams& p, const BsdfLobes& l, Vec3f wo);
 
 // bsdf_eval_pdf(p, o.w, i.w, pdf).
 Vec3f bsdf_eval_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, const BsdfDir& i, float* pdf);
+// bsdf_sample(p, o.w, u), for a caller that also evaluates at o (the path tracer's light sample).
+std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f u);
 // The direction bsdf_sample(p, o.w, u) returns (l and o made from p), without its f and value:
 // nothing exactly where bsdf_sample returns nothing (wo or wi below the horizon, or a zero or
 // non-finite pdf).
 std::optional<Vec3f> bsdf_sample_direction(const BsdfLobes& l, const BsdfView& o, Vec3f u);
 
+// GGX alpha = roughness², clamped to [1e-3, 1] (inline: the path tracer and bsdf_lobes call it per vertex).
+inline float ggx_alpha(float roughness) {
+  constexpr float kMinAlpha = 1e-3f;
+  const float r = std::min(std::max(roughness, 0.f), 1.f);
+  return std::max(r * r, kMinAlpha);
+}
+
 // GGX pieces, exposed for tests.
-float ggx_alpha(float roughness);
 float ggx_d(Vec3f m, float alpha);                     // normal distribution D(m)
 float ggx_g1(Vec3f w, float alpha);                    // Smith masking for one direction
 float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha);    // D_wo(m) = G1(wo) max(0, wo·m) D(m) / wo.z

@@ -60,9 +60,9 @@ Branches branch_weights(const MicrofacetSurface& s, Vec3f wo) {
 struct FacetBsdf {
   const BsdfParams& p;
   const MicrofacetSurface& s;
-  BsdfLobes l;
-  FacetBsdf(const BsdfParams& params, const MicrofacetSurface& surface)
-      : p(params), s(surface), l(bsdf_lobes(params)) {}
+  const BsdfLobes& l;
+  FacetBsdf(const BsdfParams& params, const MicrofacetSurface& surface, const BsdfLobes& lobes)
+      : p(params), s(surface), l(lobes) {}
   BsdfView view(Vec3f w_in) const { return bsdf_view(p, l, s.fp.to_local(w_in)); }
   BsdfDir dir(Vec3f w_out) const { return bsdf_dir(l, s.fp.to_local(w_out)); }
   // f · <ω_out,ωp> and the pdf, both directions in the ωg frame.
@@ -72,8 +72,17 @@ struct FacetBsdf {
   }
 };
 
-// microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon. `known`, when given, is
-// ωo's BsdfView, which the caller already has; `g1_wi`, when not negative, is g1_of(s, wi), likewise.
+// MicrofacetView::o for a non-flat surface, made on first use.
+const BsdfView& wo_view(const FacetBsdf& fb, const MicrofacetView& v) {
+  if (!v.o_ready) {
+    v.o = fb.view(v.wo);
+    v.o_ready = true;
+  }
+  return v.o;
+}
+
+// microfacet_eval_pdf for a non-flat surface and ωo, ωi above the horizon, with ωo's BsdfView and
+// branches from `v`; `g1_wi`, when not negative, is g1_of(s, wi), which the caller already has.
 //
 // Two evaluations of the wrapped BSDF serve the four branches. The tangent facet's mirror
 // ω ↦ ω' = ω - 2<ω,ωt>ωt is a reflection whose plane contains ωp (ωt ⊥ ωp): it keeps every
@@ -85,20 +94,19 @@ struct FacetBsdf {
 //   E(ωo, ωi) (kp g_direct + kt g_via_t) + E(ωo, ωi') (kp g_via_t + kt g_direct),
 // E(a, b) = f(a, b) <b,ωp> (and the pdf likewise). Exact in real arithmetic; in floats it differs
 // from the four evaluations by rounding only.
-Vec3f eval_walk(const FacetBsdf& fb, Vec3f wo, Vec3f wi, const Branches& br, const BsdfView* known, float* pdf,
-                float g1_wi = -1.f) {
+Vec3f eval_walk(const FacetBsdf& fb, const MicrofacetView& v, Vec3f wi, float* pdf, float g1_wi = -1.f) {
   const MicrofacetSurface& s = fb.s;
   const Vec3f wi_t = mirror_t(s, wi);
   const float g_direct = dot(wi, s.wp) > 0 ? (g1_wi >= 0 ? g1_wi : g1_of(s, wi)) : 0.f;  // leaves ωp toward ωi
   const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - g1_of(s, wi_t) : 0.f;  // meets ωt, then ωi
   // A branch's weight k g; one with k or g not positive adds nothing.
   auto weight = [](float k, float g) { return k > 0 && g > 0 ? k * g : 0.f; };
-  const float w_same = weight(br.kp, g_direct) + weight(br.kt, g_via_t);   // E(ωo, ωi) = E(ωo', ωi')
-  const float w_cross = weight(br.kp, g_via_t) + weight(br.kt, g_direct);  // E(ωo, ωi') = E(ωo', ωi)
+  const float w_same = weight(v.kp, g_direct) + weight(v.kt, g_via_t);   // E(ωo, ωi) = E(ωo', ωi')
+  const float w_cross = weight(v.kp, g_via_t) + weight(v.kt, g_direct);  // E(ωo, ωi') = E(ωo', ωi)
   Vec3f sum(0.f);
   float density = 0.f;
   if (w_same > 0 || w_cross > 0) {
-    const BsdfView in = known ? *known : fb.view(wo);
+    const BsdfView& in = wo_view(fb, v);
     auto add = [&](float w, Vec3f w_out) {
       if (!(w > 0)) return;
       float q = 0;
@@ -170,22 +178,40 @@ float microfacet_mirror_weight(const MicrofacetSurface& s, Vec3f wo) {
   return std::max(0.f, 1.f - b.kp - b.kt);
 }
 
+MicrofacetView::MicrofacetView(const BsdfParams& p, const MicrofacetSurface& s, Vec3f w)
+    : wo(w), l(bsdf_lobes(p)), o(s.flat ? bsdf_view(p, l, w) : BsdfView{}), o_ready(s.flat) {
+  if (s.flat || !(w.z > 0)) return;  // (ωo below the horizon: no walk, eval and sample return nothing)
+  const Branches b = branch_weights(s, w);
+  kp = b.kp;
+  kt = b.kt;
+  wo_t = b.wo_t;
+}
+
 Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f wi, float* pdf) {
-  if (s.flat) return bsdf_eval_pdf(p, wo, wi, pdf);
+  return microfacet_eval_pdf(p, s, MicrofacetView(p, s, wo), wi, pdf);
+}
+
+Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, const MicrofacetView& v, Vec3f wi, float* pdf) {
+  if (s.flat) return bsdf_eval_pdf(p, v.l, v.o, bsdf_dir(v.l, wi), pdf);
   *pdf = 0.f;
-  if (!(wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
-  return eval_walk(FacetBsdf(p, s), wo, wi, branch_weights(s, wo), nullptr, pdf);
+  if (!(v.wo.z > 0) || !(wi.z > 0)) return Vec3f(0.f);
+  return eval_walk(FacetBsdf(p, s, v.l), v, wi, pdf);
 }
 
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
                                             Vec2f u_walk) {
-  if (s.flat) return bsdf_sample(p, wo, u);
+  return microfacet_sample(p, s, MicrofacetView(p, s, wo), u, u_walk);
+}
+
+std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, const MicrofacetView& v,
+                                            Vec3f u, Vec2f u_walk) {
+  if (s.flat) return bsdf_sample(p, v.l, v.o, u);
+  const Vec3f wo = v.wo;
   if (!(wo.z > 0)) return std::nullopt;
-  const Branches br = branch_weights(s, wo);
   bool via_t = false;
-  if (u_walk.x < br.kp) {
+  if (u_walk.x < v.kp) {
     // first meets ωp
-  } else if (u_walk.x < br.kp + br.kt) {
+  } else if (u_walk.x < v.kp + v.kt) {
     via_t = true;  // meets ωt, is reflected onto ωp
   } else {
     // Meets ωt and leaves by mirror reflection: the Dirac lobe, chosen with exactly its weight.
@@ -197,11 +223,10 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
     d.delta = true;
     return d;
   }
-  const FacetBsdf fb(p, s);
+  const FacetBsdf fb(p, s, v.l);
   // Only the direction of the wrapped BSDF's sample is used: its f and pdf are not those of the
-  // walk, whose own come from eval_walk (sharing this branch's BsdfView).
-  const BsdfView in = fb.view(via_t ? br.wo_t : wo);
-  const std::optional<Vec3f> inner = bsdf_sample_direction(fb.l, in, u);
+  // walk, whose own come from eval_walk (with ωo's view from v).
+  const std::optional<Vec3f> inner = bsdf_sample_direction(v.l, via_t ? fb.view(v.wo_t) : wo_view(fb, v), u);
   if (!inner) return std::nullopt;
   Vec3f wi = normalize(s.fp.to_world(*inner));
   float g1_wi = g1_of(s, wi);  // escape probability; eval_walk's G1(ωi) while ωi stays as it is
@@ -212,9 +237,8 @@ std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const Microface
   if (!(wi.z > 0)) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
-  // The walk's own f and pdf, from ωo's view (reused when this branch started on ωp), so that they
-  // are microfacet_eval_pdf's bit for bit.
-  const Vec3f f = eval_walk(fb, wo, wi, br, via_t ? nullptr : &in, &out.pdf, g1_wi);
+  // The walk's own f and pdf, so that they are microfacet_eval_pdf's bit for bit.
+  const Vec3f f = eval_walk(fb, v, wi, &out.pdf, g1_wi);
   if (!(out.pdf > 0) || !std::isfinite(out.pdf)) return std::nullopt;
   out.value = f * (wi.z / out.pdf);
   return out;

@@ -71,4 +71,27 @@ Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, Vec3f
 std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo, Vec3f u,
                                             Vec2f u_walk);
 
+// What microfacet_eval_pdf and microfacet_sample compute from (p, s, ωo) alone, for a caller that
+// evaluates and samples at the same ωo (the path tracer's light sample and BSDF sample at one
+// vertex): made once, it gives both bit-identical results with that work done once.
+struct MicrofacetView {
+  MicrofacetView(const BsdfParams& p, const MicrofacetSurface& s, Vec3f wo);  // (built in place: no copies)
+  Vec3f wo;       // ωo in the ωg frame
+  BsdfLobes l;    // the wrapped material's lobes
+  // ωo as the wrapped BSDF sees it: in the ωp frame (the ωg frame where s is flat). Where s is not
+  // flat it is made on first use (o_ready): a vertex whose walk leaves by the mirror lobe, without
+  // a light sample to evaluate, never needs it.
+  mutable BsdfView o;
+  mutable bool o_ready = false;
+  // The first-facet branches (not flat, ωo above the horizon): kp = λp(ωo) continues on ωp,
+  // kt = λt(ωo) r(ωo) is reflected by ωt onto ωp (the rest is the mirror lobe); wo_t = ωo'.
+  float kp = 0, kt = 0;
+  Vec3f wo_t;
+};
+// microfacet_eval_pdf(p, s, v.wo, wi, pdf) and microfacet_sample(p, s, v.wo, u, u_walk), v made
+// from (p, s).
+Vec3f microfacet_eval_pdf(const BsdfParams& p, const MicrofacetSurface& s, const MicrofacetView& v, Vec3f wi, float* pdf);
+std::optional<BsdfSample> microfacet_sample(const BsdfParams& p, const MicrofacetSurface& s, const MicrofacetView& v,
+                                            Vec3f u, Vec2f u_walk);
+
 }  // namespace relief

@@ -21,23 +21,38 @@ Vec3f shadowed_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f 
 
 }  // namespace
 
-Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {
+namespace {
+const MicrofacetSurface kFlatSurface{};  // flip: the plain BSDF, as on a flat microsurface
+}  // namespace
+
+SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo) {
+  // Flip is the plain BSDF, as for a flat microsurface; chiang and estevez use wo only.
+  const MicrofacetSurface& s = m.mode == ShadingNormalMode::Microfacet ? m.micro : kFlatSurface;
+  return {&p, &m, MicrofacetView(p, s, wo)};
+}
+
+Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
+  const BsdfParams& p = *b.p;
+  const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
-    case ShadingNormalMode::Microfacet: return microfacet_eval_pdf(p, m.micro, wo, wi, pdf);
-    case ShadingNormalMode::Flip: return bsdf_eval_pdf(p, wo, wi, pdf);
+    case ShadingNormalMode::Microfacet: return microfacet_eval_pdf(p, m.micro, b.v, wi, pdf);
+    case ShadingNormalMode::Flip: return bsdf_eval_pdf(p, b.v.l, b.v.o, bsdf_dir(b.v.l, wi), pdf);
     case ShadingNormalMode::Chiang:
-    case ShadingNormalMode::Estevez: return shadowed_eval_pdf(p, m, wo, wi, pdf);
+    case ShadingNormalMode::Estevez: return shadowed_eval_pdf(p, m, b.v.wo, wi, pdf);
   }
   *pdf = 0.f;
   return Vec3f(0.f);
 }
 
-std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk) {
+std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
+  const BsdfParams& p = *b.p;
+  const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
-    case ShadingNormalMode::Microfacet: return microfacet_sample(p, m.micro, wo, u, u_walk);
-    case ShadingNormalMode::Flip: return bsdf_sample(p, wo, u);
+    case ShadingNormalMode::Microfacet: return microfacet_sample(p, m.micro, b.v, u, u_walk);
+    case ShadingNormalMode::Flip: return bsdf_sample(p, b.v.l, b.v.o, u);
     case ShadingNormalMode::Chiang:
     case ShadingNormalMode::Estevez: {
+      const Vec3f wo = b.v.wo;
       std::optional<BsdfSample> s = bsdf_sample(p, wo, u);
       if (!s) return s;
       // Same direction and pdf; the value carries the shadowing term.
@@ -48,6 +63,14 @@ std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const Shading
     }
   }
   return std::nullopt;
+}
+
+Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {
+  return surface_bsdf_eval_pdf(surface_bsdf_view(p, m, wo), wi, pdf);
+}
+
+std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk) {
+  return surface_bsdf_sample(surface_bsdf_view(p, m, wo), u, u_walk);
 }
 
 }  // namespace relief

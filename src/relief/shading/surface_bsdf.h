@@ -27,4 +27,17 @@ Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Ve
 // u: lobe + direction numbers; u_walk: the microfacet walk's two numbers (unused by other modes).
 std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk);
 
+// The surface BSDF seen from one wo: what the two calls above compute from (p, m, wo) alone (the
+// material's lobes, wo's view, the microfacet walk's branches), made once for a vertex where the
+// path tracer both evaluates (the light sample) and samples. p and m must outlive it. The two
+// calls below give the results of the two above, bit for bit.
+struct SurfaceBsdfView {
+  const BsdfParams* p;
+  const ShadingNormalModel* m;
+  MicrofacetView v;  // microfacet and flip (flip: as for a flat microsurface, the plain BSDF)
+};
+SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo);
+Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf);
+std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk);
+
 }  // namespace relief
