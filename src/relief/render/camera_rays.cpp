@@ -18,7 +18,9 @@ Camera default_camera(const Bounds3f& bounds, float aspect, float yfov) {
 }
 
 CameraRays::CameraRays(const Camera& camera, int width, int height)
-    : camera_(camera), width_(width), height_(height) {
+    : camera_(camera), width_(width), height_(height), width_f_(float(width)), height_f_(float(height)) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) rot_[r][c] = camera.camera_to_world.m[r][c];
   tan_half_y_ = std::tan(0.5f * camera.yfov);
   aspect_ = float(width) / float(height);  // the image's aspect wins over the file's aspectRatio
   origin_ = camera.camera_to_world.point(Vec3f(0.f));
@@ -36,7 +38,7 @@ void CameraRays::pixel_cone(float* width, float* spread) const {
 
 Ray CameraRays::generate(float x, float y) const {
   // Normalised device coordinates in [-1, 1], +y up.
-  float sx = 2.f * x / width_ - 1.f, sy = 1.f - 2.f * y / height_;
+  float sx = 2.f * x / width_f_ - 1.f, sy = 1.f - 2.f * y / height_f_;
   Ray r;
   if (camera_.type == Camera::Type::Orthographic) {
     // glTF orthographic: xmag/ymag are half extents; keep the image aspect from ymag.
@@ -46,7 +48,10 @@ Ray CameraRays::generate(float x, float y) const {
   } else {
     Vec3f local{sx * tan_half_y_ * aspect_, sy * tan_half_y_, -1};
     r.origin = origin_;
-    r.dir = normalize(camera_.camera_to_world.vector(local));
+    const float(&m)[3][3] = rot_;  // = camera_to_world.vector(local), the same expression
+    r.dir = normalize(Vec3f{m[0][0] * local.x + m[0][1] * local.y + m[0][2] * local.z,
+                            m[1][0] * local.x + m[1][1] * local.y + m[1][2] * local.z,
+                            m[2][0] * local.x + m[2][1] * local.y + m[2][2] * local.z});
   }
   return r;
 }

@@ -22,8 +22,12 @@ class CameraRays {
  private:
   Camera camera_;
   int width_, height_;
+  float width_f_, height_f_;  // the same as floats (converted once, not per ray)
   float tan_half_y_, aspect_;
   Vec3f origin_;
+  // camera_to_world's linear part, row by row: generate's perspective rays multiply by it inline,
+  // in Mat4::vector's order of operations (bit-identical directions, without the call per ray).
+  float rot_[3][3];
 };
 
 }  // namespace relief
