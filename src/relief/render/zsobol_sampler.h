@@ -146,6 +146,37 @@ constexpr uint32_t morton2_8bit(uint32_t x, uint32_t y) {
   return spread(x) | (spread(y) << 1);
 }
 
+namespace detail {
+// reverse_bits of the 12-bit values: kReverse12[v] = reverse_bits(v) >> 20 (8 KiB, compile time).
+constexpr std::array<uint16_t, 4096> reverse12_table() {
+  std::array<uint16_t, 4096> t{};
+  for (uint32_t v = 0; v < 4096; ++v) t[v] = uint16_t(reverse_bits(v) >> 20);
+  return t;
+}
+inline constexpr std::array<uint16_t, 4096> kReverse12 = reverse12_table();
+// morton2_8bit(v, 0): the bits of v spread to the even positions.
+constexpr std::array<uint16_t, 256> morton_spread_table() {
+  std::array<uint16_t, 256> t{};
+  for (uint32_t v = 0; v < 256; ++v) t[v] = uint16_t(morton2_8bit(v, 0));
+  return t;
+}
+inline constexpr std::array<uint16_t, 256> kMortonSpread = morton_spread_table();
+}  // namespace detail
+
+// to_unit_float(reverse_bits(v)): the float keeps the top 24 bits of the reversed value, which are
+// v's low 24 bits reversed, looked up 12 at a time (table-driven bit reversal, H. S. Warren,
+// "Hacker's Delight", 2nd ed., §7-1): two lookups where the full reversal takes a dozen operations.
+// The sampler's every output coordinate goes through this.
+constexpr float reversed_to_unit_float(uint32_t v) {
+  const uint32_t r24 = (uint32_t(detail::kReverse12[v & 0xfffu]) << 12) | detail::kReverse12[(v >> 12) & 0xfffu];
+  return float(r24) * 0x1p-24f;
+}
+
+// morton2_8bit by table lookup (the same values).
+constexpr uint32_t morton2_8bit_by_table(uint32_t x, uint32_t y) {
+  return uint32_t(detail::kMortonSpread[x & 0xffu]) | (uint32_t(detail::kMortonSpread[y & 0xffu]) << 1);
+}
+
 }  // namespace sobol
 
 class ZSobolSampler {
@@ -166,17 +197,18 @@ class ZSobolSampler {
     const uint64_t h = dimension_hash(dim).first;
     const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
     // Owen-scrambled dimension 0: reverse(LK(reverse(reverse(i)))) = reverse(LK(i)).
-    return sobol::to_unit_float(sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32))));
+    return sobol::reversed_to_unit_float(sobol::laine_karras_permutation(i, uint32_t(h >> 32)));
   }
 
   Vec2f get_2d(uint32_t dim) const {
     const DimensionHash dh = dimension_hash(dim);
     const uint64_t h = dh.first, h2 = dh.second;
     const uint32_t i = sobol::reverse_bits(sobol::laine_karras_permutation(reversed_index_, uint32_t(h)));
-    const uint32_t x = sobol::reverse_bits(sobol::laine_karras_permutation(i, uint32_t(h >> 32)));
-    // nested_uniform_scramble(dim1(i), h2) = reverse(LK(reverse(dim1(i)), h2)).
-    const uint32_t y = sobol::reverse_bits(sobol::laine_karras_permutation(sobol::dim1_reversed(i), uint32_t(h2)));
-    return {sobol::to_unit_float(x), sobol::to_unit_float(y)};
+    // Owen-scrambled dimension 0 as in get_1d; nested_uniform_scramble(dim1(i), h2) =
+    // reverse(LK(reverse(dim1(i)), h2)); each to a float by reversed_to_unit_float.
+    const float x = sobol::reversed_to_unit_float(sobol::laine_karras_permutation(i, uint32_t(h >> 32)));
+    const float y = sobol::reversed_to_unit_float(sobol::laine_karras_permutation(sobol::dim1_reversed(i), uint32_t(h2)));
+    return {x, y};
   }
 
   // The sequence index of the current (pixel, sample) before shuffling (for tests).
