@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -212,6 +213,50 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
       }
     }
   }
+}
+
+// The ULP step is ceil(256 |n_i|) units in the last place, away from zero along n_i (Wächter &
+// Binder 2019). offset_ray_origin computes the ceiling by truncation plus a carry; the moved point
+// must be the one std::ceil gives, bit for bit: normal components at every multiple of 1/256
+// (where the ceiling is the value itself) and just beside them, and random unit normals, at points
+// near and far from the origin.
+TEST(RayOffset, UlpStepIsTheCeilingOfTheScaledNormal) {
+  auto reference = [](Vec3f p, Vec3f n) {
+    Vec3f out;
+    for (int i = 0; i < 3; ++i) {
+      int32_t of = static_cast<int32_t>(std::ceil(256.f * std::fabs(n[i])));
+      if (n[i] < 0) of = -of;
+      const int32_t bits = std::bit_cast<int32_t>(p[i]);
+      const float moved = std::bit_cast<float>(bits + (p[i] < 0 ? -of : of));
+      out[i] = std::fabs(p[i]) < 1.f / 32.f ? p[i] + n[i] / 65536.f : moved;
+    }
+    return out;
+  };
+  auto bits_equal = [](Vec3f a, Vec3f b) {
+    return std::bit_cast<uint32_t>(a.x) == std::bit_cast<uint32_t>(b.x) &&
+           std::bit_cast<uint32_t>(a.y) == std::bit_cast<uint32_t>(b.y) &&
+           std::bit_cast<uint32_t>(a.z) == std::bit_cast<uint32_t>(b.z);
+  };
+  Rng rng(5, 0, 0);
+  int checked = 0;
+  for (int k = 0; k <= 256; ++k)
+    for (float c : {float(k) / 256.f, std::nextafter(float(k) / 256.f, 0.f), std::nextafter(float(k) / 256.f, 2.f)}) {
+      if (c > 1.f) continue;
+      const float rest = std::sqrt(std::max(0.f, 1.f - c * c));
+      for (Vec3f n : {Vec3f(c, rest, 0.f), Vec3f(-rest, 0.f, -c), Vec3f(0.f, -c, rest)})
+        for (Vec3f p : {Vec3f(1.5f, -2.25f, 300.f), Vec3f(-7e4f, 0.5f, -0.75f)}) {
+          ASSERT_TRUE(bits_equal(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << c;
+          ++checked;
+        }
+    }
+  for (int i = 0; i < 100000; ++i) {
+    const Vec3f n = sample_uniform_sphere(Vec2f(rng.uniform(), rng.uniform()));
+    const float scale = std::exp2(rng.uniform() * 40.f - 20.f);
+    const Vec3f p = (Vec3f(rng.uniform(), rng.uniform(), rng.uniform()) * 2.f - Vec3f(1.f)) * scale;
+    ASSERT_TRUE(bits_equal(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100000);
 }
 
 TEST(RayOffset, NoSelfIntersectionFrom1em3To1e5) {

@@ -38,8 +38,13 @@ inline Vec3f offset_ray_origin(Vec3f p, Vec3f p_error, Vec3f n) {
   const Vec3f q = p + n * max_component(p_error);
   Vec3f out;
   for (int i = 0; i < 3; ++i) {
-    // Round the ULP step away from zero so that small normal components still move the point.
-    int32_t of = static_cast<int32_t>(std::ceil(kIntScale * std::fabs(n[i])));
+    // Round the ULP step away from zero so that small normal components still move the point:
+    // ceil of a ∈ [0, 256] (|n[i]| ≤ 1) as truncation plus one where it cut something off, the
+    // same integer as static_cast<int32_t>(std::ceil(a)) without the general rounding sequence
+    // that std::ceil becomes on baseline x86-64.
+    const float a = kIntScale * std::fabs(n[i]);
+    int32_t of = static_cast<int32_t>(a);
+    of += float(of) < a;
     if (n[i] < 0) of = -of;
     int32_t bits = std::bit_cast<int32_t>(q[i]);
     float moved = std::bit_cast<float>(bits + (q[i] < 0 ? -of : of));
