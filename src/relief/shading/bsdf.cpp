@@ -33,15 +33,10 @@ constexpr float kDielectricF0 = 0.04f;
 
 float clamp01(float x) { return std::min(std::max(x, 0.f), 1.f); }
 
-float pow5(float x) {
-  float x2 = x * x;
-  return x2 * x2 * x;
-}
-
 // Schlick's approximation with an explicit F90 (KHR_materials_specular):
 // F = F0 + (F90 - F0) (1 - |v·h|)^5.
 Vec3f fresnel_schlick(Vec3f f0, Vec3f f90, float v_dot_h) {
-  const float t = pow5(1.f - clamp01(std::fabs(v_dot_h)));
+  const float t = schlick_weight(clamp01(std::fabs(v_dot_h)));
   return f0 + (f90 - f0) * t;
 }
 

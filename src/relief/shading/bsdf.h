@@ -82,6 +82,12 @@ std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, const BsdfLobes& l, c
 // non-finite pdf).
 std::optional<Vec3f> bsdf_sample_direction(const BsdfLobes& l, const BsdfView& o, Vec3f u);
 
+// Schlick's Fresnel weight (1 - c)^5 for c = cos θ in [0, 1], by multiplications (x² x² x).
+inline float schlick_weight(float c) {
+  const float x = 1.f - c, x2 = x * x;
+  return x2 * x2 * x;
+}
+
 // GGX alpha = roughness², clamped to [1e-3, 1] (inline: the path tracer and bsdf_lobes call it per vertex).
 inline float ggx_alpha(float roughness) {
   constexpr float kMinAlpha = 1e-3f;

@@ -130,7 +130,7 @@ Vec3f eval_walk(const FacetBsdf& fb, const MicrofacetView& v, Vec3f wi, float* p
 // mirror preserves, so the Dirac lobe stays reciprocal.
 Vec3f mirror_tint(const BsdfParams& p, float c) {
   const float m = std::clamp(p.metallic, 0.f, 1.f), sp = std::clamp(p.specular, 0.f, 1.f);
-  const float t = std::pow(1.f - std::clamp(c, 0.f, 1.f), 5.f);
+  const float t = schlick_weight(std::clamp(c, 0.f, 1.f));  // (bsdf.cpp's Schlick weight)
   const Vec3f f0d = vmin(p.specular_color * 0.04f, Vec3f(1.f)) * sp;
   const Vec3f fd = f0d + (Vec3f(sp) - f0d) * t;
   const Vec3f dielectric = p.base_color * (1.f - max_component(fd)) + fd;
