@@ -34,6 +34,39 @@ TEST(TerminatorOffset, FlatTrianglesAndVerticesStay) {
   EXPECT_FLOAT_EQ(same.z, 0.f);
 }
 
+// The mesh version reads a triangle's vertices and normals (negated for the back face) and must be
+// the three-vertex version on those values, bit for bit, on either side: it applies the back
+// face's flip to scalars rather than to the normals (terminator_offset.cpp).
+TEST(TerminatorOffset, MeshVersionIsTheVertexVersionOnEitherSide) {
+  Mesh m = make_uv_sphere({0.3f, -0.2f, 0.1f}, 1.7f, 7, 5);
+  ASSERT_FALSE(m.normals.empty());
+  uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) * 0x1p-24f;
+  };
+  int moved = 0;
+  for (uint32_t t = 0; t < uint32_t(m.triangle_count()); ++t)
+    for (int k = 0; k < 20; ++k) {
+      float b1 = next(), b2 = next();
+      if (b1 + b2 > 1) b1 = 1 - b1, b2 = 1 - b2;
+      const uint32_t* idx = &m.indices[3 * size_t(t)];
+      const Vec3f pos[3] = {m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]]};
+      const Vec3f p = pos[0] * (1 - b1 - b2) + pos[1] * b1 + pos[2] * b2;
+      for (bool front : {true, false}) {
+        const float side = front ? 1.f : -1.f;
+        const Vec3f nrm[3] = {m.normals[idx[0]] * side, m.normals[idx[1]] * side, m.normals[idx[2]] * side};
+        const Vec3f want = terminator_offset_point(p, pos, nrm, 1.f - b1 - b2, b1, b2);
+        const Vec3f got = terminator_offset_point(m, t, b1, b2, p, front);
+        ASSERT_EQ(got.x, want.x) << t;
+        ASSERT_EQ(got.y, want.y) << t;
+        ASSERT_EQ(got.z, want.z) << t;
+        moved += !(got == p);
+      }
+    }
+  EXPECT_GT(moved, 200);  // the front face of a convex mesh lifts its interior points
+}
+
 // A 40-triangle sphere with smooth normals under a grazing directional light, against a
 // 40 000-triangle sphere. The two surfaces differ under a given pixel, so pixels are compared by
 // shading normal: the fine sphere is Lambertian with no visible faceting, its radiance is k <n, l>

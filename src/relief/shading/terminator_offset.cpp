@@ -5,23 +5,36 @@
 
 namespace relief {
 
+namespace {
+
+// Vertex i's part of p' - p: -n_i b_i min(0, <p - p_i, n_i>), with n_i = side·n (side = ±1). The
+// flip is applied to the two scalars instead of the normal: dot(v, -n) and (-n)·t are dot(v, n)
+// and n·t with their sign flipped, exactly (float rounding is symmetric), so this is bit for bit
+// the value with the flipped normal, without flipping three components per vertex.
+inline Vec3f vertex_shift(Vec3f p, Vec3f pos, Vec3f n, float b, float side) {
+  const float below = std::min(0.f, side * dot(p - pos, n));  // < 0: p is under vertex i's tangent plane
+  return n * ((b * below) * side);
+}
+
+}  // namespace
+
 Vec3f terminator_offset_point(Vec3f p, const Vec3f pos[3], const Vec3f nrm[3], float b0, float b1, float b2) {
-  const float b[3] = {b0, b1, b2};
   Vec3f shift(0.f);
-  for (int i = 0; i < 3; ++i) {
-    const float below = std::min(0.f, dot(p - pos[i], nrm[i]));  // < 0: p is under vertex i's tangent plane
-    shift -= nrm[i] * (b[i] * below);
-  }
+  shift -= vertex_shift(p, pos[0], nrm[0], b0, 1.f);
+  shift -= vertex_shift(p, pos[1], nrm[1], b1, 1.f);
+  shift -= vertex_shift(p, pos[2], nrm[2], b2, 1.f);
   return p + shift;
 }
 
 Vec3f terminator_offset_point(const Mesh& m, uint32_t triangle, float b1, float b2, Vec3f p, bool front_face) {
   if (m.normals.empty()) return p;
   const uint32_t* idx = &m.indices[3 * size_t(triangle)];
-  const float side = front_face ? 1.f : -1.f;
-  const Vec3f pos[3] = {m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]]};
-  const Vec3f nrm[3] = {m.normals[idx[0]] * side, m.normals[idx[1]] * side, m.normals[idx[2]] * side};
-  return terminator_offset_point(p, pos, nrm, 1.f - b1 - b2, b1, b2);
+  const float side = front_face ? 1.f : -1.f;  // the normals are negated for the back
+  Vec3f shift(0.f);
+  shift -= vertex_shift(p, m.positions[idx[0]], m.normals[idx[0]], 1.f - b1 - b2, side);
+  shift -= vertex_shift(p, m.positions[idx[1]], m.normals[idx[1]], b1, side);
+  shift -= vertex_shift(p, m.positions[idx[2]], m.normals[idx[2]], b2, side);
+  return p + shift;
 }
 
 }  // namespace relief
