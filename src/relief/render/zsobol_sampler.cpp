@@ -2,17 +2,7 @@
 
 namespace relief {
 
-void ZSobolSampler::start_pixel_sample(int x, int y, uint64_t sample) {
-  constexpr uint32_t kBlockMask = (1u << kLog2BlockSize) - 1;
-  static_assert(2 * kLog2BlockSize + kMaxLog2SampleBudget <= 32, "the index is at most 8 + 8 base-4 digits in 32 bits");
-  const uint32_t sample_mask = (1u << log2_budget_) - 1;
-  const uint32_t ux = uint32_t(x), uy = uint32_t(y);
-  index_ = (sobol::morton2_8bit_by_table(ux & kBlockMask, uy & kBlockMask) << log2_budget_) | (uint32_t(sample) & sample_mask);
-  reversed_index_ = sobol::reverse_bits(index_);
-  // What the 32-bit index does not hold: the block of 256 × 256 pixels and the epoch of 2^16 samples.
-  const uint64_t block = (uint64_t(uy >> kLog2BlockSize) << 32) | uint64_t(ux >> kLog2BlockSize);
-  const uint64_t epoch = sample >> log2_budget_;
-  if (stream_valid_ && block == stream_block_ && epoch == stream_epoch_) return;
+void ZSobolSampler::start_stream(uint64_t block, uint64_t epoch) {
   stream_valid_ = true;
   stream_block_ = block;
   stream_epoch_ = epoch;

@@ -188,7 +188,20 @@ class ZSobolSampler {
   ZSobolSampler(uint64_t seed, int sample_budget_log2)
       : seed_(seed), log2_budget_(std::clamp(sample_budget_log2, 0, kMaxLog2SampleBudget)) {}
 
-  void start_pixel_sample(int x, int y, uint64_t sample);
+  // (Inline: once per pixel sample; only a change of 256 × 256 block or epoch calls out, to
+  // refill the seed tables.)
+  void start_pixel_sample(int x, int y, uint64_t sample) {
+    constexpr uint32_t kBlockMask = (1u << kLog2BlockSize) - 1;
+    static_assert(2 * kLog2BlockSize + kMaxLog2SampleBudget <= 32, "the index is at most 8 + 8 base-4 digits in 32 bits");
+    const uint32_t sample_mask = (1u << log2_budget_) - 1;
+    const uint32_t ux = uint32_t(x), uy = uint32_t(y);
+    index_ = (sobol::morton2_8bit_by_table(ux & kBlockMask, uy & kBlockMask) << log2_budget_) | (uint32_t(sample) & sample_mask);
+    reversed_index_ = sobol::reverse_bits(index_);
+    // What the 32-bit index does not hold: the block of 256 × 256 pixels and the epoch of 2^16 samples.
+    const uint64_t block = (uint64_t(uy >> kLog2BlockSize) << 32) | uint64_t(ux >> kLog2BlockSize);
+    const uint64_t epoch = sample >> log2_budget_;
+    if (!stream_valid_ || block != stream_block_ || epoch != stream_epoch_) start_stream(block, epoch);
+  }
 
   // (The shuffled index i = nested_uniform_scramble(index_, seed) is computed from the reversed
   // index kept by start_pixel_sample, and dimension 1 is read through the reversed tables: the same
@@ -236,6 +249,7 @@ class ZSobolSampler {
     if (walk < 2 * kCachedWalkBounces && walk % 2 == 0) return walk_dims_[walk / 2];
     return hash_dimension(stream_, dim);
   }
+  void start_stream(uint64_t block, uint64_t epoch);
   void set_stream(uint64_t stream);
 
   uint64_t seed_;
