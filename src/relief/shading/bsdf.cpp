@@ -28,21 +28,15 @@ namespace relief {
 
 namespace {
 
-constexpr float kMinAlpha = 1e-3f;
 // Dielectric F0 for ior 1.5: ((1.5 - 1) / (1.5 + 1))^2.
 constexpr float kDielectricF0 = 0.04f;
 
 float clamp01(float x) { return std::min(std::max(x, 0.f), 1.f); }
 
-float pow5(float x) {
-  float x2 = x * x;
-  return x2 * x2 * x;
-}
-
 // Schlick's approximation with an explicit F90 (KHR_materials_specular):
 // F = F0 + (F90 - F0) (1 - |v·h|)^5.
 Vec3f fresnel_schlick(Vec3f f0, Vec3f f90, float v_dot_h) {
-  const float t = pow5(1.f - clamp01(std::fabs(v_dot_h)));
+  const float t = schlick_weight(clamp01(std::fabs(v_dot_h)));
   return f0 + (f90 - f0) * t;
 }
 
@@ -128,11 +122,6 @@ BsdfView view_of(const BsdfParams& p, const BsdfLobes& l, Vec3f wo, bool with_ps
 }
 
 }  // namespace
-
-float ggx_alpha(float roughness) {
-  const float r = clamp01(roughness);
-  return std::max(r * r, kMinAlpha);
-}
 
 float ggx_d(Vec3f m, float alpha) { return ggx_d_of(m, alpha); }
 
@@ -287,7 +276,11 @@ float bsdf_pdf(const BsdfParams& p, Vec3f wo, Vec3f wi) {
 std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, Vec3f wo, Vec3f u) {
   if (!(wo.z > 0)) return std::nullopt;
   const BsdfLobes l = bsdf_lobes(p);
-  const BsdfView o = view_of(p, l, wo, true);
+  return bsdf_sample(p, l, view_of(p, l, wo, true), u);
+}
+
+std::optional<BsdfSample> bsdf_sample(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f u) {
+  if (!(o.w.z > 0)) return std::nullopt;
   const std::optional<Vec3f> wi = draw_direction(l, o, u);
   if (!wi) return std::nullopt;
   // The one-sample MIS density of both lobes, computed exactly as bsdf_pdf does, and f computed
