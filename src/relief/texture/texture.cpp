@@ -7,6 +7,7 @@
 #endif
 
 #include "relief/texture/texel_fetch.h"
+#include "relief/texture/texel_quad.h"
 
 namespace relief {
 
@@ -57,9 +58,7 @@ float reduce_coordinate(float f, int n, Wrap mode) {
 }
 
 #if defined(__SSE2__)
-// (From the four floats, not a 16-byte load: a Vec4f just built in registers would otherwise be
-// stored and reloaded, which stalls store forwarding.)
-[[gnu::always_inline]] inline __m128 m128_of(Vec4f a) { return _mm_set_ps(a.w, a.z, a.y, a.x); }
+using texture_detail::m128_of;
 [[gnu::always_inline]] inline Vec4f vec4_of(__m128 r) {
   Vec4f out;
   _mm_storeu_ps(&out.x, r);
@@ -69,17 +68,18 @@ float reduce_coordinate(float f, int n, Wrap mode) {
 
 // a·wa + b·wb + c·wc + e·wd per channel, summed left to right as the scalar expression would be
 // (so bit-identical to it); four channels in one SSE register where the target has SSE2.
-[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
 #if defined(__SSE2__)
-  return vec4_of(_mm_add_ps(
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(m128_of(a), _mm_set1_ps(wa)), _mm_mul_ps(m128_of(b), _mm_set1_ps(wb))),
-                 _mm_mul_ps(m128_of(c), _mm_set1_ps(wc))),
-      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd))));
+[[gnu::always_inline]] inline __m128 blend4(__m128 a, float wa, __m128 b, float wb, __m128 c, float wc, __m128 e, float wd) {
+  return _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a, _mm_set1_ps(wa)), _mm_mul_ps(b, _mm_set1_ps(wb))),
+                               _mm_mul_ps(c, _mm_set1_ps(wc))),
+                    _mm_mul_ps(e, _mm_set1_ps(wd)));
+}
 #else
+[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
   return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
           a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
-#endif
 }
+#endif
 
 // a + (b - a)·f, a + b and a·s per channel, as their scalar forms (the same operations in the
 // same order, so the same values), in one register each where the target has SSE2.
@@ -114,6 +114,18 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return float(i) > f ? i - 1 : i;
 }
 
+// The two texel columns (or rows) a bilinear lookup reads around floor coordinate i0: i0 and i0 + 1,
+// each wrapped. (Inside the level, the common case, neither needs wrapping: one unsigned compare.)
+[[gnu::always_inline]] inline void wrap_pair(int i0, int n, Wrap mode, int* a, int* b) {
+  if (unsigned(i0) < unsigned(n - 1)) {
+    *a = i0;
+    *b = i0 + 1;
+  } else {
+    *a = wrap_coordinate(i0, n, mode);
+    *b = wrap_coordinate(i0 + 1, n, mode);
+  }
+}
+
 // Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
@@ -129,12 +141,19 @@ template <PixelFormat F, int C>
   }
   const int x0 = floor_to_int(fx), y0 = floor_to_int(fy);
   const float tx = fx - float(x0), ty = fy - float(y0);
-  const int xa = wrap_coordinate(x0, L.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, L.width, tex.wrap_s);
-  const int ya = wrap_coordinate(y0, L.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, L.height, tex.wrap_t);
+  int xa, xb, ya, yb;
+  wrap_pair(x0, L.width, tex.wrap_s, &xa, &xb);
+  wrap_pair(y0, L.height, tex.wrap_t, &ya, &yb);
+  const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
+#if defined(__SSE2__)
+  __m128 q[4];
+  texture_detail::fetch_quad<F, C>(L, xa, xb, ya, yb, d, q);
+  return vec4_of(blend4(q[0], wa, q[1], wb, q[2], wc, q[3], wd));
+#else
   const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
               e = fetch<F, C>(L, xb, yb, d);
-  const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
   return blend4(a, wa, b, wb, c, wc, e, wd);
+#endif
 }
 
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
