@@ -35,33 +35,16 @@ inline float reconstruct_z_encoded(float ex, float ey) {
   return 0.5f * std::sqrt(std::max(0.f, 1.f - x * x - y * y)) + 0.5f;
 }
 
+// Bytes per texel of the per-texel (non-block) formats.
 template <PixelFormat F, int C>
-[[gnu::always_inline]] inline Vec4f fetch(const TexelLevel& L, int x, int y, DecodeInfo d) {
-  float v[4] = {0, 0, 0, 1};
-  const size_t i = size_t(y) * size_t(L.width) + size_t(x);
-  const int colour = C >= 3 ? 3 : 1;
-  if constexpr (F == PixelFormat::U8) {
-    const uint8_t* p = L.data.data() + i * C;
-    const float* lin = linear8_table();
-    const float* srgb = d.srgb ? srgb8_table() : lin;
-    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[p[c]];
-    if constexpr (C == 2)
-      if (d.reconstruct_z && !d.srgb) return {v[0], v[1], kReconstructZ8[size_t(p[0]) << 8 | p[1]], 1};
-  } else if constexpr (F == PixelFormat::U16) {
-    const uint8_t* p = L.data.data() + i * C * 2;
-    uint16_t q[C];
-    std::memcpy(q, p, sizeof(q));
-    const float* lin = linear16_table();
-    const float* srgb = d.srgb ? srgb16_table() : lin;
-    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[q[c]];
-  } else if constexpr (F == PixelFormat::F32) {
-    std::memcpy(v, L.data.data() + i * C * 4, sizeof(float) * C);
-  } else {
-    const int bx = (L.width + 3) / 4;
-    const uint8_t* b = L.data.data() + (size_t(y / 4) * size_t(bx) + size_t(x / 4)) * (C == 1 ? 8 : 16);
-    const int k = (y & 3) * 4 + (x & 3);
-    for (int c = 0; c < C; ++c) v[c] = bc::bc4_texel(b + 8 * c, k);
-  }
+constexpr size_t texel_bytes() {
+  return size_t(C) * (F == PixelFormat::U8 ? 1 : F == PixelFormat::U16 ? 2 : 4);
+}
+constexpr bool is_block_format(PixelFormat F) { return F == PixelFormat::BC4 || F == PixelFormat::BC5; }
+
+// The channels as stored, widened to the four that lookups return (missing: grey repeats, alpha 1).
+template <int C>
+[[gnu::always_inline]] inline Vec4f expand_channels(const float* v, DecodeInfo d) {
   if constexpr (C == 1) return {v[0], v[0], v[0], 1};
   else if constexpr (C == 2) {
     if (d.reconstruct_z) return {v[0], v[1], reconstruct_z_encoded(v[0], v[1]), 1};
@@ -69,6 +52,45 @@ template <PixelFormat F, int C>
     return {v[0], v[0], v[0], v[1]};  // grey + alpha
   } else if constexpr (C == 3) return {v[0], v[1], v[2], 1};
   else return {v[0], v[1], v[2], v[3]};
+}
+
+// The value of the texel whose bytes start at p (a per-texel format).
+template <PixelFormat F, int C>
+[[gnu::always_inline]] inline Vec4f decode_texel(const uint8_t* p, DecodeInfo d) {
+  float v[4] = {0, 0, 0, 1};
+  const int colour = C >= 3 ? 3 : 1;
+  if constexpr (F == PixelFormat::U8) {
+    const float* lin = linear8_table();
+    const float* srgb = d.srgb ? srgb8_table() : lin;
+    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[p[c]];
+    if constexpr (C == 2)
+      if (d.reconstruct_z && !d.srgb) return {v[0], v[1], kReconstructZ8[size_t(p[0]) << 8 | p[1]], 1};
+  } else if constexpr (F == PixelFormat::U16) {
+    uint16_t q[C];
+    std::memcpy(q, p, sizeof(q));
+    const float* lin = linear16_table();
+    const float* srgb = d.srgb ? srgb16_table() : lin;
+    for (int c = 0; c < C; ++c) v[c] = (c < colour ? srgb : lin)[q[c]];
+  } else {
+    static_assert(F == PixelFormat::F32);
+    std::memcpy(v, p, sizeof(float) * C);
+  }
+  return expand_channels<C>(v, d);
+}
+
+template <PixelFormat F, int C>
+[[gnu::always_inline]] inline Vec4f fetch(const TexelLevel& L, int x, int y, DecodeInfo d) {
+  if constexpr (!is_block_format(F)) {
+    const size_t i = size_t(y) * size_t(L.width) + size_t(x);
+    return decode_texel<F, C>(L.data.data() + i * texel_bytes<F, C>(), d);
+  } else {
+    float v[4] = {0, 0, 0, 1};
+    const int bx = (L.width + 3) / 4;
+    const uint8_t* b = L.data.data() + (size_t(y / 4) * size_t(bx) + size_t(x / 4)) * (C == 1 ? 8 : 16);
+    const int k = (y & 3) * 4 + (x & 3);
+    for (int c = 0; c < C; ++c) v[c] = bc::bc4_texel(b + 8 * c, k);
+    return expand_channels<C>(v, d);
+  }
 }
 
 // Calls f.template operator()<F, C>() for the level's format and channel count.

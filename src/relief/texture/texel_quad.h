@@ -2,7 +2,8 @@
 // register holds one texel's four channels as fetch() (texel_fetch.h) returns them, bit for bit.
 // Float levels load their texels straight from two row addresses, and a two-channel float normal
 // map reconstructs the four Zs with one vector square root instead of four scalar ones (the
-// demo's level 0); the other formats (table-decoded 8/16-bit, BC blocks) go through fetch().
+// demo's level 0); 8/16-bit texels are table-decoded from the same addresses (decode_texel), BC
+// blocks go through fetch().
 #pragma once
 
 #if defined(__SSE2__)
@@ -27,25 +28,32 @@ namespace relief::texture_detail {
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline void fetch_quad(const TexelLevel& L, int xa, int xb, int ya, int yb, DecodeInfo d,
                                               __m128 q[4]) {
-  if constexpr (F == PixelFormat::F32 && C >= 2) {
-    constexpr size_t texel = size_t(C) * sizeof(float);
+  if constexpr (is_block_format(F)) {
+    q[0] = m128_of(fetch<F, C>(L, xa, ya, d));
+    q[1] = m128_of(fetch<F, C>(L, xb, ya, d));
+    q[2] = m128_of(fetch<F, C>(L, xa, yb, d));
+    q[3] = m128_of(fetch<F, C>(L, xb, yb, d));
+  } else {
+    // Two row addresses, two offsets within a row.
+    constexpr size_t texel = texel_bytes<F, C>();
     const size_t row = size_t(L.width) * texel;
     const uint8_t* ra = L.data.data() + size_t(ya) * row;
     const uint8_t* rb = L.data.data() + size_t(yb) * row;
     const size_t oa = size_t(xa) * texel, ob = size_t(xb) * texel;
     const uint8_t* p[4] = {ra + oa, ra + ob, rb + oa, rb + ob};
-    const __m128 one = _mm_set1_ps(1.f);
-    if constexpr (C == 4) {
+    if constexpr (F == PixelFormat::F32 && C == 4) {
       for (int k = 0; k < 4; ++k) q[k] = _mm_loadu_ps(reinterpret_cast<const float*>(p[k]));
       return;
-    } else if constexpr (C == 3) {
+    } else if constexpr (F == PixelFormat::F32 && C == 3) {
       // (x, y) in the low half, (z, 1) in the high half.
+      const __m128 one = _mm_set1_ps(1.f);
       for (int k = 0; k < 4; ++k) q[k] = _mm_movelh_ps(load_2_floats(p[k]), _mm_unpacklo_ps(load_1_float(p[k] + 8), one));
       return;
-    } else {
+    } else if constexpr (F == PixelFormat::F32 && C == 2) {
       if (d.reconstruct_z) {
         // reconstruct_z_encoded for the four texels at once, the same operations in the same order
         // (max(s, 0) keeps s only when s > 0, as std::max(0, s) does, NaN included).
+        const __m128 one = _mm_set1_ps(1.f);
         const __m128 a = load_2_floats(p[0]), b = load_2_floats(p[1]), c = load_2_floats(p[2]), e = load_2_floats(p[3]);
         const __m128 ab = _mm_unpacklo_ps(a, b), ce = _mm_unpacklo_ps(c, e);  // (x0, x1, y0, y1), (x2, x3, y2, y3)
         const __m128 two = _mm_set1_ps(2.f), half = _mm_set1_ps(0.5f);
@@ -61,11 +69,8 @@ template <PixelFormat F, int C>
         return;
       }
     }
+    for (int k = 0; k < 4; ++k) q[k] = m128_of(decode_texel<F, C>(p[k], d));
   }
-  q[0] = m128_of(fetch<F, C>(L, xa, ya, d));
-  q[1] = m128_of(fetch<F, C>(L, xb, ya, d));
-  q[2] = m128_of(fetch<F, C>(L, xa, yb, d));
-  q[3] = m128_of(fetch<F, C>(L, xb, yb, d));
 }
 
 }  // namespace relief::texture_detail

@@ -126,6 +126,25 @@ using texture_detail::m128_of;
   }
 }
 
+// Where a bilinear lookup reads: the unwrapped corner (x0, y0), the wrapped columns xa, xb and rows
+// ya, yb, and the four texels' weights.
+struct BilinearTap {
+  int x0, y0, xa, xb, ya, yb;
+  float wa, wb, wc, wd;
+};
+
+// (fx, fy: the lookup's texel coordinates after reduce_coordinate.)
+[[gnu::always_inline]] inline BilinearTap bilinear_tap(const Texture& tex, const TexelLevel& L, float fx, float fy) {
+  BilinearTap t;
+  t.x0 = floor_to_int(fx);
+  t.y0 = floor_to_int(fy);
+  const float tx = fx - float(t.x0), ty = fy - float(t.y0);
+  wrap_pair(t.x0, L.width, tex.wrap_s, &t.xa, &t.xb);
+  wrap_pair(t.y0, L.height, tex.wrap_t, &t.ya, &t.yb);
+  t.wa = (1 - tx) * (1 - ty), t.wb = tx * (1 - ty), t.wc = (1 - tx) * ty, t.wd = tx * ty;
+  return t;
+}
+
 // Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
@@ -139,20 +158,15 @@ template <PixelFormat F, int C>
     int y = wrap_coordinate(floor_to_int(fy + 0.5f), L.height, tex.wrap_t);
     return fetch<F, C>(L, x, y, d);
   }
-  const int x0 = floor_to_int(fx), y0 = floor_to_int(fy);
-  const float tx = fx - float(x0), ty = fy - float(y0);
-  int xa, xb, ya, yb;
-  wrap_pair(x0, L.width, tex.wrap_s, &xa, &xb);
-  wrap_pair(y0, L.height, tex.wrap_t, &ya, &yb);
-  const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
+  const BilinearTap t = bilinear_tap(tex, L, fx, fy);
 #if defined(__SSE2__)
   __m128 q[4];
-  texture_detail::fetch_quad<F, C>(L, xa, xb, ya, yb, d, q);
-  return vec4_of(blend4(q[0], wa, q[1], wb, q[2], wc, q[3], wd));
+  texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
+  return vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
 #else
-  const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
-              e = fetch<F, C>(L, xb, yb, d);
-  return blend4(a, wa, b, wb, c, wc, e, wd);
+  const Vec4f a = fetch<F, C>(L, t.xa, t.ya, d), b = fetch<F, C>(L, t.xb, t.ya, d), c = fetch<F, C>(L, t.xa, t.yb, d),
+              e = fetch<F, C>(L, t.xb, t.yb, d);
+  return blend4(a, t.wa, b, t.wb, c, t.wc, e, t.wd);
 #endif
 }
 
@@ -163,11 +177,32 @@ Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
 }
 
 // Bilinear lookups at n points of one level (out[i] at uv[i]; a non-finite point reads (0, 0)),
-// with the format chosen once for all of them.
+// with the format chosen once for all of them. The points of an anisotropic probe lie along one
+// axis, often less than a texel apart (magnified footprints read level 0): a point whose 2x2 texels
+// are those of the point before reuses their decoded values (only the weights differ).
 void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f* out) {
   const TexelLevel& L = tex.levels[size_t(level)];
   const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
   texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
+#if defined(__SSE2__)
+    if (tex.filter == Filter::Bilinear) {
+      __m128 q[4];
+      int x0 = 0, y0 = 0;
+      for (int i = 0; i < n; ++i) {
+        const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
+        const float fx = reduce_coordinate(st.x * L.width - 0.5f, L.width, tex.wrap_s);
+        const float fy = reduce_coordinate(st.y * L.height - 0.5f, L.height, tex.wrap_t);
+        const BilinearTap t = bilinear_tap(tex, L, fx, fy);
+        if (i == 0 || t.x0 != x0 || t.y0 != y0) {
+          texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
+          x0 = t.x0;
+          y0 = t.y0;
+        }
+        out[i] = vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
+      }
+      return 0;
+    }
+#endif
     for (int i = 0; i < n; ++i) {
       const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
       out[i] = lookup_level<F, C>(tex, L, d, st);
