@@ -1,5 +1,10 @@
 #include "relief/render/surface_hit.h"
 
+#include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace relief {
 
 namespace {
@@ -8,6 +13,92 @@ const std::vector<Vec2f>& uv_array(const Mesh& m, int set) { return set == 1 ? m
 
 }  // namespace
 
+#if defined(__SSE2__)
+namespace {
+
+// The vector arithmetic of make_surface_hit in SSE lanes (x, y, z, unused): each lane does the
+// scalar operation of vec.h, and the sums of dot products run in vec.h's order (x + y, then + z),
+// so the results are those of the scalar code bit for bit.
+[[gnu::always_inline]] inline __m128 load3(const Vec3f& v) {  // (x, y, z, 0); reads only the three floats
+  const __m128 xy = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)));
+  return _mm_movelh_ps(xy, _mm_load_ss(&v.z));
+}
+[[gnu::always_inline]] inline Vec3f vec3_of(__m128 r) {
+  alignas(16) float f[4];
+  _mm_store_ps(f, r);
+  return {f[0], f[1], f[2]};
+}
+[[gnu::always_inline]] inline float dot3(__m128 a, __m128 b) {
+  const __m128 m = _mm_mul_ps(a, b);
+  return _mm_cvtss_f32(_mm_add_ss(_mm_add_ss(m, _mm_shuffle_ps(m, m, 1)), _mm_movehl_ps(m, m)));
+}
+[[gnu::always_inline]] inline __m128 cross3(__m128 a, __m128 b) {
+  const __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+  const __m128 a_zxy = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 1, 0, 2)), b_zxy = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 1, 0, 2));
+  return _mm_sub_ps(_mm_mul_ps(a_yzx, b_zxy), _mm_mul_ps(a_zxy, b_yzx));
+}
+// normalize(): a / |a|, or 0 for a zero vector.
+[[gnu::always_inline]] inline __m128 normalize3(__m128 a) {
+  const float l = std::sqrt(dot3(a, a));
+  return l > 0 ? _mm_div_ps(a, _mm_set1_ps(l)) : _mm_setzero_ps();
+}
+// a·wa + b·wb + c·wc per lane.
+[[gnu::always_inline]] inline __m128 interpolate(__m128 a, __m128 wa, __m128 b, __m128 wb, __m128 c, __m128 wc) {
+  return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, wa), _mm_mul_ps(b, wb)), _mm_mul_ps(c, wc));
+}
+[[gnu::always_inline]] inline __m128 load2(const Vec2f& v) {
+  return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)));
+}
+
+}  // namespace
+
+// (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
+// scalar version below, operation for operation.)
+SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+  SurfaceHit s;
+  const Mesh& m = scene.meshes[hit.mesh];
+  s.mesh = &m;
+  s.triangle = hit.triangle;
+  s.t = hit.t;
+  const uint32_t* idx = &m.indices[3 * size_t(hit.triangle)];
+  const uint32_t i0 = idx[0], i1 = idx[1], i2 = idx[2];
+  const float b1 = hit.b1, b2 = hit.b2, b0 = 1 - b1 - b2;
+  const __m128 w0 = _mm_set1_ps(b0), w1 = _mm_set1_ps(b1), w2 = _mm_set1_ps(b2);
+  const Vec3f* pos = m.positions.data();
+  const __m128 p0 = load3(pos[i0]), p1 = load3(pos[i1]), p2 = load3(pos[i2]);
+  s.p = vec3_of(interpolate(p0, w0, p1, w1, p2, w2));
+  // hit_point_error (ray_offset.h)
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 e = interpolate(_mm_and_ps(p0, abs_mask), _mm_and_ps(w0, abs_mask), _mm_and_ps(p1, abs_mask),
+                               _mm_and_ps(w1, abs_mask), _mm_and_ps(p2, abs_mask), _mm_and_ps(w2, abs_mask));
+  s.p_error = vec3_of(_mm_mul_ps(e, _mm_set1_ps(kHitPointErrorGamma)));
+  // Mesh::geometric_normal, from the corners already loaded
+  const __m128 ng = normalize3(cross3(_mm_sub_ps(p1, p0), _mm_sub_ps(p2, p0)));
+  s.ng = vec3_of(ng);
+  s.front_face = dot3(ng, load3(ray.dir)) < 0;
+  if (!m.normals.empty()) {
+    const Vec3f* nrm = m.normals.data();
+    const __m128 n = normalize3(interpolate(load3(nrm[i0]), w0, load3(nrm[i1]), w1, load3(nrm[i2]), w2));
+    s.n = _mm_movemask_ps(_mm_cmpeq_ps(n, _mm_setzero_ps())) == 0xf ? s.ng : vec3_of(n);  // is_black(n)
+  } else {
+    s.n = s.ng;
+  }
+  if (!m.tangents.empty()) {
+    const Vec4f &t0 = m.tangents[i0], &t1 = m.tangents[i1], &t2 = m.tangents[i2];
+    const Vec3f t = vec3_of(interpolate(_mm_loadu_ps(&t0.x), w0, _mm_loadu_ps(&t1.x), w1, _mm_loadu_ps(&t2.x), w2));
+    // The sign is constant over a triangle in well-formed data; take the majority if not.
+    const float sign = (t0.w + t1.w + t2.w) < 0 ? -1.f : 1.f;
+    s.tangent = {t, sign};
+  } else {
+    s.tangent = {0, 0, 0, 1};
+  }
+  for (int set = 0; set < 2; ++set) {
+    const auto& uv = uv_array(m, set);
+    if (!uv.empty()) _mm_storel_pi(reinterpret_cast<__m64*>(&s.uv[set].x), interpolate(load2(uv[i0]), w0, load2(uv[i1]), w1, load2(uv[i2]), w2));
+  }
+  return s;
+}
+#else
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
@@ -43,6 +134,8 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   }
   return s;
 }
+
+#endif
 
 Vec4f uv_derivative_tangent(const Mesh& m, uint32_t triangle, int uv_set, Vec3f n) {
   const auto& uv = uv_array(m, uv_set);
