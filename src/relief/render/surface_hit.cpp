@@ -1,9 +1,6 @@
 #include "relief/render/surface_hit.h"
 
-#include <cmath>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "relief/math/vec3_lanes.h"
 
 namespace relief {
 
@@ -14,47 +11,10 @@ const std::vector<Vec2f>& uv_array(const Mesh& m, int set) { return set == 1 ? m
 }  // namespace
 
 #if defined(__SSE2__)
-namespace {
-
-// The vector arithmetic of make_surface_hit in SSE lanes (x, y, z, unused): each lane does the
-// scalar operation of vec.h, and the sums of dot products run in vec.h's order (x + y, then + z),
-// so the results are those of the scalar code bit for bit.
-[[gnu::always_inline]] inline __m128 load3(const Vec3f& v) {  // (x, y, z, 0); reads only the three floats
-  const __m128 xy = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)));
-  return _mm_movelh_ps(xy, _mm_load_ss(&v.z));
-}
-[[gnu::always_inline]] inline Vec3f vec3_of(__m128 r) {
-  alignas(16) float f[4];
-  _mm_store_ps(f, r);
-  return {f[0], f[1], f[2]};
-}
-[[gnu::always_inline]] inline float dot3(__m128 a, __m128 b) {
-  const __m128 m = _mm_mul_ps(a, b);
-  return _mm_cvtss_f32(_mm_add_ss(_mm_add_ss(m, _mm_shuffle_ps(m, m, 1)), _mm_movehl_ps(m, m)));
-}
-[[gnu::always_inline]] inline __m128 cross3(__m128 a, __m128 b) {
-  const __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1)), b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
-  const __m128 a_zxy = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 1, 0, 2)), b_zxy = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 1, 0, 2));
-  return _mm_sub_ps(_mm_mul_ps(a_yzx, b_zxy), _mm_mul_ps(a_zxy, b_yzx));
-}
-// normalize(): a / |a|, or 0 for a zero vector.
-[[gnu::always_inline]] inline __m128 normalize3(__m128 a) {
-  const float l = std::sqrt(dot3(a, a));
-  return l > 0 ? _mm_div_ps(a, _mm_set1_ps(l)) : _mm_setzero_ps();
-}
-// a·wa + b·wb + c·wc per lane.
-[[gnu::always_inline]] inline __m128 interpolate(__m128 a, __m128 wa, __m128 b, __m128 wb, __m128 c, __m128 wc) {
-  return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, wa), _mm_mul_ps(b, wb)), _mm_mul_ps(c, wc));
-}
-[[gnu::always_inline]] inline __m128 load2(const Vec2f& v) {
-  return _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&v.x)));
-}
-
-}  // namespace
-
 // (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
 // scalar version below, operation for operation.)
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+  using namespace lanes;
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
   s.mesh = &m;
@@ -79,7 +39,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   if (!m.normals.empty()) {
     const Vec3f* nrm = m.normals.data();
     const __m128 n = normalize3(interpolate(load3(nrm[i0]), w0, load3(nrm[i1]), w1, load3(nrm[i2]), w2));
-    s.n = _mm_movemask_ps(_mm_cmpeq_ps(n, _mm_setzero_ps())) == 0xf ? s.ng : vec3_of(n);  // is_black(n)
+    s.n = is_zero3(n) ? s.ng : vec3_of(n);
   } else {
     s.n = s.ng;
   }
