@@ -48,13 +48,23 @@ namespace {
   }
 }
 
+// std::floor(q) for every float q, without the library's general sequence (the build targets
+// baseline x86-64, which has no SSE4.1 roundss): below 2^23 in magnitude a truncation corrected
+// downward for negative non-integers; from 2^23 on every float is an integer (NaN passes through).
+// (q = -0 would give +0 where floor gives -0; reduce_coordinate never divides a -0.)
+[[gnu::always_inline]] inline float floor_of(float q) {
+  if (!(std::fabs(q) < 8388608.f)) return q;
+  const float t = float(int(q));
+  return t > q ? t - 1.f : t;
+}
+
 // Reduces a texel coordinate to a range whose int conversion is safe without changing the result:
 // periodic wraps move by whole periods, ClampToEdge clamps (everything beyond an edge reads it).
 float reduce_coordinate(float f, int n, Wrap mode) {
   if (f >= -1.f && f < float(n)) return f;
   if (mode == Wrap::ClampToEdge) return std::clamp(f, -1.f, float(n));
   const float period = 2.f * float(n);
-  return f - std::floor(f / period) * period;
+  return f - floor_of(f / period) * period;
 }
 
 #if defined(__SSE2__)
@@ -186,6 +196,9 @@ void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f
   texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
 #if defined(__SSE2__)
     if (tex.filter == Filter::Bilinear) {
+      // (q is always fetched at i = 0, which GCC cannot see; zeroing it would cost instructions per call.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
       __m128 q[4];
       int x0 = 0, y0 = 0;
       for (int i = 0; i < n; ++i) {
@@ -200,6 +213,7 @@ void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f
         }
         out[i] = vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
       }
+#pragma GCC diagnostic pop
       return 0;
     }
 #endif
