@@ -71,15 +71,6 @@ struct FootprintLookup {
 
 }  // namespace
 
-float toksvig_roughness(float roughness, float filtered_length, float normal_scale) {
-  if (!(filtered_length > 0)) return roughness;
-  const float sigma2 = std::max(0.f, (1 - filtered_length) / filtered_length - kToksvigLengthSlack) * normal_scale * normal_scale;
-  if (sigma2 <= 0) return roughness;
-  const float alpha = roughness * roughness;
-  const float alpha2 = std::min(1.f, alpha * alpha + 2 * sigma2);
-  return std::min(1.f, std::sqrt(std::sqrt(alpha2)));
-}
-
 Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]) {
   Vec3f e = m.emissive;
   if (m.emissive_texture.valid() && !is_black(e)) e *= lookup(scene, m.emissive_texture, uv).xyz();
@@ -111,7 +102,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.specular_color = mat.specular_color;
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
-  sp.emission = (hit.front_face || mat.double_sided) ? material_emission(scene, mat, hit.uv) : Vec3f(0.f);
+  // (material_emission of a black factor is black: most materials skip the call.)
+  sp.emission = (hit.front_face || mat.double_sided) && !is_black(mat.emissive) ? material_emission(scene, mat, hit.uv)
+                                                                                : Vec3f(0.f);
 
   // --- Tangent frame at the hit, on the front side of the surface ---
   const bool has_normal_map = options.normal_maps && mat.normal_texture.valid();

@@ -3,6 +3,9 @@
 // SurfaceHit → ShadingFrame → BSDF of docs/architecture.md.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include "relief/math/frame.h"
 #include "relief/render/surface_hit.h"
 #include "relief/shading/bsdf.h"
@@ -43,8 +46,16 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
 // alpha'² = alpha² + 2 · sigma² · scale² (scale: the glTF normalTexture.scale, which scales the
 // slopes). Lengths within kToksvigLengthSlack of 1 (8-bit quantisation of level 0, about two code
 // values) are not counted. Returns the perceptual roughness (alpha = roughness²).
+// (Inline: every normal-mapped hit calls it.)
 constexpr float kToksvigLengthSlack = 1.f / 128.f;
-float toksvig_roughness(float roughness, float filtered_length, float normal_scale);
+inline float toksvig_roughness(float roughness, float filtered_length, float normal_scale) {
+  if (!(filtered_length > 0)) return roughness;
+  const float sigma2 = std::max(0.f, (1 - filtered_length) / filtered_length - kToksvigLengthSlack) * normal_scale * normal_scale;
+  if (sigma2 <= 0) return roughness;
+  const float alpha = roughness * roughness;
+  const float alpha2 = std::min(1.f, alpha * alpha + 2 * sigma2);
+  return std::min(1.f, std::sqrt(std::sqrt(alpha2)));
+}
 
 // Emitted radiance of a material at a UV (no sidedness), for light sampling.
 Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]);
