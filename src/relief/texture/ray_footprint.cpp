@@ -6,17 +6,6 @@
 
 namespace relief {
 
-bool triangle_uv_derivatives(Vec3f p0, Vec3f p1, Vec3f p2, Vec2f uv0, Vec2f uv1, Vec2f uv2, Vec3f* dpdu, Vec3f* dpdv) {
-  const Vec2f d1 = uv1 - uv0, d2 = uv2 - uv0;
-  const Vec3f e1 = p1 - p0, e2 = p2 - p0;
-  const float det = d1.x * d2.y - d1.y * d2.x;
-  if (!(std::fabs(det) > 1e-20f) || !std::isfinite(det)) return false;
-  const float inv = 1.f / det;
-  *dpdu = (e1 * d2.y - e2 * d1.y) * inv;
-  *dpdv = (e2 * d1.x - e1 * d2.x) * inv;
-  return is_finite(*dpdu) && is_finite(*dpdv);
-}
-
 UvFootprint uv_footprint(Vec3f dir, Vec3f n, float width, Vec3f dpdu, Vec3f dpdv) {
   UvFootprint fp;
   const float dn = dot(dir, n);

@@ -16,6 +16,8 @@
 // mirror keeps the spread).
 #pragma once
 
+#include <cmath>
+
 #include "relief/math/vec.h"
 #include "relief/texture/texture.h"
 
@@ -30,7 +32,18 @@ struct RayCone {
 };
 
 // dp/du and dp/dv of a triangle from its corner positions and uvs; false when its UVs have no area.
-bool triangle_uv_derivatives(Vec3f p0, Vec3f p1, Vec3f p2, Vec2f uv0, Vec2f uv1, Vec2f uv2, Vec3f* dpdu, Vec3f* dpdv);
+// (Inline: every textured hit calls it, and as a call the packing of its arguments cost about as
+// much as its arithmetic.)
+inline bool triangle_uv_derivatives(Vec3f p0, Vec3f p1, Vec3f p2, Vec2f uv0, Vec2f uv1, Vec2f uv2, Vec3f* dpdu, Vec3f* dpdv) {
+  const Vec2f d1 = uv1 - uv0, d2 = uv2 - uv0;
+  const Vec3f e1 = p1 - p0, e2 = p2 - p0;
+  const float det = d1.x * d2.y - d1.y * d2.x;
+  if (!(std::fabs(det) > 1e-20f) || !std::isfinite(det)) return false;
+  const float inv = 1.f / det;
+  *dpdu = (e1 * d2.y - e2 * d1.y) * inv;
+  *dpdv = (e2 * d1.x - e1 * d2.x) * inv;
+  return is_finite(*dpdu) && is_finite(*dpdv);
+}
 
 // UV differentials of a footprint of `width` at a hit with unit geometric normal `n`, seen along
 // unit direction `dir`, on a surface with derivatives dpdu, dpdv.
