@@ -59,12 +59,13 @@ struct FootprintLookup {
     if (!(width > 0)) return lookup(scene, ref, hit.uv);
     const Texture& tex = scene.textures[ref.texture];
     const int set = ref.texcoord == 1 ? 1 : 0;
+    const bool identity = ref.transform.identity();
     Vec2f st = hit.uv[set];
-    if (!ref.transform.identity()) st = ref.transform.apply(st);
+    if (!identity) st = ref.transform.apply(st);
     const UvFootprint& fp = footprint(set);
     if (!fp.valid) return sample_texture(tex, st);
     if (!primary) return sample_texture_nearest_level(tex, st, texture_lod(tex, fp, ref.transform));
-    if (ref.transform.identity()) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
+    if (identity) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
     return sample_texture(tex, st, ref.transform.apply_vector(fp.duvdx), ref.transform.apply_vector(fp.duvdy));
   }
 };
