@@ -61,7 +61,7 @@ namespace {
 // Reduces a texel coordinate to a range whose int conversion is safe without changing the result:
 // periodic wraps move by whole periods, ClampToEdge clamps (everything beyond an edge reads it).
 float reduce_coordinate(float f, int n, Wrap mode) {
-  if (f >= -1.f && f < float(n)) return f;
+  if (f >= -1.f && f < float(n)) [[likely]] return f;
   if (mode == Wrap::ClampToEdge) return std::clamp(f, -1.f, float(n));
   const float period = 2.f * float(n);
   return f - floor_of(f / period) * period;
@@ -127,7 +127,7 @@ using texture_detail::m128_of;
 // The two texel columns (or rows) a bilinear lookup reads around floor coordinate i0: i0 and i0 + 1,
 // each wrapped. (Inside the level, the common case, neither needs wrapping: one unsigned compare.)
 [[gnu::always_inline]] inline void wrap_pair(int i0, int n, Wrap mode, int* a, int* b) {
-  if (unsigned(i0) < unsigned(n - 1)) {
+  if (unsigned(i0) < unsigned(n - 1)) [[likely]] {
     *a = i0;
     *b = i0 + 1;
   } else {
