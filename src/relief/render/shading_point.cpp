@@ -59,26 +59,18 @@ struct FootprintLookup {
     if (!(width > 0)) return lookup(scene, ref, hit.uv);
     const Texture& tex = scene.textures[ref.texture];
     const int set = ref.texcoord == 1 ? 1 : 0;
+    const bool identity = ref.transform.identity();
     Vec2f st = hit.uv[set];
-    if (!ref.transform.identity()) st = ref.transform.apply(st);
+    if (!identity) st = ref.transform.apply(st);
     const UvFootprint& fp = footprint(set);
     if (!fp.valid) return sample_texture(tex, st);
     if (!primary) return sample_texture_nearest_level(tex, st, texture_lod(tex, fp, ref.transform));
-    if (ref.transform.identity()) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
+    if (identity) return sample_texture(tex, st, fp.duvdx, fp.duvdy);
     return sample_texture(tex, st, ref.transform.apply_vector(fp.duvdx), ref.transform.apply_vector(fp.duvdy));
   }
 };
 
 }  // namespace
-
-float toksvig_roughness(float roughness, float filtered_length, float normal_scale) {
-  if (!(filtered_length > 0)) return roughness;
-  const float sigma2 = std::max(0.f, (1 - filtered_length) / filtered_length - kToksvigLengthSlack) * normal_scale * normal_scale;
-  if (sigma2 <= 0) return roughness;
-  const float alpha = roughness * roughness;
-  const float alpha2 = std::min(1.f, alpha * alpha + 2 * sigma2);
-  return std::min(1.f, std::sqrt(std::sqrt(alpha2)));
-}
 
 Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]) {
   Vec3f e = m.emissive;
@@ -111,7 +103,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.specular_color = mat.specular_color;
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
-  sp.emission = (hit.front_face || mat.double_sided) ? material_emission(scene, mat, hit.uv) : Vec3f(0.f);
+  // (material_emission of a black factor is black: most materials skip the call.)
+  sp.emission = (hit.front_face || mat.double_sided) && !is_black(mat.emissive) ? material_emission(scene, mat, hit.uv)
+                                                                                : Vec3f(0.f);
 
   // --- Tangent frame at the hit, on the front side of the surface ---
   const bool has_normal_map = options.normal_maps && mat.normal_texture.valid();

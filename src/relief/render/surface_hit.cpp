@@ -1,5 +1,7 @@
 #include "relief/render/surface_hit.h"
 
+#include "relief/math/vec3_lanes.h"
+
 namespace relief {
 
 namespace {
@@ -8,6 +10,55 @@ const std::vector<Vec2f>& uv_array(const Mesh& m, int set) { return set == 1 ? m
 
 }  // namespace
 
+#if defined(__SSE2__)
+// (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
+// scalar version below, operation for operation.)
+SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+  using namespace lanes;
+  SurfaceHit s;
+  const Mesh& m = scene.meshes[hit.mesh];
+  s.mesh = &m;
+  s.triangle = hit.triangle;
+  s.t = hit.t;
+  const uint32_t* idx = &m.indices[3 * size_t(hit.triangle)];
+  const uint32_t i0 = idx[0], i1 = idx[1], i2 = idx[2];
+  const float b1 = hit.b1, b2 = hit.b2, b0 = 1 - b1 - b2;
+  const __m128 w0 = _mm_set1_ps(b0), w1 = _mm_set1_ps(b1), w2 = _mm_set1_ps(b2);
+  const Vec3f* pos = m.positions.data();
+  const __m128 p0 = load3(pos[i0]), p1 = load3(pos[i1]), p2 = load3(pos[i2]);
+  s.p = vec3_of(interpolate(p0, w0, p1, w1, p2, w2));
+  // hit_point_error (ray_offset.h)
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 e = interpolate(_mm_and_ps(p0, abs_mask), _mm_and_ps(w0, abs_mask), _mm_and_ps(p1, abs_mask),
+                               _mm_and_ps(w1, abs_mask), _mm_and_ps(p2, abs_mask), _mm_and_ps(w2, abs_mask));
+  s.p_error = vec3_of(_mm_mul_ps(e, _mm_set1_ps(kHitPointErrorGamma)));
+  // Mesh::geometric_normal, from the corners already loaded
+  const __m128 ng = normalize3(cross3(_mm_sub_ps(p1, p0), _mm_sub_ps(p2, p0)));
+  s.ng = vec3_of(ng);
+  s.front_face = dot3(ng, load3(ray.dir)) < 0;
+  if (!m.normals.empty()) {
+    const Vec3f* nrm = m.normals.data();
+    const __m128 n = normalize3(interpolate(load3(nrm[i0]), w0, load3(nrm[i1]), w1, load3(nrm[i2]), w2));
+    s.n = is_zero3(n) ? s.ng : vec3_of(n);
+  } else {
+    s.n = s.ng;
+  }
+  if (!m.tangents.empty()) {
+    const Vec4f &t0 = m.tangents[i0], &t1 = m.tangents[i1], &t2 = m.tangents[i2];
+    const Vec3f t = vec3_of(interpolate(_mm_loadu_ps(&t0.x), w0, _mm_loadu_ps(&t1.x), w1, _mm_loadu_ps(&t2.x), w2));
+    // The sign is constant over a triangle in well-formed data; take the majority if not.
+    const float sign = (t0.w + t1.w + t2.w) < 0 ? -1.f : 1.f;
+    s.tangent = {t, sign};
+  } else {
+    s.tangent = {0, 0, 0, 1};
+  }
+  for (int set = 0; set < 2; ++set) {
+    const auto& uv = uv_array(m, set);
+    if (!uv.empty()) _mm_storel_pi(reinterpret_cast<__m64*>(&s.uv[set].x), interpolate(load2(uv[i0]), w0, load2(uv[i1]), w1, load2(uv[i2]), w2));
+  }
+  return s;
+}
+#else
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
@@ -43,6 +94,8 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   }
   return s;
 }
+
+#endif
 
 Vec4f uv_derivative_tangent(const Mesh& m, uint32_t triangle, int uv_set, Vec3f n) {
   const auto& uv = uv_array(m, uv_set);

@@ -7,6 +7,7 @@
 #endif
 
 #include "relief/texture/texel_fetch.h"
+#include "relief/texture/texel_quad.h"
 
 namespace relief {
 
@@ -47,19 +48,27 @@ namespace {
   }
 }
 
+// std::floor(q) for every float q, without the library's general sequence (the build targets
+// baseline x86-64, which has no SSE4.1 roundss): below 2^23 in magnitude a truncation corrected
+// downward for negative non-integers; from 2^23 on every float is an integer (NaN passes through).
+// (q = -0 would give +0 where floor gives -0; reduce_coordinate never divides a -0.)
+[[gnu::always_inline]] inline float floor_of(float q) {
+  if (!(std::fabs(q) < 8388608.f)) return q;
+  const float t = float(int(q));
+  return t > q ? t - 1.f : t;
+}
+
 // Reduces a texel coordinate to a range whose int conversion is safe without changing the result:
 // periodic wraps move by whole periods, ClampToEdge clamps (everything beyond an edge reads it).
 float reduce_coordinate(float f, int n, Wrap mode) {
-  if (f >= -1.f && f < float(n)) return f;
+  if (f >= -1.f && f < float(n)) [[likely]] return f;
   if (mode == Wrap::ClampToEdge) return std::clamp(f, -1.f, float(n));
   const float period = 2.f * float(n);
-  return f - std::floor(f / period) * period;
+  return f - floor_of(f / period) * period;
 }
 
 #if defined(__SSE2__)
-// (From the four floats, not a 16-byte load: a Vec4f just built in registers would otherwise be
-// stored and reloaded, which stalls store forwarding.)
-[[gnu::always_inline]] inline __m128 m128_of(Vec4f a) { return _mm_set_ps(a.w, a.z, a.y, a.x); }
+using texture_detail::m128_of;
 [[gnu::always_inline]] inline Vec4f vec4_of(__m128 r) {
   Vec4f out;
   _mm_storeu_ps(&out.x, r);
@@ -69,17 +78,18 @@ float reduce_coordinate(float f, int n, Wrap mode) {
 
 // a·wa + b·wb + c·wc + e·wd per channel, summed left to right as the scalar expression would be
 // (so bit-identical to it); four channels in one SSE register where the target has SSE2.
-[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
 #if defined(__SSE2__)
-  return vec4_of(_mm_add_ps(
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(m128_of(a), _mm_set1_ps(wa)), _mm_mul_ps(m128_of(b), _mm_set1_ps(wb))),
-                 _mm_mul_ps(m128_of(c), _mm_set1_ps(wc))),
-      _mm_mul_ps(m128_of(e), _mm_set1_ps(wd))));
+[[gnu::always_inline]] inline __m128 blend4(__m128 a, float wa, __m128 b, float wb, __m128 c, float wc, __m128 e, float wd) {
+  return _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a, _mm_set1_ps(wa)), _mm_mul_ps(b, _mm_set1_ps(wb))),
+                               _mm_mul_ps(c, _mm_set1_ps(wc))),
+                    _mm_mul_ps(e, _mm_set1_ps(wd)));
+}
 #else
+[[gnu::always_inline]] inline Vec4f blend4(Vec4f a, float wa, Vec4f b, float wb, Vec4f c, float wc, Vec4f e, float wd) {
   return {a.x * wa + b.x * wb + c.x * wc + e.x * wd, a.y * wa + b.y * wb + c.y * wc + e.y * wd,
           a.z * wa + b.z * wb + c.z * wc + e.z * wd, a.w * wa + b.w * wb + c.w * wc + e.w * wd};
-#endif
 }
+#endif
 
 // a + (b - a)·f, a + b and a·s per channel, as their scalar forms (the same operations in the
 // same order, so the same values), in one register each where the target has SSE2.
@@ -114,6 +124,37 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   return float(i) > f ? i - 1 : i;
 }
 
+// The two texel columns (or rows) a bilinear lookup reads around floor coordinate i0: i0 and i0 + 1,
+// each wrapped. (Inside the level, the common case, neither needs wrapping: one unsigned compare.)
+[[gnu::always_inline]] inline void wrap_pair(int i0, int n, Wrap mode, int* a, int* b) {
+  if (unsigned(i0) < unsigned(n - 1)) [[likely]] {
+    *a = i0;
+    *b = i0 + 1;
+  } else {
+    *a = wrap_coordinate(i0, n, mode);
+    *b = wrap_coordinate(i0 + 1, n, mode);
+  }
+}
+
+// Where a bilinear lookup reads: the unwrapped corner (x0, y0), the wrapped columns xa, xb and rows
+// ya, yb, and the four texels' weights.
+struct BilinearTap {
+  int x0, y0, xa, xb, ya, yb;
+  float wa, wb, wc, wd;
+};
+
+// (fx, fy: the lookup's texel coordinates after reduce_coordinate.)
+[[gnu::always_inline]] inline BilinearTap bilinear_tap(const Texture& tex, const TexelLevel& L, float fx, float fy) {
+  BilinearTap t;
+  t.x0 = floor_to_int(fx);
+  t.y0 = floor_to_int(fy);
+  const float tx = fx - float(t.x0), ty = fy - float(t.y0);
+  wrap_pair(t.x0, L.width, tex.wrap_s, &t.xa, &t.xb);
+  wrap_pair(t.y0, L.height, tex.wrap_t, &t.ya, &t.yb);
+  t.wa = (1 - tx) * (1 - ty), t.wb = tx * (1 - ty), t.wc = (1 - tx) * ty, t.wd = tx * ty;
+  return t;
+}
+
 // Bilinear (or nearest) lookup in one level; uv as sample_texture takes it (finite).
 template <PixelFormat F, int C>
 [[gnu::always_inline]] inline Vec4f lookup_level(const Texture& tex, const TexelLevel& L, texture_detail::DecodeInfo d,
@@ -127,14 +168,16 @@ template <PixelFormat F, int C>
     int y = wrap_coordinate(floor_to_int(fy + 0.5f), L.height, tex.wrap_t);
     return fetch<F, C>(L, x, y, d);
   }
-  const int x0 = floor_to_int(fx), y0 = floor_to_int(fy);
-  const float tx = fx - float(x0), ty = fy - float(y0);
-  const int xa = wrap_coordinate(x0, L.width, tex.wrap_s), xb = wrap_coordinate(x0 + 1, L.width, tex.wrap_s);
-  const int ya = wrap_coordinate(y0, L.height, tex.wrap_t), yb = wrap_coordinate(y0 + 1, L.height, tex.wrap_t);
-  const Vec4f a = fetch<F, C>(L, xa, ya, d), b = fetch<F, C>(L, xb, ya, d), c = fetch<F, C>(L, xa, yb, d),
-              e = fetch<F, C>(L, xb, yb, d);
-  const float wa = (1 - tx) * (1 - ty), wb = tx * (1 - ty), wc = (1 - tx) * ty, wd = tx * ty;
-  return blend4(a, wa, b, wb, c, wc, e, wd);
+  const BilinearTap t = bilinear_tap(tex, L, fx, fy);
+#if defined(__SSE2__)
+  __m128 q[4];
+  texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
+  return vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
+#else
+  const Vec4f a = fetch<F, C>(L, t.xa, t.ya, d), b = fetch<F, C>(L, t.xb, t.ya, d), c = fetch<F, C>(L, t.xa, t.yb, d),
+              e = fetch<F, C>(L, t.xb, t.yb, d);
+  return blend4(a, t.wa, b, t.wb, c, t.wc, e, t.wd);
+#endif
 }
 
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
@@ -144,11 +187,36 @@ Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
 }
 
 // Bilinear lookups at n points of one level (out[i] at uv[i]; a non-finite point reads (0, 0)),
-// with the format chosen once for all of them.
+// with the format chosen once for all of them. The points of an anisotropic probe lie along one
+// axis, often less than a texel apart (magnified footprints read level 0): a point whose 2x2 texels
+// are those of the point before reuses their decoded values (only the weights differ).
 void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f* out) {
   const TexelLevel& L = tex.levels[size_t(level)];
   const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
   texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
+#if defined(__SSE2__)
+    if (tex.filter == Filter::Bilinear) {
+      // (q is always fetched at i = 0, which GCC cannot see; zeroing it would cost instructions per call.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+      __m128 q[4];
+      int x0 = 0, y0 = 0;
+      for (int i = 0; i < n; ++i) {
+        const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
+        const float fx = reduce_coordinate(st.x * L.width - 0.5f, L.width, tex.wrap_s);
+        const float fy = reduce_coordinate(st.y * L.height - 0.5f, L.height, tex.wrap_t);
+        const BilinearTap t = bilinear_tap(tex, L, fx, fy);
+        if (i == 0 || t.x0 != x0 || t.y0 != y0) {
+          texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
+          x0 = t.x0;
+          y0 = t.y0;
+        }
+        out[i] = vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
+      }
+#pragma GCC diagnostic pop
+      return 0;
+    }
+#endif
     for (int i = 0; i < n; ++i) {
       const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
       out[i] = lookup_level<F, C>(tex, L, d, st);
