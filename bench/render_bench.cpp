@@ -53,6 +53,7 @@
 #include "efficiency_bench.h"
 #include "displacement_bench.h"
 #include "mikktspace_bench.h"
+#include "path_skeleton.h"
 #include "texture_bench.h"
 
 #include <CLI/CLI.hpp>
@@ -358,7 +359,19 @@ int run_render_bench(const Options& opt) {
     e.passes = std::max(1, int(std::lround(opt.embree_seconds / std::max(one.t.best, 1e-6))));
   }
   std::vector<double> ratio_wall[2], ratio_cpu[2];
+  // The path skeleton (path_skeleton.h): the renderer's ray structure without its shading, timed in
+  // the same repetitions, so its ratio is the ceiling that cutting shading cost alone could reach.
+  std::vector<double> skeleton_wall, skeleton_cpu, skeleton_ratio_cpu;
+  relief_bench::SkeletonCounts skeleton;
   for (int r = 0; r < opt.reps; ++r) {
+    {
+      const double c0 = cpu_seconds();
+      const auto t0 = Clock::now();
+      skeleton = relief_bench::trace_path_skeleton(scene, accel, camera, opt.width, opt.height, opt.spp, opt.depth,
+                                                   opt.seed);
+      skeleton_wall.push_back(seconds_since(t0));
+      skeleton_cpu.push_back(cpu_seconds() - c0);
+    }
     for (RenderRow& row : renders) {
       RenderStats stats;
       const double c0 = cpu_seconds();
@@ -377,6 +390,7 @@ int run_render_bench(const Options& opt) {
       e.wall.push_back(res.t.median);
       e.hits = res.hits;
     }
+    skeleton_ratio_cpu.push_back((skeleton.rays / skeleton_cpu.back()) / (double(inc.rays->size()) / inc.cpu.back()));
     for (int k = 0; k < 2; ++k) {
       const RenderRow& row = renders[size_t(k)];
       const double n_inc = double(inc.rays->size());
@@ -397,6 +411,14 @@ int run_render_bench(const Options& opt) {
     std::printf("%-30s %16s %11.3f %10.3f %12.3f %8.3gM\n", r.name.c_str(), secs, r.samples / t.best * 1e-6,
                 r.rays / t.best * 1e-6, r.rays / c.median * 1e-6, r.rays * 1e-6);
   }
+  {
+    const Timing t = summarize(skeleton_wall), c = summarize(skeleton_cpu);
+    char secs[64];
+    std::snprintf(secs, sizeof secs, "%.3f [%.3f]", t.best, t.median);
+    std::printf("%-30s %16s %11.3f %10.3f %12.3f %8.3gM\n", "path skeleton (no shading)", secs,
+                skeleton.samples / t.best * 1e-6, skeleton.rays / t.best * 1e-6, skeleton.rays / c.median * 1e-6,
+                skeleton.rays * 1e-6);
+  }
   for (const EmbreeRow& e : embree) {
     const Timing t = summarize(e.wall), c = summarize(e.cpu);
     char secs[64];
@@ -416,6 +438,9 @@ int run_render_bench(const Options& opt) {
                 (r.rays / t.best) / (inc_n / inc_t.best), summarize(ratio_wall[k]).median,
                 summarize(ratio_cpu[k]).median);
   }
+  std::printf("%-30s %.3f (median, CPU time): the ceiling for the renderers above if their shading\n"
+              "    cost nothing (path_skeleton.h: camera ray, make_surface_hit, one shadow ray, one cosine bounce)\n",
+              "path skeleton (no shading)", summarize(skeleton_ratio_cpu).median);
   rule();
   std::printf("renderer: %.2f rays per sample (normal maps on), %.2f (off); sampler %s; times include render()'s\n",
               double(renders[0].rays) / renders[0].samples, double(renders[1].rays) / renders[1].samples,
