@@ -180,10 +180,16 @@ template <PixelFormat F, int C>
 #endif
 }
 
+// One level's lookup for format F with C channels, out of line: each format's function is small
+// (few registers to save), and sample_level's dispatch becomes a jump to it.
+template <PixelFormat F, int C>
+[[gnu::noinline]] Vec4f lookup_level_of(const Texture& tex, const TexelLevel& L, Vec2f uv) {
+  return lookup_level<F, C>(tex, L, texture_detail::decode_info(tex), uv);
+}
+
 Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
   const TexelLevel& L = tex.levels[size_t(level)];
-  const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
-  return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level<F, C>(tex, L, d, uv); });
+  return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level_of<F, C>(tex, L, uv); });
 }
 
 // Bilinear lookups at n points of one level (out[i] at uv[i]; a non-finite point reads (0, 0)),
