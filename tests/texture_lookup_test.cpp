@@ -97,6 +97,33 @@ TEST(TextureLookup, WrappedLookupsFarOutsideTheImageEqualTheFormula) {
   EXPECT_EQ(bilinear_mismatches(pow2, -0.1f, 1.1f, 400, 5), 0);
 }
 
+// The environment map's lookup (sample_texture(tex, uv), one out-of-line function per format): a
+// single-level float RGB map 4 texels wide and 1024 high, Repeat across and ClampToEdge down, as
+// EnvironmentLight builds its default sky, so most x pairs straddle the seam; and the same map with
+// Filter::Nearest (the texel under uv, its index reduced and wrapped as the bilinear pair's is).
+TEST(TextureLookup, EnvironmentShapedMapLookupsEqualTheFormula) {
+  Texture env = make_texture(random_image(4, 1024, 3, 21), TextureRole::Data, "environment");
+  env.levels.resize(1);
+  env.wrap_s = Wrap::Repeat;
+  env.wrap_t = Wrap::ClampToEdge;
+  ASSERT_EQ(env.levels[0].format, PixelFormat::F32);
+  ASSERT_EQ(env.levels[0].channels, 3);
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<float> coord(-0.2f, 1.2f);
+  int bilinear_misses = 0, nearest_misses = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Vec2f uv{coord(rng), coord(rng)};
+    env.filter = Filter::Bilinear;
+    bilinear_misses += !same(sample_texture(env, uv), bilinear(env, 0, uv));
+    env.filter = Filter::Nearest;
+    const float fx = reduced(uv.x * 4.f - 0.5f, 4, env.wrap_s), fy = reduced(uv.y * 1024.f - 0.5f, 1024, env.wrap_t);
+    const int x = wrapped(int(std::floor(fx + 0.5f)), 4, env.wrap_s), y = wrapped(int(std::floor(fy + 0.5f)), 1024, env.wrap_t);
+    nearest_misses += !same(sample_texture(env, uv), env.texel(x, y));
+  }
+  EXPECT_EQ(bilinear_misses, 0);
+  EXPECT_EQ(nearest_misses, 0);
+}
+
 // Each storage path of the 2x2 fetch: a float normal map stored as X, Y (Z reconstructed per
 // texel, four at a time in the fast path), its three-channel float mip levels, 8-bit X, Y normal
 // maps (Z from the table), 8-bit sRGB colour and 8-bit grey + alpha.
