@@ -192,41 +192,49 @@ Vec4f sample_level(const Texture& tex, int level, Vec2f uv) {
   return texture_detail::dispatch(L, [&]<PixelFormat F, int C>() { return lookup_level_of<F, C>(tex, L, uv); });
 }
 
-// Bilinear lookups at n points of one level (out[i] at uv[i]; a non-finite point reads (0, 0)),
-// with the format chosen once for all of them. The points of an anisotropic probe lie along one
-// axis, often less than a texel apart (magnified footprints read level 0): a point whose 2x2 texels
-// are those of the point before reuses their decoded values (only the weights differ).
-void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f* out) {
-  const TexelLevel& L = tex.levels[size_t(level)];
+// Bilinear lookups at n points of level L, whose format is F with C channels (out[i] at uv[i]; a
+// non-finite point reads (0, 0)). The points of an anisotropic probe lie along one axis, often
+// less than a texel apart (magnified footprints read level 0): a point whose 2x2 texels are those
+// of the point before reuses their decoded values (only the weights differ).
+template <PixelFormat F, int C>
+[[gnu::noinline]] void level_taps(const Texture& tex, const TexelLevel& L, const Vec2f* uv, int n, Vec4f* out) {
   const texture_detail::DecodeInfo d = texture_detail::decode_info(tex);
-  texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
 #if defined(__SSE2__)
-    if (tex.filter == Filter::Bilinear) {
-      // (q is always fetched at i = 0, which GCC cannot see; zeroing it would cost instructions per call.)
+  if (tex.filter == Filter::Bilinear) {
+    // (q is always fetched at i = 0, which GCC cannot see; zeroing it would cost instructions per call.)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-      __m128 q[4];
-      int x0 = 0, y0 = 0;
-      for (int i = 0; i < n; ++i) {
-        const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
-        const float fx = reduce_coordinate(st.x * L.width - 0.5f, L.width, tex.wrap_s);
-        const float fy = reduce_coordinate(st.y * L.height - 0.5f, L.height, tex.wrap_t);
-        const BilinearTap t = bilinear_tap(tex, L, fx, fy);
-        if (i == 0 || t.x0 != x0 || t.y0 != y0) {
-          texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
-          x0 = t.x0;
-          y0 = t.y0;
-        }
-        out[i] = vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
-      }
-#pragma GCC diagnostic pop
-      return 0;
-    }
-#endif
+    __m128 q[4];
+    int x0 = 0, y0 = 0;
     for (int i = 0; i < n; ++i) {
       const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
-      out[i] = lookup_level<F, C>(tex, L, d, st);
+      const float fx = reduce_coordinate(st.x * L.width - 0.5f, L.width, tex.wrap_s);
+      const float fy = reduce_coordinate(st.y * L.height - 0.5f, L.height, tex.wrap_t);
+      const BilinearTap t = bilinear_tap(tex, L, fx, fy);
+      if (i == 0 || t.x0 != x0 || t.y0 != y0) {
+        texture_detail::fetch_quad<F, C>(L, t.xa, t.xb, t.ya, t.yb, d, q);
+        x0 = t.x0;
+        y0 = t.y0;
+      }
+      out[i] = vec4_of(blend4(q[0], t.wa, q[1], t.wb, q[2], t.wc, q[3], t.wd));
     }
+#pragma GCC diagnostic pop
+    return;
+  }
+#endif
+  for (int i = 0; i < n; ++i) {
+    const Vec2f st = std::isfinite(uv[i].x) && std::isfinite(uv[i].y) ? uv[i] : Vec2f(0, 0);
+    out[i] = lookup_level<F, C>(tex, L, d, st);
+  }
+}
+
+// level_taps at one level, its format chosen by one dispatch. (Each format's loop is its own small
+// function, so this one is a jump table that saves no registers; kept out of line itself so that
+// sample_trilinear_n, with its four calls, stays small enough to be inlined into its callers.)
+[[gnu::noinline]] void sample_level_n(const Texture& tex, int level, const Vec2f* uv, int n, Vec4f* out) {
+  const TexelLevel& L = tex.levels[size_t(level)];
+  texture_detail::dispatch(L, [&]<PixelFormat F, int C>() {
+    level_taps<F, C>(tex, L, uv, n, out);
     return 0;
   });
 }
