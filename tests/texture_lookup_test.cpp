@@ -189,5 +189,25 @@ TEST(TextureLookup, MagnifiedAnisotropicProbeIsTheMeanOfItsBilinearPoints) {
   EXPECT_GT(shared_quads, 30);  // the reuse of a shared 2x2 was exercised
 }
 
+// Coordinates far beyond float precision (a file's UVs of 1e30): the periodic reduction's
+// remainder can then be as large as the coordinate's own rounding step, too large for an int, and
+// the lookup reads a texel of the period instead: a finite value of the image, for sizes that are
+// and are not powers of two.
+TEST(TextureLookup, CoordinatesBeyondFloatPrecisionReadATexelOfTheImage) {
+  for (int size : {64, 48, 13}) {
+    Texture t = make_texture(random_image(size, size, 3, 15), TextureRole::Data, "far");
+    for (Wrap mode : {Wrap::Repeat, Wrap::MirroredRepeat})
+      for (float c : {1e30f, -3.3e33f, 7.7e25f, 1.234567e37f}) {
+        t.wrap_s = t.wrap_t = mode;
+        const Vec4f v = sample_texture(t, Vec2f{c, 0.5f});
+        const Vec4f w = sample_texture(t, Vec2f{0.25f, -c});
+        for (float x : {v.x, v.y, v.z, w.x, w.y, w.z}) {
+          EXPECT_GE(x, 0.05f) << size << " " << c;
+          EXPECT_LE(x, 0.95f) << size << " " << c;
+        }
+      }
+  }
+}
+
 }  // namespace
 }  // namespace relief

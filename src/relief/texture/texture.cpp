@@ -64,7 +64,10 @@ float reduce_coordinate(float f, int n, Wrap mode) {
   if (f >= -1.f && f < float(n)) [[likely]] return f;
   if (mode == Wrap::ClampToEdge) return std::clamp(f, -1.f, float(n));
   const float period = 2.f * float(n);
-  return f - floor_of(f / period) * period;
+  const float r = f - floor_of(f / period) * period;
+  // Beyond about 2^24 periods a float has no fractional texels left and the quotient's rounding
+  // can leave a remainder too large for an int: any texel of the period is then as good as any.
+  return std::fabs(r) < 2.f * period ? r : 0.f;
 }
 
 #if defined(__SSE2__)
