@@ -240,6 +240,38 @@ TEST(Render, EachSamplerGivesTheSameImageForOneAndTwoThreads) {
   EXPECT_NE(per_kind[0], per_kind[1]);
 }
 
+TEST(Render, KeptSamplersCrossingBlocksGiveTheSameImageForOneAndTwoThreads) {
+  // Each thread keeps its samplers across tiles and passes (renderer.cpp, TileSamplers). An image
+  // 2 × 256 pixels wide with a part-tile edge: one thread's samplers cross from one 256 × 256 Sobol'
+  // block to the next in every pass and two threads' take other tile orders; three passes (budget
+  // 4) and a fourth past it (a new epoch). Every order must give the same sums.
+  Material m = test::diffuse_material({0.8f, 0.7f, 0.6f});
+  m.specular = 1;
+  m.roughness = 0.4f;
+  Environment sky;
+  sky.kind = Environment::Kind::DefaultSky;
+  Scene s = sphere_scene(m, sky);
+  for (SamplerKind kind : {SamplerKind::Independent, SamplerKind::Sobol}) {
+    RenderSettings rs = small_settings(3);
+    rs.width = 2 * 256 + 5;
+    rs.height = 20;
+    rs.sampler = kind;
+    rs.threads = 1;
+    Accumulation a(rs.width, rs.height, rs.aovs, 0);
+    render_progressive(s, front_camera(), rs, a, RenderControl{}, nullptr);
+    rs.spp = 5;  // continued past the budget of 4: the next epoch
+    render_progressive(s, front_camera(), rs, a, RenderControl{}, nullptr);
+    rs.threads = 2;
+    rs.spp = 3;
+    Accumulation b(rs.width, rs.height, rs.aovs, 0);
+    render_progressive(s, front_camera(), rs, b, RenderControl{}, nullptr);
+    rs.spp = 5;
+    render_progressive(s, front_camera(), rs, b, RenderControl{}, nullptr);
+    EXPECT_EQ(a.samples_done, 5u);
+    EXPECT_EQ(a.radiance, b.radiance) << sampler_kind_name(kind);
+  }
+}
+
 TEST(Render, SobolHasLowerErrorThanIndependentAtEqualSamples) {
   // A Lambertian floor under a square area light with an occluder (a soft shadow: a discontinuous
   // integrand), direct light only. 16 spp of each sampler against a 2048-spp reference (Sobol',

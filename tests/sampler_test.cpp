@@ -458,3 +458,46 @@ TEST(ZSobol, CachedDimensionSeedsGiveTheNumbersOfTheDefinition) {
     }
   EXPECT_EQ(checked, 8 * 13);
 }
+
+// The renderer keeps its samplers across tiles and passes (render/renderer.cpp, TileSamplers): that
+// is only right if what a sampler draws depends on what it was last started on and nothing else.
+// Each sampler, after being started elsewhere (another pixel, 256 × 256 block, epoch) and drawing
+// numbers there, draws exactly the numbers of a fresh sampler started on the same pixel sample.
+template <class Sampler>
+void expect_restart_forgets_the_past(Sampler fresh, Sampler used) {
+  for (auto [x, y, i] : {std::tuple{3, 4, 0}, {300, 4, 1}, {3, 700, 9}, {12, 13, 5 + 65536}}) {
+    used.start_pixel_sample(x + 1, y, uint64_t(i) + 1);  // a neighbour, another sample
+    for (uint32_t d = 0; d < 40; ++d) (void)used.get_2d(d);
+    used.start_pixel_sample(x, y, uint64_t(i));
+    Sampler reference = fresh;
+    reference.start_pixel_sample(x, y, uint64_t(i));
+    for (uint32_t d : {0u, 1u, 2u, 3u, 7u, 30u, 71u, 72u, 500u, sample_dim::shading_walk(0), sample_dim::shading_walk(12)}) {
+      const Vec2f a = used.get_2d(d), b = reference.get_2d(d);
+      EXPECT_EQ(a.x, b.x) << "pixel " << x << "," << y << " sample " << i << " dim " << d;
+      EXPECT_EQ(a.y, b.y) << "pixel " << x << "," << y << " sample " << i << " dim " << d;
+      EXPECT_EQ(used.get_1d(d), reference.get_1d(d));
+    }
+  }
+}
+
+TEST(Samplers, RestartedSamplerDrawsWhatAFreshOneDraws) {
+  expect_restart_forgets_the_past(IndependentSampler(11, 1024), IndependentSampler(11, 1024));
+  expect_restart_forgets_the_past(ZSobolSampler(11, 3), ZSobolSampler(11, 3));
+}
+
+TEST(ZSobol, SameStreamMeansSameSeedBudgetBlockAndEpoch) {
+  ZSobolSampler a(5, 2), b(5, 2);
+  EXPECT_FALSE(a.same_stream(b));  // never started: no seed tables yet
+  a.start_pixel_sample(0, 0, 0);
+  b.start_pixel_sample(255, 17, 3);  // the same 256 × 256 block, the same epoch (budget 4)
+  EXPECT_TRUE(a.same_stream(b));
+  b.start_pixel_sample(256, 17, 3);  // the next block
+  EXPECT_FALSE(a.same_stream(b));
+  b.start_pixel_sample(0, 0, 4);  // the next epoch
+  EXPECT_FALSE(a.same_stream(b));
+  ZSobolSampler other_seed(6, 2), other_budget(5, 3);
+  other_seed.start_pixel_sample(0, 0, 0);
+  other_budget.start_pixel_sample(0, 0, 0);
+  EXPECT_FALSE(a.same_stream(other_seed));
+  EXPECT_FALSE(a.same_stream(other_budget));
+}

@@ -1,6 +1,7 @@
 #include "relief/render/renderer.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "relief/error.h"
@@ -78,28 +80,50 @@ void add_aovs(const RenderSettings& s, Accumulation& acc, uint64_t pixel, const 
   }
 }
 
+// The samplers one thread renders its tiles with, kept across tiles and passes: `started` is
+// started on each tile's first pixel sample, and path[k] (one per packet lane) on each of its paths.
+// A sampler's numbers depend only on what it was started on (its seed, budget, pixel and sample),
+// never on what it drew before, so keeping them changes nothing but the work: a tile no longer
+// copies kPacketSize samplers (1.4 KiB each for ZSobolSampler) nor refills their seed tables.
+template <PixelSampler Sampler>
+struct TileSamplers {
+  std::optional<Sampler> started;
+  std::vector<Sampler> path;
+};
+
+struct ThreadSamplers {
+  TileSamplers<IndependentSampler> independent;
+  TileSamplers<ZSobolSampler> sobol;
+};
+
+// Whether the path samplers must be copied from `started` to share what it caches (ZSobolSampler's
+// per-block seed tables, which each would otherwise rebuild on its own).
+bool needs_copy(const IndependentSampler&, const IndependentSampler&) { return false; }
+bool needs_copy(const ZSobolSampler& started, const ZSobolSampler& path) { return !path.same_stream(started); }
+
 // Adds the samples [first, last) of every pixel of one tile to the accumulation, with the numbers
-// of `sampler` (copies per tile), started on each (pixel, sample) in turn.
+// of `sampler` (this thread's kept copies, started on each (pixel, sample) in turn).
 //
 // Camera rays go to Embree in packets (Accel::intersect_packet): the same sample of up to
 // kPacketSize neighbouring pixels of a row, whose rays are coherent enough to share one BVH walk.
-// Each path then continues alone from its packet's hit, with a sampler of its own (a copy, started
-// on its pixel sample before its camera ray was made), so that it draws the numbers a path traced
+// Each path then continues alone from its packet's hit, with a sampler of its own (started on its
+// pixel sample before its camera ray was made), so that it draws the numbers a path traced
 // alone would draw (IndependentSampler draws in call order). Each path's camera ray and hit are
 // those of the path traced alone, and each pixel still adds its samples in increasing order, so
 // the sums are those of a pixel-by-pixel loop.
 template <PixelSampler Sampler>
-void render_tile_with(const Sampler& sampler, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
-                      const RenderSettings& s, Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last,
-                      uint64_t* rays) {
+void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const PathTracer& tracer, const Accel& accel,
+                      const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc, int tile, int tiles_x,
+                      uint32_t first, uint32_t last, uint64_t* rays) {
   constexpr int kPacket = Accel::kPacketSize;
   const PixelRect r = tile_rect(tile, tiles_x, s.width, s.height);
   const bool want_aovs = !s.aovs.empty();
-  // Copies of a sampler already started in this tile: they share what it caches per block of
-  // pixels (ZSobolSampler's dimension hashes), which each copy would otherwise rebuild.
-  Sampler started = sampler;
-  started.start_pixel_sample(r.x0, r.y0, uint64_t(first));
-  std::vector<Sampler> path_sampler(kPacket, started);
+  // Copies of a sampler already started in this tile share what it caches per block of pixels
+  // (a tile lies inside one 256 × 256 block: 256 is a multiple of kTile).
+  if (!kept.started) kept.started.emplace(sampler);
+  kept.started->start_pixel_sample(r.x0, r.y0, uint64_t(first));
+  if (kept.path.empty() || needs_copy(*kept.started, kept.path.front())) kept.path.assign(kPacket, *kept.started);
+  std::vector<Sampler>& path_sampler = kept.path;
   Ray camera_ray[kPacket];
   RayHit camera_hit[kPacket];
   for (uint32_t i = first; i < last; ++i)
@@ -126,15 +150,16 @@ void render_tile_with(const Sampler& sampler, const PathTracer& tracer, const Ac
 }
 
 // render_tile_with the sampler that settings.sampler names.
-void render_tile(const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays, const RenderSettings& s,
-                 Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last, uint64_t* rays) {
+void render_tile(ThreadSamplers& kept, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
+                 const RenderSettings& s, Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last,
+                 uint64_t* rays) {
   switch (s.sampler) {
     case SamplerKind::Independent:
-      return render_tile_with(IndependentSampler(s.seed, s.width), tracer, accel, camera_rays, s, acc, tile, tiles_x,
-                              first, last, rays);
-    case SamplerKind::Sobol:
-      return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), tracer, accel, camera_rays, s, acc,
+      return render_tile_with(IndependentSampler(s.seed, s.width), kept.independent, tracer, accel, camera_rays, s, acc,
                               tile, tiles_x, first, last, rays);
+    case SamplerKind::Sobol:
+      return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), kept.sobol, tracer, accel, camera_rays,
+                              s, acc, tile, tiles_x, first, last, rays);
   }
 }
 
@@ -215,6 +240,8 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   Accumulation before = can_stop ? Accumulation(acc.width, acc.height, acc.aov_kinds, acc.settings_hash) : Accumulation();
   std::vector<char> tile_ran(size_t(tiles_x) * tiles_y);
   auto cancelled = [&] { return can_stop && control.cancel->load(std::memory_order_relaxed); };
+  // Each thread's samplers, kept for the whole render (TileSamplers).
+  tbb::enumerable_thread_specific<ThreadSamplers> thread_samplers;
 
   // One sample per pixel per pass: the granularity at which a render can checkpoint.
   while (acc.samples_done < target && (control.stop_at_samples == 0 || acc.samples_done < control.stop_at_samples)) {
@@ -224,6 +251,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
     std::fill(tile_ran.begin(), tile_ran.end(), char(0));
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& range) {
       uint64_t rays = 0;
+      ThreadSamplers& kept = thread_samplers.local();
       for (int tile = range.begin(); tile != range.end(); ++tile) {
         if (stopped_in_pass.load(std::memory_order_relaxed) || cancelled()) {
           stopped_in_pass = true;
@@ -233,7 +261,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
           copy_tile(acc, before, tile_rect(tile, tiles_x, s.width, s.height));
           tile_ran[tile] = 1;  // one writer per tile; read after the parallel_for joins
         }
-        render_tile(tracer, accel, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
+        render_tile(kept, tracer, accel, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
         const int tx = tile % tiles_x, ty = tile / tiles_x;
         progress.add(uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
       }

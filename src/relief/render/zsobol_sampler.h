@@ -227,6 +227,15 @@ class ZSobolSampler {
   // The sequence index of the current (pixel, sample) before shuffling (for tests).
   uint32_t index() const { return index_; }
 
+  // Whether this sampler and `other` hold the same seed tables: the same render seed and budget,
+  // and both started in the same 256 × 256 block and epoch. Then they draw the same numbers after
+  // the same start_pixel_sample, and a copy of one may stand in for the other without a refill
+  // (the renderer keeps its per-thread samplers across tiles and passes this way).
+  bool same_stream(const ZSobolSampler& other) const {
+    return stream_valid_ && other.stream_valid_ && seed_ == other.seed_ && log2_budget_ == other.log2_budget_ &&
+           stream_block_ == other.stream_block_ && stream_epoch_ == other.stream_epoch_;
+  }
+
  private:
   // A request's seeds: h = mix64(stream ^ dim) and, for the second coordinate of a 2D request,
   // mix64(h). The stream changes only between 256 × 256 blocks and sample epochs, so for the
