@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -215,28 +216,35 @@ void run_scene(const Scene& scene, uint64_t seed, Counts& c) {
   }
 }
 
+namespace {
+// offset_ray_origin as ray_offset.h defines it, written the plain way (std::ceil, one component at
+// a time): the reference its lane code must match bit for bit.
+Vec3f offset_definition(Vec3f p, Vec3f p_error, Vec3f n) {
+  const Vec3f q = p + n * std::max(p_error.x, std::max(p_error.y, p_error.z));
+  Vec3f out;
+  for (int i = 0; i < 3; ++i) {
+    int32_t of = static_cast<int32_t>(std::ceil(256.f * std::fabs(n[i])));
+    if (n[i] < 0) of = -of;
+    const int32_t bits = std::bit_cast<int32_t>(q[i]);
+    const float moved = std::bit_cast<float>(bits + (q[i] < 0 ? -of : of));
+    out[i] = std::fabs(q[i]) < 1.f / 32.f ? q[i] + n[i] / 65536.f : moved;
+  }
+  return out;
+}
+bool bits_equal3(Vec3f a, Vec3f b) {
+  return std::bit_cast<uint32_t>(a.x) == std::bit_cast<uint32_t>(b.x) &&
+         std::bit_cast<uint32_t>(a.y) == std::bit_cast<uint32_t>(b.y) &&
+         std::bit_cast<uint32_t>(a.z) == std::bit_cast<uint32_t>(b.z);
+}
+}  // namespace
+
 // The ULP step is ceil(256 |n_i|) units in the last place, away from zero along n_i (Wächter &
 // Binder 2019). offset_ray_origin computes the ceiling by truncation plus a carry; the moved point
 // must be the one std::ceil gives, bit for bit: normal components at every multiple of 1/256
 // (where the ceiling is the value itself) and just beside them, and random unit normals, at points
 // near and far from the origin.
 TEST(RayOffset, UlpStepIsTheCeilingOfTheScaledNormal) {
-  auto reference = [](Vec3f p, Vec3f n) {
-    Vec3f out;
-    for (int i = 0; i < 3; ++i) {
-      int32_t of = static_cast<int32_t>(std::ceil(256.f * std::fabs(n[i])));
-      if (n[i] < 0) of = -of;
-      const int32_t bits = std::bit_cast<int32_t>(p[i]);
-      const float moved = std::bit_cast<float>(bits + (p[i] < 0 ? -of : of));
-      out[i] = std::fabs(p[i]) < 1.f / 32.f ? p[i] + n[i] / 65536.f : moved;
-    }
-    return out;
-  };
-  auto bits_equal = [](Vec3f a, Vec3f b) {
-    return std::bit_cast<uint32_t>(a.x) == std::bit_cast<uint32_t>(b.x) &&
-           std::bit_cast<uint32_t>(a.y) == std::bit_cast<uint32_t>(b.y) &&
-           std::bit_cast<uint32_t>(a.z) == std::bit_cast<uint32_t>(b.z);
-  };
+  auto reference = [](Vec3f p, Vec3f n) { return offset_definition(p, Vec3f(0.f), n); };
   Rng rng(5, 0, 0);
   int checked = 0;
   for (int k = 0; k <= 256; ++k)
@@ -245,7 +253,7 @@ TEST(RayOffset, UlpStepIsTheCeilingOfTheScaledNormal) {
       const float rest = std::sqrt(std::max(0.f, 1.f - c * c));
       for (Vec3f n : {Vec3f(c, rest, 0.f), Vec3f(-rest, 0.f, -c), Vec3f(0.f, -c, rest)})
         for (Vec3f p : {Vec3f(1.5f, -2.25f, 300.f), Vec3f(-7e4f, 0.5f, -0.75f)}) {
-          ASSERT_TRUE(bits_equal(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << c;
+          ASSERT_TRUE(bits_equal3(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << c;
           ++checked;
         }
     }
@@ -253,10 +261,36 @@ TEST(RayOffset, UlpStepIsTheCeilingOfTheScaledNormal) {
     const Vec3f n = sample_uniform_sphere(Vec2f(rng.uniform(), rng.uniform()));
     const float scale = std::exp2(rng.uniform() * 40.f - 20.f);
     const Vec3f p = (Vec3f(rng.uniform(), rng.uniform(), rng.uniform()) * 2.f - Vec3f(1.f)) * scale;
-    ASSERT_TRUE(bits_equal(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << i;
+    ASSERT_TRUE(bits_equal3(offset_ray_origin(p, Vec3f(0.f), n), reference(p, n))) << i;
     ++checked;
   }
   EXPECT_GT(checked, 100000);
+}
+
+// The lane code with an error bound (q = p + n·max(p_error) before the step): bit for bit the
+// definition, for points of every sign and scale, on both sides of the 1/32 switch to the absolute
+// step (and exactly on it), at ±0, with normals that have zero and negative components.
+TEST(RayOffset, LaneCodeIsTheDefinitionWithAnErrorBound) {
+  Rng rng(17, 0, 0);
+  int checked = 0;
+  const float specials[] = {0.f, -0.f, 1.f / 32.f, -1.f / 32.f, std::nextafter(1.f / 32.f, 0.f), 1e-30f, -3e5f, 7.f};
+  for (float a : specials)
+    for (float b : specials)
+      for (Vec3f n : {Vec3f(0.f, 0.f, 1.f), Vec3f(0.f, -1.f, 0.f), Vec3f(-0.f, 0.6f, -0.8f), Vec3f(-0.48f, -0.6f, 0.64f)})
+        for (Vec3f err : {Vec3f(0.f), Vec3f(1e-7f, 3e-6f, 0.f), Vec3f(0.f, 0.f, 2e-3f)}) {
+          const Vec3f p(a, b, -a);
+          ASSERT_TRUE(bits_equal3(offset_ray_origin(p, err, n), offset_definition(p, err, n))) << a << " " << b;
+          ++checked;
+        }
+  for (int i = 0; i < 200000; ++i) {
+    const Vec3f n = sample_uniform_sphere(Vec2f(rng.uniform(), rng.uniform()));
+    const float scale = std::exp2(rng.uniform() * 40.f - 24.f);
+    const Vec3f p = (Vec3f(rng.uniform(), rng.uniform(), rng.uniform()) * 2.f - Vec3f(1.f)) * scale;
+    const Vec3f err = Vec3f(rng.uniform(), rng.uniform(), rng.uniform()) * (scale * 1e-5f);
+    ASSERT_TRUE(bits_equal3(offset_ray_origin(p, err, n), offset_definition(p, err, n))) << i;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8 * 8 * 4 * 3 + 200000);
 }
 
 TEST(RayOffset, NoSelfIntersectionFrom1em3To1e5) {
