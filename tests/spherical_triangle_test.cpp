@@ -2,7 +2,9 @@
 // Monte Carlo, sampled directions inside the triangle, and their uniformity over its solid angle.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -58,6 +60,52 @@ std::vector<Case> cases() {
   };
 }
 
+
+// SphericalTriangle::sample as first written, in plain double arithmetic (Arvo 1995, fig. 2, with
+// the angle at A from cross products): the definition its lane code must match bit for bit.
+struct D3r {
+  double x, y, z;
+};
+D3r sub(D3r a, D3r b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+D3r add(D3r a, D3r b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+D3r mul(D3r a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+double dotd(D3r a, D3r b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+D3r crossd(D3r a, D3r b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+D3r unit(D3r a, double la) { return la > 0 ? mul(a, 1.0 / la) : D3r{0, 0, 0}; }
+D3r normd(D3r a) { return unit(a, std::sqrt(dotd(a, a))); }
+D3r orth(D3r x, D3r y) { return normd(sub(x, mul(y, dotd(x, y)))); }
+bool reference_sample(Vec3f p, Vec3f v0, Vec3f v1, Vec3f v2, Vec2f u, Vec3f* dir) {
+  const D3r pd{p.x, p.y, p.z};
+  const D3r a = sub({v0.x, v0.y, v0.z}, pd), b = sub({v1.x, v1.y, v1.z}, pd), c = sub({v2.x, v2.y, v2.z}, pd);
+  const double la = std::sqrt(dotd(a, a)), lb = std::sqrt(dotd(b, b)), lc = std::sqrt(dotd(c, c));
+  // The solid angle in double (Van Oosterom & Strackee), as the constructor computes it.
+  const double num = std::fabs(dotd(a, crossd(b, c)));
+  const double den0 = la * lb * lc + dotd(a, b) * lc + dotd(a, c) * lb + dotd(b, c) * la;
+  const double omega = 2.0 * std::atan2(num, den0);
+  const double area = std::isfinite(omega) ? std::max(omega, 0.0) : 0.0;
+  if (!(float(area) > 0)) return false;
+  const D3r A = unit(a, la), B = unit(b, lb), C = unit(c, lc);
+  const D3r ab = crossd(A, B), ac = crossd(A, C);
+  const double norm = std::sqrt(dotd(ab, ab) * dotd(ac, ac));
+  if (!(norm > 0)) return false;
+  const double cos_alpha = dotd(ab, ac) / norm, sin_alpha = std::fabs(dotd(A, crossd(B, C))) / norm;
+  const double area_hat = double(std::clamp(u.x, 0.f, 1.f)) * area;
+  const double sin_hat = std::sin(area_hat), cos_hat = std::cos(area_hat);
+  const double s = sin_hat * cos_alpha - cos_hat * sin_alpha, t = cos_hat * cos_alpha + sin_hat * sin_alpha;
+  const double cos_c = dotd(A, B);
+  const double uu = t - cos_alpha, vv = s + sin_alpha * cos_c;
+  const double den = (vv * s + uu * t) * sin_alpha;
+  double q = den != 0 ? ((vv * t - uu * s) * cos_alpha - vv) / den : 1.0;
+  q = std::clamp(q, -1.0, 1.0);
+  const D3r C_hat = add(mul(A, q), mul(orth(C, A), std::sqrt(std::max(0.0, 1 - q * q))));
+  const double z = 1 - double(std::clamp(u.y, 0.f, 1.f)) * (1 - dotd(C_hat, B));
+  const D3r P = add(mul(B, z), mul(orth(C_hat, B), std::sqrt(std::max(0.0, 1 - z * z))));
+  const double lp = std::sqrt(dotd(P, P));
+  if (!(lp > 0 && lp < INFINITY)) return false;
+  const D3r Pn = mul(P, 1.0 / lp);
+  *dir = normalize(Vec3f(float(Pn.x), float(Pn.y), float(Pn.z)));
+  return true;
+}
 }  // namespace
 
 TEST(SphericalTriangle, OctantIsAnEighthOfTheSphere) {
@@ -145,4 +193,38 @@ TEST(SphericalTriangle, SamplesAreInsideAndUniform) {
     EXPECT_FLOAT_EQ(spherical_triangle_pdf(omega), 1 / omega);
     std::printf("%-10s chi2 %.1f (15 dof), %d on edges\n", c.name, chi2, unassigned);
   }
+}
+
+// The lane code of SphericalTriangle::sample against its definition (reference_sample above), bit
+// for bit: the cases above and random triangles around random points at scales from 1e-3 to 1e3,
+// with u at the ends of [0, 1) too.
+TEST(SphericalTriangle, SampleIsItsDefinitionBitForBit) {
+  auto bits = [](float f) { return std::bit_cast<uint32_t>(f); };
+  Rng rng(23, 0, 0);
+  int sampled = 0, checked = 0;
+  auto check = [&](Vec3f p, const Tri& t, Vec2f u) {
+    Vec3f d(7.f), r(7.f);
+    const bool ok = SphericalTriangle(p, t.a, t.b, t.c).sample(u, &d);
+    ASSERT_EQ(ok, reference_sample(p, t.a, t.b, t.c, u, &r));
+    if (ok) {
+      ASSERT_EQ(bits(d.x), bits(r.x));
+      ASSERT_EQ(bits(d.y), bits(r.y));
+      ASSERT_EQ(bits(d.z), bits(r.z));
+      ++sampled;
+    }
+    ++checked;
+  };
+  for (const Case& c : cases())
+    for (Vec2f u : {Vec2f(0.f, 0.f), Vec2f(0x1.fffffep-1f, 0x1.fffffep-1f), Vec2f(0.5f, 0.25f)}) check(c.p, c.t, u);
+  auto random_point = [&](float scale) {
+    return Vec3f(rng.uniform() - 0.5f, rng.uniform() - 0.5f, rng.uniform() - 0.5f) * (2.f * scale);
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const float scale = std::exp2(rng.uniform() * 20.f - 10.f);
+    const Vec3f p = random_point(scale);
+    const Tri t{random_point(scale), random_point(scale), random_point(scale)};
+    check(p, t, Vec2f(rng.uniform(), rng.uniform()));
+  }
+  EXPECT_EQ(checked, 18 + 20000);
+  EXPECT_GT(sampled, 19000);  // nearly all random triangles are sampled (not degenerate)
 }
