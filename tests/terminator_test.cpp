@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -58,9 +60,10 @@ TEST(TerminatorOffset, MeshVersionIsTheVertexVersionOnEitherSide) {
         const Vec3f nrm[3] = {m.normals[idx[0]] * side, m.normals[idx[1]] * side, m.normals[idx[2]] * side};
         const Vec3f want = terminator_offset_point(p, pos, nrm, 1.f - b1 - b2, b1, b2);
         const Vec3f got = terminator_offset_point(m, t, b1, b2, p, front);
-        ASSERT_EQ(got.x, want.x) << t;
-        ASSERT_EQ(got.y, want.y) << t;
-        ASSERT_EQ(got.z, want.z) << t;
+        // Bit for bit (the mesh version computes in SSE lanes; the vertex version is the definition).
+        ASSERT_EQ(std::bit_cast<uint32_t>(got.x), std::bit_cast<uint32_t>(want.x)) << t;
+        ASSERT_EQ(std::bit_cast<uint32_t>(got.y), std::bit_cast<uint32_t>(want.y)) << t;
+        ASSERT_EQ(std::bit_cast<uint32_t>(got.z), std::bit_cast<uint32_t>(want.z)) << t;
         moved += !(got == p);
       }
     }
