@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace relief {
 namespace {
@@ -27,7 +29,9 @@ TEST(CameraRays, PerspectiveDirectionIsTheCameraToWorldTransformBitForBit) {
       const float sx = 2.f * x / float(width) - 1.f, sy = 1.f - 2.f * y / float(height);
       const Vec3f expected = normalize(cam.camera_to_world.vector(Vec3f{sx * tan_half * aspect, sy * tan_half, -1}));
       const Ray r = rays.generate(x, y);
-      ASSERT_TRUE(r.dir == expected) << x << " " << y;
+      ASSERT_EQ(std::bit_cast<uint32_t>(r.dir.x), std::bit_cast<uint32_t>(expected.x)) << x << " " << y;
+      ASSERT_EQ(std::bit_cast<uint32_t>(r.dir.y), std::bit_cast<uint32_t>(expected.y)) << x << " " << y;
+      ASSERT_EQ(std::bit_cast<uint32_t>(r.dir.z), std::bit_cast<uint32_t>(expected.z)) << x << " " << y;
       ASSERT_TRUE(r.origin == origin);
       ++checked;
     }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "relief/math/vec3_lanes.h"
+
 namespace relief {
 
 Camera default_camera(const Bounds3f& bounds, float aspect, float yfov) {
@@ -19,8 +21,10 @@ Camera default_camera(const Bounds3f& bounds, float aspect, float yfov) {
 
 CameraRays::CameraRays(const Camera& camera, int width, int height)
     : camera_(camera), width_(width), height_(height), width_f_(float(width)), height_f_(float(height)) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) rot_[r][c] = camera.camera_to_world.m[r][c];
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) columns_[c][r] = camera.camera_to_world.m[r][c];
+    columns_[c][3] = 0.f;
+  }
   tan_half_y_ = std::tan(0.5f * camera.yfov);
   aspect_ = float(width) / float(height);  // the image's aspect wins over the file's aspectRatio
   origin_ = camera.camera_to_world.point(Vec3f(0.f));
@@ -48,10 +52,11 @@ Ray CameraRays::generate(float x, float y) const {
   } else {
     Vec3f local{sx * tan_half_y_ * aspect_, sy * tan_half_y_, -1};
     r.origin = origin_;
-    const float(&m)[3][3] = rot_;  // = camera_to_world.vector(local), the same expression
-    r.dir = normalize(Vec3f{m[0][0] * local.x + m[0][1] * local.y + m[0][2] * local.z,
-                            m[1][0] * local.x + m[1][1] * local.y + m[1][2] * local.z,
-                            m[2][0] * local.x + m[2][1] * local.y + m[2][2] * local.z});
+    // = normalize(camera_to_world.vector(local)): per lane (row) (m_r0·x + m_r1·y) + m_r2·z.
+    const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_load_ps(columns_[0]), _mm_set1_ps(local.x)),
+                                           _mm_mul_ps(_mm_load_ps(columns_[1]), _mm_set1_ps(local.y))),
+                                _mm_mul_ps(_mm_load_ps(columns_[2]), _mm_set1_ps(local.z)));
+    r.dir = lanes::vec3_of(lanes::normalize3(d));
   }
   return r;
 }

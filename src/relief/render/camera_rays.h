@@ -25,9 +25,10 @@ class CameraRays {
   float width_f_, height_f_;  // the same as floats (converted once, not per ray)
   float tan_half_y_, aspect_;
   Vec3f origin_;
-  // camera_to_world's linear part, row by row: generate's perspective rays multiply by it inline,
-  // in Mat4::vector's order of operations (bit-identical directions, without the call per ray).
-  float rot_[3][3];
+  // camera_to_world's linear part, column by column (x, y, z, 0): generate's perspective rays
+  // multiply by it inline, in SSE lanes, in Mat4::vector's order of operations per row
+  // ((m0·x + m1·y) + m2·z): bit-identical directions, without the call per ray.
+  alignas(16) float columns_[3][4];
 };
 
 }  // namespace relief
