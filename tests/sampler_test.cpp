@@ -501,3 +501,21 @@ TEST(ZSobol, SameStreamMeansSameSeedBudgetBlockAndEpoch) {
   EXPECT_FALSE(a.same_stream(other_seed));
   EXPECT_FALSE(a.same_stream(other_budget));
 }
+
+// start_pixel_sample builds the reversed sequence index from tables (sobol::reversed_morton_index);
+// it must be reverse_bits of the index THE SAMPLE INDEX defines, (morton(x, y) << k) | s, for every
+// 8-bit (x, y), every budget k and samples s below 2^k (the lowest, the highest, and others).
+TEST(ZSobol, ReversedIndexFromTablesIsTheReversedIndex) {
+  int checked = 0;
+  for (int k = 0; k <= ZSobolSampler::kMaxLog2SampleBudget; ++k) {
+    const uint32_t top = (1u << k) - 1;
+    for (uint32_t s : {0u, top, top / 3, top & 0x0f0fu})
+      for (uint32_t y = 0; y < 256; ++y)
+        for (uint32_t x = 0; x < 256; ++x) {
+          const uint32_t index = (sobol::morton2_8bit(x, y) << k) | s;
+          ASSERT_EQ(sobol::reversed_morton_index(x, y, k, s), sobol::reverse_bits(index)) << x << "," << y << " k " << k;
+          ++checked;
+        }
+  }
+  EXPECT_EQ(checked, 17 * 4 * 65536);
+}

@@ -161,6 +161,13 @@ constexpr std::array<uint16_t, 256> morton_spread_table() {
   return t;
 }
 inline constexpr std::array<uint16_t, 256> kMortonSpread = morton_spread_table();
+// reverse_bits(morton2_8bit(v, 0)): the spread bits of v, reversed (1 KiB).
+constexpr std::array<uint32_t, 256> morton_spread_reversed_table() {
+  std::array<uint32_t, 256> t{};
+  for (uint32_t v = 0; v < 256; ++v) t[v] = reverse_bits(morton2_8bit(v, 0));
+  return t;
+}
+inline constexpr std::array<uint32_t, 256> kMortonSpreadReversed = morton_spread_reversed_table();
 }  // namespace detail
 
 // to_unit_float(reverse_bits(v)): the float keeps the top 24 bits of the reversed value, which are
@@ -175,6 +182,16 @@ constexpr float reversed_to_unit_float(uint32_t v) {
 // morton2_8bit by table lookup (the same values).
 constexpr uint32_t morton2_8bit_by_table(uint32_t x, uint32_t y) {
   return uint32_t(detail::kMortonSpread[x & 0xffu]) | (uint32_t(detail::kMortonSpread[y & 0xffu]) << 1);
+}
+
+// reverse_bits((morton2_8bit(x, y) << k) | s) for k <= 16 and s < 2^k, without building the index:
+// the reversal of an OR of disjoint bit fields is the OR of their reversals; the Morton part (16
+// bits) reversed and moved down by k is reverse(x's spread) | reverse(y's spread) >> 1, from one
+// table, and s (under 2^16) reversed is its two 12-bit halves' reversals put in place.
+constexpr uint32_t reversed_morton_index(uint32_t x, uint32_t y, int k, uint32_t s) {
+  const uint32_t morton = detail::kMortonSpreadReversed[x & 0xffu] | (detail::kMortonSpreadReversed[y & 0xffu] >> 1);
+  const uint32_t sample = (uint32_t(detail::kReverse12[s & 0xfffu]) << 20) | (uint32_t(detail::kReverse12[(s >> 12) & 0xfffu]) << 8);
+  return (morton >> k) | sample;
 }
 
 }  // namespace sobol
@@ -195,15 +212,14 @@ class ZSobolSampler {
     static_assert(2 * kLog2BlockSize + kMaxLog2SampleBudget <= 32, "the index is at most 8 + 8 base-4 digits in 32 bits");
     const uint32_t sample_mask = (1u << log2_budget_) - 1;
     const uint32_t ux = uint32_t(x), uy = uint32_t(y);
-    index_ = (sobol::morton2_8bit_by_table(ux & kBlockMask, uy & kBlockMask) << log2_budget_) | (uint32_t(sample) & sample_mask);
-    reversed_index_ = sobol::reverse_bits(index_);
+    reversed_index_ = sobol::reversed_morton_index(ux & kBlockMask, uy & kBlockMask, log2_budget_, uint32_t(sample) & sample_mask);
     // What the 32-bit index does not hold: the block of 256 × 256 pixels and the epoch of 2^16 samples.
     const uint64_t block = (uint64_t(uy >> kLog2BlockSize) << 32) | uint64_t(ux >> kLog2BlockSize);
     const uint64_t epoch = sample >> log2_budget_;
     if (!stream_valid_ || block != stream_block_ || epoch != stream_epoch_) start_stream(block, epoch);
   }
 
-  // (The shuffled index i = nested_uniform_scramble(index_, seed) is computed from the reversed
+  // (The shuffled index i = nested_uniform_scramble(index, seed) is computed from the reversed
   // index kept by start_pixel_sample, and dimension 1 is read through the reversed tables: the same
   // numbers with fewer bit reversals.)
   float get_1d(uint32_t dim) const {
@@ -224,8 +240,9 @@ class ZSobolSampler {
     return {x, y};
   }
 
-  // The sequence index of the current (pixel, sample) before shuffling (for tests).
-  uint32_t index() const { return index_; }
+  // The sequence index of the current (pixel, sample) before shuffling (for tests; the sampler
+  // keeps it reversed).
+  uint32_t index() const { return sobol::reverse_bits(reversed_index_); }
 
   // Whether this sampler and `other` hold the same seed tables: the same render seed and budget,
   // and both started in the same 256 × 256 block and epoch. Then they draw the same numbers after
@@ -266,8 +283,7 @@ class ZSobolSampler {
   uint64_t stream_ = 0;  // hash of (seed, 256 × 256 block, epoch)
   bool stream_valid_ = false;
   uint64_t stream_block_ = 0, stream_epoch_ = 0;  // what stream_ was made from
-  uint32_t index_ = 0;
-  uint32_t reversed_index_ = 0;  // reverse_bits(index_)
+  uint32_t reversed_index_ = 0;  // reverse_bits of the sequence index (see THE SAMPLE INDEX)
   std::array<DimensionHash, kCachedDims> dims_{};
   std::array<DimensionHash, kCachedWalkBounces> walk_dims_{};
 };
