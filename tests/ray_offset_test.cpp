@@ -225,8 +225,10 @@ Vec3f offset_definition(Vec3f p, Vec3f p_error, Vec3f n) {
   for (int i = 0; i < 3; ++i) {
     int32_t of = static_cast<int32_t>(std::ceil(256.f * std::fabs(n[i])));
     if (n[i] < 0) of = -of;
-    const int32_t bits = std::bit_cast<int32_t>(q[i]);
-    const float moved = std::bit_cast<float>(bits + (q[i] < 0 ? -of : of));
+    // In unsigned arithmetic: for q = -0 (bits INT_MIN) the signed sum would overflow; the moved
+    // point is not used there (|q| < 1/32), and the wrapped bits are the lane code's.
+    const uint32_t bits = std::bit_cast<uint32_t>(q[i]);
+    const float moved = std::bit_cast<float>(bits + uint32_t(q[i] < 0 ? -of : of));
     out[i] = std::fabs(q[i]) < 1.f / 32.f ? q[i] + n[i] / 65536.f : moved;
   }
   return out;

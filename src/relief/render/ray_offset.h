@@ -75,8 +75,9 @@ inline Vec3f offset_ray_origin(Vec3f p, Vec3f p_error, Vec3f n) {
     int32_t of = static_cast<int32_t>(a);
     of += float(of) < a;
     if (n[i] < 0) of = -of;
-    int32_t bits = std::bit_cast<int32_t>(q[i]);
-    float moved = std::bit_cast<float>(bits + (q[i] < 0 ? -of : of));
+    // Unsigned, so that q = -0 (whose moved point is not used) does not overflow a signed sum.
+    const uint32_t bits = std::bit_cast<uint32_t>(q[i]);
+    float moved = std::bit_cast<float>(bits + uint32_t(q[i] < 0 ? -of : of));
     out[i] = std::fabs(q[i]) < kOrigin ? q[i] + kFloatScale * n[i] : moved;
   }
   return out;
