@@ -31,6 +31,16 @@ Environment constant_env(float v) {
   return e;
 }
 
+// A glossy dielectric sphere (specular 1) of the given colour and roughness under the default sky.
+Scene glossy_sphere_under_sky(Vec3f color, float roughness) {
+  Material m = test::diffuse_material(color);
+  m.specular = 1;
+  m.roughness = roughness;
+  Environment sky;
+  sky.kind = Environment::Kind::DefaultSky;
+  return sphere_scene(m, sky);
+}
+
 int add_constant_texture(Scene& s, Vec3f value) {
   Image img(4, 4, 3);
   for (int y = 0; y < 4; ++y)
@@ -60,12 +70,7 @@ Camera front_camera() {
 }  // namespace
 
 TEST(Render, FlatNormalMapRendersLikeNoNormalMap) {
-  Material m = test::diffuse_material({0.8f, 0.5f, 0.3f});
-  m.specular = 1;
-  m.roughness = 0.4f;
-  Environment sky;
-  sky.kind = Environment::Kind::DefaultSky;
-  Scene plain = sphere_scene(m, sky);
+  Scene plain = glossy_sphere_under_sky({0.8f, 0.5f, 0.3f}, 0.4f);
   Scene mapped = plain;
   mapped.materials[0].normal_texture.texture = add_constant_texture(mapped, {0.5f, 0.5f, 1.f});
   RenderSettings rs = small_settings(8);
@@ -156,12 +161,7 @@ TEST(Render, WhiteFurnaceCatchesEnergyLoss) {
 }
 
 TEST(Render, SameImageForOneAndTwoThreads) {
-  Material m = test::diffuse_material({0.7f, 0.6f, 0.5f});
-  m.specular = 1;
-  m.roughness = 0.3f;
-  Environment sky;
-  sky.kind = Environment::Kind::DefaultSky;
-  Scene s = sphere_scene(m, sky);
+  Scene s = glossy_sphere_under_sky({0.7f, 0.6f, 0.5f}, 0.3f);
   s.materials[0].normal_texture.texture = add_constant_texture(s, {0.6f, 0.45f, 0.9f});
   RenderSettings rs = small_settings(4);
   rs.aovs = {Aov::Normal};
@@ -218,12 +218,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
 TEST(Render, EachSamplerGivesTheSameImageForOneAndTwoThreads) {
   // Long paths (Russian roulette from bounce 3) under the sky, with a normal map: both samplers are
   // deterministic per (seed, pixel, sample), and they give different images.
-  Material m = test::diffuse_material({0.8f, 0.7f, 0.6f});
-  m.specular = 1;
-  m.roughness = 0.5f;
-  Environment sky;
-  sky.kind = Environment::Kind::DefaultSky;
-  Scene s = sphere_scene(m, sky);
+  Scene s = glossy_sphere_under_sky({0.8f, 0.7f, 0.6f}, 0.5f);
   s.materials[0].normal_texture.texture = add_constant_texture(s, {0.6f, 0.45f, 0.9f});
   s.meshes.push_back(make_floor(5.f, -1.f, 2.f));
   std::vector<float> per_kind[2];
@@ -245,12 +240,7 @@ TEST(Render, KeptSamplersCrossingBlocksGiveTheSameImageForOneAndTwoThreads) {
   // 2 × 256 pixels wide with a part-tile edge: one thread's samplers cross from one 256 × 256 Sobol'
   // block to the next in every pass and two threads' take other tile orders; three passes (budget
   // 4) and a fourth past it (a new epoch). Every order must give the same sums.
-  Material m = test::diffuse_material({0.8f, 0.7f, 0.6f});
-  m.specular = 1;
-  m.roughness = 0.4f;
-  Environment sky;
-  sky.kind = Environment::Kind::DefaultSky;
-  Scene s = sphere_scene(m, sky);
+  Scene s = glossy_sphere_under_sky({0.8f, 0.7f, 0.6f}, 0.4f);
   for (SamplerKind kind : {SamplerKind::Independent, SamplerKind::Sobol}) {
     RenderSettings rs = small_settings(3);
     rs.width = 2 * 256 + 5;
