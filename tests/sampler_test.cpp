@@ -413,16 +413,14 @@ TEST(Sobol, ReverseBitsReversesEveryBit) {
   static_assert(sobol::reverse_bits(1u) == 0x80000000u && sobol::reverse_bits(0x0000f00du) == 0xb00f0000u);
 }
 
-TEST(Sobol, TableDrivenReversalAndMortonGiveTheDefinitionsValues) {
+TEST(Sobol, TableDrivenReversalGivesTheDefinitionsValues) {
   // reversed_to_unit_float(v) == to_unit_float(reverse_bits(v)) for every low 24 bits of v (the
-  // float depends on no others), each under a different top byte; morton2_8bit_by_table ==
-  // morton2_8bit for every (x, y), high bits ignored.
+  // float depends on no others), each under a different top byte. (The Morton tables of the
+  // reversed index are checked by ZSobol.ReversedIndexFromTablesIsTheReversedIndex.)
   for (uint32_t low = 0; low < (1u << 24); ++low) {
     const uint32_t v = ((low * 0x9e3779b9u) & 0xff000000u) | low;
     ASSERT_EQ(sobol::reversed_to_unit_float(v), sobol::to_unit_float(sobol::reverse_bits(v))) << v;
   }
-  for (uint32_t x = 0; x < 256; ++x)
-    for (uint32_t y = 0; y < 256; ++y) ASSERT_EQ(sobol::morton2_8bit_by_table(x | 0x300u, y | 0x7700u), sobol::morton2_8bit(x, y));
   static_assert(sobol::reversed_to_unit_float(1u) == 0.5f && sobol::reversed_to_unit_float(0x800000u) == 0x1p-24f);
 }
 

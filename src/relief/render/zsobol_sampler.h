@@ -154,13 +154,6 @@ constexpr std::array<uint16_t, 4096> reverse12_table() {
   return t;
 }
 inline constexpr std::array<uint16_t, 4096> kReverse12 = reverse12_table();
-// morton2_8bit(v, 0): the bits of v spread to the even positions.
-constexpr std::array<uint16_t, 256> morton_spread_table() {
-  std::array<uint16_t, 256> t{};
-  for (uint32_t v = 0; v < 256; ++v) t[v] = uint16_t(morton2_8bit(v, 0));
-  return t;
-}
-inline constexpr std::array<uint16_t, 256> kMortonSpread = morton_spread_table();
 // reverse_bits(morton2_8bit(v, 0)): the spread bits of v, reversed (1 KiB).
 constexpr std::array<uint32_t, 256> morton_spread_reversed_table() {
   std::array<uint32_t, 256> t{};
@@ -177,11 +170,6 @@ inline constexpr std::array<uint32_t, 256> kMortonSpreadReversed = morton_spread
 constexpr float reversed_to_unit_float(uint32_t v) {
   const uint32_t r24 = (uint32_t(detail::kReverse12[v & 0xfffu]) << 12) | detail::kReverse12[(v >> 12) & 0xfffu];
   return float(r24) * 0x1p-24f;
-}
-
-// morton2_8bit by table lookup (the same values).
-constexpr uint32_t morton2_8bit_by_table(uint32_t x, uint32_t y) {
-  return uint32_t(detail::kMortonSpread[x & 0xffu]) | (uint32_t(detail::kMortonSpread[y & 0xffu]) << 1);
 }
 
 // reverse_bits((morton2_8bit(x, y) << k) | s) for k <= 16 and s < 2^k, without building the index:
