@@ -48,14 +48,20 @@ namespace {
   }
 }
 
-// std::floor(q) for every float q, without the library's general sequence (the build targets
-// baseline x86-64, which has no SSE4.1 roundss): below 2^23 in magnitude a truncation corrected
-// downward for negative non-integers; from 2^23 on every float is an integer (NaN passes through).
-// (q = -0 would give +0 where floor gives -0; reduce_coordinate never divides a -0.)
+// floor(f) as an int for f within int range: a truncation corrected downward for negative
+// non-integers, cheaper than std::floor followed by a conversion where SSE4.1's roundss is not
+// available (the build targets baseline x86-64), and the same value.
+[[gnu::always_inline]] inline int floor_to_int(float f) {
+  const int i = int(f);
+  return float(i) > f ? i - 1 : i;
+}
+
+// std::floor(q) for every float q, by floor_to_int below 2^23 in magnitude (exact there as a
+// float); from 2^23 on every float is an integer (NaN passes through). (q = -0 would give +0 where
+// floor gives -0; reduce_coordinate never divides a -0.)
 [[gnu::always_inline]] inline float floor_of(float q) {
   if (!(std::fabs(q) < 8388608.f)) return q;
-  const float t = float(int(q));
-  return t > q ? t - 1.f : t;
+  return float(floor_to_int(q));
 }
 
 // Reduces a texel coordinate to a range whose int conversion is safe without changing the result:
@@ -117,14 +123,6 @@ using texture_detail::m128_of;
 #else
   return {a.x * s, a.y * s, a.z * s, a.w * s};
 #endif
-}
-
-// floor(f) as an int for f within int range (reduce_coordinate's output): a truncation corrected
-// downward for negative non-integers, cheaper than std::floor followed by a conversion where SSE4.1's
-// roundss is not available (the build targets baseline x86-64), and the same value.
-[[gnu::always_inline]] inline int floor_to_int(float f) {
-  const int i = int(f);
-  return float(i) > f ? i - 1 : i;
 }
 
 // The two texel columns (or rows) a bilinear lookup reads around floor coordinate i0: i0 and i0 + 1,
