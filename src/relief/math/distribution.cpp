@@ -11,10 +11,6 @@ namespace relief {
 
 namespace {
 
-constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;  // largest float below 1
-
-float clamp_below_one(float x) { return std::min(std::max(x, 0.f), kOneMinusEpsilon); }
-
 // clamp(floor(x · n), 0, n − 1), NaN to 0, without a call to floor: truncation is the floor for
 // the positive products, which are the only ones that reach the conversion.
 int cell_index(float x, int n) {
@@ -65,7 +61,7 @@ namespace {
 // Distribution1D::sample_index, inlined into the samplers (a 2D sample makes two lookups).
 [[gnu::always_inline]] inline int inverse_cdf(const float* cdf, const uint32_t* guide, int n, int last_nonzero, float u,
                                               float* u_remapped) {
-  u = clamp_below_one(std::isfinite(u) ? u : 0.f);
+  u = sample_number(u);
   // First CDF entry strictly greater than u; the interval before it, [cdf[i], cdf[i+1]), contains u
   // and is non-empty, so its weight is positive. The guide cell of u bounds the search to entries
   // (guide[cell], min(guide[cell + 1] + 2, n + 1)); there a forward scan finds the first entry > u

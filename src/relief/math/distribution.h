@@ -4,12 +4,21 @@
 // Every `u` argument is a uniform random number in [0,1) (components of a Vec2f likewise).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "relief/math/vec.h"
 
 namespace relief {
+
+// The largest float below 1: the top of the [0,1) that sample numbers live in.
+constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
+// x clamped to [0, kOneMinusEpsilon].
+inline float clamp_below_one(float x) { return std::min(std::max(x, 0.f), kOneMinusEpsilon); }
+// A sampler's number made safe for a warp: non-finite to 0, then clamped to [0,1).
+inline float sample_number(float u) { return clamp_below_one(std::isfinite(u) ? u : 0.f); }
 
 // A discrete distribution over indices 0..n-1 with probability proportional to non-negative weights
 // (negative or non-finite weights count as 0). When every weight is 0 (or there are none to sum) it

@@ -65,7 +65,6 @@ Vec3f EnvironmentLight::radiance(Vec3f dir, float* pdf) const {
 
 namespace {
 
-constexpr float kBelowOne = 0x1.fffffep-1f;
 
 // A direction uniform over the lower hemisphere of unit n (dot <= 0) restricted to the lune where
 // it is also above unit m's horizon (dot > 0): false with the probability the hemisphere puts
@@ -79,7 +78,7 @@ bool sample_lower_hemisphere_lune(Vec2f u, Vec3f n, Vec3f m, Vec3f* dir) {
   const float c = dot(n, m);
   const Vec3f t = m - n * c;
   const float s = length(t);
-  const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+  const float ux = sample_number(u.x);
   if (!(s > 1e-6f)) {
     if (!(c < 0)) return false;  // m = n (or m = 0): the lune is empty
     // m = -n: the whole lower hemisphere (mirrored uniform sphere, as without m).
@@ -94,9 +93,9 @@ bool sample_lower_hemisphere_lune(Vec2f u, Vec3f n, Vec3f m, Vec3f* dir) {
   const float theta = std::atan2(s, c);
   const float share = theta * kInvPi;
   if (!(ux < share)) return false;
-  const float psi = 0.5f * kPi + theta * std::min(ux / share, kBelowOne);
+  const float psi = 0.5f * kPi + theta * std::min(ux / share, kOneMinusEpsilon);
   const Vec3f e2 = t / s, e3 = cross(n, e2);
-  const float z = 1.f - 2.f * std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
+  const float z = 1.f - 2.f * sample_number(u.y);
   const float r = std::sqrt(std::max(0.f, 1.f - z * z));
   *dir = normalize(n * (r * std::cos(psi)) + e2 * (r * std::sin(psi)) + e3 * z);
   return true;
@@ -123,11 +122,11 @@ Vec3f EnvironmentLight::sample(Vec2f u, Vec3f n, bool below_horizon_only, Vec3f*
       if (dot(dir, n) > 0) dir = normalize(dir - n * (2.f * dot(dir, n)));
     } else {
       constexpr float s = kConstantCosineShare;
-      const float ux = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kBelowOne);
+      const float ux = sample_number(u.x);
       if (ux < s) {
-        dir = Frame::from_normal(n).to_world(sample_cosine_hemisphere(std::min(ux / s, kBelowOne), u.y));
+        dir = Frame::from_normal(n).to_world(sample_cosine_hemisphere(std::min(ux / s, kOneMinusEpsilon), u.y));
       } else {
-        dir = sample_uniform_sphere({std::clamp((ux - s) / (1.f - s), 0.f, kBelowOne), u.y});
+        dir = sample_uniform_sphere({clamp_below_one((ux - s) / (1.f - s)), u.y});
       }
     }
     pdf = constant_pdf(dir, n, below_horizon_only);

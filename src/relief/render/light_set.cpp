@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "relief/math/distribution.h"
 #include "relief/render/shading_point.h"
 #include "relief/render/spherical_triangle.h"
 
@@ -9,7 +10,6 @@ namespace relief {
 
 namespace {
 
-constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
 // Cap on one light's φ, so that sums over any number of lights stay finite in the tree.
 constexpr float kMaxPhi = 1e20f;
 
@@ -115,14 +115,14 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exa
   if (empty()) return false;
   out->mesh = -1;
   out->triangle = 0;
-  const float u_select = std::clamp(std::isfinite(u.x) ? u.x : 0.f, 0.f, kOneMinusEpsilon);
+  const float u_select = sample_number(u.x);
   if (infinite_count_ > 0 && (!has_finite_ || u_select < infinite_share_)) {
     // Stage 1 chose the infinite lights: one of them by weight (the environment's interval first).
     const float v = has_finite_ ? u_select / infinite_share_ : u_select;
     const float x = v * infinite_weight_;
     if (environment_weight_ > 0 && x < environment_weight_) {
       // What is left of u.x inside the environment's interval places its sample.
-      u.x = std::clamp(x / environment_weight_, 0.f, kOneMinusEpsilon);
+      u.x = clamp_below_one(x / environment_weight_);
       float pdf;
       Vec3f radiance;
       out->wi = environment_.sample(u, n, bsdf_exact, &radiance, &pdf, lit_below);
@@ -143,7 +143,7 @@ bool LightSet::sample(Vec3f p, Vec3f n, Vec2f u, LightSample* out, bool bsdf_exa
     return true;
   }
   // Stage 2: a finite light, u_select rescaled to [0,1) within the finite lights' share.
-  const float v = infinite_count_ > 0 ? std::clamp((u_select - infinite_share_) / finite_share_, 0.f, kOneMinusEpsilon)
+  const float v = infinite_count_ > 0 ? clamp_below_one((u_select - infinite_share_) / finite_share_)
                                       : u_select;
   float pmf = 0;
   const int i = select_finite(p, n, v, &pmf, &u.x);

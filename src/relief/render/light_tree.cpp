@@ -19,6 +19,7 @@
 #include <array>
 #include <cmath>
 
+#include "relief/math/distribution.h"
 #include "relief/math/float4.h"
 #include "relief/math/frame.h"
 
@@ -26,7 +27,6 @@ namespace relief {
 
 namespace {
 
-constexpr float kOneMinusEpsilon = 0x1.fffffep-1f;
 constexpr int kBins = 12;
 constexpr int kMedianDepth = 32;
 constexpr int kParallelMin = 4096;  // lights in a subtree worth a task of its own
@@ -399,7 +399,7 @@ int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) 
   float top[4];
   lanes_importance(top_, q, top);  // the root and its children
   if (!(top[0] > 0)) return -1;
-  u = std::clamp(std::isfinite(u) ? u : 0.f, 0.f, kOneMinusEpsilon);
+  u = sample_number(u);
   float prob = 1;
   int node = 0;
   ChildWeights w{top[1], top[2], top_.phi[1], top_.phi[2]};
@@ -411,7 +411,7 @@ int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) 
       node = node + 1;
     } else {
       const float pr = 1 - pl;
-      u = std::clamp((u - pl) / pr, 0.f, kOneMinusEpsilon);
+      u = clamp_below_one((u - pl) / pr);
       prob *= pr;
       node = links_[size_t(node)].right;
     }

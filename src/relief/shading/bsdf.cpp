@@ -194,15 +194,14 @@ std::optional<Vec3f> draw_direction(const BsdfLobes& l, const BsdfView& o, Vec3f
   // and goes on, with u.z, to sample the direction: the 2D points (u.y, u.z) stay stratified
   // across both lobes, where a separate choice number would hand each lobe a random subset of
   // them (Sobol' nets would no longer be nets). u.x is not used.
-  constexpr float kBelowOne = 0x1.fffffep-1f;
   const float ps = o.ps;
-  const float uc = std::clamp(std::isfinite(u.y) ? u.y : 0.f, 0.f, kBelowOne);
+  const float uc = sample_number(u.y);
   Vec3f wi;
   if (uc < ps) {
-    const Vec3f m = ggx_sample_vndf(o.w, l.alpha, std::min(uc / ps, kBelowOne), u.z);
+    const Vec3f m = ggx_sample_vndf(o.w, l.alpha, std::min(uc / ps, kOneMinusEpsilon), u.z);
     wi = normalize(reflect(o.w, m));
   } else {
-    wi = sample_cosine_hemisphere(std::clamp((uc - ps) / (1.f - ps), 0.f, kBelowOne), u.z);
+    wi = sample_cosine_hemisphere(clamp_below_one((uc - ps) / (1.f - ps)), u.z);
   }
   if (!(wi.z > 0)) return std::nullopt;
   return wi;
