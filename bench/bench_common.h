@@ -3,10 +3,10 @@
 
 #include "relief/scene/scene.h"
 
-// RenderSettings::sampler (render/sampler.h) where the tree has it.
-#if __has_include("relief/render/sampler.h")
+// RenderSettings::sampler (sampling/sampler.h) where the tree has it.
+#if __has_include("relief/sampling/sampler.h")
 #define RELIEF_BENCH_HAS_SAMPLER 1
-#include "relief/render/sampler.h"
+#include "relief/sampling/sampler.h"
 #else
 #define RELIEF_BENCH_HAS_SAMPLER 0
 #endif

@@ -441,6 +441,10 @@ int run_render_bench(const Options& opt) {
   std::printf("%-30s %.3f (median, CPU time): the ceiling for the renderers above if their shading\n"
               "    cost nothing (path_skeleton.h: camera ray, make_surface_hit, one shadow ray, one cosine bounce)\n",
               "path skeleton (no shading)", summarize(skeleton_ratio_cpu).median);
+  // The old goal of 0.6 for the renderer's ratio is withdrawn (issue 18): the bare path structure
+  // itself reaches only about 0.75-0.8, so the ratio says where time goes, not what users feel.
+  std::printf("    (no target for these ratios: the measure that counts is error at equal time, --part efficiency\n"
+              "    and bench/compare_cycles.py)\n");
   rule();
   std::printf("renderer: %.2f rays per sample (normal maps on), %.2f (off); sampler %s; times include render()'s\n",
               double(renders[0].rays) / renders[0].samples, double(renders[1].rays) / renders[1].samples,

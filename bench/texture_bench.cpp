@@ -24,7 +24,7 @@
 #include "relief/math/rng.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
-#include "relief/texture/bc5_encode.h"
+#include "relief/image/bc5_encode.h"
 #include "relief/texture/texture.h"
 
 namespace {

@@ -4,9 +4,9 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 #include "relief/error.h"
-#include "relief/render/film.h"
+#include "relief/film/film.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   relief::fuzz::silence_warnings();

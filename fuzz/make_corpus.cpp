@@ -12,9 +12,9 @@
 
 #include "relief/error.h"
 #include "relief/image/image.h"
-#include "relief/render/render_parts.h"
+#include "relief/film/render_parts.h"
 #include "relief/scene/load_scene.h"
-#include "relief/texture/dds.h"
+#include "relief/image/dds.h"
 
 namespace {
 
@@ -258,7 +258,7 @@ void image_seeds() {
   Bytes exr((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(tmp);
   put("image", "seed.exr", exr);
-  // A render part (render/render_parts.h): sums with AOV layers and the part's header attributes,
+  // A render part (film/render_parts.h): sums with AOV layers and the part's header attributes,
   // so the fuzzer starts inside decode_render_part's checks.
   relief::Accumulation part = relief::start_render_part(3, 2, {relief::Aov::Normal, relief::Aov::Uv, relief::Aov::Depth},
                                                         0x0123456789abcdefull, {1, 2});

@@ -15,10 +15,10 @@
 
 #include "relief/render/accel.h"
 #include "relief/render/camera_rays.h"
-#include "relief/render/independent_sampler.h"
-#include "relief/render/light_set.h"
+#include "relief/sampling/independent_sampler.h"
+#include "relief/lights/light_set.h"
 #include "relief/render/path_tracer.h"
-#include "relief/render/zsobol_sampler.h"
+#include "relief/sampling/zsobol_sampler.h"
 #include "relief/scene/demo_scene.h"
 #include "test_support.h"
 

@@ -13,9 +13,9 @@
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/load_scene.h"
 #include "relief/shading/shading_frame.h"
-#include "relief/texture/bc5.h"
-#include "relief/texture/bc5_encode.h"
-#include "relief/texture/dds.h"
+#include "relief/image/bc5.h"
+#include "relief/image/bc5_encode.h"
+#include "relief/image/dds.h"
 #include "relief/texture/texture.h"
 #include "test_support.h"
 

@@ -8,11 +8,11 @@
 #include <cmath>
 #include <vector>
 
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 #include "relief/math/frame.h"
 #include "relief/math/rng.h"
-#include "relief/render/environment_light.h"
-#include "relief/render/light_set.h"
+#include "relief/lights/environment_light.h"
+#include "relief/lights/light_set.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
 #include "relief/texture/texture.h"

@@ -1,4 +1,4 @@
-// Many-light selection (render/light_tree.*, render/light_set.*): selection pmfs that sum to one,
+// Many-light selection (lights/light_tree.*, lights/light_set.*): selection pmfs that sum to one,
 // sampling frequencies that match them, sample() pdfs that equal pdf_emitter(), irradiance
 // estimates that converge to the brute-force sum over all emitters, and a render of a floor under
 // 1200 emitters against that sum.
@@ -13,10 +13,10 @@
 
 #include "relief/math/frame.h"
 #include "relief/math/rng.h"
-#include "relief/render/light_set.h"
-#include "relief/render/light_tree.h"
+#include "relief/lights/light_set.h"
+#include "relief/lights/light_tree.h"
 #include "relief/render/renderer.h"
-#include "relief/render/spherical_triangle.h"
+#include "relief/lights/spherical_triangle.h"
 #include "relief/scene/mesh_shapes.h"
 #include "test_support.h"
 

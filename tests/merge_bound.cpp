@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "relief/render/render_parts.h"
+#include "relief/film/render_parts.h"
 
 namespace relief::test {
 

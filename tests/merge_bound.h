@@ -1,4 +1,4 @@
-// Comparing a merged render (render/render_parts.h) with the single-machine render of the same
+// Comparing a merged render (film/render_parts.h) with the single-machine render of the same
 // settings, value by value, against merge_error_bound: shared by render_parts_test and the Slurm
 // test's checker (tests/slurm/merge_check.cpp).
 #pragma once

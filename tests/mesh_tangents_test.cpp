@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "relief/error.h"
-#include "relief/render/surface_hit.h"
+#include "relief/mesh/uv_derivative_tangent.h"
 #include "relief/scene/mesh_shapes.h"
 
 using namespace relief;

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 #include "relief/error.h"
 #include "relief/image/image.h"
 #include "relief/mesh/mesh_tangents.h"

@@ -1,4 +1,4 @@
-// A frame rendered in parts (render/render_parts.h): the parts use exactly the whole render's
+// A frame rendered in parts (film/render_parts.h): the parts use exactly the whole render's
 // random numbers, their merge equals the single-machine render within the stated float-rounding
 // bound (bit-identical for one part), and every inconsistency between parts is a one-line error
 // naming the file (CLI-level, `relief render --passes` and `relief merge`).
@@ -13,7 +13,7 @@
 
 #include "relief/error.h"
 #include "relief/image/image.h"
-#include "relief/render/render_parts.h"
+#include "relief/film/render_parts.h"
 #include "relief/tools/render_job.h"
 #include "merge_bound.h"
 #include "test_support.h"

@@ -14,10 +14,10 @@
 
 #include "relief/error.h"
 #include "relief/math/rng.h"
-#include "relief/render/independent_sampler.h"
+#include "relief/sampling/independent_sampler.h"
 #include "relief/render/renderer.h"
-#include "relief/render/sampler.h"
-#include "relief/render/zsobol_sampler.h"
+#include "relief/sampling/sampler.h"
+#include "relief/sampling/zsobol_sampler.h"
 #include "relief/scene/demo_scene.h"
 #include "test_support.h"
 

@@ -1,4 +1,4 @@
-// Spherical triangle sampling (render/spherical_triangle.*): the closed-form solid angle against
+// Spherical triangle sampling (lights/spherical_triangle.*): the closed-form solid angle against
 // Monte Carlo, sampled directions inside the triangle, and their uniformity over its solid angle.
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 
 #include "relief/math/distribution.h"
 #include "relief/math/rng.h"
-#include "relief/render/spherical_triangle.h"
+#include "relief/lights/spherical_triangle.h"
 
 using namespace relief;
 

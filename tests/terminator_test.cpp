@@ -59,7 +59,7 @@ TEST(TerminatorOffset, MeshVersionIsTheVertexVersionOnEitherSide) {
         const float side = front ? 1.f : -1.f;
         const Vec3f nrm[3] = {m.normals[idx[0]] * side, m.normals[idx[1]] * side, m.normals[idx[2]] * side};
         const Vec3f want = terminator_offset_point(p, pos, nrm, 1.f - b1 - b2, b1, b2);
-        const Vec3f got = terminator_offset_point(m, t, b1, b2, p, front);
+        const Vec3f got = terminator_offset_point(m.positions.data(), m.normals.data(), idx, b1, b2, p, front);
         // Bit for bit (the mesh version computes in SSE lanes; the vertex version is the definition).
         ASSERT_EQ(std::bit_cast<uint32_t>(got.x), std::bit_cast<uint32_t>(want.x)) << t;
         ASSERT_EQ(std::bit_cast<uint32_t>(got.y), std::bit_cast<uint32_t>(want.y)) << t;

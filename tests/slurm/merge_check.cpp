@@ -1,7 +1,7 @@
 // relief_merge_check MERGED.exr SINGLE.exr: the Slurm test's comparison (tests/slurm/slurm_test.sh)
 // of a merged render with the single-machine render of the same settings. Every channel of the
 // single render must be in the merged file with the same size and relief:spp, and every value
-// within merge_error_bound (render/render_parts.h; tests/merge_bound.h for what it assumes of
+// within merge_error_bound (film/render_parts.h; tests/merge_bound.h for what it assumes of
 // each channel's samples). Prints the counts and the worst |diff|/bound; exit 0 when all are
 // within the bound, 1 otherwise, 2 on bad input.
 #include <cstdio>

@@ -3,7 +3,7 @@
 # authentication, everything configured, logged and kept in a temporary folder) renders the demo
 # in 4 parts through scripts/slurm/submit.sh (a job array, then a merge job after it), and the
 # merged EXR is compared with a local single-machine `relief render` of the same options, within
-# the float-rounding bound of render/render_parts.h (relief_merge_check).
+# the float-rounding bound of film/render_parts.h (relief_merge_check).
 #
 #   tests/slurm/slurm_test.sh BUILD_DIR        (BUILD_DIR holds relief and relief_merge_check)
 #

@@ -11,10 +11,10 @@
 #include <malloc.h>
 #endif
 
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
-#include "relief/render/render_parts.h"
+#include "relief/film/render_parts.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
@@ -50,7 +50,7 @@ struct RenderArgs {
   relief::RenderOptions o;  // everything that decides the image (tools/render_job.h)
   std::string output = "relief.png";
   relief::CheckpointOptions checkpoint;  // --checkpoint, --checkpoint-every, --resume
-  std::string passes;  // FIRST:COUNT: render only those passes, to a part EXR (render/render_parts.h)
+  std::string passes;  // FIRST:COUNT: render only those passes, to a part EXR (film/render_parts.h)
 };
 
 int run_render(const RenderArgs& a) {

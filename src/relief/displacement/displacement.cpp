@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <map>
 
-#include "relief/render/surface_hit.h"
+#include "relief/mesh/uv_derivative_tangent.h"
 #include "relief/shading/bump_map.h"
 
 namespace relief {

@@ -24,8 +24,8 @@
 #include <algorithm>
 
 #include "relief/error.h"
-#include "relief/texture/bc5.h"
-#include "relief/texture/dds.h"
+#include "relief/image/bc5.h"
+#include "relief/image/dds.h"
 
 namespace relief {
 

@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "relief/render/independent_sampler.h"
+#include "relief/sampling/independent_sampler.h"
 #include "relief/render/ray_offset.h"
-#include "relief/render/zsobol_sampler.h"
+#include "relief/sampling/zsobol_sampler.h"
 #include "relief/shading/terminator_offset.h"
 #include "relief/texture/ray_footprint.h"
 
@@ -113,8 +113,11 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
         Vec3f f = surface_bsdf_eval_pdf(bsdf, wi_local, &f_pdf);
         if (!is_black(f)) {
+          const Mesh& m = *hit.mesh;
           const Vec3f origin_shadow =
-              smooth ? offset_ray_origin(terminator_offset_point(*hit.mesh, hit.triangle, rh.b1, rh.b2, sp.p, hit.front_face),
+              smooth ? offset_ray_origin(terminator_offset_point(m.positions.data(), m.normals.data(),
+                                                                 &m.indices[3 * size_t(hit.triangle)], rh.b1, rh.b2, sp.p,
+                                                                 hit.front_face),
                                          sp.p_error, sp.ng)
                      : origin_front;
           const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)

@@ -6,8 +6,8 @@
 #include <cstdint>
 
 #include "relief/render/accel.h"
-#include "relief/render/light_set.h"
-#include "relief/render/sampler.h"
+#include "relief/lights/light_set.h"
+#include "relief/sampling/sampler.h"
 #include "relief/render/shading_point.h"
 
 namespace relief {
@@ -39,7 +39,7 @@ class PathTracer {
 
   // Radiance along the camera ray. `rays` is incremented by every ray traced (closest-hit and shadow).
   // Every random number comes from `sampler` (already started on this pixel sample) through the
-  // fixed dimension layout of render/sampler.h. Instantiated for IndependentSampler and ZSobolSampler.
+  // fixed dimension layout of sampling/sampler.h. Instantiated for IndependentSampler and ZSobolSampler.
   template <PixelSampler S>
   Vec3f radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const {
     return radiance(camera_ray, accel_.intersect(camera_ray), sampler, first, rays);

@@ -17,9 +17,9 @@
 #include "relief/error.h"
 #include "relief/math/rng.h"
 #include "relief/render/camera_rays.h"
-#include "relief/render/independent_sampler.h"
+#include "relief/sampling/independent_sampler.h"
 #include "relief/render/progress.h"
-#include "relief/render/zsobol_sampler.h"
+#include "relief/sampling/zsobol_sampler.h"
 #include "relief/texture/ray_footprint.h"
 
 namespace relief {
@@ -223,7 +223,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   const uint32_t target = uint32_t(std::max(s.spp, 0));
   const uint32_t first_sample = acc.samples_done;
   // The Sobol' sampler lays a pixel's samples out for the planned count; a resumed render keeps
-  // the budget it started with, so it continues exactly (render/zsobol_sampler.h). A render part
+  // the budget it started with, so it continues exactly (sampling/zsobol_sampler.h). A render part
   // starting at sample FIRST (acc.first_sample) lays them out for the whole render's count too.
   if (acc.samples_done == acc.first_sample) acc.sample_budget_log2 = uint32_t(sample_budget_log2_for(target));
   const uint32_t last_sample = control.stop_at_samples ? std::min(target, control.stop_at_samples) : target;

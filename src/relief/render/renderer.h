@@ -8,8 +8,8 @@
 #include <functional>
 #include <string>
 
-#include "relief/render/accumulation.h"
-#include "relief/render/film.h"
+#include "relief/film/accumulation.h"
+#include "relief/film/film.h"
 #include "relief/render/path_tracer.h"
 #include "relief/scene/scene.h"
 
@@ -21,7 +21,7 @@ struct RenderSettings {
   uint64_t seed = 0;
   int threads = 0;  // 0 = all cores
   PathTracerSettings path;
-  SamplerKind sampler = SamplerKind::Sobol;  // where the random numbers come from (render/sampler.h)
+  SamplerKind sampler = SamplerKind::Sobol;  // where the random numbers come from (sampling/sampler.h)
   std::vector<Aov> aovs;
   bool progress = true;
 };

@@ -1,21 +1,16 @@
 #include "relief/render/shading_point.h"
 
-#include "relief/shading/bump_map.h"
 #include <cmath>
 
+#include "relief/mesh/uv_derivative_tangent.h"
+#include "relief/scene/material_lookup.h"
+#include "relief/shading/bump_map.h"
 #include "relief/shading/shading_frame.h"
 #include "relief/texture/ray_footprint.h"
 
 namespace relief {
 
 namespace {
-
-Vec4f lookup(const Scene& scene, const TextureRef& ref, const Vec2f uv[2]) {
-  const Texture& tex = scene.textures[ref.texture];
-  Vec2f st = uv[ref.texcoord == 1 ? 1 : 0];
-  if (!ref.transform.identity()) st = ref.transform.apply(st);
-  return sample_texture(tex, st);
-}
 
 // The bump of the material's height texture on top of shading normal ns (shading/bump_map.h).
 Vec3f bumped_normal(const Scene& scene, const Material& mat, const SurfaceHit& hit, const TangentFrame& tbn, Vec3f ns,
@@ -56,7 +51,7 @@ struct FootprintLookup {
     return fp[set];
   }
   Vec4f operator()(const TextureRef& ref) {
-    if (!(width > 0)) return lookup(scene, ref, hit.uv);
+    if (!(width > 0)) return lookup_texture_ref(scene, ref, hit.uv);
     const Texture& tex = scene.textures[ref.texture];
     const int set = ref.texcoord == 1 ? 1 : 0;
     const bool identity = ref.transform.identity();
@@ -71,12 +66,6 @@ struct FootprintLookup {
 };
 
 }  // namespace
-
-Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]) {
-  Vec3f e = m.emissive;
-  if (m.emissive_texture.valid() && !is_black(e)) e *= lookup(scene, m.emissive_texture, uv).xyz();
-  return e;
-}
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
                                 float footprint, bool primary) {

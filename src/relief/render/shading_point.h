@@ -57,7 +57,4 @@ inline float toksvig_roughness(float roughness, float filtered_length, float nor
   return std::min(1.f, std::sqrt(std::sqrt(alpha2)));
 }
 
-// Emitted radiance of a material at a UV (no sidedness), for light sampling.
-Vec3f material_emission(const Scene& scene, const Material& m, const Vec2f uv[2]);
-
 }  // namespace relief

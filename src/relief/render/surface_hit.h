@@ -24,10 +24,4 @@ struct SurfaceHit {
 
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
 
-// Tangent and sign from the triangle's UV derivatives for UV set `uv_set` (the fallback when the
-// file has no TANGENT): T = ∂P/∂u, B = ∂P/∂v_up with v_up = 1 - v, because glTF puts v = 0 at the
-// top of the image while normal-map green points up it. sign = +1 when cross(N, T) agrees with B,
-// -1 for mirrored UVs. Returns xyz = 0 when the triangle has no UV area.
-Vec4f uv_derivative_tangent(const Mesh& mesh, uint32_t triangle, int uv_set, Vec3f n);
-
 }  // namespace relief

@@ -32,13 +32,10 @@ Vec3f terminator_offset_point(Vec3f p, const Vec3f pos[3], const Vec3f nrm[3], f
 // Vec3f in one register's lanes: the same IEEE operations per component and dot products in vec.h's
 // order, so bit for bit the vertex version (tests/terminator_test.cpp) in fewer instructions, for
 // the shadow ray of every smooth-mesh path vertex.
-Vec3f terminator_offset_point(const Mesh& m, uint32_t triangle, float b1, float b2, Vec3f p, bool front_face) {
-  if (m.normals.empty()) return p;
-  const uint32_t* idx = &m.indices[3 * size_t(triangle)];
+Vec3f terminator_offset_point(const Vec3f* pos, const Vec3f* nrm, const uint32_t idx[3], float b1, float b2, Vec3f p,
+                              bool front_face) {
   const float side = front_face ? 1.f : -1.f;  // the normals are negated for the back
 #if defined(__SSE2__)
-  const Vec3f* pos = m.positions.data();
-  const Vec3f* nrm = m.normals.data();
   const __m128 pl = lanes::load3(p);
   auto shift_of = [&](uint32_t i, float b) {
     const __m128 n = lanes::load3(nrm[i]);
@@ -52,9 +49,9 @@ Vec3f terminator_offset_point(const Mesh& m, uint32_t triangle, float b1, float 
   return lanes::vec3_of(_mm_add_ps(pl, shift));
 #else
   Vec3f shift(0.f);
-  shift -= vertex_shift(p, m.positions[idx[0]], m.normals[idx[0]], 1.f - b1 - b2, side);
-  shift -= vertex_shift(p, m.positions[idx[1]], m.normals[idx[1]], b1, side);
-  shift -= vertex_shift(p, m.positions[idx[2]], m.normals[idx[2]], b2, side);
+  shift -= vertex_shift(p, pos[idx[0]], nrm[idx[0]], 1.f - b1 - b2, side);
+  shift -= vertex_shift(p, pos[idx[1]], nrm[idx[1]], b1, side);
+  shift -= vertex_shift(p, pos[idx[2]], nrm[idx[2]], b2, side);
   return p + shift;
 #endif
 }

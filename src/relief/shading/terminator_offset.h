@@ -13,7 +13,6 @@
 #include <cstdint>
 
 #include "relief/math/vec.h"
-#include "relief/scene/scene.h"
 
 namespace relief {
 
@@ -21,8 +20,11 @@ namespace relief {
 // (n0, n1, n2) on the side being shaded.
 Vec3f terminator_offset_point(Vec3f p, const Vec3f pos[3], const Vec3f nrm[3], float b0, float b1, float b2);
 
-// The same for a mesh triangle hit at barycentrics (b1, b2) (Embree's u, v); `front_face` says
-// which side is shaded (the normals are negated for the back). Meshes without normals: p.
-Vec3f terminator_offset_point(const Mesh& mesh, uint32_t triangle, float b1, float b2, Vec3f p, bool front_face);
+// The same for a triangle of an indexed mesh hit at barycentrics (b1, b2) (Embree's u, v): `corner`
+// holds its three vertex indices into the vertex arrays `positions` and `normals` (plain arrays, so
+// that shading needs no scene type); `front_face` says which side is shaded (the normals are
+// negated for the back). The caller checks that the mesh has vertex normals.
+Vec3f terminator_offset_point(const Vec3f* positions, const Vec3f* normals, const uint32_t corner[3], float b1, float b2,
+                              Vec3f p, bool front_face);
 
 }  // namespace relief

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "relief/texture/bc5.h"
+#include "relief/image/bc5.h"
 #include "relief/texture/texture.h"
 
 namespace relief::texture_detail {

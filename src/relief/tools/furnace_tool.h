@@ -10,7 +10,7 @@
 #include <ostream>
 #include <vector>
 
-#include "relief/render/film.h"
+#include "relief/film/film.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/scene.h"
 

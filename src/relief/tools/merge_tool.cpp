@@ -1,8 +1,8 @@
 #include "relief/tools/merge_tool.h"
 
 #include "relief/error.h"
-#include "relief/render/film.h"
-#include "relief/render/render_parts.h"
+#include "relief/film/film.h"
+#include "relief/film/render_parts.h"
 
 namespace relief {
 

@@ -1,5 +1,5 @@
 // `relief merge PART.exr... -o OUT.{exr,png}`: the image of a frame rendered in parts
-// (render/render_parts.h): reads the part EXRs, checks they come from the same render and that
+// (film/render_parts.h): reads the part EXRs, checks they come from the same render and that
 // their pass ranges do not overlap, adds their sums and writes the image as `relief render` would.
 #pragma once
 

@@ -1,11 +1,11 @@
 #include "relief/tools/render_job.h"
 
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 #include "relief/displacement/displacement.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
-#include "relief/render/sampler.h"
+#include "relief/sampling/sampler.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/surfaces_demo.h"
 #include "relief/shading/shading_normal_mode.h"

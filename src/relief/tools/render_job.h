@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "relief/render/film.h"
+#include "relief/film/film.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene.h"

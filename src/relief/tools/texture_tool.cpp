@@ -9,8 +9,8 @@
 
 #include "relief/error.h"
 #include "relief/math/vec.h"
-#include "relief/texture/bc5_encode.h"
-#include "relief/texture/dds.h"
+#include "relief/image/bc5_encode.h"
+#include "relief/image/dds.h"
 #include "relief/texture/texture.h"
 
 namespace relief {

@@ -1,4 +1,4 @@
-#include "relief/render/film.h"
+#include "relief/film/film.h"
 
 #include <cmath>
 #include <filesystem>

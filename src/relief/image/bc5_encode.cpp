@@ -1,4 +1,4 @@
-#include "relief/texture/bc5_encode.h"
+#include "relief/image/bc5_encode.h"
 
 #include <algorithm>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "relief/render/sampler.h"
+#include "relief/sampling/sampler.h"
 
 #include "relief/error.h"
 

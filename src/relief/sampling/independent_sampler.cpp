@@ -1,4 +1,4 @@
-#include "relief/render/independent_sampler.h"
+#include "relief/sampling/independent_sampler.h"
 
 namespace relief {
 

@@ -1,4 +1,4 @@
-#include "relief/render/zsobol_sampler.h"
+#include "relief/sampling/zsobol_sampler.h"
 
 namespace relief {
 

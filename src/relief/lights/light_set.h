@@ -8,9 +8,9 @@
 //      except a constant-colour environment, which gets kConstantEnvironmentWeight of a share: its
 //      light samples only cover the directions below the receiver's horizon (EnvironmentLight);
 //   2. among the finite lights (emissive triangles, point and spot lights): a light tree
-//      (render/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
+//      (lights/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
 //      shading point, or, for comparison, by power alone (LightSelection::Power).
-// An emissive triangle is then sampled uniformly in solid angle (render/spherical_triangle.*, Arvo
+// An emissive triangle is then sampled uniformly in solid angle (lights/spherical_triangle.*, Arvo
 // 1995) where it subtends a solid angle in [kMinSphericalSolidAngle, kMaxSphericalSolidAngle] from
 // the shading point, and uniformly by area otherwise; pdf_emitter() makes the same choice.
 #pragma once
@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "relief/math/distribution.h"
-#include "relief/render/environment_light.h"
-#include "relief/render/light_tree.h"
+#include "relief/lights/environment_light.h"
+#include "relief/lights/light_tree.h"
 #include "relief/scene/scene.h"
 
 namespace relief {

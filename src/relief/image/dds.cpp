@@ -1,4 +1,4 @@
-#include "relief/texture/dds.h"
+#include "relief/image/dds.h"
 
 #include <cstring>
 

@@ -7,10 +7,10 @@
 // template on the sampler type (PathTracer::radiance<S>), instantiated for the two kinds below, so
 // every request is an inlined call.
 //
-//   IndependentSampler (render/independent_sampler.*): PCG32 per (seed, pixel, sample), the numbers
+//   IndependentSampler (sampling/independent_sampler.*): PCG32 per (seed, pixel, sample), the numbers
 //     drawn in call order. The dimension is not used; the call order is fixed by the path tracer,
 //     so this reproduces, bit for bit, the images relief made before samplers existed.
-//   ZSobolSampler (render/zsobol_sampler.*, the default): Owen-scrambled Sobol' points (Burley
+//   ZSobolSampler (sampling/zsobol_sampler.*, the default): Owen-scrambled Sobol' points (Burley
 //     2020), pixels in Morton order with hashed base-4 digit permutations (Ahmed & Wonka 2020).
 //     Every 1D/2D request draws from the first one or two Sobol' dimensions under a shuffle and a
 //     scramble seeded by its dimension number ("padded" sampling), so the dimension numbers below

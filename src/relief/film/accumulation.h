@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "relief/render/film.h"
+#include "relief/film/film.h"
 
 namespace relief {
 
@@ -17,11 +17,11 @@ struct Accumulation {
   std::vector<Aov> aov_kinds;
   uint32_t samples_done = 0;      // every pixel has this many samples
   // The sums hold samples [first_sample, samples_done) of the render: 0 for a whole render or a
-  // checkpoint, FIRST for one part of a render split across machines (render/render_parts.h).
+  // checkpoint, FIRST for one part of a render split across machines (film/render_parts.h).
   uint32_t first_sample = 0;
   uint64_t settings_hash = 0;     // of everything that decides the image (see render_settings_hash)
   // log2 of the per-pixel sample budget the Sobol' sampler laid its sequence out for: set from the
-  // planned spp when the first pass starts, kept by checkpoints (render/zsobol_sampler.h).
+  // planned spp when the first pass starts, kept by checkpoints (sampling/zsobol_sampler.h).
   uint32_t sample_budget_log2 = 0;
   std::vector<float> radiance;    // 3 floats per pixel: sums
   std::vector<std::vector<float>> aovs;  // per AOV: aov_channels floats per pixel: sums

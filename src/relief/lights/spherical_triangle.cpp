@@ -1,5 +1,5 @@
 // Spherical triangle solid angle and uniform sampling; see spherical_triangle.h.
-#include "relief/render/spherical_triangle.h"
+#include "relief/lights/spherical_triangle.h"
 
 #include <algorithm>
 #include <cmath>

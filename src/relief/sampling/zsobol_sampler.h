@@ -46,7 +46,7 @@
 
 #include "relief/math/rng.h"
 #include "relief/math/vec.h"
-#include "relief/render/sampler.h"
+#include "relief/sampling/sampler.h"
 
 namespace relief {
 

@@ -1,4 +1,4 @@
-#include "relief/texture/bc5.h"
+#include "relief/image/bc5.h"
 
 namespace relief::bc {
 

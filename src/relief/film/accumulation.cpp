@@ -1,4 +1,4 @@
-#include "relief/render/accumulation.h"
+#include "relief/film/accumulation.h"
 
 #include <cstring>
 #include <filesystem>

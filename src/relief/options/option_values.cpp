@@ -1,4 +1,4 @@
-#include "relief/cli/cli_values.h"
+#include "relief/options/option_values.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // IndependentSampler: every number an independent uniform variate from a PCG32 stream derived from
 // (seed, pixel, sample) alone (math/rng.h). Numbers are drawn in call order; the dimension number is
-// not used (see render/sampler.h), so the path tracer's fixed request order makes this exactly the
+// not used (see sampling/sampler.h), so the path tracer's fixed request order makes this exactly the
 // random numbers relief used before samplers existed.
 #pragma once
 
@@ -8,7 +8,7 @@
 
 #include "relief/math/rng.h"
 #include "relief/math/vec.h"
-#include "relief/render/sampler.h"
+#include "relief/sampling/sampler.h"
 
 namespace relief {
 

@@ -1,4 +1,4 @@
-#include "relief/render/render_parts.h"
+#include "relief/film/render_parts.h"
 
 #include <algorithm>
 #include <charconv>

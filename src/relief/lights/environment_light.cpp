@@ -1,4 +1,4 @@
-#include "relief/render/environment_light.h"
+#include "relief/lights/environment_light.h"
 
 #include <algorithm>
 #include <cmath>

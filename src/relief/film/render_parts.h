@@ -5,7 +5,7 @@
 // together, adds their sums and writes the image.
 //
 // A part EXR holds float sums (not averages): R, G, B and one layer per AOV, named as the normal
-// EXR output names them (render/film.cpp), and string header attributes:
+// EXR output names them (film/film.cpp), and string header attributes:
 //   relief:part           format version ("1")
 //   relief:settings_hash  render_settings_hash, 16 hex digits (EXR has no 64-bit integer attribute)
 //   relief:pass_first     FIRST, relief:pass_count COUNT: the sums hold passes [FIRST, FIRST+COUNT)
@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "relief/image/image.h"
-#include "relief/render/accumulation.h"
+#include "relief/film/accumulation.h"
 
 namespace relief {
 

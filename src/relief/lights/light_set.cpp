@@ -1,10 +1,10 @@
-#include "relief/render/light_set.h"
+#include "relief/lights/light_set.h"
 
 #include <cmath>
 
 #include "relief/math/distribution.h"
-#include "relief/render/shading_point.h"
-#include "relief/render/spherical_triangle.h"
+#include "relief/scene/material_lookup.h"
+#include "relief/lights/spherical_triangle.h"
 
 namespace relief {
 
@@ -33,7 +33,7 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     if (!mat.emits()) continue;
     emitter_index_offset_[mi] = static_cast<int>(finite_.size());
     const float le = luminance(mat.emissive);
-    // As material_emission (render/shading_point.cpp) decides: only a texture makes the emission
+    // As material_emission (scene/material_lookup.cpp) decides: only a texture makes the emission
     // vary over the triangle, and only then does sample_triangle need the point's barycentrics.
     const bool textured = mat.emissive_texture.valid() && !is_black(mat.emissive);
     for (uint32_t t = 0; t < m.triangle_count(); ++t) {

@@ -11,7 +11,7 @@
 // exactly 2k − 1 nodes, which fixes the depth-first node layout before the children are built and
 // lets the two halves be built in parallel into their own ranges. From depth 32 on the split falls
 // back to the median on the longest axis, so no trail is deeper than 32 + log2(n) < 64 bits.
-#include "relief/render/light_tree.h"
+#include "relief/lights/light_tree.h"
 
 #include <tbb/parallel_invoke.h>
 

@@ -1,4 +1,5 @@
-// Parsers for the CLI's values (vectors, environment, camera choice), shared by the CLI and tests.
+// Parsers for the values a user gives relief (vectors, on/off, byte counts, environment, camera choice),
+// shared by the CLI, the render job (tools/render_job.h, which Python also goes through) and tests.
 // Each throws relief::Error("--flag: problem") on a bad value.
 #pragma once
 
