@@ -239,16 +239,18 @@ TEST(Dds, ReachableFromObjAndGltf) {
   ASSERT_EQ(obj.textures.size(), 1u);
   EXPECT_EQ(obj.textures[0].levels[0].format, PixelFormat::BC5);
 
-  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  std::vector<unsigned char> bin(reinterpret_cast<const unsigned char*>(pos), reinterpret_cast<const unsigned char*>(pos) + 36);
+  // Positions, then UVs (a textured material needs its TEXCOORD_0, glTF 2.0 §5.33).
+  const float data[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1};
+  std::vector<unsigned char> bin(reinterpret_cast<const unsigned char*>(data), reinterpret_cast<const unsigned char*>(data) + 60);
   const std::string gltf = R"({"asset":{"version":"2.0"},"extensionsUsed":["MSFT_texture_dds"],
-    "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" + relief::test::base64(bin) + R"("}],
-    "bufferViews":[{"buffer":0,"byteLength":36}],
-    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+    "buffers":[{"byteLength":60,"uri":"data:application/octet-stream;base64,)" + relief::test::base64(bin) + R"("}],
+    "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                 {"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"}],
     "images":[{"uri":"n.png"},{"uri":"n.dds","mimeType":"image/vnd-ms.dds"}],
     "textures":[{"source":0,"extensions":{"MSFT_texture_dds":{"source":1}}}],
     "materials":[{"normalTexture":{"index":0}}],
-    "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0}]}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"material":0}]}],
     "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0})";
   relief::test::write_text_file(dir.file("a.gltf"), gltf);
   Scene g = load_scene(dir.file("a.gltf"));

@@ -9,8 +9,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -500,6 +503,7 @@ TEST(GltfLoader, EmbeddedImageInGlb) {
   g.doc["materials"] = {{{"emissiveTexture", {{"index", 0}}}, {"emissiveFactor", {1, 1, 1}}}};
   json prim = triangle(g);
   prim["material"] = 0;
+  prim["attributes"]["TEXCOORD_0"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
   g.scene({g.node({{"mesh", g.mesh(prim)}})});
   Scene scene = load_scene(g.write_glb(dir, "img.glb"));
   ASSERT_EQ(scene.textures.size(), 1u);
@@ -835,6 +839,7 @@ TEST(GltfLoaderPaths, ImageOutsideTheFolderIsRefused) {
   g.doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
   json prim = triangle(g);
   prim["material"] = 0;
+  prim["attributes"]["TEXCOORD_0"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
   g.scene({g.node({{"mesh", g.mesh(prim)}})});
   TempDir unused;
   json d = g.doc;
@@ -970,19 +975,28 @@ TEST(GltfHeight, DefaultsAreBumpScaleOneMidlevelHalf) {
 TEST(GltfHeight, BadExtensionObjectsAreErrors) {
   TempDir dir;
   write_bytes(dir.file("h.png"), png_bytes(1, 1, 3, {10, 10, 10}));
+  // A missing member, an unknown mode and an index out of range are errors whether or not the
+  // extension is required; a member of the wrong type only when it is (otherwise a warning, below).
   struct Case {
     json ext;
+    bool required;
     std::string message;
   } cases[] = {
-      {{{"scale", 1}}, "material 0 RELIEF_materials_height has no heightTexture object"},
-      {{{"heightTexture", {{"index", 0}}}, {"mode", "sideways"}}, "mode 'sideways' is not bump, displacement or both"},
-      {{{"heightTexture", {{"index", 0}}}, {"scale", "big"}}, "RELIEF_materials_height scale is not a finite number"},
-      {{{"heightTexture", {{"texCoord", 0}}}}, "heightTexture has no valid index"},
-      {{{"heightTexture", {{"index", 3}}}}, "uses texture 3 but the file has only 1"},
+      {{{"scale", 1}}, false, "material 0 RELIEF_materials_height has no heightTexture object"},
+      {{{"heightTexture", {{"index", 0}}}, {"mode", "sideways"}}, false, "mode 'sideways' is not bump, displacement or both"},
+      {{{"heightTexture", {{"index", 0}}}, {"scale", "big"}}, true,
+       "material 0 RELIEF_materials_height scale is \"big\", not a finite number (RELIEF_materials_height is in "
+       "extensionsRequired)"},
+      {{{"heightTexture", {{"index", 0}}}, {"mode", 2}}, true, "RELIEF_materials_height mode is 2, not a string"},
+      {{{"heightTexture", {{"index", 0}, {"texCoord", "0"}}}}, true,
+       "RELIEF_materials_height heightTexture texCoord is \"0\", not a non-negative integer"},
+      {{{"heightTexture", {{"texCoord", 0}}}}, false, "heightTexture has no valid index"},
+      {{{"heightTexture", {{"index", 3}}}}, false, "uses texture 3 but the file has only 1"},
+      {{{"heightTexture", {{"index", 4294967296}}}}, false, "material 0 heightTexture index 4294967296 is out of range"},
   };
   for (const Case& c : cases) {
     Gltf g;
-    std::string path = height_gltf(dir, g, c.ext, false);
+    std::string path = height_gltf(dir, g, c.ext, c.required);
     std::string msg = load_error(path);
     EXPECT_CONTAINS(msg, path + ": ");
     EXPECT_CONTAINS(msg, c.message);
@@ -1008,6 +1022,364 @@ TEST(GltfHeight, UnknownRequiredExtensionStillFails) {
   g.doc["extensionsRequired"] = {"RELIEF_materials_height", "RELIEF_materials_unknown"};
   path = g.write(dir, "height2.gltf");
   EXPECT_CONTAINS(load_error(path), path + ": unsupported required extension RELIEF_materials_unknown");
+}
+
+
+// --- Texture coordinate sets (textureInfo.texCoord, glTF 2.0 §5.33) --------------------------------
+
+// What the loaders printed on std::cerr (their warnings) while `f` ran.
+template <typename F>
+std::string warnings_of(F f) {
+  std::ostringstream captured;
+  std::streambuf* old = std::cerr.rdbuf(captured.rdbuf());
+  try {
+    f();
+  } catch (...) {
+    std::cerr.rdbuf(old);
+    throw;
+  }
+  std::cerr.rdbuf(old);
+  return captured.str();
+}
+
+size_t occurrences(const std::string& haystack, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = haystack.find(needle); at != std::string::npos; at = haystack.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// Material 0 "Brick" (texture 0: a 1x1 PNG) on the primitives of mesh 2 "Wall"; meshes 0 and 1 are
+// plain triangles, so the message must name the right mesh.
+struct TexturedWall {
+  Gltf g;
+  json material = {{"name", "Brick"}};
+  json primitives = json::array();
+  explicit TexturedWall(const TempDir& dir) {
+    write_bytes(dir.file("t.png"), png_bytes(1, 1, 3, {10, 20, 30}));
+    g.doc["images"] = {{{"uri", "t.png"}}};
+    g.doc["textures"] = {{{"source", 0}}};
+  }
+  // A primitive of the wall with material 0 and the given TEXCOORD sets.
+  void primitive(std::initializer_list<int> sets) {
+    json p = triangle(g);
+    p["material"] = 0;
+    for (int set : sets) p["attributes"]["TEXCOORD_" + std::to_string(set)] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+    primitives.push_back(p);
+  }
+  std::string write(const TempDir& dir, const std::string& name) {
+    g.doc["materials"] = {material};
+    g.mesh(triangle(g));
+    g.mesh(triangle(g));
+    g.doc["meshes"].push_back({{"name", "Wall"}, {"primitives", primitives}});
+    g.scene({g.node({{"mesh", 0}}), g.node({{"mesh", 1}}), g.node({{"mesh", 2}})});
+    return g.write(dir, name);
+  }
+};
+
+TEST(GltfTexcoords, TextureNamingAMissingSetIsAnErrorNamingMaterialAndTexture) {
+  TempDir dir;
+  {
+    TexturedWall w(dir);
+    w.material["normalTexture"] = {{"index", 0}, {"texCoord", 1}};
+    w.primitive({0});
+    const std::string path = w.write(dir, "missing.gltf");
+    EXPECT_EQ(load_error(path), path + ": material 0 (Brick) normalTexture uses TEXCOORD_1, but primitive 0 of mesh 2 "
+                                       "(Wall) has no TEXCOORD_1");
+    // On the command line: one line, non-zero exit.
+    test::expect_one_line_error(test::run_cli("info " + path),
+                                {"relief: error: " + path + ": material 0 (Brick) normalTexture uses TEXCOORD_1"});
+  }
+  {
+    // The same file with the set loads, and the texture reads it.
+    TexturedWall w(dir);
+    w.material["normalTexture"] = {{"index", 0}, {"texCoord", 1}};
+    w.primitive({0, 1});
+    Scene s = load_scene(w.write(dir, "present.gltf"));
+    ASSERT_TRUE(s.materials.at(0).normal_texture.valid());
+    EXPECT_EQ(s.materials.at(0).normal_texture.texcoord, 1);
+  }
+}
+
+TEST(GltfTexcoords, EveryTextureReliefReadsIsChecked) {
+  TempDir dir;
+  const json on_set_1 = {{"index", 0}, {"texCoord", 1}};
+  struct Case {
+    std::function<void(json&)> set;
+    std::string uses;
+  } cases[] = {
+      {[&](json& m) { m["pbrMetallicRoughness"]["baseColorTexture"] = on_set_1; }, "baseColorTexture uses TEXCOORD_1"},
+      {[&](json& m) { m["pbrMetallicRoughness"]["metallicRoughnessTexture"] = on_set_1; },
+       "metallicRoughnessTexture uses TEXCOORD_1"},
+      {[&](json& m) { m["normalTexture"] = on_set_1; }, "normalTexture uses TEXCOORD_1"},
+      {[&](json& m) { m["emissiveTexture"] = on_set_1; }, "emissiveTexture uses TEXCOORD_1"},
+      {[&](json& m) { m["extensions"]["RELIEF_materials_height"] = {{"heightTexture", on_set_1}}; },
+       "heightTexture uses TEXCOORD_1"},
+      // KHR_texture_transform's texCoord replaces the textureInfo's.
+      {[&](json& m) {
+         m["emissiveTexture"] = {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"texCoord", 1}}}}}};
+       },
+       "emissiveTexture uses TEXCOORD_1 (its KHR_texture_transform texCoord)"},
+      // The default set, 0, is a set like any other.
+      {[&](json& m) { m["normalTexture"] = {{"index", 0}}; }, "normalTexture uses TEXCOORD_0"},
+  };
+  for (const Case& c : cases) {
+    TexturedWall w(dir);
+    w.g.doc["extensionsUsed"] = {"RELIEF_materials_height", "KHR_texture_transform"};
+    c.set(w.material);
+    const bool default_set = c.uses.find("TEXCOORD_0") != std::string::npos;
+    if (default_set) w.primitive({1});
+    else w.primitive({0});
+    const std::string path = w.write(dir, "set.gltf");
+    const std::string missing = default_set ? "TEXCOORD_0" : "TEXCOORD_1";
+    EXPECT_EQ(load_error(path),
+              path + ": material 0 (Brick) " + c.uses + ", but primitive 0 of mesh 2 (Wall) has no " + missing);
+  }
+  // The transform's set is the one read: TEXCOORD_1 absent does not matter when it names set 0.
+  TexturedWall w(dir);
+  w.material["emissiveTexture"] = {{"index", 0}, {"texCoord", 1}, {"extensions", {{"KHR_texture_transform", {{"texCoord", 0}}}}}};
+  w.primitive({0});
+  Scene s = load_scene(w.write(dir, "override.gltf"));
+  EXPECT_EQ(s.materials.at(0).emissive_texture.texcoord, 0);
+}
+
+TEST(GltfTexcoords, EveryPrimitiveUsingTheMaterialIsChecked) {
+  TempDir dir;
+  TexturedWall w(dir);
+  w.material["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 1}};
+  w.primitive({0, 1});
+  w.primitive({0});
+  const std::string path = w.write(dir, "two.gltf");
+  EXPECT_EQ(load_error(path), path + ": material 0 (Brick) baseColorTexture uses TEXCOORD_1, but primitive 1 of mesh 2 "
+                                     "(Wall) has no TEXCOORD_1");
+}
+
+TEST(GltfTexcoords, SetAboveOneThatThePrimitiveHasWarnsOnceAndReadsSetZero) {
+  TempDir dir;
+  TexturedWall w(dir);
+  w.material["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 2}};
+  w.primitive({0, 2});
+  w.primitive({0, 2});
+  const std::string path = w.write(dir, "set2.gltf");
+  Scene s;
+  const std::string warnings = warnings_of([&] { s = load_scene(path); });
+  EXPECT_EQ(warnings, "warning: " + path + ": material 0 (Brick) baseColorTexture uses TEXCOORD_2; relief reads "
+                                           "TEXCOORD_0 and TEXCOORD_1 only, using TEXCOORD_0\n");
+  EXPECT_EQ(s.materials.at(0).base_color_texture.texcoord, 0);
+  // Without TEXCOORD_2 the file is wrong, not merely beyond relief.
+  TexturedWall w2(dir);
+  w2.material["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}, {"texCoord", 2}};
+  w2.primitive({0});
+  const std::string path2 = w2.write(dir, "noset2.gltf");
+  EXPECT_CONTAINS(load_error(path2), "baseColorTexture uses TEXCOORD_2, but primitive 0 of mesh 2 (Wall) has no TEXCOORD_2");
+}
+
+TEST(GltfTexcoords, TexCoordThatIsNotANonNegativeIntegerIsAnError) {
+  TempDir dir;
+  for (const json& value : {json(-1), json("1"), json(1.0)}) {
+    TexturedWall w(dir);
+    w.material["normalTexture"] = {{"index", 0}, {"texCoord", value}};
+    w.primitive({0, 1});
+    const std::string path = w.write(dir, "texcoord.gltf");
+    EXPECT_EQ(load_error(path), path + ": material 0 (Brick) normalTexture texCoord is " + value.dump() +
+                                    ", not a non-negative integer");
+  }
+}
+
+// --- Extension values of the wrong type (§3.12) ----------------------------------------------------
+
+// Material 0 "Brick" with a transformed base colour texture (texture 0, a 2x1 PNG), emissive
+// strength 2 and specular factors on a textured triangle; a point light (root light 0) on node 1
+// "Lamp". `change` then puts one wrong value in; `required` lists `extension` in extensionsRequired.
+std::string extension_gltf(const TempDir& dir, const std::function<void(json&)>& change, const std::string& extension,
+                           bool required) {
+  write_bytes(dir.file("t.png"), png_bytes(2, 1, 3, {10, 20, 30, 40, 50, 60}));
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_materials_specular",
+                             "KHR_lights_punctual", "MSFT_texture_dds"};
+  if (required) g.doc["extensionsRequired"] = {extension};
+  g.doc["images"] = {{{"uri", "t.png"}}};
+  g.doc["textures"] = {{{"source", 0}}};
+  g.doc["materials"] = {
+      {{"name", "Brick"},
+       {"pbrMetallicRoughness",
+        {{"baseColorTexture",
+          {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0}}, {"rotation", 0.3}}}}}}}}},
+       {"emissiveFactor", {1, 1, 1}},
+       {"extensions",
+        {{"KHR_materials_emissive_strength", {{"emissiveStrength", 2}}},
+         {"KHR_materials_specular", {{"specularFactor", 0.5}, {"specularColorFactor", {0.5, 0.5, 0.5}}}}}}}};
+  g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 3}}};
+  json prim = triangle(g);
+  prim["material"] = 0;
+  prim["attributes"]["TEXCOORD_0"] = g.floats({0, 0, 1, 0, 0, 1}, "VEC2", 2);
+  g.scene({g.node({{"mesh", g.mesh(prim)}}),
+           g.node({{"name", "Lamp"}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}})});
+  change(g.doc);
+  return g.write(dir, "ext.gltf");
+}
+
+TEST(GltfExtensionValues, TheBaseFileReadsEveryValue) {
+  // The values the cases below make wrong, read as given when they are right.
+  TempDir dir;
+  Scene s;
+  const std::string path = extension_gltf(dir, [](json&) {}, "", false);
+  EXPECT_EQ(warnings_of([&] { s = load_scene(path); }), "");
+  const Material& m = s.materials.at(0);
+  expect_near(m.emissive, {2, 2, 2});
+  EXPECT_FLOAT_EQ(m.specular, 0.5f);
+  expect_near(m.specular_color, {0.5f, 0.5f, 0.5f});
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.offset.x, 0.5f);
+  EXPECT_FLOAT_EQ(m.base_color_texture.transform.rotation, 0.3f);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_FLOAT_EQ(s.lights[0].intensity, 3.f);
+}
+
+TEST(GltfExtensionValues, ArrayWhereTheExtensionIsAnObjectIsAnErrorWhenRequired) {
+  TempDir dir;
+  TexturedWall w(dir);
+  w.g.doc["extensionsUsed"] = {"RELIEF_materials_height"};
+  w.g.doc["extensionsRequired"] = {"RELIEF_materials_height"};
+  w.material["extensions"]["RELIEF_materials_height"] = {1, 2};
+  w.primitive({0});
+  const std::string path = w.write(dir, "array.gltf");
+  const std::string problem = "material 0 (Brick) RELIEF_materials_height is [1,2], not an object";
+  EXPECT_EQ(load_error(path), path + ": " + problem + " (RELIEF_materials_height is in extensionsRequired)");
+  test::expect_one_line_error(test::run_cli("info " + path), {"relief: error: " + path + ": " + problem});
+}
+
+TEST(GltfExtensionValues, ArrayWhereTheExtensionIsAnObjectIsAWarningWhenOnlyUsed) {
+  TempDir dir;
+  auto wall = [&](const std::string& name, bool with_extension) {
+    TexturedWall w(dir);
+    w.g.doc["extensionsUsed"] = {"RELIEF_materials_height"};
+    w.material["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    if (with_extension) w.material["extensions"]["RELIEF_materials_height"] = {1, 2};
+    w.primitive({0});
+    return w.write(dir, name);
+  };
+  const std::string path = wall("array.gltf", true), plain = wall("plain.gltf", false);
+  Scene s;
+  EXPECT_EQ(warnings_of([&] { s = load_scene(path); }),
+            "warning: " + path + ": material 0 (Brick) RELIEF_materials_height is [1,2], not an object; ignoring "
+            "RELIEF_materials_height there\n");
+  EXPECT_FALSE(s.materials.at(0).height_texture.valid());
+  // It renders as the file without the extension does.
+  auto render_png = [&](const std::string& file, const std::string& out) {
+    const test::CommandResult r = test::run_cli("render " + file + " --width 24 --height 16 --spp 2 -o " + dir.file(out));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream f(dir.file(out), std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  const std::string with = render_png(path, "with.png"), without = render_png(plain, "without.png");
+  EXPECT_FALSE(with.empty());
+  EXPECT_EQ(with, without);
+}
+
+TEST(GltfExtensionValues, MemberOfTheWrongTypeIsAnErrorWhenRequiredElseAWarningAndIgnored) {
+  TempDir dir;
+  auto transform = [](json& d) -> json& {
+    return d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"];
+  };
+  auto no_transform = [](const Scene& s) { EXPECT_TRUE(s.materials.at(0).base_color_texture.transform.identity()); };
+  auto no_lights = [](const Scene& s) { EXPECT_TRUE(s.lights.empty()); };
+  struct Case {
+    std::string extension;
+    std::function<void(json&)> change;
+    std::string problem;  // after "FILE: "
+    std::string ignoring;
+    std::function<void(const Scene&)> ignored;  // checks that the value was ignored
+  } cases[] = {
+      {"KHR_materials_emissive_strength",
+       [](json& d) { d["materials"][0]["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = "bright"; },
+       "material 0 (Brick) KHR_materials_emissive_strength emissiveStrength is \"bright\", not a finite number",
+       "KHR_materials_emissive_strength there", [](const Scene& s) { expect_near(s.materials.at(0).emissive, {1, 1, 1}); }},
+      {"KHR_materials_emissive_strength",
+       [](json& d) { d["materials"][0]["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = nullptr; },
+       "material 0 (Brick) KHR_materials_emissive_strength emissiveStrength is null, not a finite number",
+       "KHR_materials_emissive_strength there", [](const Scene& s) { expect_near(s.materials.at(0).emissive, {1, 1, 1}); }},
+      {"KHR_materials_specular",
+       [](json& d) { d["materials"][0]["extensions"]["KHR_materials_specular"]["specularColorFactor"] = {1, 1}; },
+       "material 0 (Brick) KHR_materials_specular specularColorFactor is [1,1], not three finite numbers",
+       "KHR_materials_specular there", [](const Scene& s) { EXPECT_FLOAT_EQ(s.materials.at(0).specular, 1.f); }},
+      {"KHR_texture_transform", [&](json& d) { transform(d)["offset"] = {1, "x"}; },
+       "material 0 (Brick) baseColorTexture KHR_texture_transform offset is [1,\"x\"], not two finite numbers",
+       "KHR_texture_transform there", no_transform},
+      {"KHR_texture_transform", [&](json& d) { transform(d)["rotation"] = "a lot"; },
+       "material 0 (Brick) baseColorTexture KHR_texture_transform rotation is \"a lot\", not a finite number",
+       "KHR_texture_transform there", no_transform},
+      {"KHR_texture_transform", [&](json& d) { transform(d)["scale"] = {2}; },
+       "material 0 (Brick) baseColorTexture KHR_texture_transform scale is [2], not two finite numbers",
+       "KHR_texture_transform there", no_transform},
+      {"KHR_texture_transform", [&](json& d) { transform(d)["texCoord"] = 1.5; },
+       "material 0 (Brick) baseColorTexture KHR_texture_transform texCoord is 1.5, not a non-negative integer",
+       "KHR_texture_transform there", no_transform},
+      {"KHR_lights_punctual", [](json& d) { d["nodes"][1]["extensions"]["KHR_lights_punctual"]["light"] = "0"; },
+       "node 1 (Lamp) KHR_lights_punctual light is \"0\", not a non-negative integer", "KHR_lights_punctual there",
+       no_lights},
+      {"KHR_lights_punctual", [](json& d) { d["extensions"]["KHR_lights_punctual"]["lights"][0]["intensity"] = "x"; },
+       "KHR_lights_punctual light 0 intensity is \"x\", not a finite number", "light 0", no_lights},
+      {"KHR_lights_punctual", [](json& d) { d["extensions"]["KHR_lights_punctual"] = {1}; },
+       "root KHR_lights_punctual is [1], not an object", "it and every node's light", no_lights},
+      {"MSFT_texture_dds", [](json& d) { d["textures"][0]["extensions"]["MSFT_texture_dds"]["source"] = "1"; },
+       "texture 0 MSFT_texture_dds source is \"1\", not a non-negative integer", "MSFT_texture_dds there",
+       [](const Scene& s) { EXPECT_EQ(s.textures.at(0).width(), 2); }},  // the texture's own PNG
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.problem);
+    const std::string required = extension_gltf(dir, c.change, c.extension, true);
+    EXPECT_EQ(load_error(required), required + ": " + c.problem + " (" + c.extension + " is in extensionsRequired)");
+    const std::string used = extension_gltf(dir, c.change, c.extension, false);
+    Scene s;
+    EXPECT_EQ(warnings_of([&] { s = load_scene(used); }),
+              "warning: " + used + ": " + c.problem + "; ignoring " + c.ignoring + "\n");
+    c.ignored(s);
+  }
+}
+
+TEST(GltfExtensionValues, IdsBeyondThirtyTwoBitsAreOutOfRange) {
+  // tinygltf would keep the low 32 bits (light 0 here): refused, required or not.
+  TempDir dir;
+  const std::string path = extension_gltf(
+      dir, [](json& d) { d["nodes"][1]["extensions"]["KHR_lights_punctual"]["light"] = 4294967296; }, "", false);
+  EXPECT_EQ(load_error(path), path + ": node 1 (Lamp) KHR_lights_punctual light 4294967296 is out of range");
+}
+
+// --- Extensions relief does not implement (§3.12 extensionsUsed) ---------------------------------
+
+TEST(GltfExtensionWarnings, UnimplementedUsedExtensionGetsOneWarningLine) {
+  TempDir dir;
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_materials_clearcoat", "KHR_lights_punctual", "KHR_materials_clearcoat"};
+  g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
+  const std::string path = g.write(dir, "clearcoat.gltf");
+  const std::string line =
+      "warning: " + path + ": ignoring KHR_materials_clearcoat: the image will differ from viewers that support it\n";
+  EXPECT_EQ(warnings_of([&] { load_scene(path); }), line);
+  const test::CommandResult r = test::run_cli("info " + path);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(occurrences(r.output, line), 1u) << r.output;
+  EXPECT_EQ(occurrences(r.output, "warning:"), 1u) << r.output;
+}
+
+TEST(GltfExtensionWarnings, SpecularTexturesSayWhichPartIsIgnored) {
+  TempDir dir;
+  Gltf g;
+  g.doc["extensionsUsed"] = {"KHR_materials_specular"};
+  g.doc["materials"] = {
+      {{"name", "A"}, {"extensions", {{"KHR_materials_specular", {{"specularTexture", {{"index", 0}}}}}}}},
+      {{"name", "B"},
+       {"extensions",
+        {{"KHR_materials_specular", {{"specularTexture", {{"index", 0}}}, {"specularColorTexture", {{"index", 0}}}}}}}},
+      {{"name", "C"}, {"extensions", {{"KHR_materials_specular", {{"specularFactor", 0.5}}}}}}};
+  json prim = triangle(g);
+  prim["material"] = 2;
+  g.scene({g.node({{"mesh", g.mesh(prim)}})});
+  const std::string path = g.write(dir, "spec.gltf");
+  const std::string tail = "relief reads its factors only; the image will differ from viewers that support it\n";
+  EXPECT_EQ(warnings_of([&] { load_scene(path); }),
+            "warning: " + path + ": ignoring KHR_materials_specular specularColorTexture (material 1 (B)): " + tail +
+                "warning: " + path + ": ignoring KHR_materials_specular specularTexture (material 0 (A) and 1 more): " +
+                tail);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <tuple>
 #include <utility>
 
@@ -279,6 +280,55 @@ Vec3f vec3_or(const std::vector<double>& v, Vec3f fallback) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Member types of the extensions relief implements, checked on the JSON itself: tinygltf's
+// generic values drop nulls and empty arrays or objects and cut integers to 32 bits, so there a
+// wrong value can look absent or like another one. Each returns "KEY is VALUE, not WHAT" when
+// object[key] is present and wrong, else "".
+
+using nlohmann::json;
+
+// A JSON value in a message: as written, shortened.
+std::string json_shown(const json& v) {
+  std::string text = v.dump(-1, ' ', false, json::error_handler_t::replace);
+  return text.size() <= 40 ? text : text.substr(0, 37) + "...";
+}
+
+bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
+
+// glTF ids and set indices: JSON integers (not 1.0, which tinygltf reads as absent) >= 0.
+bool unsigned_integer(const json& v) { return v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0); }
+
+template <typename Ok>
+std::string member_problem(const json& object, const char* key, const std::string& what, Ok ok) {
+  auto it = object.find(key);
+  if (it == object.end() || ok(*it)) return {};
+  return std::string(key) + " is " + json_shown(*it) + ", not " + what;
+}
+
+std::string wrong_number(const json& o, const char* key) { return member_problem(o, key, "a finite number", finite_number); }
+std::string wrong_index(const json& o, const char* key) {
+  return member_problem(o, key, "a non-negative integer", unsigned_integer);
+}
+std::string wrong_string(const json& o, const char* key) {
+  return member_problem(o, key, "a string", [](const json& v) { return v.is_string(); });
+}
+std::string wrong_object(const json& o, const char* key) {
+  return member_problem(o, key, "an object", [](const json& v) { return v.is_object(); });
+}
+std::string wrong_numbers(const json& o, const char* key, size_t n) {
+  static const char* const count[] = {"zero", "one", "two", "three", "four"};
+  return member_problem(o, key, std::string(count[n]) + " finite numbers", [n](const json& v) {
+    return v.is_array() && v.size() == n && std::all_of(v.begin(), v.end(), finite_number);
+  });
+}
+
+std::string first_problem(std::initializer_list<std::string> problems) {
+  for (const std::string& p : problems)
+    if (!p.empty()) return p;
+  return {};
+}
+
+// ---------------------------------------------------------------------------------------------
 // Accessor decoding (§3.6.2).
 
 size_t component_size(int component_type) {
@@ -458,9 +508,12 @@ class GltfLoader {
   }
 
   Scene load(const unsigned char* data, size_t size) {
+    check_extensions_ = true;
     parse(data, size);
     check_asset_version();
     check_required_extensions();
+    for (const std::string& w : extension_warnings_) warn(w);
+    warn_ignored_extensions();
     scene_.source = path_;
     load_materials();
     build_textures();
@@ -481,6 +534,24 @@ class GltfLoader {
   std::vector<TextureKey> texture_keys_;     // in scene_.textures order
   int default_material_ = -1;
   std::map<std::pair<int, int>, LocalPrimitive> primitives_;  // (mesh, primitive) -> decoded data
+  // A texture coordinate set that one of a material's textures reads, as the file names it.
+  struct TexcoordUse {
+    std::string where;            // "material 0 (Brick) normalTexture"
+    int set = 0;
+    bool from_transform = false;  // named by KHR_texture_transform's texCoord
+    bool warned = false;          // the warning for a set above 1 was given
+  };
+  std::vector<std::vector<TexcoordUse>> material_texcoords_;  // per glTF material
+  // Extension values (check_extension_values; only when loading a scene, not for tools).
+  bool check_extensions_ = false;
+  std::set<std::string> required_;                // extensionsRequired
+  std::set<std::string> ignored_;                 // JSON pointers of the extension values ignored
+  std::vector<std::string> extension_warnings_;   // given once the file is known to be loadable
+  struct PartUse {
+    std::string first;  // the first material that uses the part
+    int count = 0;
+  };
+  std::map<std::string, PartUse> ignored_parts_;  // "KHR_materials_specular specularTexture" -> use
   uint64_t triangles_ = 0;       // in scene_.meshes so far
   size_t node_instances_ = 0;    // nodes visited so far
 
@@ -490,12 +561,14 @@ class GltfLoader {
 
   // Checks what tinygltf would allocate or open on the JSON's word alone: buffer byteLength
   // against the cap, buffer and image uris against the asset folder, image buffer views against
-  // their buffers. Malformed JSON is left to tinygltf to report.
-  void prescan(std::string_view text, const fs::path& folder) const {
+  // their buffers; when loading a scene, the values of the extensions relief reads
+  // (check_extension_values). Malformed JSON is left to tinygltf to report.
+  void prescan(std::string_view text, const fs::path& folder) {
     if (scene_detail::json_nesting_depth(text.data(), text.size(), kMaxJsonDepth) > kMaxJsonDepth)
       fail("JSON is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     const nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
     if (doc.is_discarded() || !doc.is_object()) return;
+    if (check_extensions_) check_extension_values(doc);
     auto check_uri = [&](const nlohmann::json& item, const std::string& what) {
       if (options_.allow_external_paths || !item.is_object()) return;
       auto it = item.find("uri");
@@ -631,6 +704,197 @@ class GltfLoader {
       if (!gltf_extension_supported(name)) fail("unsupported required extension " + name);
   }
 
+  // §3.12: extensionsUsed names every extension the file uses. One that relief does not implement
+  // is ignored (a required one was refused above), and so are the parts of KHR_materials_specular
+  // relief does not read: the picture then differs from a viewer that has them, so say so.
+  void warn_ignored_extensions() const {
+    std::set<std::string> seen;
+    for (const std::string& name : model_.extensionsUsed)
+      if (!gltf_extension_supported(name) && seen.insert(name).second)
+        warn(path_ + ": ignoring " + name + ": the image will differ from viewers that support it");
+    for (const auto& [part, use] : ignored_parts_)
+      warn(path_ + ": ignoring " + part + " (" + use.first +
+           (use.count > 1 ? " and " + std::to_string(use.count - 1) + " more" : "") +
+           "): relief reads its factors only; the image will differ from viewers that support it");
+  }
+
+  // --- Extension values (§3.12) ---------------------------------------------------------------
+  // Every member of an extension relief implements is checked for the type its specification
+  // gives, wherever relief reads the extension. A wrong one is an error when the file lists the
+  // extension in extensionsRequired (the asset cannot be loaded as its author requires), and
+  // otherwise a warning, the extension's value being ignored there as a viewer without the
+  // extension would. Ids past what tinygltf keeps (32 bits) are out of range: always an error.
+
+  void extension_problem(const std::string& name, const std::string& problem, const std::string& pointer,
+                         const std::string& ignoring) {
+    if (required_.count(name)) fail(problem + " (" + name + " is in extensionsRequired)");
+    extension_warnings_.push_back(path_ + ": " + problem + "; ignoring " + ignoring);
+    ignored_.insert(pointer);
+  }
+
+  // Extension `name` of the glTF object `owner` (JSON pointer `pointer`, `place` in messages): its
+  // object when it is one and `members` (the first wrong member, or "") finds nothing; else null,
+  // the problem reported.
+  template <typename Members>
+  const json* checked_extension(const json& owner, const char* name, const std::string& place, const std::string& pointer,
+                                Members members, const std::string& ignoring = "") {
+    if (!owner.is_object()) return nullptr;
+    auto extensions = owner.find("extensions");
+    if (extensions == owner.end() || !extensions->is_object()) return nullptr;
+    auto it = extensions->find(name);
+    if (it == extensions->end()) return nullptr;
+    const std::string problem = it->is_object() ? members(*it) : "is " + json_shown(*it) + ", not an object";
+    if (problem.empty()) return &*it;
+    extension_problem(name, place + " " + name + " " + problem, pointer + "/extensions/" + name,
+                      ignoring.empty() ? std::string(name) + " there" : ignoring);
+    return nullptr;
+  }
+
+  void check_id_range(const json& object, const char* key, const std::string& place) const {
+    auto it = object.find(key);
+    if (it != object.end() && it->is_number_unsigned() && it->get<uint64_t>() > uint64_t(INT32_MAX))
+      fail(place + " " + key + " " + it->dump() + " is out of range");
+  }
+
+  // KHR_texture_transform (its "Properties"): offset and scale are two numbers, rotation a number
+  // (radians), texCoord a set index (an integer >= 0).
+  void check_texture_transform(const json& info, const std::string& place, const std::string& pointer) {
+    const json* tt = checked_extension(info, "KHR_texture_transform", place, pointer, [](const json& t) {
+      return first_problem({wrong_numbers(t, "offset", 2), wrong_number(t, "rotation"), wrong_numbers(t, "scale", 2),
+                            wrong_index(t, "texCoord")});
+    });
+    if (tt) check_id_range(*tt, "texCoord", place + " KHR_texture_transform");
+  }
+
+  // A textureInfo relief reads (§5.33 "Texture Info", §5.23 for normalTexture): index and texCoord
+  // are integers >= 0 (tinygltf reads -1 or 1.0 as absent and cuts large ones to 32 bits); then
+  // its KHR_texture_transform.
+  void check_texture_info(const json& info, const std::string& place, const std::string& pointer) {
+    if (!info.is_object()) fail(place + " is " + json_shown(info) + ", not an object");
+    for (const char* key : {"index", "texCoord"}) {
+      if (std::string p = wrong_index(info, key); !p.empty()) fail(place + " " + p);
+      check_id_range(info, key, place);
+    }
+    check_texture_transform(info, place, pointer);
+  }
+
+  void check_material(const json& m, size_t i) {
+    if (!m.is_object()) return;  // tinygltf's to report
+    const std::string pointer = "/materials/" + std::to_string(i);
+    std::string place = "material " + std::to_string(i);
+    if (auto name = m.find("name"); name != m.end() && name->is_string() && !name->get<std::string>().empty())
+      place += " (" + name->get<std::string>() + ")";
+    auto info = [&](const json& owner, const char* key, const std::string& owner_pointer) {
+      if (auto it = owner.find(key); it != owner.end()) check_texture_info(*it, place + " " + key, owner_pointer + "/" + key);
+    };
+    // The textureInfos load_materials reads (occlusionTexture is not read).
+    if (auto pbr = m.find("pbrMetallicRoughness"); pbr != m.end()) {
+      if (!pbr->is_object()) fail(place + " pbrMetallicRoughness is " + json_shown(*pbr) + ", not an object");
+      info(*pbr, "baseColorTexture", pointer + "/pbrMetallicRoughness");
+      info(*pbr, "metallicRoughnessTexture", pointer + "/pbrMetallicRoughness");
+    }
+    info(m, "normalTexture", pointer);
+    info(m, "emissiveTexture", pointer);
+    // KHR_materials_emissive_strength: emissiveStrength, a number.
+    checked_extension(m, "KHR_materials_emissive_strength", place, pointer,
+                      [](const json& x) { return wrong_number(x, "emissiveStrength"); });
+    // KHR_materials_specular: specularFactor a number, specularColorFactor three; its two textures
+    // are not read (warn_ignored_extensions says so).
+    if (const json* sp = checked_extension(m, "KHR_materials_specular", place, pointer, [](const json& x) {
+          return first_problem({wrong_number(x, "specularFactor"), wrong_numbers(x, "specularColorFactor", 3)});
+        }))
+      for (const char* part : {"specularTexture", "specularColorTexture"})
+        if (sp->contains(part)) {
+          PartUse& use = ignored_parts_[std::string("KHR_materials_specular ") + part];
+          if (use.count++ == 0) use.first = place;
+        }
+    // RELIEF_materials_height (README): heightTexture a textureInfo, scale and midlevel numbers,
+    // mode a string. A missing heightTexture or index and a mode of no known name stay errors
+    // (load_height), as do ids out of range.
+    const json* height = checked_extension(m, "RELIEF_materials_height", place, pointer, [](const json& x) {
+      std::string p = first_problem(
+          {wrong_object(x, "heightTexture"), wrong_number(x, "scale"), wrong_number(x, "midlevel"), wrong_string(x, "mode")});
+      if (auto t = x.find("heightTexture"); p.empty() && t != x.end()) {
+        p = first_problem({wrong_index(*t, "index"), wrong_index(*t, "texCoord")});
+        if (!p.empty()) p = "heightTexture " + p;
+      }
+      return p;
+    });
+    if (height && height->contains("heightTexture")) {
+      const json& t = (*height)["heightTexture"];
+      check_id_range(t, "index", place + " heightTexture");
+      check_id_range(t, "texCoord", place + " heightTexture");
+      check_texture_transform(t, place + " heightTexture", pointer + "/extensions/RELIEF_materials_height/heightTexture");
+    }
+  }
+
+  // KHR_lights_punctual at the root: "lights", an array of lights, each with a string type, color
+  // (three numbers), intensity, range and for a spot light spot.innerConeAngle/outerConeAngle
+  // (numbers). tinygltf refuses the whole file for a light that is not an object, has no string
+  // type, or is a spot without a spot object: those are errors here, with the light named.
+  void check_lights(const json& doc) {
+    const std::string ext = "KHR_lights_punctual";
+    const json* root = checked_extension(doc, "KHR_lights_punctual", "root", "", [](const json& x) {
+      auto l = x.find("lights");
+      if (l == x.end()) return std::string("has no lights");
+      return l->is_array() ? std::string() : "lights is " + json_shown(*l) + ", not an array";
+    }, "it and every node's light");
+    if (!root) return;
+    const json& lights = (*root)["lights"];
+    for (size_t i = 0; i < lights.size(); ++i) {
+      const json& l = lights[i];
+      const std::string place = ext + " light " + std::to_string(i);
+      if (!l.is_object()) fail(place + " is " + json_shown(l) + ", not an object");
+      if (!l.contains("type")) fail(place + " has no type");
+      if (std::string p = wrong_string(l, "type"); !p.empty()) fail(place + " " + p);
+      const bool spot = l["type"] == "spot";
+      if (spot && !(l.contains("spot") && l["spot"].is_object())) fail(place + " is a spot light without a spot object");
+      std::string problem = first_problem({wrong_numbers(l, "color", 3), wrong_number(l, "intensity"),
+                                           wrong_number(l, "range"), wrong_string(l, "name"), wrong_object(l, "spot")});
+      if (auto s = l.find("spot"); problem.empty() && s != l.end()) {
+        problem = first_problem({wrong_number(*s, "innerConeAngle"), wrong_number(*s, "outerConeAngle")});
+        if (!problem.empty()) problem = "spot " + problem;
+      }
+      if (!problem.empty())
+        extension_problem(ext, place + " " + problem, "/extensions/" + ext + "/lights/" + std::to_string(i),
+                          "light " + std::to_string(i));
+    }
+  }
+
+  void check_extension_values(const json& doc) {
+    if (auto r = doc.find("extensionsRequired"); r != doc.end() && r->is_array())
+      for (const json& name : *r)
+        if (name.is_string()) required_.insert(name.get<std::string>());
+    auto array = [&](const char* key) -> const json* {
+      auto it = doc.find(key);
+      return it != doc.end() && it->is_array() ? &*it : nullptr;
+    };
+    if (const json* materials = array("materials"))
+      for (size_t i = 0; i < materials->size(); ++i) check_material((*materials)[i], i);
+    if (const json* textures = array("textures"))
+      for (size_t i = 0; i < textures->size(); ++i) {
+        // MSFT_texture_dds: source, the index of the DDS image (its absence stays an error, texture_for).
+        const std::string place = "texture " + std::to_string(i);
+        const json* dds = checked_extension((*textures)[i], "MSFT_texture_dds", place, "/textures/" + std::to_string(i),
+                                            [](const json& x) { return wrong_index(x, "source"); });
+        if (dds) check_id_range(*dds, "source", place + " MSFT_texture_dds");
+      }
+    if (const json* nodes = array("nodes"))
+      for (size_t i = 0; i < nodes->size(); ++i) {
+        // KHR_lights_punctual on a node: light, the index of a root-level light (required).
+        const json& n = (*nodes)[i];
+        std::string place = "node " + std::to_string(i);
+        if (n.is_object())
+          if (auto name = n.find("name"); name != n.end() && name->is_string() && !name->get<std::string>().empty())
+            place += " (" + name->get<std::string>() + ")";
+        const json* light = checked_extension(n, "KHR_lights_punctual", place, "/nodes/" + std::to_string(i), [](const json& x) {
+          return x.contains("light") ? wrong_index(x, "light") : std::string("has no light");
+        });
+        if (light) check_id_range(*light, "light", place + " KHR_lights_punctual");
+      }
+    check_lights(doc);
+  }
+
   // --- Materials and textures (§3.9, §3.8) ----------------------------------------------------
 
   // Reserves the relief texture for `gltf_texture` used as colour or data; decoding happens in
@@ -645,7 +909,7 @@ class GltfLoader {
     // MSFT_texture_dds: {"source": N} names a DDS image that replaces (and is preferred to) the
     // texture's own source, which is the fallback for viewers without the extension.
     int source = t.source;
-    if (const tinygltf::Value* dds = find_extension(t.extensions, "MSFT_texture_dds")) {
+    if (const tinygltf::Value* dds = extension(t.extensions, "MSFT_texture_dds", "/textures/" + std::to_string(gltf_texture))) {
       if (dds->Has("source") && dds->Get("source").IsNumber()) source = dds->Get("source").GetNumberAsInt();
       else fail("texture " + std::to_string(gltf_texture) + " has an MSFT_texture_dds extension without a source");
     }
@@ -665,33 +929,68 @@ class GltfLoader {
     return it->second;
   }
 
-  // A textureInfo (§5.x "textureInfo"/"material.normalTextureInfo") plus KHR_texture_transform.
+  // Extension `name` of the glTF object at JSON pointer `owner`, unless check_extension_values
+  // found it wrong and ignored it.
+  const tinygltf::Value* extension(const tinygltf::ExtensionMap& extensions, const char* name,
+                                   const std::string& owner) const {
+    if (ignored_.count(owner + "/extensions/" + name)) return nullptr;
+    return find_extension(extensions, name);
+  }
+
+  // A textureInfo (§5.33 "Texture Info", §5.23 normalTexture) of material `material`, at JSON
+  // pointer `pointer`, plus KHR_texture_transform. The texture coordinate set it reads is checked
+  // against each primitive that uses the material (check_texcoords).
   template <typename Info>
-  TextureRef texture_ref(const Info& info, TextureRole role, const std::string& where) {
+  TextureRef texture_ref(const Info& info, TextureRole role, const std::string& where, const std::string& pointer,
+                         size_t material) {
     TextureRef ref;
     ref.texture = texture_for(info.index, role, where);
     if (!ref.valid()) return ref;
-    ref.texcoord = info.texCoord;
-    // KHR_texture_transform: offset, rotation (radians), scale, and an optional texCoord override.
-    if (const tinygltf::Value* tt = find_extension(info.extensions, "KHR_texture_transform")) {
+    TexcoordUse use{where, info.texCoord};
+    // KHR_texture_transform: offset, rotation (radians), scale, and an optional texCoord override
+    // (member types checked by check_texture_transform).
+    if (const tinygltf::Value* tt = extension(info.extensions, "KHR_texture_transform", pointer)) {
       double v[2];
       if (numbers(*tt, "offset", 2, v)) ref.transform.offset = {float(v[0]), float(v[1])};
       ref.transform.rotation = float(number_or(*tt, "rotation", 0.0));
       if (numbers(*tt, "scale", 2, v)) ref.transform.scale = {float(v[0]), float(v[1])};
-      if (tt->Has("texCoord") && tt->Get("texCoord").IsNumber()) ref.texcoord = tt->Get("texCoord").GetNumberAsInt();
+      if (tt->Has("texCoord") && tt->Get("texCoord").IsInt()) {
+        use.set = tt->Get("texCoord").GetNumberAsInt();
+        use.from_transform = true;
+      }
     }
-    if (ref.texcoord < 0 || ref.texcoord > 1) {
-      warn(path_ + ": " + where + " uses TEXCOORD_" + std::to_string(ref.texcoord) +
-           "; relief reads TEXCOORD_0 and TEXCOORD_1 only, using TEXCOORD_0");
-      ref.texcoord = 0;
-    }
+    if (use.set < 0) fail(where + " uses texture coordinate set " + std::to_string(use.set));
+    // relief keeps TEXCOORD_0 and TEXCOORD_1; a higher set (when the primitive has it) reads set 0
+    // with a warning, given by check_texcoords.
+    ref.texcoord = use.set <= 1 ? use.set : 0;
+    material_texcoords_[material].push_back(std::move(use));
     return ref;
   }
 
+  // textureInfo.texCoord (§5.33): "A mesh primitive MUST have the corresponding texture coordinate
+  // attributes for the material to be applicable to it." Checked for every primitive relief reads,
+  // for each texture of its material.
+  void check_texcoords(const tinygltf::Primitive& p, int mesh_index, int prim_index) {
+    const tinygltf::Mesh& gm = model_.meshes[mesh_index];
+    for (TexcoordUse& use : material_texcoords_[p.material]) {
+      const std::string set = "TEXCOORD_" + std::to_string(use.set);
+      if (!p.attributes.count(set))
+        fail(use.where + " uses " + set + (use.from_transform ? " (its KHR_texture_transform texCoord)" : "") +
+             ", but primitive " + std::to_string(prim_index) + " of mesh " + std::to_string(mesh_index) +
+             (gm.name.empty() ? "" : " (" + gm.name + ")") + " has no " + set);
+      if (use.set > 1 && !use.warned) {
+        warn(path_ + ": " + use.where + " uses " + set + "; relief reads TEXCOORD_0 and TEXCOORD_1 only, using TEXCOORD_0");
+        use.warned = true;
+      }
+    }
+  }
+
   void load_materials() {
+    material_texcoords_.assign(model_.materials.size(), {});
     for (size_t i = 0; i < model_.materials.size(); ++i) {
       const tinygltf::Material& g = model_.materials[i];
       const std::string where = "material " + std::to_string(i) + (g.name.empty() ? "" : " (" + g.name + ")");
+      const std::string pointer = "/materials/" + std::to_string(i);
       Material m;
       m.name = g.name.empty() ? "material " + std::to_string(i) : g.name;
       // §3.9.2 metallic-roughness: factors multiply the textures; base colour and emissive
@@ -701,27 +1000,32 @@ class GltfLoader {
         m.base_color = vec3_or(pbr.baseColorFactor, m.base_color);
         m.alpha = float(pbr.baseColorFactor[3]);
       }
-      m.base_color_texture = texture_ref(pbr.baseColorTexture, TextureRole::Color, where + " baseColorTexture");
+      m.base_color_texture = texture_ref(pbr.baseColorTexture, TextureRole::Color, where + " baseColorTexture",
+                                         pointer + "/pbrMetallicRoughness/baseColorTexture", i);
       m.metallic = float(pbr.metallicFactor);
       m.roughness = float(pbr.roughnessFactor);
-      m.metallic_roughness_texture = texture_ref(pbr.metallicRoughnessTexture, TextureRole::MetallicRoughness, where + " metallicRoughnessTexture");
+      m.metallic_roughness_texture =
+          texture_ref(pbr.metallicRoughnessTexture, TextureRole::MetallicRoughness, where + " metallicRoughnessTexture",
+                      pointer + "/pbrMetallicRoughness/metallicRoughnessTexture", i);
       // §3.9.3 additional textures: the normal map is linear, tangent space, +Y up; `scale`
       // multiplies the X and Y of the sampled normal.
-      m.normal_texture = texture_ref(g.normalTexture, TextureRole::Normal, where + " normalTexture");
+      m.normal_texture = texture_ref(g.normalTexture, TextureRole::Normal, where + " normalTexture", pointer + "/normalTexture", i);
       m.normal_scale = float(g.normalTexture.scale);
       m.emissive = vec3_or(g.emissiveFactor, Vec3f(0.f));
-      m.emissive_texture = texture_ref(g.emissiveTexture, TextureRole::Color, where + " emissiveTexture");
+      m.emissive_texture = texture_ref(g.emissiveTexture, TextureRole::Color, where + " emissiveTexture",
+                                      pointer + "/emissiveTexture", i);
       // KHR_materials_emissive_strength: emissiveStrength scales emissiveFactor.
-      if (const tinygltf::Value* es = find_extension(g.extensions, "KHR_materials_emissive_strength"))
+      if (const tinygltf::Value* es = extension(g.extensions, "KHR_materials_emissive_strength", pointer))
         m.emissive *= float(number_or(*es, "emissiveStrength", 1.0));
       // KHR_materials_specular: specularFactor and specularColorFactor. Its specularTexture (A) and
       // specularColorTexture (RGB, sRGB) are not supported and ignored: only the factors are used.
-      if (const tinygltf::Value* sp = find_extension(g.extensions, "KHR_materials_specular")) {
+      if (const tinygltf::Value* sp = extension(g.extensions, "KHR_materials_specular", pointer)) {
         m.specular = float(number_or(*sp, "specularFactor", 1.0));
         double c[3];
         if (numbers(*sp, "specularColorFactor", 3, c)) m.specular_color = {float(c[0]), float(c[1]), float(c[2])};
       }
-      if (const tinygltf::Value* hx = find_extension(g.extensions, "RELIEF_materials_height")) load_height(*hx, where, m);
+      if (const tinygltf::Value* hx = extension(g.extensions, "RELIEF_materials_height", pointer))
+        load_height(*hx, where, pointer + "/extensions/RELIEF_materials_height", i, m);
       // §3.9.5 double sided.
       m.double_sided = g.doubleSided;
       scene_.materials.push_back(std::move(m));
@@ -730,7 +1034,8 @@ class GltfLoader {
 
   // RELIEF_materials_height (README "RELIEF_materials_height"): heightTexture (a textureInfo, with
   // KHR_texture_transform), scale, midlevel, mode "bump" | "displacement" | "both".
-  void load_height(const tinygltf::Value& x, const std::string& where, Material& m) {
+  void load_height(const tinygltf::Value& x, const std::string& where, const std::string& pointer, size_t material,
+                   Material& m) {
     const std::string ext = where + " RELIEF_materials_height";
     if (!x.Has("heightTexture") || !x.Get("heightTexture").IsObject()) fail(ext + " has no heightTexture object");
     const tinygltf::Value& t = x.Get("heightTexture");
@@ -765,7 +1070,7 @@ class GltfLoader {
     else if (mode == "displacement") m.height_mode = HeightMode::Displacement;
     else if (mode == "both") m.height_mode = HeightMode::Both;
     else fail(ext + " mode '" + mode + "' is not bump, displacement or both");
-    m.height_texture = texture_ref(info, TextureRole::Data, where + " heightTexture");
+    m.height_texture = texture_ref(info, TextureRole::Data, where + " heightTexture", pointer + "/heightTexture", material);
   }
 
   // §3.9.6: "If material is undefined, then a default material MUST be used": base colour 1,
@@ -1101,6 +1406,7 @@ class GltfLoader {
         fail(where + " uses material " + std::to_string(p.material) + " but the file has only " +
              std::to_string(model_.materials.size()));
       lp.material = p.material;
+      check_texcoords(p, mesh_index, prim_index);
     } else {
       lp.material = default_material();
     }
@@ -1208,9 +1514,14 @@ class GltfLoader {
   void add_light(const tinygltf::Node& node, int node_index, const Mat4& world) {
     // KHR_lights_punctual: node.extensions.KHR_lights_punctual.light indexes the root-level
     // lights; the light sits at the node's origin and points down the node's -Z.
-    const tinygltf::Value* ext = find_extension(node.extensions, "KHR_lights_punctual");
+    // A light check_extension_values found wrong (and ignored) is not added: the node's, the
+    // light's own, or the whole root extension.
+    const tinygltf::Value* ext = extension(node.extensions, "KHR_lights_punctual", "/nodes/" + std::to_string(node_index));
     if (!ext || !ext->Has("light") || !ext->Get("light").IsNumber()) return;
-    int li = ext->Get("light").GetNumberAsInt();
+    const int li = ext->Get("light").GetNumberAsInt();
+    if (ignored_.count("/extensions/KHR_lights_punctual") ||
+        ignored_.count("/extensions/KHR_lights_punctual/lights/" + std::to_string(li)))
+      return;
     if (li < 0 || size_t(li) >= model_.lights.size())
       fail("node " + std::to_string(node_index) + " uses light " + std::to_string(li) + " but the file has only " +
            std::to_string(model_.lights.size()));
