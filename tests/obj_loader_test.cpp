@@ -322,5 +322,60 @@ TEST(ObjHeight, Errors) {
   EXPECT_CONTAINS(load_error(path), path + ": material 'm' disp: ");
 }
 
+
+// --- Texture options (tinyobjloader took an unparsable value for a default) ----------------------
+
+TEST(ObjTextureOptions, ValueThatIsNotANumberIsAnErrorNamingTheLine) {
+  TempDir dir;
+  write_png(dir.file("h.png"), 1, 1, 3, {200, 200, 200});
+  const std::string mtl = dir.file("h.mtl");  // line 1 newmtl, line 2 Kd, line 3 the texture
+  struct Case {
+    const char* line;
+    const char* problem;
+  } cases[] = {
+      {"map_Bump -bm abc h.png", "map_Bump option -bm: expected a number, got 'abc'"},
+      {"bump -bm 2x h.png", "bump option -bm: expected a number, got '2x'"},
+      {"map_Kd -o 1 x 2 h.png", "map_Kd option -o: expected a number, got 'x'"},
+      {"map_Kd -s 2 2 h.png", "map_Kd option -s: expected a number, got 'h.png'"},  // -s reads three
+      {"map_Kd -t 0 0 nan h.png", "map_Kd option -t: expected a number, got 'nan'"},
+      {"map_Kd -mm 0", "map_Kd option -mm: expected a number, got the end of the line"},
+      {"map_Kd -mm 0 1", "map_Kd names no texture file"},  // tinyobjloader drops the texture
+      {"map_Kd -boost 1e99 h.png", "map_Kd option -boost: expected a number, got '1e99'"},
+      {"map_Kd -clamp maybe h.png", "map_Kd option -clamp: expected on or off, got 'maybe'"},
+      {"map_Ka -blendu onward h.png", "map_Ka option -blendu: expected on or off, got 'onward'"},
+      {"map_Ks -texres 1.5 h.png", "map_Ks option -texres: expected an integer, got '1.5'"},
+      {"norm -imfchan q h.png", "norm option -imfchan: expected one of r, g, b, m, l, z, got 'q'"},
+      {"refl -type cube h.png", "refl option -type: expected sphere or cube_top"},
+      // A later option on the line, after a good one.
+      {"disp -clamp on -bm 0.1.2 h.png", "disp option -bm: expected a number, got '0.1.2'"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = height_obj(dir, std::string(c.line) + "\n");
+    const std::string msg = load_error(path);
+    EXPECT_EQ(msg.rfind(mtl + ": line 3: " + c.problem, 0), 0u) << c.line << " -> " << msg;
+  }
+  // On the command line: one line, non-zero exit.
+  const std::string path = height_obj(dir, "map_Bump -bm abc h.png\n");
+  test::expect_one_line_error(test::run_cli("info " + path),
+                              {"relief: error: " + mtl + ": line 3: map_Bump option -bm: expected a number, got 'abc'"});
+  // Line numbers count CR, CRLF and LF line ends as tinyobjloader does.
+  write_text_file(dir.file("h.mtl"), "newmtl m\r\nKd 0.5 0.5 0.5\rmap_Kd -s 1 1 1 h.png\nbump -bm z h.png\n");
+  EXPECT_CONTAINS(load_error(path), mtl + ": line 4: bump option -bm: expected a number, got 'z'");
+}
+
+TEST(ObjTextureOptions, EveryOptionWithGoodValuesLoads) {
+  TempDir dir;
+  write_png(dir.file("h.png"), 1, 1, 3, {200, 200, 200});
+  Scene s = load_scene(height_obj(dir,
+                                  "map_Kd -blendu on -blendv off -boost +1.5 -mm 0 1 -o 0 0.5 0 -s 1 1 1 -t 0 0 0 "
+                                  "-texres 512 -imfchan r -type sphere -colorspace sRGB -clamp on h.png\n"
+                                  "bump -bm -0.25 -imfchan l h.png\n"
+                                  "map_Ks\n"));  // names no texture, here as in any viewer
+  const Material& m = s.materials.at(0);
+  ASSERT_TRUE(m.base_color_texture.valid());
+  EXPECT_EQ(s.textures[m.base_color_texture.texture].wrap_s, Wrap::ClampToEdge);  // -clamp on was read
+  EXPECT_FLOAT_EQ(m.bump_scale, -0.25f);
+}
+
 }  // namespace
 }  // namespace relief

@@ -190,7 +190,8 @@ std::string try_obj(const std::string& text, const std::string& mtl, const LoadO
   } catch (const Error& e) {
     std::string m = e.what();
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-    EXPECT_EQ(m.rfind("mem.obj", 0), 0u) << m;
+    // The OBJ, or its material library where the problem is there (kObj's mtllib is m.mtl).
+    EXPECT_TRUE(m.rfind("mem.obj", 0) == 0 || m.rfind("m.mtl: ", 0) == 0) << m;
     return m.empty() ? "(empty message)" : m;
   }
 }
@@ -430,6 +431,25 @@ TEST(RobustObj, GarbageLoadsOrFails) {
   std::string noise(4096, '\0');
   for (char& c : noise) c = char(rng() % 256);
   EXPECT_NE(try_obj(noise, noise), "");
+}
+
+TEST(RobustObj, TextureOptionValuesAreCheckedWhole) {
+  // Every cut of a texture line with options, and every character of it replaced: loads (or fails
+  // on the texture file, which does not exist) or names the MTL line; never a value taken for a
+  // default. Options whose values lose a character mid-number stay numbers and load.
+  const std::string head = std::string(kMtl) + "newmtl tex\nKd 1 1 1\n";  // the texture line is line 11
+  const std::string line = "map_Kd -o 0.5 0.5 0 -s 2 2 1 -bm 0.3 -clamp on -texres 256 tex.png";
+  for (size_t cut = 0; cut <= line.size(); ++cut) try_obj(kObj, head + line.substr(0, cut) + "\n");
+  for (size_t i = 0; i < line.size(); ++i)
+    for (char c : {'x', ' ', '-', '.'}) {
+      std::string l = line;
+      l[i] = c;
+      try_obj(kObj, head + l + "\n");
+    }
+  EXPECT_EQ(try_obj(kObj, head + "map_Kd -o 0.5 0.5 zero tex.png\n"),
+            "m.mtl: line 11: map_Kd option -o: expected a number, got 'zero'");
+  EXPECT_EQ(try_obj(kObj, head + "map_Kd -clamp yes tex.png\n"),
+            "m.mtl: line 11: map_Kd option -clamp: expected on or off, got 'yes'");
 }
 
 TEST(RobustObj, HugeIndicesAreErrors) {

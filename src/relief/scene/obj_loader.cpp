@@ -21,6 +21,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include "relief/error.h"
@@ -150,6 +151,92 @@ std::string strip_convention_options(const std::string& content, std::map<std::s
   return result;
 }
 
+// The MTL keywords whose line is a texture with options (tinyobjloader's LoadMtl reads each through
+// ParseTextureNameAndOption).
+bool is_texture_keyword(std::string_view word) {
+  static const char* const keywords[] = {"map_Ka",   "map_Kd",   "map_Ks", "map_Ns", "map_bump", "map_Bump",
+                                         "bump",     "map_d",    "map_disp", "map_Disp", "disp", "refl",
+                                         "map_Pr",   "map_Pm",   "map_Ps", "map_Ke", "norm"};
+  return std::any_of(std::begin(keywords), std::end(keywords), [&](const char* k) { return word == k; });
+}
+
+// tinyobjloader reads a texture option's value that it cannot parse as the option's default
+// ("-bm abc" is 1, "-clamp maybe" on), a number's leading digits as the number ("-bm 2x" is 2), and
+// takes the first word that is no option for the start of the file name (so "-o 1 tex.png", short
+// of the three numbers it reads for -o, loses its texture). Every option must therefore have each
+// value tinyobjloader reads for it, the whole word of the kind the option takes (the options and
+// their counts are ParseTextureNameAndOption's). `rest` is the line after its keyword, as
+// tinyobjloader sees it (trailing blanks trimmed). Options with no file after them are wrong too
+// (tinyobjloader drops the texture; a keyword with nothing at all names no texture anywhere).
+// Returns "", "option -X: expected ..., got '...'" or "names no texture file".
+std::string texture_option_problem(std::string_view rest) {
+  enum Kind { Number, OnOff, Integer, Channel, Type, Word };
+  struct Option {
+    const char* name;
+    int values;
+    Kind kind;
+  };
+  static const Option options[] = {{"-blendu", 1, OnOff},  {"-blendv", 1, OnOff},   {"-clamp", 1, OnOff},
+                                   {"-boost", 1, Number},  {"-bm", 1, Number},      {"-o", 3, Number},
+                                   {"-s", 3, Number},      {"-t", 3, Number},       {"-mm", 2, Number},
+                                   {"-texres", 1, Integer}, {"-imfchan", 1, Channel}, {"-type", 1, Type},
+                                   {"-colorspace", 1, Word}};
+  auto is_blank = [](char c) { return c == ' ' || c == '\t'; };
+  size_t at = 0;
+  auto next_word = [&]() {
+    while (at < rest.size() && is_blank(rest[at])) ++at;
+    const size_t begin = at;
+    while (at < rest.size() && !is_blank(rest[at])) ++at;
+    return rest.substr(begin, at - begin);
+  };
+  auto whole = [](std::string_view word, auto& value) {
+    if (!word.empty() && word[0] == '+') word.remove_prefix(1);
+    const auto [ptr, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
+    return ec == std::errc() && ptr == word.data() + word.size();
+  };
+  for (bool any_option = false;; any_option = true) {
+    const std::string_view word = next_word();
+    if (word.empty()) return any_option ? "names no texture file" : "";
+    // An option is its name followed by a blank; anything else starts the file name.
+    const Option* option = nullptr;
+    for (const Option& o : options)
+      if (word == o.name && at < rest.size()) option = &o;
+    if (!option) return {};
+    for (int v = 0; v < option->values; ++v) {
+      const std::string_view value = next_word();
+      float number = 0;
+      int integer = 0;
+      const char* expected = nullptr;
+      switch (option->kind) {
+        case Number:
+          if (!whole(value, number) || !std::isfinite(number)) expected = "a number";
+          break;
+        case OnOff:
+          if (value != "on" && value != "off") expected = "on or off";
+          break;
+        case Integer:
+          if (!whole(value, integer)) expected = "an integer";
+          break;
+        case Channel:  // the MTL specification's channels
+          if (value.size() != 1 || std::string_view("rgbmlz").find(value[0]) == std::string_view::npos)
+            expected = "one of r, g, b, m, l, z";
+          break;
+        case Type:
+          if (value != "sphere" && value != "cube_top" && value != "cube_bottom" && value != "cube_front" &&
+              value != "cube_back" && value != "cube_left" && value != "cube_right")
+            expected = "sphere or cube_top, cube_bottom, cube_front, cube_back, cube_left, cube_right";
+          break;
+        case Word:
+          if (value.empty()) expected = "a word";
+          break;
+      }
+      if (expected)
+        return "option " + std::string(option->name) + ": expected " + expected + ", got " +
+               (value.empty() ? std::string("the end of the line") : "'" + std::string(value) + "'");
+    }
+  }
+}
+
 // Reads MTL files relative to the OBJ's folder, lets tinyobjloader parse them, and records which
 // file (folder) each material came from plus which PBR keywords it set explicitly.
 class MtlReader : public tinyobj::MaterialReader {
@@ -210,21 +297,35 @@ class MtlReader : public tinyobj::MaterialReader {
         return false;
       }
     }
+    // One pass over the lines, split as tinyobjloader splits them (\n, \r\n or \r) so that line
+    // numbers agree: Pr / Pm, and the values of every texture option.
     {
-      std::istringstream lines(content);
-      std::string line, current;
-      while (std::getline(lines, line)) {
+      std::string current;
+      int number = 0;
+      for (size_t pos = 0; pos < content.size();) {
+        size_t end = content.find_first_of("\r\n", pos);
+        if (end == std::string::npos) end = content.size();
+        std::string line = content.substr(pos, end - pos);
+        pos = end + (content.compare(end, 2, "\r\n") == 0 ? 2 : 1);
+        ++number;
         size_t start = line.find_first_not_of(" \t");
         if (start == std::string::npos) continue;
         line.erase(0, start);
-        while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
-        if (starts_with_keyword(line, "newmtl")) {
+        while (!line.empty() && (line.back() == ' ' || line.back() == '\t')) line.pop_back();
+        const size_t keyword_end = std::min(line.size(), line.find_first_of(" \t"));
+        const std::string keyword = line.substr(0, keyword_end);
+        if (keyword == "newmtl") {
           size_t p = line.find_first_not_of(" \t", 6);
           current = p == std::string::npos ? std::string() : line.substr(p);
-        } else if (starts_with_keyword(line, "Pr")) {
+        } else if (keyword == "Pr") {
           with_pr.insert(current);
-        } else if (starts_with_keyword(line, "Pm")) {
+        } else if (keyword == "Pm") {
           with_pm.insert(current);
+        } else if (is_texture_keyword(keyword)) {
+          if (std::string problem = texture_option_problem(std::string_view(line).substr(keyword_end)); !problem.empty()) {
+            record(path.string() + ": line " + std::to_string(number) + ": " + keyword + " " + problem);
+            return false;
+          }
         }
       }
     }
