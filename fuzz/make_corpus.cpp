@@ -50,10 +50,16 @@ Bytes png(int w, int h, int c) {
   return out;
 }
 
-// tinygltf's encoder (in its implementation, not declared by its header).
+}  // namespace
+
+// tinygltf's encoder (in its implementation, not declared by its header; outside the anonymous
+// namespace, or the declaration names a function of this file that nothing defines).
 namespace tinygltf {
 std::string base64_encode(unsigned char const* bytes, unsigned int length);
 }
+
+namespace {
+
 std::string base64(const Bytes& data) { return tinygltf::base64_encode(data.data(), unsigned(data.size())); }
 
 struct Gltf {
@@ -190,12 +196,44 @@ Gltf topologies() {
   return g;  // no "scenes": every root node is shown
 }
 
+// The textured quad with extension values of the wrong type where the extensions are only used
+// (warnings, each value ignored), a second texture coordinate set read through a transform's
+// texCoord, a third read with a warning, and extensions relief does not implement (each named once),
+// so the fuzzer starts inside the loader's extension and texture coordinate checks.
+Gltf extension_values() {
+  Gltf g = textured_quad();
+  json& prim = g.doc["meshes"][0]["primitives"][0];
+  prim["attributes"]["TEXCOORD_1"] = prim["attributes"]["TEXCOORD_0"];
+  prim["attributes"]["TEXCOORD_2"] = prim["attributes"]["TEXCOORD_0"];
+  json& m = g.doc["materials"][0];
+  m["name"] = "wrong types";
+  m["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"] = {
+      {"offset", {1, "x"}}, {"rotation", "a lot"}, {"texCoord", 1.5}};
+  m["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}, {"texCoord", 2}};
+  m["normalTexture"]["extensions"]["KHR_texture_transform"] = {{"scale", {2, 2}}, {"texCoord", 1}};
+  m["extensions"]["KHR_materials_emissive_strength"] = {{"emissiveStrength", "bright"}};
+  m["extensions"]["KHR_materials_specular"]["specularTexture"] = {{"index", 0}};
+  m["extensions"]["RELIEF_materials_height"] = {1, 2};
+  g.doc["textures"][0]["extensions"]["MSFT_texture_dds"] = {{"source", "0"}};
+  g.doc["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", "x"}},
+                                                          {{"type", "directional"}, {"color", {1, 1, 1}}}};
+  g.doc["nodes"].push_back({{"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+  g.doc["nodes"].push_back({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  g.doc["nodes"].push_back({{"extensions", {{"KHR_lights_punctual", {{"light", "1"}}}}}});
+  g.doc["scenes"][0]["nodes"] = {0, 1, 2, 3};
+  g.doc["extensionsUsed"] = {"KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_materials_specular",
+                             "RELIEF_materials_height", "MSFT_texture_dds", "KHR_lights_punctual",
+                             "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_clearcoat"};
+  return g;
+}
+
 void check_scene(const std::string& name, const void* data, size_t size) {
   relief::load_gltf_from_memory(static_cast<const unsigned char*>(data), size, "/nonexistent-relief-fuzz/" + name);
 }
 
 void gltf_seeds() {
-  for (auto& [name, g] : {std::pair{std::string("quad"), textured_quad()}, std::pair{std::string("topologies"), topologies()}}) {
+  for (auto& [name, g] : {std::pair{std::string("quad"), textured_quad()}, std::pair{std::string("topologies"), topologies()},
+                          std::pair{std::string("extension_values"), extension_values()}}) {
     std::string text = g.gltf();
     check_scene(name + ".gltf", text.data(), text.size());
     put("gltf", "seed_" + name + ".gltf", text);
@@ -206,9 +244,13 @@ void gltf_seeds() {
 }
 
 void obj_seeds() {
+  // Every texture option with a value of its kind, on keywords relief does not read (so no texture
+  // file is opened): the fuzzer starts inside the option checks.
   const std::string mtl =
       "newmtl red\nKd 0.8 0.1 0.1\nKs 0 0 0\nNs 98\nd 0.5\n"
-      "newmtl shiny\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nPr 0.2\nPm 1\nKe 1 1 1\n";
+      "map_Ka -o 0.1 0.2 0 -s 1 1 1 -t 0 0 0 -mm 0 1 -bm 0.5 -boost 1.5 -clamp on -blendu off -blendv on "
+      "-texres 256 -imfchan r -type sphere -colorspace linear ambient.png\n"
+      "newmtl shiny\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nPr 0.2\nPm 1\nKe 1 1 1\r\nrefl -type cube_top -imfchan l sky.png\r";
   const std::string objs[] = {
       "mtllib scene.mtl\no first\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\n"
       "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\nvn 0 1 0\n"
