@@ -3,10 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "relief/image/image.h"
+#include "relief/options/numeric_flags.h"
 #include "test_support.h"
 
 using namespace relief;
@@ -79,7 +83,97 @@ TEST(Cli, InfoDescribesAScene) {
   EXPECT_NE(r.output.find("bounds"), std::string::npos);
 }
 
-TEST(CliErrors, NegativeSpp) { expect_one_line_error(run_cli("render --spp -4 -o /dev/null"), {"--spp"}); }
+TEST(CliErrors, NegativeSpp) {
+  const auto r = run_cli("render --spp -4 -o /dev/null");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.output, "relief: error: --spp: expected an integer from 1 to 2147483647, got '-4'\n");
+}
+
+TEST(CliErrors, NonFiniteAndOutOfRangeNumbers) {
+  const auto r = run_cli("render --bump-scale inf -o /dev/null");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.output, "relief: error: --bump-scale: expected a finite number, got 'inf'\n");
+  expect_one_line_error(run_cli("render --displacement-scale nan -o /dev/null"),
+                        {"--displacement-scale: expected a finite number, got 'nan'"});
+  expect_one_line_error(run_cli("render --displacement-budget 0 -o /dev/null"), {"--displacement-budget: expected a byte count", "got '0'"});
+  // Finite as a double, not as the float the scale is kept in.
+  expect_one_line_error(run_cli("render --bump-scale 1e39 -o /dev/null"), {"--bump-scale: expected a finite number, got '1e39'"});
+  expect_one_line_error(run_cli("render --width 64.5 -o /dev/null"), {"--width: expected an integer from 1 to 16384, got '64.5'"});
+}
+
+// Every numeric flag of every subcommand (options/numeric_flags.h), through the CLI: not-numbers and
+// values just out of range are each a one-line error naming the flag, the range and the value.
+namespace relief {
+// gtest names a parameter by this (instead of its bytes).
+void PrintTo(const NumericFlag& f, std::ostream* os) { *os << f.name; }
+}  // namespace relief
+
+namespace {
+
+class NumericFlagCli : public ::testing::TestWithParam<NumericFlag> {};
+
+// The arguments a subcommand needs besides the flag (its files need not exist: the value is
+// refused while the command line is parsed, before any file is opened).
+std::string subcommand_args(std::string_view command) {
+  if (command == "render") return "render -o /dev/null";
+  if (command == "merge") return "merge part.exr -o out.png";
+  if (command == "texture") return "texture in.png -o out.png";
+  if (command == "info" || command == "tangents") return std::string(command) + " scene.obj";
+  return std::string(command);
+}
+
+}  // namespace
+
+TEST_P(NumericFlagCli, RefusesNonNumbersAndValuesOutOfRange) {
+  const NumericFlag& f = GetParam();
+  std::vector<std::string> bad = {"nan", "inf", "-inf", "12abc"};
+  if (f.kind != NumberKind::Real) {
+    bad.push_back(numeric_text(f.min - 1));
+    bad.push_back(std::to_string(uint64_t(f.max) + 1));
+  } else {
+    if (std::isfinite(f.low)) bad.push_back(numeric_text(f.low_open ? f.low : f.low - 1));
+    if (std::isfinite(f.high)) bad.push_back(numeric_text(f.high_open ? f.high : f.high + 1));
+  }
+  int commands = 0;
+  for (const char* command : {"render", "merge", "texture", "furnace", "info", "tangents"}) {
+    if (!f.used_by(command)) continue;
+    ++commands;
+    for (const std::string& value : bad) {
+      // --flag=VALUE: a value that starts with '-' is the flag's, not an option.
+      const auto r = run_cli(subcommand_args(command) + " " + std::string(f.name) + "=" + value);
+      EXPECT_EQ(r.exit_code, 1) << command << " " << f.name << "=" << value << ": " << r.output;
+      EXPECT_EQ(r.output, "relief: error: " + std::string(f.name) + ": expected " + f.expected() + ", got '" + value + "'\n")
+          << command;
+    }
+  }
+  EXPECT_GE(commands, 1) << f.name << " names no subcommand this test knows";
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryFlag, NumericFlagCli,
+                         ::testing::ValuesIn(numeric_flags().begin(), numeric_flags().end()),
+                         [](const ::testing::TestParamInfo<NumericFlag>& info) {
+                           std::string name(info.param.name.substr(2));
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+// Each numeric flag at an edge of its range is taken (and renders).
+TEST(Cli, NumericFlagsTakeTheirRangeEdges) {
+  TempDir dir;
+  auto r = run_cli("render --width 1 --height 1 --spp 1 --max-depth 0 --seed 9223372036854775807 --threads 1 --fov 179.5 "
+                   "--bump-scale -1 --displacement-scale 0 --displacement-rate 1e-3 --displacement-budget 1K --exposure -3 "
+                   "--max-image-dimension 1 --max-image-pixels 1 --max-buffer-bytes 1 --max-accessor-count 1 --max-triangles 1 "
+                   "--checkpoint-every 0 -q -o " + dir.file("edge.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_image(dir.file("edge.png")).width, 1);
+  r = run_cli("render --width 16384 --height 1 --spp 1 --fov 0 --displacement-budget 8589934591G --threads 0 -q -o " +
+              dir.file("wide.exr"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_image(dir.file("wide.exr")).width, 16384);
+  r = run_cli("furnace --spp 1 --seed 0 --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 spp"), std::string::npos) << r.output;
+}
 
 TEST(CliErrors, UnknownAov) {
   expect_one_line_error(run_cli("render --aov normal,shininess -o /dev/null"), {"--aov", "shininess"});

@@ -133,7 +133,7 @@ def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path)
     assert issubclass(relief.Error, RuntimeError)
     with pytest.raises(relief.Error) as e:
         relief.render(spp=0)
-    assert str(e.value) == "--spp: must be a positive number of samples per pixel, got 0"
+    assert str(e.value) == "--spp: expected an integer from 1 to 2147483647, got '0'"
     with pytest.raises(relief.Error, match=r"^--sampler: "):
         relief.render(sampler="halton", width=8, height=8, spp=1)
     with pytest.raises(relief.Error, match=r"^--aov: unknown AOV 'colour'"):

@@ -1,6 +1,5 @@
 #include "relief/cli/cli_values.h"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -48,22 +47,6 @@ bool parse_on_off(const std::string& flag, const std::string& text) {
   if (t == "on" || t == "true" || t == "1") return true;
   if (t == "off" || t == "false" || t == "0") return false;
   throw Error(flag + ": expected on or off, got '" + text + "'");
-}
-
-uint64_t parse_bytes(const std::string& flag, const std::string& text) {
-  std::string digits = text;
-  uint64_t unit = 1;
-  if (!digits.empty()) {
-    const char last = char(std::toupper(static_cast<unsigned char>(digits.back())));
-    if (last == 'K' || last == 'M' || last == 'G') {
-      unit = last == 'K' ? 1ull << 10 : last == 'M' ? 1ull << 20 : 1ull << 30;
-      digits.pop_back();
-    }
-  }
-  const bool all_digits = !digits.empty() && digits.size() <= 12 &&
-                          std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
-  if (!all_digits) throw Error(flag + ": expected a byte count such as 1073741824, 512M or 2G, got '" + text + "'");
-  return std::stoull(digits) * unit;
 }
 
 void apply_normal_map_convention(Scene& scene, const std::string& text) {

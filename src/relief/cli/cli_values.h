@@ -1,8 +1,7 @@
 // Parsers for the CLI's values (vectors, environment, camera choice), shared by the CLI and tests.
-// Each throws relief::Error("--flag: problem") on a bad value.
+// Each throws relief::Error("--flag: problem") on a bad value. (Numbers: options/numeric_flags.h.)
 #pragma once
 
-#include <cstdint>
 #include <string>
 
 #include "relief/scene/scene.h"
@@ -13,8 +12,6 @@ namespace relief {
 Vec3f parse_vec3(const std::string& flag, const std::string& text);
 // "on" / "off" (also true/false, 1/0).
 bool parse_on_off(const std::string& flag, const std::string& text);
-// A byte count: an integer with an optional K, M or G suffix (powers of 1024), e.g. "512M".
-uint64_t parse_bytes(const std::string& flag, const std::string& text);
 // --normal-map-convention opengl|directx: sets every material's normal-map convention (an empty
 // text leaves the loaders' choice alone).
 void apply_normal_map_convention(Scene& scene, const std::string& text);

@@ -3,10 +3,14 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -14,6 +18,7 @@
 #include "relief/cli/cli_values.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
+#include "relief/options/numeric_flags.h"
 #include "relief/render/render_parts.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/load_scene.h"
@@ -35,13 +40,50 @@ extern "C" void on_stop_signal(int sig) {
   g_stop.store(true);
 }
 
+// A flag that takes a number: taken as text and parsed by options/numeric_flags (the whole token,
+// the table's range), so a bad value is the table's one-line error, a relief::Error out of
+// app.parse. A std::string field (--displacement-budget, kept as text for RenderOptions) gets the
+// text once it parses. The default shown is the field's (none for NaN, "not given").
+template <class T>
+void add_number(CLI::App* app, const char* flag, T& field, const std::string& help) {
+  CLI::Option* opt = app->add_option_function<std::string>(
+      flag,
+      [flag, &field](const std::string& text) {
+        if constexpr (std::is_same_v<T, std::string>) {
+          relief::parse_integer_flag(flag, text);
+          field = text;
+        } else {
+          field = relief::parse_numeric_flag<T>(flag, text);
+        }
+      },
+      help);
+  const relief::NumericFlag& row = relief::numeric_flag(flag);
+  if (!row.used_by(app->get_name()))  // the table's subcommands are the CLI's (README.md, tests)
+    throw std::logic_error(std::string(flag) + " is not listed for " + app->get_name() + " in options/numeric_flags.cpp");
+  const relief::NumberKind kind = row.kind;
+  opt->type_name(kind == relief::NumberKind::Real ? "FLOAT" : kind == relief::NumberKind::Integer ? "INT" : "BYTES");
+  // The default is checked too: a table range that leaves it out, or that the field's type cannot
+  // hold, fails every run (a programming error, which any CLI test finds).
+  if constexpr (std::is_same_v<T, std::string>) {
+    relief::parse_integer_flag(flag, field);
+    opt->default_str(field);
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (std::isnan(field)) return;
+    relief::check_numeric_flag(flag, field);
+    opt->default_str(relief::numeric_text(double(field)));
+  } else {
+    relief::check_numeric_flag(flag, field);
+    opt->default_str(std::to_string(field));
+  }
+}
+
 // The input caps and the path confinement, shared by every subcommand that reads a scene.
 void add_load_options(CLI::App* app, relief::LoadOptions& o) {
-  app->add_option("--max-image-dimension", o.max_image_dimension, "largest image side accepted")->capture_default_str();
-  app->add_option("--max-image-pixels", o.max_image_pixels, "largest image (width x height) accepted")->capture_default_str();
-  app->add_option("--max-buffer-bytes", o.max_buffer_bytes, "largest file or glTF buffer read")->capture_default_str();
-  app->add_option("--max-accessor-count", o.max_accessor_count, "largest glTF accessor count")->capture_default_str();
-  app->add_option("--max-triangles", o.max_triangles, "most triangles in a scene")->capture_default_str();
+  add_number(app, "--max-image-dimension", o.max_image_dimension, "largest image side accepted");
+  add_number(app, "--max-image-pixels", o.max_image_pixels, "largest image (width x height) accepted");
+  add_number(app, "--max-buffer-bytes", o.max_buffer_bytes, "largest file or glTF buffer read (K/M/G suffixes)");
+  add_number(app, "--max-accessor-count", o.max_accessor_count, "largest glTF accessor count");
+  add_number(app, "--max-triangles", o.max_triangles, "most triangles in a scene");
   app->add_flag("--allow-external-paths", o.allow_external_paths,
                 "let buffer/image/texture paths leave the asset's folder (.., absolute paths, symlinks)");
 }
@@ -130,17 +172,17 @@ int main(int argc, char** argv) {
   CLI::App* render = app.add_subcommand("render", "render a glTF/OBJ scene (or the built-in demo) to PNG or EXR");
   render->add_option("scene", ra.o.scene, "scene file (.gltf, .glb, .obj); omitted: the built-in demo");
   render->add_option("--demo", ra.o.demo, "built-in scene without a file: default, or surfaces (one height map as normal map, bump and displacement)");
-  render->add_option("--bump-scale", ra.o.bump_scale, "override every material's bump scale (world units per unit of height)");
-  render->add_option("--displacement-scale", ra.o.displacement_scale, "override every material's displacement scale (world units per unit of height)");
-  render->add_option("--displacement-rate", ra.o.displacement_rate, "target micro-edge length on screen, pixels")->capture_default_str();
-  render->add_option("--displacement-budget", ra.o.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened")->capture_default_str();
+  add_number(render, "--bump-scale", ra.o.bump_scale, "override every material's bump scale (world units per unit of height)");
+  add_number(render, "--displacement-scale", ra.o.displacement_scale, "override every material's displacement scale (world units per unit of height)");
+  add_number(render, "--displacement-rate", ra.o.displacement_rate, "target micro-edge length on screen, pixels");
+  add_number(render, "--displacement-budget", ra.o.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened");
   render->add_option("-o,--output", ra.output, "output image, .png (sRGB) or .exr (linear float)")->capture_default_str();
-  render->add_option("--width", ra.o.width, "image width in pixels")->capture_default_str();
-  render->add_option("--height", ra.o.height, "image height in pixels")->capture_default_str();
-  render->add_option("--spp", ra.o.spp, "samples per pixel")->capture_default_str();
-  render->add_option("--max-depth", ra.o.max_depth, "maximum path length in bounces")->capture_default_str();
-  render->add_option("--seed", ra.o.seed, "random seed (same seed, same image, any thread count)")->capture_default_str();
-  render->add_option("--threads", ra.o.threads, "worker threads (0 = all cores)")->capture_default_str();
+  add_number(render, "--width", ra.o.width, "image width in pixels");
+  add_number(render, "--height", ra.o.height, "image height in pixels");
+  add_number(render, "--spp", ra.o.spp, "samples per pixel");
+  add_number(render, "--max-depth", ra.o.max_depth, "maximum path length in bounces");
+  add_number(render, "--seed", ra.o.seed, "random seed (same seed, same image, any thread count)");
+  add_number(render, "--threads", ra.o.threads, "worker threads (0 = all cores)");
   render->add_option("--sampler", ra.o.sampler, "sobol|independent: Owen-scrambled Sobol' (Z-order) or independent random numbers")
       ->capture_default_str();
   render->add_option("--env", ra.o.env, "environment: FILE.hdr|FILE.exr or a constant colour r,g,b");
@@ -148,7 +190,7 @@ int main(int argc, char** argv) {
   render->add_option("--look-from", ra.o.look_from, "camera position x,y,z");
   render->add_option("--look-at", ra.o.look_at, "camera target x,y,z");
   render->add_option("--up", ra.o.up, "camera up vector x,y,z");
-  render->add_option("--fov", ra.o.fov, "vertical field of view in degrees");
+  add_number(render, "--fov", ra.o.fov, "vertical field of view in degrees (0 = the camera's)");
   render->add_option("--normal-maps", ra.o.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
   render->add_option("--shading-normals", ra.o.shading_normals,
                      "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
@@ -163,12 +205,12 @@ int main(int argc, char** argv) {
   render->add_option("--tangents", ra.o.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
       ->capture_default_str();
   render->add_option("--aov", ra.o.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
-  render->add_option("--exposure", ra.o.exposure, "exposure in stops (PNG)")->capture_default_str();
+  add_number(render, "--exposure", ra.o.exposure, "exposure in stops (PNG)");
   render->add_option("--tonemap", ra.o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   render->add_flag("-q,--quiet", ra.o.quiet, "no progress or summary on stderr");
   add_load_options(render, ra.o.load);
   render->add_option("--checkpoint", ra.checkpoint.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
-  render->add_option("--checkpoint-every", ra.checkpoint.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
+  add_number(render, "--checkpoint-every", ra.checkpoint.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.checkpoint.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
   render->add_option("--passes", ra.passes,
                      "FIRST:COUNT: render only passes FIRST..FIRST+COUNT-1 of the --spp render, as a part EXR for `relief merge`");
@@ -178,7 +220,7 @@ int main(int argc, char** argv) {
   merge->add_option("parts", mo.parts, "part EXR files (any order)")->required();
   merge->add_option("-o,--output", mo.output, "output image, .png (sRGB) or .exr (linear float)")->required();
   merge->add_flag("--allow-missing", mo.allow_missing, "write the image of the passes present when some are in no part");
-  merge->add_option("--exposure", mo.exposure, "exposure in stops (PNG)")->capture_default_str();
+  add_number(merge, "--exposure", mo.exposure, "exposure in stops (PNG)");
   merge->add_option("--tonemap", mo.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   merge->add_flag("-q,--quiet", mo.quiet, "no summary on stderr");
 
@@ -201,15 +243,15 @@ int main(int argc, char** argv) {
   std::string furnace_mode = relief::shading_normal_mode_name(fo.mode);
   CLI::App* furnace = app.add_subcommand("furnace", "white furnace of the shading-normal modes: mean, p5, min, pixels off by >2%");
   furnace->add_option("--shading-normals", furnace_mode, "microfacet|flip|chiang|estevez")->capture_default_str();
-  furnace->add_option("--spp", fo.spp, "samples per pixel")->capture_default_str();
-  furnace->add_option("--seed", fo.seed, "random seed")->capture_default_str();
-  furnace->add_option("--threads", fo.threads, "worker threads (0 = all cores)")->capture_default_str();
+  add_number(furnace, "--spp", fo.spp, "samples per pixel");
+  add_number(furnace, "--seed", fo.seed, "random seed");
+  add_number(furnace, "--threads", fo.threads, "worker threads (0 = all cores)");
   relief::TextureToolOptions tx;
   CLI::App* texture = app.add_subcommand("texture", "normal maps: from a height map, flip green, BC5 DDS, stats, convention guess");
   texture->add_option("input", tx.input, "image file (PNG, JPEG, EXR, DDS, ...)")->required();
   texture->add_option("-o,--output", tx.output, "write OUT.png (8-bit RGB) or OUT.dds (BC5)");
   texture->add_flag("--from-height", tx.from_height, "the input is a height map (channel 0): make its normal map");
-  texture->add_option("--strength", tx.strength, "height-to-slope factor for --from-height (texel units)")->capture_default_str();
+  add_number(texture, "--strength", tx.strength, "height-to-slope factor for --from-height (texel units)");
   texture->add_option("--convention", tx.convention, "opengl|directx: convention of the normal map --from-height writes")
       ->capture_default_str();
   texture->add_flag("--flip-green", tx.flip_green, "G = 1 - G (OpenGL <-> DirectX)");
@@ -217,11 +259,7 @@ int main(int argc, char** argv) {
   texture->add_flag("--guess-convention", tx.guess_convention, "estimate OpenGL or DirectX from the map, and how sure");
 
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
+    app.parse(argc, argv);  // numeric flags throw relief::Error here (add_number)
     if (render->parsed()) return run_render(ra);
     if (info->parsed()) {
       relief::Scene scene = relief::load_scene(info_scene, info_load);
@@ -232,7 +270,6 @@ int main(int argc, char** argv) {
     }
     if (furnace->parsed()) {
       fo.mode = relief::parse_shading_normal_mode(furnace_mode);
-      if (fo.spp <= 0) throw relief::Error("--spp: must be a positive number of samples per pixel");
       relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
       return 0;
     }
@@ -248,6 +285,8 @@ int main(int argc, char** argv) {
       relief::run_tangent_tool(tt, std::cout, std::cerr);
       return 0;
     }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
   } catch (const relief::Error& e) {
     std::fprintf(stderr, "relief: error: %s\n", e.what());
     return 1;

@@ -4,6 +4,7 @@
 #include "relief/displacement/displacement.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
+#include "relief/options/numeric_flags.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/sampler.h"
 #include "relief/scene/demo_scene.h"
@@ -12,13 +13,33 @@
 
 namespace relief {
 
+namespace {
+
+// The numbers, against the one table (options/numeric_flags.h). The CLI and relief.render have
+// checked each as they parsed it; this holds every other caller to the same ranges.
+void check_numbers(const RenderOptions& a) {
+  check_numeric_flag("--width", a.width);
+  check_numeric_flag("--height", a.height);
+  check_numeric_flag("--spp", a.spp);
+  check_numeric_flag("--max-depth", a.max_depth);
+  check_numeric_flag("--seed", a.seed);
+  check_numeric_flag("--threads", a.threads);
+  check_numeric_flag("--fov", a.fov);
+  if (!std::isnan(a.bump_scale)) check_numeric_flag("--bump-scale", a.bump_scale);  // NaN: not given
+  if (!std::isnan(a.displacement_scale)) check_numeric_flag("--displacement-scale", a.displacement_scale);
+  check_numeric_flag("--displacement-rate", a.displacement_rate);
+  check_numeric_flag("--exposure", a.exposure);
+  check_numeric_flag("--max-image-dimension", a.load.max_image_dimension);
+  check_numeric_flag("--max-image-pixels", a.load.max_image_pixels);
+  check_numeric_flag("--max-buffer-bytes", a.load.max_buffer_bytes);
+  check_numeric_flag("--max-accessor-count", a.load.max_accessor_count);
+  check_numeric_flag("--max-triangles", a.load.max_triangles);
+}
+
+}  // namespace
+
 RenderJob prepare_render_job(const RenderOptions& a) {
-  if (a.spp <= 0) throw Error("--spp: must be a positive number of samples per pixel, got " + std::to_string(a.spp));
-  if (a.width <= 0 || a.height <= 0 || a.width > 16384 || a.height > 16384)
-    throw Error("--width/--height: must be between 1 and 16384");
-  if (a.max_depth < 0) throw Error("--max-depth: must not be negative, got " + std::to_string(a.max_depth));
-  if (a.threads < 0) throw Error("--threads: must not be negative, got " + std::to_string(a.threads));
-  if (!(a.fov >= 0 && a.fov < 180)) throw Error("--fov: must be between 0 and 180 degrees");
+  check_numbers(a);
 
   RenderJob job;
   RenderSettings& s = job.settings;
@@ -43,15 +64,14 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   if (!a.demo.empty() && !a.scene.empty()) throw Error("--demo: give a scene file or --demo, not both");
   if (!a.demo.empty() && a.demo != "default" && a.demo != "surfaces")
     throw Error("--demo: expected default or surfaces, got '" + a.demo + "'");
-  if (!(a.displacement_rate > 0)) throw Error("--displacement-rate: must be a positive number of pixels");
-  const uint64_t displacement_budget = parse_bytes("--displacement-budget", a.displacement_budget);
+  const uint64_t displacement_budget = uint64_t(parse_integer_flag("--displacement-budget", a.displacement_budget));
   Scene& scene = job.scene;
   scene = !a.scene.empty()       ? load_scene(a.scene, a.load)
           : a.demo == "surfaces" ? make_surfaces_demo_scene()
                                  : make_demo_scene();
   for (Material& m : scene.materials) {  // --bump-scale / --displacement-scale override every height map
-    if (std::isfinite(a.bump_scale)) m.bump_scale = a.bump_scale;
-    if (std::isfinite(a.displacement_scale)) m.displacement_scale = a.displacement_scale;
+    if (!std::isnan(a.bump_scale)) m.bump_scale = a.bump_scale;
+    if (!std::isnan(a.displacement_scale)) m.displacement_scale = a.displacement_scale;
   }
   job.notes = prepare_tangents(scene, tangent_source);
   apply_normal_map_convention(scene, a.normal_map_convention);
@@ -87,7 +107,7 @@ RenderJob prepare_render_job(const RenderOptions& a) {
 }
 
 Accumulation start_accumulation(const RenderJob& job, const CheckpointOptions& c) {
-  if (!(c.checkpoint_every >= 0)) throw Error("--checkpoint-every: must not be negative");
+  check_numeric_flag("--checkpoint-every", c.checkpoint_every);
   if (c.checkpoint_every > 0 && c.checkpoint.empty()) throw Error("--checkpoint-every needs --checkpoint FILE");
   const RenderSettings& s = job.settings;
   if (c.resume.empty()) return Accumulation(s.width, s.height, s.aovs, job.settings_hash);

@@ -9,6 +9,7 @@
 
 #include "relief/error.h"
 #include "relief/math/vec.h"
+#include "relief/options/numeric_flags.h"
 #include "relief/texture/bc5_encode.h"
 #include "relief/texture/dds.h"
 #include "relief/texture/texture.h"
@@ -122,7 +123,7 @@ void run_texture_tool(const TextureToolOptions& o, std::ostream& out) {
     throw Error("relief texture: nothing to do (give -o OUT, --stats or --guess-convention)");
   if (o.convention != "opengl" && o.convention != "directx")
     throw Error("--convention: expected opengl or directx, got '" + o.convention + "'");
-  if (!(o.strength > 0) || !std::isfinite(o.strength)) throw Error("--strength: must be a positive number");
+  check_numeric_flag("--strength", o.strength);
   RawImage raw = read_image_raw(o.input, o.limits);
   Image img = to_float_image(raw);
   if (o.from_height) {
