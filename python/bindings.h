@@ -32,7 +32,9 @@ struct RenderKeywords {
   std::string output;  // -o: also write the image (.png or .exr) as the CLI does
 };
 // Sets `target` from the keyword arguments. Unknown names and values of the wrong type raise
-// TypeError, naming the keyword; bad values are left to prepare_render_job (relief.Error "--flag: ...").
+// TypeError, naming the keyword; a number out of its flag's range raises relief.Error("--flag:
+// expected ..., got '...'") here, other bad values are left to prepare_render_job (relief.Error
+// "--flag: ...").
 void apply_render_keywords(const py::kwargs& kwargs, RenderKeywords& target);
 // The same for the input caps alone (--max-image-dimension ... --allow-external-paths).
 void apply_load_keywords(const py::kwargs& kwargs, relief::LoadOptions& target, const char* function);

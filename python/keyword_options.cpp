@@ -1,10 +1,14 @@
 // relief.render's keyword arguments: one per `relief render` flag, the flag's name with '_' for '-'
 // (--aov is `aov`, -o is `output`), so the CLI's help describes them. Values are checked for type
-// here; their meaning (ranges, names) is checked by prepare_render_job, the CLI's own code.
+// here, numbers also for their flag's range (options/numeric_flags.h, the table the CLI parses
+// them with: the same relief.Error message); names and the rest are checked by prepare_render_job,
+// the CLI's own code.
+#include <algorithm>
 #include <functional>
 #include <map>
 
 #include "bindings.h"
+#include "relief/options/numeric_flags.h"
 
 namespace relief_python {
 
@@ -16,22 +20,40 @@ std::string type_name(py::handle v) { return py::str(py::type::handle_of(v).attr
   throw py::type_error(name + ": expected " + expected + ", got " + type_name(v));
 }
 
+// The flag a keyword stands for: max_depth -> --max-depth.
+std::string flag_of(const std::string& keyword) {
+  std::string flag = "--" + keyword;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
 // Python's bool is an int; a flag given True where a number is meant is a mistake, so refuse it.
+// The value must be in its flag's range (relief.Error, the value as Python writes it), which the
+// field's type T holds (numeric_flags.h checks that wherever the CLI or prepare_render_job set it).
 template <class T>
 T as_integer(py::handle v, const std::string& name) {
   if (!py::isinstance<py::int_>(v) || py::isinstance<py::bool_>(v)) wrong_type(name, "int", v);
-  try {
-    return v.cast<T>();
-  } catch (const py::cast_error&) {
-    throw py::type_error(name + ": " + std::string(py::str(v)) + " is out of range");
-  }
+  const std::string flag = flag_of(name), shown = py::str(v);
+  int overflow = 0;
+  const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+  if (x == -1 && PyErr_Occurred()) throw py::error_already_set();
+  if (overflow != 0) relief::reject_numeric_flag(relief::numeric_flag(flag), shown);  // past int64: past every range
+  return T(relief::check_integer_flag(flag, int64_t(x), shown));
 }
 
+// An int is taken as a real too; one too large for a double is out of every range.
 template <class T>
 T as_real(py::handle v, const std::string& name) {
   if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
     wrong_type(name, "float", v);
-  return T(v.cast<double>());
+  const std::string flag = flag_of(name), shown = py::str(v);
+  double d = PyFloat_AsDouble(v.ptr());
+  if (d == -1.0 && PyErr_Occurred()) {
+    if (!PyErr_ExceptionMatches(PyExc_OverflowError)) throw py::error_already_set();
+    PyErr_Clear();
+    d = NAN;
+  }
+  return T(relief::check_real_flag(flag, d, std::is_same_v<T, float>, shown));
 }
 
 bool as_bool(py::handle v, const std::string& name) {

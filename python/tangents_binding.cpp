@@ -65,7 +65,8 @@ MikkTSpace tangents of a mesh file (.obj, .gltf, .glb), one row per face corner 
 `relief tangents --dump` prints "face corner tx ty tz sign". OBJ: faces as in the file (quads as
 quads, uv as stored); glTF: triangles primitive by primitive in mesh order, v flipped to v up.
 Load options: max_image_dimension, max_image_pixels, max_buffer_bytes, max_accessor_count,
-max_triangles, allow_external_paths. Raises relief.Error("FILE: problem").)");
+max_triangles, allow_external_paths (numbers in the CLI flags' ranges). Raises relief.Error("FILE: problem",
+or "--max-...: expected ..., got '...'" for a cap out of range).)");
 }
 
 }  // namespace relief_python

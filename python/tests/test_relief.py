@@ -154,6 +154,68 @@ def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path)
         relief.read_exr(tmp_path / "missing.exr")
 
 
+# One bad value per numeric keyword, and the message the CLI gives for its flag (the same table,
+# src/relief/options/numeric_flags.cpp); the value as Python writes it.
+BAD_NUMBERS = [
+    ("width", 0, "--width: expected an integer from 1 to 16384, got '0'"),
+    ("height", 16385, "--height: expected an integer from 1 to 16384, got '16385'"),
+    ("spp", -4, "--spp: expected an integer from 1 to 2147483647, got '-4'"),
+    ("spp", 2**40, "--spp: expected an integer from 1 to 2147483647, got '1099511627776'"),
+    ("max_depth", -1, "--max-depth: expected an integer from 0 to 2147483647, got '-1'"),
+    ("threads", -2, "--threads: expected an integer from 0 to 2147483647, got '-2'"),
+    ("seed", -1, "--seed: expected an integer from 0 to 9223372036854775807, got '-1'"),
+    ("seed", 2**64, "--seed: expected an integer from 0 to 9223372036854775807, got '18446744073709551616'"),
+    ("fov", 180.0, "--fov: expected a finite number >= 0 and < 180, got '180.0'"),
+    ("bump_scale", float("inf"), "--bump-scale: expected a finite number, got 'inf'"),
+    ("bump_scale", 1e39, "--bump-scale: expected a finite number, got '1e+39'"),
+    ("displacement_scale", float("nan"), "--displacement-scale: expected a finite number, got 'nan'"),
+    ("displacement_rate", 0, "--displacement-rate: expected a finite number > 0, got '0'"),
+    ("displacement_budget", "0", "--displacement-budget: expected a byte count from 1 to 9223372036854775807 "
+     "(K, M, G suffixes), got '0'"),
+    ("exposure", float("-inf"), "--exposure: expected a finite number, got '-inf'"),
+    ("exposure", 10**400, "--exposure: expected a finite number, got '" + str(10**400) + "'"),
+    ("checkpoint_every", -1.5, "--checkpoint-every: expected a finite number >= 0, got '-1.5'"),
+    ("max_image_dimension", 0, "--max-image-dimension: expected an integer from 1 to 2147483647, got '0'"),
+    ("max_image_pixels", 0, "--max-image-pixels: expected an integer from 1 to 9223372036854775807, got '0'"),
+    ("max_buffer_bytes", -1, "--max-buffer-bytes: expected a byte count from 1 to 9223372036854775807 "
+     "(K, M, G suffixes), got '-1'"),
+    ("max_accessor_count", 0, "--max-accessor-count: expected an integer from 1 to 9223372036854775807, got '0'"),
+    ("max_triangles", 0, "--max-triangles: expected an integer from 1 to 9223372036854775807, got '0'"),
+]
+
+
+@pytest.mark.parametrize("keyword,value,message", BAD_NUMBERS, ids=[f"{k}={v!r}"[:40] for k, v, _ in BAD_NUMBERS])
+def test_a_number_out_of_its_flags_range_raises_the_cli_message(keyword, value, message):
+    with pytest.raises(relief.Error) as e:
+        relief.render(**{**dict(width=8, height=8, spp=1), keyword: value})
+    assert str(e.value) == message
+
+
+def test_the_cli_refuses_those_numbers_with_the_same_message():
+    for keyword, value, message in BAD_NUMBERS:
+        if not isinstance(value, str) and (isinstance(value, float) or abs(value) > 2**63):
+            continue  # Python's spelling of the value ('180.0', '1e+39') is not the one typed here
+        flag = "--" + keyword.replace("_", "-")
+        r = subprocess.run([CLI, "render", f"{flag}={value}", "-o", os.devnull], capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode == 1 and r.stdout == "" and r.stderr == f"relief: error: {message}\n", flag
+
+
+def test_the_load_keywords_of_tangents_are_checked_too():
+    with pytest.raises(relief.Error) as e:
+        relief.tangents(MIKK / "a_quad.obj", max_triangles=0)
+    assert str(e.value) == "--max-triangles: expected an integer from 1 to 9223372036854775807, got '0'"
+    t = relief.tangents(MIKK / "a_quad.obj", max_triangles=2, max_buffer_bytes=1 << 20)
+    assert len(t.face) > 0
+
+
+def test_numbers_in_range_are_taken_as_given():
+    # A float keyword takes an int; the edge values are in range.
+    r = relief.render(width=1, height=16, spp=1, max_depth=0, seed=2**63 - 1, threads=1, fov=179,
+                      bump_scale=-1, displacement_rate=1, exposure=0, checkpoint_every=0)
+    assert r.radiance.shape == (16, 1, 3) and r.spp == 1
+
+
 def test_unknown_keywords_and_wrong_types_raise_type_error():
     with pytest.raises(TypeError, match="unexpected keyword argument 'samples'"):
         relief.render(samples=4)
