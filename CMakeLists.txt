@@ -61,6 +61,9 @@ foreach(test_source ${RELIEF_TESTS})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# numeric_flags_test reads README.md's flag table (its "valid values" must be the table's).
+target_compile_definitions(numeric_flags_test PRIVATE RELIEF_README="${CMAKE_SOURCE_DIR}/README.md")
+
 # Render parts: the merge-vs-single bound check, in render_parts_test and in the Slurm test's
 # checker (tests/slurm/slurm_test.sh runs relief_merge_check).
 target_sources(render_parts_test PRIVATE tests/merge_bound.cpp)

@@ -1,10 +1,15 @@
 // The numeric flags' table (options/numeric_flags.h): its parser takes whole tokens in range and
-// nothing else, its check agrees with it, and its messages have the one form.
+// nothing else, its check agrees with it, its messages have the one form, and README.md's flag
+// table shows each flag's valid values as the table says them.
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <fstream>
 #include <limits>
+#include <map>
+#include <regex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -180,4 +185,92 @@ TEST(NumericFlags, UsedByNamesWholeSubcommands) {
   EXPECT_TRUE(numeric_flag("--max-triangles").used_by("tangents"));
   EXPECT_TRUE(numeric_flag("--exposure").used_by("merge"));
   EXPECT_FALSE(numeric_flag("--strength").used_by("render"));
+}
+
+// --- README.md ---------------------------------------------------------------------------------
+
+namespace {
+
+// The cells of a Markdown table row, trimmed ("\|" inside a cell is a literal bar).
+std::vector<std::string> cells(const std::string& row) {
+  std::vector<std::string> out;
+  std::string cell;
+  for (size_t i = 1; i < row.size(); ++i) {  // after the leading '|'
+    if (row[i] == '\\' && i + 1 < row.size() && row[i + 1] == '|') {
+      cell += '|';
+      ++i;
+    } else if (row[i] == '|') {
+      const size_t b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
+      out.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+      cell.clear();
+    } else {
+      cell += row[i];
+    }
+  }
+  return out;
+}
+
+struct ReadmeRow {
+  std::vector<std::string> flags;  // "--width", "--height"
+  std::string valid;
+};
+
+// The rows of the table under "### Flags of `relief render`".
+std::vector<ReadmeRow> readme_render_flags() {
+  std::ifstream in(RELIEF_README);
+  EXPECT_TRUE(in) << "cannot read " << RELIEF_README;
+  std::vector<ReadmeRow> rows;
+  bool in_section = false;
+  int valid_column = -1;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("### Flags of `relief render`", 0) == 0) {
+      in_section = true;
+      continue;
+    }
+    if (!in_section) continue;
+    if (line.rfind("#", 0) == 0) break;
+    if (line.rfind("|", 0) != 0) {
+      if (valid_column >= 0) break;  // the table ended
+      continue;
+    }
+    const std::vector<std::string> c = cells(line);
+    if (valid_column < 0) {  // the header
+      for (size_t i = 0; i < c.size(); ++i)
+        if (c[i] == "valid values") valid_column = int(i);
+      EXPECT_GE(valid_column, 0) << "no \"valid values\" column in: " << line;
+      if (valid_column < 0) return rows;
+      continue;
+    }
+    if (c.empty() || c[0].rfind("---", 0) == 0) continue;
+    ReadmeRow row;
+    static const std::regex flag_re("`(-[a-z], )?(--[a-z0-9-]+)");
+    for (std::sregex_iterator it(c[0].begin(), c[0].end(), flag_re), end; it != end; ++it) row.flags.push_back((*it)[2]);
+    EXPECT_GT(int(c.size()), valid_column) << line;
+    if (int(c.size()) > valid_column) row.valid = c[size_t(valid_column)];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(NumericFlags, ReadmeShowsEachRenderFlagsValidValuesAsTheTableSaysThem) {
+  const std::vector<ReadmeRow> rows = readme_render_flags();
+  ASSERT_GT(rows.size(), 20u);
+  std::set<std::string> documented;
+  for (const ReadmeRow& row : rows)
+    for (const std::string& name : row.flags) {
+      documented.insert(name);
+      for (const NumericFlag& f : numeric_flags())
+        if (f.name == name && f.used_by("render"))
+          EXPECT_EQ(row.valid, f.valid) << name << ": README.md's \"valid values\" differs from options/numeric_flags.cpp";
+    }
+  int render_flags = 0;
+  for (const NumericFlag& f : numeric_flags()) {
+    if (!f.used_by("render")) continue;
+    ++render_flags;
+    EXPECT_TRUE(documented.count(std::string(f.name))) << f.name << " is not in README.md's table of `relief render` flags";
+  }
+  EXPECT_GE(render_flags, 18);
+  EXPECT_TRUE(documented.count("--aov")) << "the README parser found the non-numeric rows too";
 }
