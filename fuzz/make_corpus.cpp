@@ -50,10 +50,16 @@ Bytes png(int w, int h, int c) {
   return out;
 }
 
-// tinygltf's encoder (in its implementation, not declared by its header).
+}  // namespace
+
+// tinygltf's encoder (in its implementation, not declared by its header), declared outside the
+// anonymous namespace so that it names tinygltf's own function (inside, it did not link).
 namespace tinygltf {
 std::string base64_encode(unsigned char const* bytes, unsigned int length);
 }
+
+namespace {
+
 std::string base64(const Bytes& data) { return tinygltf::base64_encode(data.data(), unsigned(data.size())); }
 
 struct Gltf {
