@@ -3,6 +3,7 @@
 // Every seed is checked to load before it is written (a seed that fails would teach nothing).
 #include <stb_image_write.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "relief/error.h"
 #include "relief/image/image.h"
+#include "relief/options/numeric_flags.h"
 #include "relief/render/render_parts.h"
 #include "relief/scene/load_scene.h"
 #include "relief/texture/dds.h"
@@ -327,6 +329,20 @@ void cli_seeds() {
       {3, "normal,uv,depth"}, {3, "albedo,tangent,bitangent,geometric_normal"}, {4, "aces"}, {4, "reinhard"}};
   int n = 0;
   for (const auto& [which, text] : seeds) put("cli_values", "seed_" + std::to_string(n++), std::string(1, which) + text);
+  // One valid value per numeric flag (fuzz_cli_values.cpp: byte 5 + k is the table's row k): its
+  // lower edge, or a value inside for a real without one.
+  const auto flags = relief::numeric_flags();
+  for (size_t k = 0; k < flags.size(); ++k) {
+    const relief::NumericFlag& f = flags[k];
+    std::string text;
+    if (f.kind == relief::NumberKind::ByteCount) text = "2G";
+    else if (f.kind == relief::NumberKind::Integer) text = relief::numeric_text(f.min);
+    else text = std::isfinite(f.low) ? relief::numeric_text(f.low + 0.5) : "-1.25e-3";
+    // Every seed is checked to parse (a seed that fails would teach nothing).
+    if (f.kind == relief::NumberKind::Real) relief::parse_real_flag(f.name, text, true);
+    else relief::parse_integer_flag(f.name, text);
+    put("cli_values", "seed_" + std::to_string(n++), std::string(1, char(5 + k)) + text);
+  }
 }
 
 }  // namespace
