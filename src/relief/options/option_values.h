@@ -1,9 +1,8 @@
-// Parsers for the values a user gives relief (vectors, on/off, byte counts, environment, camera choice),
+// Parsers for the values a user gives relief (vectors, on/off, environment, camera choice),
 // shared by the CLI, the render job (tools/render_job.h, which Python also goes through) and tests.
-// Each throws relief::Error("--flag: problem") on a bad value.
+// Each throws relief::Error("--flag: problem") on a bad value. (Numbers: options/numeric_flags.h.)
 #pragma once
 
-#include <cstdint>
 #include <string>
 
 #include "relief/scene/scene.h"
@@ -14,8 +13,6 @@ namespace relief {
 Vec3f parse_vec3(const std::string& flag, const std::string& text);
 // "on" / "off" (also true/false, 1/0).
 bool parse_on_off(const std::string& flag, const std::string& text);
-// A byte count: an integer with an optional K, M or G suffix (powers of 1024), e.g. "512M".
-uint64_t parse_bytes(const std::string& flag, const std::string& text);
 // --normal-map-convention opengl|directx: sets every material's normal-map convention (an empty
 // text leaves the loaders' choice alone).
 void apply_normal_map_convention(Scene& scene, const std::string& text);
