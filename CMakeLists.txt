@@ -39,8 +39,10 @@ target_include_directories(relief_lib PUBLIC src)
 # instruction instead of one plus a guarded library call; results are unchanged (IEEE sqrt is
 # correctly rounded either way).
 target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers -fno-math-errno)
+# libpng: 16-bit PNG output (write_png16; stb_image_write has none).
+find_package(PNG REQUIRED)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
-  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG)
+  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG)
 
 add_executable(relief src/relief/cli/main.cpp)
 target_link_libraries(relief PRIVATE relief_lib)
@@ -68,9 +70,6 @@ add_executable(relief_merge_check tests/slurm/merge_check.cpp tests/merge_bound.
 target_include_directories(relief_merge_check PRIVATE tests)
 target_link_libraries(relief_merge_check PRIVATE relief_lib)
 
-# The texture tests write 16-bit PNGs with libpng (stb_image_write only writes 8-bit).
-find_package(PNG REQUIRED)
-target_link_libraries(texture_store_test PRIVATE PNG::PNG)
 
 # The Python module `relief` (README.md, "Python"): built when pybind11 and the Python development
 # files are found. Not in the sanitizer build: an ASan-instrumented module cannot load into a plain

@@ -141,6 +141,25 @@ const std::map<std::string, Setter<RenderKeywords>>& output_setters() {
   return table;
 }
 
+// relief.bake's keywords: `relief bake`'s flags with '_' for '-' (high, low and the output files
+// are not keywords: relief.bake returns the maps instead of writing them).
+const std::map<std::string, Setter<relief::BakeToolOptions>>& bake_setters() {
+  using relief::BakeToolOptions;
+  static const std::map<std::string, Setter<BakeToolOptions>> table = {
+      {"maps", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.maps = as_name_list(v, n); }},
+      {"size", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.settings.size = as_integer<int>(v, n); }},
+      {"uv_set", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.settings.uv_set = as_integer<int>(v, n); }},
+      {"max_front", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.max_front = as_real<double>(v, n); }},
+      {"max_back", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.max_back = as_real<double>(v, n); }},
+      {"samples", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.settings.samples = as_integer<int>(v, n); }},
+      {"padding", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.settings.padding = as_integer<int>(v, n); }},
+      {"threads", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.settings.threads = as_integer<int>(v, n); }},
+      {"cage", [](BakeToolOptions& o, py::handle v, const std::string& n) { o.cage = path_string(v, n.c_str()); }},
+      {"quiet", flag(&BakeToolOptions::quiet)},
+  };
+  return table;
+}
+
 template <class Target>
 bool apply(const std::map<std::string, Setter<Target>>& table, Target& target, const std::string& name, py::handle v) {
   auto it = table.find(name);
@@ -175,6 +194,14 @@ void apply_load_keywords(const py::kwargs& kwargs, LoadOptions& target, const ch
   for (auto [key, value] : kwargs) {
     const std::string name = key.cast<std::string>();
     if (!apply(load_setters(), target, name, value)) unknown_keyword(function, name);
+  }
+}
+
+void apply_bake_keywords(const py::kwargs& kwargs, relief::BakeToolOptions& target) {
+  for (auto [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    if (!apply(bake_setters(), target, name, value) && !apply(load_setters(), target.load, name, value))
+      unknown_keyword("bake", name);
   }
 }
 

@@ -19,6 +19,7 @@
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
 #include "relief/shading/shading_normal_mode.h"
+#include "relief/tools/bake_tool.h"
 #include "relief/tools/furnace_tool.h"
 #include "relief/tools/merge_tool.h"
 #include "relief/tools/tangent_tool.h"
@@ -216,6 +217,27 @@ int main(int argc, char** argv) {
   texture->add_flag("--stats", tx.stats, "mean length, fraction of texels with blue <= 0.5, two-channel, likely convention");
   texture->add_flag("--guess-convention", tx.guess_convention, "estimate OpenGL or DirectX from the map, and how sure");
 
+  relief::BakeToolOptions bk;
+  CLI::App* bake = app.add_subcommand("bake", "bake normal and height maps of HIGH into LOW's UV layout and MikkTSpace basis");
+  bake->add_option("high", bk.high, "the detailed mesh (.gltf, .glb, .obj)")->required();
+  bake->add_option("low", bk.low, "the mesh the maps are for, with its UV layout (.gltf, .glb, .obj)")->required();
+  bake->add_option("-o,--output", bk.output, "OUT.png (8/16-bit PNG maps) or OUT.dds (BC5 normal map): maps go to OUT.MAP.png/.dds")->required();
+  bake->add_option("--maps", bk.maps, "normal,height,object-normal")->capture_default_str();
+  bake->add_option("--size", bk.settings.size, "map width and height in texels")->capture_default_str();
+  bake->add_option("--uv-set", bk.settings.uv_set, "LOW's TEXCOORD set of the layout (0 or 1)")->capture_default_str();
+  bake->add_option("--max-front", bk.max_front, "ray reach outward from LOW (default: 0.02 x LOW's diagonal)");
+  bake->add_option("--max-back", bk.max_back, "ray reach inward from LOW (default: 0.02 x LOW's diagonal)");
+  bake->add_option("--cage", bk.cage, "cage mesh of LOW's topology: rays run from it through LOW");
+  bake->add_option("--samples", bk.settings.samples, "samples per texel (stratified)")->capture_default_str();
+  bake->add_option("--convention", bk.convention, "opengl|directx: the normal map's green axis")->capture_default_str();
+  bake->add_option("--bits", bk.bits, "8 or 16 bits per channel for PNG maps")->capture_default_str();
+  bake->add_option("--padding", bk.settings.padding, "texels of dilation around each island")->capture_default_str();
+  bake->add_option("--output-asset", bk.output_asset, "write LOW with its tangents and the baked map applied, as .glb");
+  bake->add_option("--asset-detail", bk.asset_detail, "normal|displacement: how the asset carries the detail (default: normal when baked)");
+  bake->add_option("--threads", bk.settings.threads, "worker threads (0 = all cores)")->capture_default_str();
+  bake->add_flag("-q,--quiet", bk.quiet, "no progress or summary on stderr");
+  add_load_options(bake, bk.load);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -242,6 +264,10 @@ int main(int argc, char** argv) {
     }
     if (texture->parsed()) {
       relief::run_texture_tool(tx, std::cout);
+      return 0;
+    }
+    if (bake->parsed()) {
+      relief::run_bake_tool(bk, std::cerr);
       return 0;
     }
     if (tangents->parsed()) {

@@ -9,6 +9,7 @@
 #include <ImfOutputFile.h>
 #include <ImfRgbaFile.h>
 #include <ImfStringAttribute.h>
+#include <png.h>
 #include <stb_image.h>
 #include <turbojpeg.h>
 #include <stb_image_write.h>
@@ -623,6 +624,28 @@ void write_png(const std::string& path, const Image& image) {
   write_atomically(path, [&](const std::string& tmp) {
     if (!stbi_write_png(tmp.c_str(), image.width, image.height, image.channels, bytes.data(), image.width * image.channels))
       throw file_error(path, "cannot write PNG");
+  });
+}
+
+void write_png16(const std::string& path, const Image& image) {
+  if (image.channels < 1 || image.channels > 4) throw file_error(path, "PNG needs 1 to 4 channels");
+  std::vector<png_uint_16> samples(image.pixels.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const float v = std::isfinite(image.pixels[i]) ? std::clamp(image.pixels[i], 0.f, 1.f) : 0.f;
+    samples[i] = png_uint_16(std::lround(v * 65535.f));
+  }
+  // libpng's simplified API: 16-bit "linear" samples are written as they are (no alpha here is
+  // premultiplied: the maps written this way have 1 or 3 channels).
+  static const png_uint_32 kFormat[5] = {0, PNG_FORMAT_LINEAR_Y, PNG_FORMAT_LINEAR_Y_ALPHA, PNG_FORMAT_LINEAR_RGB,
+                                         PNG_FORMAT_LINEAR_RGB_ALPHA};
+  write_atomically(path, [&](const std::string& tmp) {
+    png_image out{};
+    out.version = PNG_IMAGE_VERSION;
+    out.width = png_uint_32(image.width);
+    out.height = png_uint_32(image.height);
+    out.format = kFormat[image.channels];
+    if (!png_image_write_to_file(&out, tmp.c_str(), 0, samples.data(), 0, nullptr))
+      throw file_error(path, std::string("cannot write PNG: ") + out.message);
   });
 }
 
