@@ -1,5 +1,7 @@
 #include "relief/tools/bake/baked_map_images.h"
 
+#include <algorithm>
+
 namespace relief::bake {
 
 namespace {
@@ -23,12 +25,11 @@ Image tangent_normal_image(const BakeMaps& maps, bool directx) {
 Image object_normal_image(const BakeMaps& maps) { return vector_image(maps.size, maps.object_normal, 1.f); }
 
 HeightEncoding height_encoding(const BakeMaps& maps) {
+  // The range spans the hits and 0 (LOW's own surface), so the midlevel is a code of the map.
+  const float lo = std::min(maps.height_min, 0.f), hi = std::max(maps.height_max, 0.f);
   HeightEncoding e;
-  const float range = maps.height_max - maps.height_min;
-  // A flat bake (every hit at one distance) keeps scale 1 around that distance.
-  e.scale = range > 0 ? range : 1.f;
-  e.midlevel = -maps.height_min / e.scale;
-  if (!(range > 0)) e.midlevel = 0.5f - maps.height_min;
+  e.scale = hi > lo ? hi - lo : 1.f;  // a flat bake on LOW keeps scale 1
+  e.midlevel = -lo / e.scale;
   return e;
 }
 

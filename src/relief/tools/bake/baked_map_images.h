@@ -11,8 +11,8 @@ namespace relief::bake {
 Image tangent_normal_image(const BakeMaps& maps, bool directx);
 // Object-space (LOW's world space) normals as RGB = n * 0.5 + 0.5.
 Image object_normal_image(const BakeMaps& maps);
-// The height normalised to [0, 1] over the hit texels: texel = h / scale + midlevel, so that
-// (texel - midlevel) * scale is the signed distance again.
+// The height normalised to [0, 1] over the hit texels and LOW's surface (distance 0, the
+// midlevel): texel = h / scale + midlevel, so that (texel - midlevel) * scale is the distance again.
 struct HeightEncoding {
   float scale = 1, midlevel = 0.5f;
 };
