@@ -335,6 +335,7 @@ TEST(BakeCli, BadInputIsAOneLineError) {
   expect_one_line_error(run_cli("bake " + pair + " --size 0"), {"--size"});
   expect_one_line_error(run_cli("bake " + pair + " --size 100000"), {"--size"});
   expect_one_line_error(run_cli("bake " + pair + " --samples 0"), {"--samples"});
+  expect_one_line_error(run_cli("bake " + pair + " --bits 12"), {"--bits: expected 8 or 16, got '12'"});
   expect_one_line_error(run_cli("bake " + pair + " --maps normal,gloss"), {"--maps", "gloss"});
   expect_one_line_error(run_cli("bake " + dir.file("high.obj") + " " + dir.file("low.obj") + " -o " + dir.file("b.tga")),
                         {"b.tga", ".png or .dds"});

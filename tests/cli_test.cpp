@@ -119,6 +119,7 @@ std::string subcommand_args(std::string_view command) {
   if (command == "merge") return "merge part.exr -o out.png";
   if (command == "texture") return "texture in.png -o out.png";
   if (command == "info" || command == "tangents") return std::string(command) + " scene.obj";
+  if (command == "bake") return "bake high.obj low.obj -o out.png";
   return std::string(command);
 }
 
@@ -135,7 +136,7 @@ TEST_P(NumericFlagCli, RefusesNonNumbersAndValuesOutOfRange) {
     if (std::isfinite(f.high)) bad.push_back(numeric_text(f.high_open ? f.high : f.high + 1));
   }
   int commands = 0;
-  for (const char* command : {"render", "merge", "texture", "furnace", "info", "tangents"}) {
+  for (const char* command : {"render", "merge", "texture", "furnace", "info", "tangents", "bake"}) {
     if (!f.used_by(command)) continue;
     ++commands;
     for (const std::string& value : bad) {

@@ -41,10 +41,16 @@ extern "C" void on_stop_signal(int sig) {
   g_stop.store(true);
 }
 
+template <class T>
+struct is_optional : std::false_type {};
+template <class T>
+struct is_optional<std::optional<T>> : std::true_type {};
+
 // A flag that takes a number: taken as text and parsed by options/numeric_flags (the whole token,
 // the table's range), so a bad value is the table's one-line error, a relief::Error out of
 // app.parse. A std::string field (--displacement-budget, kept as text for RenderOptions) gets the
-// text once it parses. The default shown is the field's (none for NaN, "not given").
+// text once it parses; a std::optional field (bake's --max-front: absent means automatic) gets the
+// number. The default shown is the field's (none for NaN or an empty optional, "not given").
 template <class T>
 void add_number(CLI::App* app, const char* flag, T& field, const std::string& help) {
   CLI::Option* opt = app->add_option_function<std::string>(
@@ -53,6 +59,8 @@ void add_number(CLI::App* app, const char* flag, T& field, const std::string& he
         if constexpr (std::is_same_v<T, std::string>) {
           relief::parse_integer_flag(flag, text);
           field = text;
+        } else if constexpr (is_optional<T>::value) {
+          field = relief::parse_numeric_flag<typename T::value_type>(flag, text);
         } else {
           field = relief::parse_numeric_flag<T>(flag, text);
         }
@@ -68,6 +76,8 @@ void add_number(CLI::App* app, const char* flag, T& field, const std::string& he
   if constexpr (std::is_same_v<T, std::string>) {
     relief::parse_integer_flag(flag, field);
     opt->default_str(field);
+  } else if constexpr (is_optional<T>::value) {
+    if (field) throw std::logic_error(std::string(flag) + ": an optional flag has no default");
   } else if constexpr (std::is_floating_point_v<T>) {
     if (std::isnan(field)) return;
     relief::check_numeric_flag(flag, field);
@@ -265,18 +275,18 @@ int main(int argc, char** argv) {
   bake->add_option("low", bk.low, "the mesh the maps are for, with its UV layout (.gltf, .glb, .obj)")->required();
   bake->add_option("-o,--output", bk.output, "OUT.png (8/16-bit PNG maps) or OUT.dds (BC5 normal map): maps go to OUT.MAP.png/.dds")->required();
   bake->add_option("--maps", bk.maps, "normal,height,object-normal")->capture_default_str();
-  bake->add_option("--size", bk.settings.size, "map width and height in texels")->capture_default_str();
-  bake->add_option("--uv-set", bk.settings.uv_set, "LOW's TEXCOORD set of the layout (0 or 1)")->capture_default_str();
-  bake->add_option("--max-front", bk.max_front, "ray reach outward from LOW (default: 0.02 x LOW's diagonal)");
-  bake->add_option("--max-back", bk.max_back, "ray reach inward from LOW (default: 0.02 x LOW's diagonal)");
+  add_number(bake, "--size", bk.settings.size, "map width and height in texels");
+  add_number(bake, "--uv-set", bk.settings.uv_set, "LOW's TEXCOORD set of the layout (0 or 1)");
+  add_number(bake, "--max-front", bk.max_front, "ray reach outward from LOW (default: 0.02 x LOW's diagonal)");
+  add_number(bake, "--max-back", bk.max_back, "ray reach inward from LOW (default: 0.02 x LOW's diagonal)");
   bake->add_option("--cage", bk.cage, "cage mesh of LOW's topology: rays run from it through LOW");
-  bake->add_option("--samples", bk.settings.samples, "samples per texel (stratified)")->capture_default_str();
+  add_number(bake, "--samples", bk.settings.samples, "samples per texel (stratified)");
   bake->add_option("--convention", bk.convention, "opengl|directx: the normal map's green axis")->capture_default_str();
-  bake->add_option("--bits", bk.bits, "8 or 16 bits per channel for PNG maps")->capture_default_str();
-  bake->add_option("--padding", bk.settings.padding, "texels of dilation around each island")->capture_default_str();
+  add_number(bake, "--bits", bk.bits, "8 or 16 bits per channel for PNG maps");
+  add_number(bake, "--padding", bk.settings.padding, "texels of dilation around each island");
   bake->add_option("--output-asset", bk.output_asset, "write LOW with its tangents and the baked map applied, as .glb");
   bake->add_option("--asset-detail", bk.asset_detail, "normal|displacement: how the asset carries the detail (default: normal when baked)");
-  bake->add_option("--threads", bk.settings.threads, "worker threads (0 = all cores)")->capture_default_str();
+  add_number(bake, "--threads", bk.settings.threads, "worker threads (0 = all cores)");
   bake->add_flag("-q,--quiet", bk.quiet, "no progress or summary on stderr");
   add_load_options(bake, bk.load);
 

@@ -7,6 +7,7 @@
 #include "relief/image/bc5_encode.h"
 #include "relief/image/dds.h"
 #include "relief/mesh/mesh_tangents.h"
+#include "relief/options/numeric_flags.h"
 #include "relief/scene/load_scene.h"
 
 namespace relief {
@@ -84,16 +85,18 @@ Loaded load_inputs(const BakeToolOptions& o, std::ostream& log) {
 }
 
 void check_options(const BakeToolOptions& o) {
+  // The numbers through options/numeric_flags (the CLI parsed them there already; Python's
+  // keywords arrive here unchecked).
   const bake::BakeSettings& s = o.settings;
-  if (s.size < 1 || s.size > 16384) throw Error("--size: expected an integer from 1 to 16384, got '" + std::to_string(s.size) + "'");
-  if (s.samples < 1 || s.samples > 1024) throw Error("--samples: expected an integer from 1 to 1024, got '" + std::to_string(s.samples) + "'");
-  if (s.padding < 0 || s.padding > 4096) throw Error("--padding: expected an integer from 0 to 4096, got '" + std::to_string(s.padding) + "'");
-  if (s.uv_set < 0 || s.uv_set > 1) throw Error("--uv-set: expected 0 or 1, got '" + std::to_string(s.uv_set) + "'");
-  if (s.threads < 0) throw Error("--threads: expected an integer from 0 to 2147483647, got '" + std::to_string(s.threads) + "'");
-  for (const auto& [name, v] : {std::pair<const char*, std::optional<double>>{"--max-front", o.max_front}, {"--max-back", o.max_back}})
-    if (v && !(std::isfinite(*v) && *v >= 0 && *v <= 3.4e38))
-      throw Error(std::string(name) + ": expected a finite distance >= 0, got '" + std::to_string(*v) + "'");
+  check_numeric_flag("--size", s.size);
+  check_numeric_flag("--uv-set", s.uv_set);
+  check_numeric_flag("--samples", s.samples);
+  check_numeric_flag("--padding", s.padding);
+  check_numeric_flag("--threads", s.threads);
+  check_numeric_flag("--bits", o.bits);
   if (o.bits != 8 && o.bits != 16) throw Error("--bits: expected 8 or 16, got '" + std::to_string(o.bits) + "'");
+  if (o.max_front) check_numeric_flag("--max-front", *o.max_front);
+  if (o.max_back) check_numeric_flag("--max-back", *o.max_back);
   if (o.convention != "opengl" && o.convention != "directx")
     throw Error("--convention: expected opengl or directx, got '" + o.convention + "'");
   if (!o.asset_detail.empty() && o.asset_detail != "normal" && o.asset_detail != "displacement")

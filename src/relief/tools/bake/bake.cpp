@@ -151,7 +151,6 @@ std::vector<std::string> prepare_low_for_bake(Scene& low, int uv_set, const std:
 
 BakeMaps bake_maps(const Scene& high, const Scene& low, const Scene* cage, const BakeSettings& s,
                    const std::string& low_name, const std::string& cage_name) {
-  if (s.uv_set < 0 || s.uv_set > 1) throw Error("--uv-set: expected 0 or 1, got '" + std::to_string(s.uv_set) + "'");
   size_t high_triangles = 0;
   for (const Mesh& m : high.meshes) high_triangles += m.triangle_count();
   if (high_triangles == 0) throw Error("HIGH: has no triangles to bake from");
