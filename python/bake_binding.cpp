@@ -13,7 +13,7 @@ struct BakeResult {
   py::array_t<float> normal, object_normal, height;
   py::array_t<uint8_t> miss, covered;
   float scale = 1, midlevel = 0.5f, max_front = 0, max_back = 0;
-  uint64_t texels_covered = 0, texels_missed = 0, texels_overlapped = 0;
+  uint64_t texels_covered = 0, texels_missed = 0, samples_overlapped = 0;
   std::vector<std::string> log;
 };
 
@@ -55,7 +55,7 @@ BakeResult bake(py::object high, py::object low, py::kwargs kwargs) {
   out.max_back = m.max_back;
   out.texels_covered = m.texels_covered;
   out.texels_missed = m.texels_missed;
-  out.texels_overlapped = m.texels_overlapped;
+  out.samples_overlapped = m.samples_overlapped;
   std::istringstream lines(log.str());
   for (std::string line; std::getline(lines, line);) out.log.push_back(line);
   return out;
@@ -76,7 +76,7 @@ void bind_bake(py::module_& m) {
       .def_readonly("max_back", &BakeResult::max_back, "ray reach used inward")
       .def_readonly("texels_covered", &BakeResult::texels_covered)
       .def_readonly("texels_missed", &BakeResult::texels_missed)
-      .def_readonly("texels_overlapped", &BakeResult::texels_overlapped, "samples covered by more than one LOW triangle")
+      .def_readonly("samples_overlapped", &BakeResult::samples_overlapped, "samples covered by more than one LOW triangle")
       .def_readonly("log", &BakeResult::log, "warnings, as `relief bake` prints them");
   m.def("bake", &bake, py::arg("high"), py::arg("low"),
         "bake(high, low, *, maps='normal', size=1024, uv_set=0, max_front=None, max_back=None, cage=None, samples=1, "

@@ -74,6 +74,13 @@ Loaded load_inputs(const BakeToolOptions& o, std::ostream& log) {
   for (const Mesh& m : in.high.meshes) high_triangles += m.triangle_count();
   if (high_triangles == 0) throw file_error(o.high, "has no triangles to bake from");
   prepare_tangents(in.high, TangentSource::File);  // HIGH's own normal maps need their frames
+  for (const Material& m : in.high.materials)
+    if (m.height_texture.valid() && m.height_mode != HeightMode::Bump) {
+      // The bake traces HIGH's triangles as they are; its bump (mode both) still shades them.
+      log << "relief: warning: " << o.high << ": material '" << m.name
+          << "' displaces its surface, which the bake does not: bake a displaced HIGH as a mesh\n";
+      break;
+    }
   in.low = load_scene(o.low, o.load);
   for (const std::string& note : bake::prepare_low_for_bake(in.low, o.settings.uv_set, o.low))
     if (!o.quiet) log << "relief: note: " << note << "\n";
@@ -126,8 +133,8 @@ BakeToolResult bake_loaded(const BakeToolOptions& o, const Loaded& in, const Map
                   m.max_front, m.max_back);
     log << line;
   }
-  if (m.texels_overlapped > 0) {
-    log << "relief: warning: " << m.texels_overlapped
+  if (m.samples_overlapped > 0) {
+    log << "relief: warning: " << m.samples_overlapped
         << " texel sample(s) of LOW's UV layout are covered by more than one triangle (overlapping UVs, e.g. mirrored "
            "halves stacked on each other): the first triangle's bake is kept there, so the other copy gets its detail\n";
   }

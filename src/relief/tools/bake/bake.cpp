@@ -243,8 +243,7 @@ BakeMaps bake_maps(const Scene& high, const Scene& low, const Scene* cage, const
     out.height_max = any_hit ? std::max(out.height_max, out.height[i]) : out.height[i];
     any_hit = true;
   }
-  // An overlapped sample is counted once per extra triangle; report texels, not samples, roughly.
-  out.texels_overlapped = (overlapped.load() + offsets.size() - 1) / offsets.size();
+  out.samples_overlapped = overlapped.load();  // once per extra triangle over a sample
   std::vector<uint8_t> filled(texels);
   for (size_t i = 0; i < texels; ++i) filled[i] = out.covered[i] && !out.miss[i];
   dilate_texels(s.size, s.padding, &filled, &out.tangent_normal, s.want_object_normal ? &out.object_normal : nullptr,

@@ -47,7 +47,8 @@ struct BakeMaps {
   std::vector<float> height;          // signed distance along the ray, world units
   std::vector<uint8_t> miss;          // 1: inside LOW's layout, but no sample found HIGH in reach
   std::vector<uint8_t> covered;       // 1: inside LOW's layout (before padding)
-  uint64_t texels_covered = 0, texels_missed = 0, texels_overlapped = 0;
+  uint64_t texels_covered = 0, texels_missed = 0;
+  uint64_t samples_overlapped = 0;  // texel samples that more than one LOW triangle covers (once per extra one)
   uint64_t rays = 0;
   float height_min = 0, height_max = 0;  // over the hit texels (0, 0 when none hit)
   float max_front = 0, max_back = 0;     // the reach used
