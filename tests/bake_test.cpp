@@ -343,3 +343,25 @@ TEST(BakeCli, BadInputIsAOneLineError) {
 }
 
 }  // namespace
+
+namespace {
+
+// Where HIGH's flat parts lie exactly on LOW (a panel modelled flat on both), the surface at
+// distance 0 must be found, not lost to rounding at the ray origin.
+TEST(Bake, HighCoincidingWithLowIsFound) {
+  Mesh high = flat_quad();
+  high.normals.clear();
+  const Scene high_scene = scene_of({high});
+  Scene low = scene_of({flat_quad()});
+  bake::prepare_low_for_bake(low, 0, "LOW");
+  bake::BakeSettings s;
+  s.size = 64;
+  s.max_front = 0.01f;
+  s.max_back = 0.01f;
+  const bake::BakeMaps maps = bake::bake_maps(high_scene, low, nullptr, s);
+  EXPECT_EQ(maps.texels_covered, 64u * 64u);
+  EXPECT_EQ(maps.texels_missed, 0u);
+  EXPECT_LT(std::max(std::fabs(maps.height_min), std::fabs(maps.height_max)), 1e-6f);
+}
+
+}  // namespace

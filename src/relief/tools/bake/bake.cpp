@@ -71,14 +71,22 @@ class SampleTracer {
 
  private:
   SampleResult trace_both_ways(const LowPoint& low_hit, const TangentFrame& tbn, uint64_t* rays) const {
-    const Ray out{low_hit.p, low_hit.n, front_}, in{low_hit.p, -low_hit.n, back_};
+    // Each ray starts a little behind LOW's point, so that where HIGH coincides with LOW (flat parts
+    // modelled on both) the surface at distance 0 is found by both rays instead of being lost to
+    // rounding at the origin. The lead-in is far above float rounding of the point and far below
+    // any detail worth baking.
+    const float lead = std::max(1e-4f * std::max(front_, back_),
+                                4e-7f * std::max({std::fabs(low_hit.p.x), std::fabs(low_hit.p.y), std::fabs(low_hit.p.z)}));
+    const Ray out{low_hit.p - low_hit.n * lead, low_hit.n, front_ + lead};
+    const Ray in{low_hit.p + low_hit.n * lead, -low_hit.n, back_ + lead};
     RayHit a, b;
     if (front_ > 0) a = accel_.intersect(out), ++*rays;
     if (back_ > 0) b = accel_.intersect(in), ++*rays;
     if (!a.hit && !b.hit) return {};
     // The nearer surface of HIGH (ties go outward).
-    if (a.hit && (!b.hit || a.t <= b.t)) return shade(out, a, tbn, a.t);
-    return shade(in, b, tbn, -b.t);
+    const float da = a.t - lead, db = b.t - lead;
+    if (a.hit && (!b.hit || std::fabs(da) <= std::fabs(db))) return shade(out, a, tbn, da);
+    return shade(in, b, tbn, -db);
   }
 
   SampleResult shade(const Ray& ray, const RayHit& hit, const TangentFrame& tbn, float height) const {
