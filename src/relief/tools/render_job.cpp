@@ -38,6 +38,23 @@ void check_numbers(const RenderOptions& a) {
 
 }  // namespace
 
+Camera job_camera(const Scene& scene, const RenderOptions& a) {
+  const float aspect = float(a.width) / float(a.height);
+  Camera cam;
+  if (!a.camera.empty()) cam = scene.cameras[find_camera(scene, a.camera)];
+  else if (!scene.cameras.empty()) cam = scene.cameras[0];
+  else cam = default_camera(scene.bounds(), aspect);
+  if (!a.look_from.empty() || !a.look_at.empty() || !a.up.empty()) {
+    Vec3f from = a.look_from.empty() ? cam.camera_to_world.point(Vec3f(0.f)) : parse_vec3("--look-from", a.look_from);
+    Vec3f at = a.look_at.empty() ? scene.bounds().center() : parse_vec3("--look-at", a.look_at);
+    Vec3f up = a.up.empty() ? Vec3f(0, 1, 0) : parse_vec3("--up", a.up);
+    if (length(at - from) <= 0) throw Error("--look-from and --look-at must differ");
+    cam.camera_to_world = Mat4::look_at(from, at, up);
+  }
+  if (a.fov > 0) cam.yfov = a.fov * kPi / 180.f;
+  return cam;
+}
+
 RenderJob prepare_render_job(const RenderOptions& a) {
   check_numbers(a);
 
@@ -78,19 +95,8 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   if (!a.env.empty()) scene.environment = parse_environment(a.env);
   add_default_light_if_unlit(scene);
 
-  const float aspect = float(a.width) / float(a.height);
   Camera& cam = job.camera;
-  if (!a.camera.empty()) cam = scene.cameras[find_camera(scene, a.camera)];
-  else if (!scene.cameras.empty()) cam = scene.cameras[0];
-  else cam = default_camera(scene.bounds(), aspect);
-  if (!a.look_from.empty() || !a.look_at.empty() || !a.up.empty()) {
-    Vec3f from = a.look_from.empty() ? cam.camera_to_world.point(Vec3f(0.f)) : parse_vec3("--look-from", a.look_from);
-    Vec3f at = a.look_at.empty() ? scene.bounds().center() : parse_vec3("--look-at", a.look_at);
-    Vec3f up = a.up.empty() ? Vec3f(0, 1, 0) : parse_vec3("--up", a.up);
-    if (length(at - from) <= 0) throw Error("--look-from and --look-at must differ");
-    cam.camera_to_world = Mat4::look_at(from, at, up);
-  }
-  if (a.fov > 0) cam.yfov = a.fov * kPi / 180.f;
+  cam = job_camera(scene, a);
 
   // Displacement: tessellated for this camera and image size (displacement/displacement.h).
   DisplacementSettings ds;

@@ -52,6 +52,11 @@ struct RenderJob {
 // displacement. Throws relief::Error("FILE: problem") for a bad scene file.
 RenderJob prepare_render_job(const RenderOptions& options);
 
+// The camera the options pick for a prepared scene: --camera (or the scene's first, or the default
+// framing at the options' aspect), then --look-from / --look-at / --up and --fov. prepare_render_job
+// calls it; `relief view` calls it again for each new view, so its image is the command line's.
+Camera job_camera(const Scene& scene, const RenderOptions& options);
+
 // `relief render`'s --checkpoint, --checkpoint-every and --resume.
 struct CheckpointOptions {
   std::string checkpoint, resume;
