@@ -64,6 +64,12 @@ Environment parse_environment(const std::string& text) {
   Environment env;
   std::string l = lower(text);
   auto ends = [&](const std::string& suf) { return l.size() >= suf.size() && l.compare(l.size() - suf.size(), suf.size(), suf) == 0; };
+  // The default sky by name, also for scenes that have lights (`relief view`'s env "sky" as a flag).
+  if (l == "sky") {
+    env.kind = Environment::Kind::DefaultSky;
+    env.source = "default sky";
+    return env;
+  }
   if (ends(".hdr") || ends(".exr") || ends(".png") || ends(".jpg")) {
     env.kind = Environment::Kind::Map;
     Image img = read_image(text);

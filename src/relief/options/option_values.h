@@ -16,7 +16,8 @@ bool parse_on_off(const std::string& flag, const std::string& text);
 // --normal-map-convention opengl|directx: sets every material's normal-map convention (an empty
 // text leaves the loaders' choice alone).
 void apply_normal_map_convention(Scene& scene, const std::string& text);
-// --env: "r,g,b" → constant colour; FILE.hdr / FILE.exr → equirectangular map (loaded here).
+// --env: "r,g,b" → constant colour; "sky" → the default sky; FILE.hdr / FILE.exr → equirectangular
+// map (loaded here).
 Environment parse_environment(const std::string& text);
 // --camera NAME|INDEX against the scene's cameras; returns the index.
 int find_camera(const Scene& scene, const std::string& text);
