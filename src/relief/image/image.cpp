@@ -614,17 +614,40 @@ void write_atomically(const std::string& path, WriteFn&& write) {
 
 }  // namespace
 
-void write_png(const std::string& path, const Image& image) {
-  if (image.channels < 1 || image.channels > 4) throw file_error(path, "PNG needs 1 to 4 channels");
+namespace {
+// The 8-bit codes of an image in display space: clamped to [0,1], rounded; non-finite values are 0.
+std::vector<unsigned char> png_codes(const Image& image) {
   std::vector<unsigned char> bytes(image.pixels.size());
   for (size_t i = 0; i < bytes.size(); ++i) {
     float v = std::isfinite(image.pixels[i]) ? std::clamp(image.pixels[i], 0.f, 1.f) : 0.f;
     bytes[i] = static_cast<unsigned char>(std::lround(v * 255.f));
   }
+  return bytes;
+}
+}  // namespace
+
+void write_png(const std::string& path, const Image& image) {
+  if (image.channels < 1 || image.channels > 4) throw file_error(path, "PNG needs 1 to 4 channels");
+  const std::vector<unsigned char> bytes = png_codes(image);
   write_atomically(path, [&](const std::string& tmp) {
     if (!stbi_write_png(tmp.c_str(), image.width, image.height, image.channels, bytes.data(), image.width * image.channels))
       throw file_error(path, "cannot write PNG");
   });
+}
+
+std::vector<unsigned char> encode_png(const Image& image) {
+  if (image.channels < 1 || image.channels > 4 || image.empty()) throw Error("PNG needs 1 to 4 channels and pixels");
+  const std::vector<unsigned char> codes = png_codes(image);
+  std::vector<unsigned char> out;
+  // stbi_write_png writes through the same encoder (stbi_write_png_to_mem), so the bytes are the file's.
+  auto append = [](void* context, void* data, int size) {
+    auto* o = static_cast<std::vector<unsigned char>*>(context);
+    o->insert(o->end(), static_cast<unsigned char*>(data), static_cast<unsigned char*>(data) + size);
+  };
+  if (!stbi_write_png_to_func(append, &out, image.width, image.height, image.channels, codes.data(),
+                              image.width * image.channels))
+    throw Error("cannot encode PNG");
+  return out;
 }
 
 void write_png16(const std::string& path, const Image& image) {
