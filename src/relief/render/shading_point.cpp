@@ -68,7 +68,7 @@ struct FootprintLookup {
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
-                                float footprint, bool primary) {
+                                float footprint, bool primary, ShadingTrace* trace) {
   const Material& mat = scene.materials[hit.mesh->material];
   FootprintLookup tex_at{scene, hit, options.mipmaps ? footprint : 0.f, primary, {}, {false, false}, -wo};
   ShadingPoint sp;
@@ -104,6 +104,13 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   Vec4f tangent = hit.tangent;
   if (is_black(tangent.xyz())) tangent = uv_derivative_tangent(*hit.mesh, hit.triangle, uv_set, hit.n);
   TangentFrame tbn = make_tangent_frame(hit.n, tangent.xyz(), tangent.w);
+  if (trace) {
+    trace->tbn = tbn;
+    trace->sign = tangent.w;
+    trace->tangent_from_uv = is_black(hit.tangent.xyz());
+    trace->uv_set = uv_set == 1 ? 1 : 0;
+    trace->footprint = tex_at.width > 0 ? tex_at.footprint(trace->uv_set) : UvFootprint{};
+  }
 
   // --- Normal map: world normal = normalize(TBN · decode(texel)) ---
   Vec3f ns = hit.n;
@@ -116,8 +123,15 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       const float len = length(Vec3f(2 * texel.x - 1, 2 * texel.y - 1, 2 * texel.z - 1));
       sp.bsdf.roughness = toksvig_roughness(sp.bsdf.roughness, len, mat.normal_scale);
     }
-    ns = apply_tangent_space_normal(
-        tex_tbn, decode_normal_texel(texel, tex.channels(), mat.normal_scale, mat.normal_map_y_down));
+    const Vec3f decoded = decode_normal_texel(texel, tex.channels(), mat.normal_scale, mat.normal_map_y_down);
+    ns = apply_tangent_space_normal(tex_tbn, decoded);
+    if (trace) {
+      trace->normal_map = true;
+      trace->normal_texel = texel;
+      trace->normal_decoded = decoded;
+      trace->normal_y_down = mat.normal_map_y_down;
+      trace->normal_scale = mat.normal_scale;
+    }
   }
   // --- Bump: after the normal map, in the normal-mapped frame (mode Displacement has none) ---
   const bool has_bump = mat.height_texture.valid() && mat.height_mode != HeightMode::Displacement;
@@ -154,10 +168,19 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       const bool unrepaired = nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z;
       sp.normals.micro = make_microfacet_surface((unrepaired ? sp.frame : shading_frame_from(tbn.n, tbn.t)).to_local(ns));
     }
+    if (trace) {
+      trace->shading_normal = ns;
+      trace->repaired = !(nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z);
+    }
     return sp;
   }
+  const Vec3f ns_unrepaired = ns;
   ns = ensure_valid_reflection(repair_shading_normal(ns, ng, wo), ng, wo);
   sp.frame = shading_frame_from(ns, tbn.t);
+  if (trace) {
+    trace->shading_normal = sp.frame.n;
+    trace->repaired = !(ns.x == ns_unrepaired.x && ns.y == ns_unrepaired.y && ns.z == ns_unrepaired.z);
+  }
   sp.normals.ng = sp.frame.to_local(ng);
   return sp;
 }
