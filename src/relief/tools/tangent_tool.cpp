@@ -205,40 +205,49 @@ void dump(const FileTangents& t, std::ostream& out) {
   }
 }
 
-void check(const std::string& path, const std::vector<ToolPrimitive>& prims,
-           const std::vector<std::vector<CornerTangent>>& result, std::ostream& out) {
+// The file's TANGENT against MikkTSpace, corner by corner; `corners` 0 when no primitive has one.
+TangentCheck compare_tangents(const std::vector<ToolPrimitive>& prims, const std::vector<std::vector<CornerTangent>>& result) {
+  TangentCheck c;
   std::vector<double> angles;
-  size_t sign_disagreements = 0, without = 0, degenerate = 0;
   for (size_t p = 0; p < prims.size(); ++p) {
     if (prims[p].file_tangents.empty()) {
-      without += prims[p].faces.positions.size();
+      c.without += prims[p].faces.positions.size();
       continue;
     }
-    for (size_t c = 0; c < result[p].size(); ++c) {
-      const Vec4f f = prims[p].file_tangents[c];
-      const Vec3f a = normalize(f.xyz()), b = normalize(result[p][c].tangent);
+    for (size_t k = 0; k < result[p].size(); ++k) {
+      const Vec4f f = prims[p].file_tangents[k];
+      const Vec3f a = normalize(f.xyz()), b = normalize(result[p][k].tangent);
       if (is_black(a) || is_black(b)) {
-        ++degenerate;
+        ++c.degenerate;
         continue;
       }
       // atan2(|a×b|, a·b): accurate for nearly equal vectors, where acos(a·b) has a float floor of ~0.02°.
       angles.push_back(std::atan2(double(length(cross(a, b))), double(dot(a, b))) * 180.0 / kPi);
-      if ((f.w < 0) != (result[p][c].sign < 0)) ++sign_disagreements;
+      if ((f.w < 0) != (result[p][k].sign < 0)) ++c.sign_disagreements;
     }
   }
-  if (angles.empty()) throw file_error(path, "has no TANGENT to check (use --dump or -o to generate them)");
+  c.corners = angles.size();
+  if (angles.empty()) return c;
   std::sort(angles.begin(), angles.end());
   auto pct = [&](double q) { return angles[std::min(angles.size() - 1, size_t(q * (angles.size() - 1) + 0.5))]; };
-  size_t over1 = 0, over5 = 0;
-  for (double a : angles) over1 += a > 1, over5 += a > 5;
+  c.median_deg = pct(0.5);
+  c.p90_deg = pct(0.9);
+  c.p99_deg = pct(0.99);
+  c.max_deg = angles.back();
+  for (double a : angles) c.over_1_deg += a > 1, c.over_5_deg += a > 5;
+  return c;
+}
+
+void check(const std::string& path, const TangentCheck& c, std::ostream& out) {
+  if (c.corners == 0) throw file_error(path, "has no TANGENT to check (use --dump or -o to generate them)");
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "%s: %zu corners compared with MikkTSpace (%zu without a file tangent, %zu degenerate)\n"
                 "  sign disagreements: %zu\n"
                 "  angle between tangents (deg): median %.4f, 90%% %.4f, 99%% %.4f, max %.4f\n"
                 "  corners over 1 deg: %zu, over 5 deg: %zu\n",
-                path.c_str(), angles.size(), without, degenerate, sign_disagreements, pct(0.5), pct(0.9), pct(0.99),
-                angles.back(), over1, over5);
+                path.c_str(), c.corners, c.without, c.degenerate, c.sign_disagreements, c.median_deg, c.p90_deg,
+                c.p99_deg, c.max_deg, c.over_1_deg, c.over_5_deg);
   out << buf;
 }
 
@@ -396,6 +405,12 @@ FileTangents compute_file_tangents(const std::string& path, const LoadOptions& l
   return flatten(prims, compute(prims));
 }
 
+TangentCheck check_file_tangents(const std::string& path, const LoadOptions& load, std::ostream& notes) {
+  std::unique_ptr<scene_detail::GltfFile> file;
+  const std::vector<ToolPrimitive> prims = read_primitives(path, load, notes, file);
+  return compare_tangents(prims, compute(prims));
+}
+
 void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std::ostream& notes) {
   const std::string& path = options.input;
   const bool obj = has_suffix(path, ".obj");
@@ -410,7 +425,7 @@ void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std:
   const std::vector<ToolPrimitive> prims = read_primitives(path, options.load, notes, file);
   const std::vector<std::vector<CornerTangent>> result = compute(prims);
   if (options.dump) dump(flatten(prims, result), out);
-  if (options.check) check(path, prims, result, out);
+  if (options.check) check(path, compare_tangents(prims, result), out);
   if (!options.output.empty()) write_with_tangents(*file, path, prims, result, options, notes);
 }
 

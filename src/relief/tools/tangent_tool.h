@@ -35,6 +35,17 @@ struct FileTangents {
 // Throws relief::Error("FILE: problem"); messages about the input go to `notes`.
 FileTangents compute_file_tangents(const std::string& path, const LoadOptions& load, std::ostream& notes);
 
+// What `--check` prints, as data (`relief view` reports it for the scene file): the angle between
+// the file's TANGENT and MikkTSpace's per corner (degrees), and the corners whose signs differ.
+// `corners` counts the corners compared: 0 when the file has no TANGENT.
+struct TangentCheck {
+  size_t corners = 0, without = 0, degenerate = 0, sign_disagreements = 0;
+  double median_deg = 0, p90_deg = 0, p99_deg = 0, max_deg = 0;
+  size_t over_1_deg = 0, over_5_deg = 0;
+};
+// Throws relief::Error("FILE: problem"); messages about the input go to `notes`.
+TangentCheck check_file_tangents(const std::string& path, const LoadOptions& load, std::ostream& notes);
+
 // Runs the tool; messages about the input (e.g. computed normals) go to `notes`. Throws relief::Error.
 void run_tangent_tool(const TangentToolOptions& options, std::ostream& out, std::ostream& notes);
 

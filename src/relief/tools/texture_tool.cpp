@@ -100,9 +100,9 @@ ConventionGuess guess_normal_map_convention(const Image& m) {
   return g;
 }
 
-NormalMapStats normal_map_stats(const RawImage& raw) {
+namespace {
+NormalMapStats stats_of(const Image& m, bool two_channel) {
   NormalMapStats s;
-  const Image m = to_float_image(raw);
   double sum = 0;
   size_t blue_low = 0;
   for (int y = 0; y < m.height; ++y)
@@ -113,9 +113,25 @@ NormalMapStats normal_map_stats(const RawImage& raw) {
   const double n = double(m.width) * m.height;
   s.mean_length = sum / n;
   s.blue_at_most_half = double(blue_low) / n;
-  s.two_channel = make_texture(raw, TextureRole::Normal, "stats").reconstruct_z;
+  s.two_channel = two_channel;
   s.convention = guess_normal_map_convention(m);
   return s;
+}
+}  // namespace
+
+NormalMapStats normal_map_stats(const RawImage& raw) {
+  return stats_of(to_float_image(raw), make_texture(raw, TextureRole::Normal, "stats").reconstruct_z);
+}
+
+NormalMapStats normal_map_stats(const Texture& texture) {
+  Image m(texture.width(), texture.height(), std::max(1, std::min(3, texture.channels())));
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x) {
+      const Vec4f t = texture.texel(x, y, 0);
+      const float v[3] = {t.x, t.y, t.z};
+      for (int c = 0; c < m.channels; ++c) m.at(x, y, c) = v[c];
+    }
+  return stats_of(m, texture.reconstruct_z);
 }
 
 void run_texture_tool(const TextureToolOptions& o, std::ostream& out) {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "relief/image/image.h"
+#include "relief/texture/texture.h"
 
 namespace relief {
 
@@ -52,5 +53,9 @@ struct NormalMapStats {
   ConventionGuess convention;
 };
 NormalMapStats normal_map_stats(const RawImage& raw);
+// The same of a normal map as a scene holds it (level 0, decoded as lookups decode it: a two-channel
+// map with its Z rebuilt), for `relief view`'s per-map report: the figures of `relief texture
+// --stats` on the map's file, up to the rounding of a dropped blue channel.
+NormalMapStats normal_map_stats(const Texture& texture);
 
 }  // namespace relief
