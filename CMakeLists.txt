@@ -24,12 +24,27 @@ find_package(OpenEXR REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+# relief view's HTTP server (Debian's libcpp-httplib-dev: the compiled library and its header).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 file(GLOB_RECURSE RELIEF_SOURCES CONFIGURE_DEPENDS src/relief/*.cpp)
 list(FILTER RELIEF_SOURCES EXCLUDE REGEX "src/relief/cli/main\\.cpp$")
+# relief view's page (src/relief/tools/view/web/) embedded as bytes in a generated source, rebuilt
+# whenever a file there changes (tools/view/web_assets.h).
+file(GLOB RELIEF_WEB_FILES CONFIGURE_DEPENDS src/relief/tools/view/web/*.html src/relief/tools/view/web/*.js
+  src/relief/tools/view/web/*.css)
+set(RELIEF_WEB_CPP ${CMAKE_BINARY_DIR}/generated/web_assets_data.cpp)
+add_custom_command(OUTPUT ${RELIEF_WEB_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${RELIEF_WEB_CPP} -DWEB_DIR=${CMAKE_SOURCE_DIR}/src/relief/tools/view/web
+    -P ${CMAKE_SOURCE_DIR}/cmake/embed_web_assets.cmake
+  DEPENDS ${RELIEF_WEB_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_web_assets.cmake
+  COMMENT "Embedding relief view's page" VERBATIM)
+add_custom_target(relief_web_assets DEPENDS ${RELIEF_WEB_CPP})
+list(APPEND RELIEF_SOURCES ${RELIEF_WEB_CPP})
 add_library(relief_lib STATIC ${RELIEF_SOURCES})
+add_dependencies(relief_lib relief_web_assets)
 # MikkTSpace must match the reference bit for bit: plain binary32, no FMA contraction.
 set_source_files_properties(src/relief/mesh/mikktspace.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-fast-math")
 # Position-independent so the Python module (a shared object) can link it.
@@ -42,7 +57,7 @@ target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initi
 # libpng: 16-bit PNG output (write_png16; stb_image_write has none).
 find_package(PNG REQUIRED)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
-  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG)
+  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG PkgConfig::HTTPLIB)
 
 add_executable(relief src/relief/cli/main.cpp)
 target_link_libraries(relief PRIVATE relief_lib)
@@ -130,7 +145,8 @@ if(RELIEF_FUZZ)
   target_include_directories(relief_fuzz_lib PUBLIC src)
   target_compile_options(relief_fuzz_lib PRIVATE ${RELIEF_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
   target_link_options(relief_fuzz_lib PUBLIC -fsanitize=address,undefined)
-  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG)
+  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG PkgConfig::HTTPLIB)
+  add_dependencies(relief_fuzz_lib relief_web_assets)
   target_include_directories(relief_fuzz_lib PUBLIC ${STB_INCLUDE_DIRS})
   foreach(fuzz_target gltf glb obj image cli_values)
     add_executable(fuzz_${fuzz_target} fuzz/fuzz_${fuzz_target}.cpp)

@@ -8,6 +8,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev  # relief view's HTTP server
   clang-14 libclang-rt-14-dev libpng-dev ccache
   pybind11-dev python3-dev python3-pytest python3-numpy
   slurm-wlm munge  # tests/slurm/slurm_test.sh: a single-node Slurm (started by the test, not by systemd)
