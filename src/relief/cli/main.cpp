@@ -1,13 +1,15 @@
 // relief: the command line. `relief render [SCENE]` renders (the built-in demo without a scene),
-// `relief info SCENE` says what was loaded.
+// `relief view [SCENE]` renders it live in a browser, `relief info SCENE` says what was loaded.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <pthread.h>
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -30,6 +32,8 @@
 #include "relief/tools/tangent_tool.h"
 #include "relief/tools/render_job.h"
 #include "relief/tools/texture_tool.h"
+#include "relief/tools/view/view_server.h"
+#include "relief/tools/view/view_session.h"
 
 namespace {
 
@@ -99,6 +103,47 @@ void add_load_options(CLI::App* app, relief::LoadOptions& o) {
                 "let buffer/image/texture paths leave the asset's folder (.., absolute paths, symlinks)");
 }
 
+// The options of `relief render` that decide the image (RenderOptions, tools/render_job.h), shared
+// by render and view: a scene or demo, its size, sampling, camera, shading, AOVs, display, the caps.
+void add_render_options(CLI::App* app, relief::RenderOptions& o) {
+  app->add_option("scene", o.scene, "scene file (.gltf, .glb, .obj); omitted: the built-in demo");
+  app->add_option("--demo", o.demo, "built-in scene without a file: default, or surfaces (one height map as normal map, bump and displacement)");
+  add_number(app, "--bump-scale", o.bump_scale, "override every material's bump scale (world units per unit of height)");
+  add_number(app, "--displacement-scale", o.displacement_scale, "override every material's displacement scale (world units per unit of height)");
+  add_number(app, "--displacement-rate", o.displacement_rate, "target micro-edge length on screen, pixels");
+  add_number(app, "--displacement-budget", o.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened");
+  add_number(app, "--width", o.width, "image width in pixels");
+  add_number(app, "--height", o.height, "image height in pixels");
+  add_number(app, "--spp", o.spp, "samples per pixel");
+  add_number(app, "--max-depth", o.max_depth, "maximum path length in bounces");
+  add_number(app, "--seed", o.seed, "random seed (same seed, same image, any thread count)");
+  add_number(app, "--threads", o.threads, "worker threads (0 = all cores)");
+  app->add_option("--sampler", o.sampler, "sobol|independent: Owen-scrambled Sobol' (Z-order) or independent random numbers")
+      ->capture_default_str();
+  app->add_option("--env", o.env, "environment: FILE.hdr|FILE.exr, sky (the default sky) or a constant colour r,g,b");
+  app->add_option("--camera", o.camera, "the scene's camera to use, by name or index");
+  app->add_option("--look-from", o.look_from, "camera position x,y,z");
+  app->add_option("--look-at", o.look_at, "camera target x,y,z");
+  app->add_option("--up", o.up, "camera up vector x,y,z");
+  add_number(app, "--fov", o.fov, "vertical field of view in degrees (0 = the camera's)");
+  app->add_option("--normal-maps", o.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
+  app->add_option("--shading-normals", o.shading_normals, "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
+      ->capture_default_str();
+  app->add_option("--terminator-offset", o.terminator_offset,
+                  "on|off: shadow rays of smooth-normal meshes leave from the vertex tangent planes (Hanika 2021)")
+      ->capture_default_str();
+  app->add_option("--normal-map-aa", o.normal_map_aa, "on|off: widen glossy lobes where mip-filtered normals spread (Toksvig)")
+      ->capture_default_str();
+  app->add_option("--normal-map-convention", o.normal_map_convention,
+                  "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
+  app->add_option("--tangents", o.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")->capture_default_str();
+  app->add_option("--aov", o.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
+  add_number(app, "--exposure", o.exposure, "exposure in stops (PNG)");
+  app->add_option("--tonemap", o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
+  app->add_flag("-q,--quiet", o.quiet, "no progress or summary on stderr");
+  add_load_options(app, o.load);
+}
+
 struct RenderArgs {
   relief::RenderOptions o;  // everything that decides the image (tools/render_job.h)
   std::string output = "relief.png";
@@ -166,6 +211,37 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
+struct ViewArgs {
+  relief::RenderOptions o;  // the scene and every option that decides the image, as for render
+  relief::ViewServerOptions server;
+};
+
+// `relief view`: the session renders, the server serves, this thread waits for SIGINT or SIGTERM.
+// The signals are blocked before any thread starts (threads inherit the mask), so none of them is
+// interrupted by one, and sigwait takes it here; then the server and the render thread stop and
+// the process exits 0.
+int run_view(const ViewArgs& a) {
+  using namespace relief;
+  check_bind_address(a.server.bind);
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::ostringstream discarded;
+  ViewSession session(a.o, a.o.quiet ? static_cast<std::ostream&>(discarded) : std::cerr);
+  ViewServer server(session, a.server);
+  server.start();
+  std::printf("relief view: %s\n", server.url().c_str());  // the first line (tests and scripts read it)
+  std::fflush(stdout);
+  int sig = 0;
+  sigwait(&stop_signals, &sig);
+  if (!a.o.quiet) std::fprintf(stderr, "relief view: stopping (signal %d)\n", sig);
+  server.stop();
+  session.close();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -181,50 +257,19 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RenderArgs ra;
   CLI::App* render = app.add_subcommand("render", "render a glTF/OBJ scene (or the built-in demo) to PNG or EXR");
-  render->add_option("scene", ra.o.scene, "scene file (.gltf, .glb, .obj); omitted: the built-in demo");
-  render->add_option("--demo", ra.o.demo, "built-in scene without a file: default, or surfaces (one height map as normal map, bump and displacement)");
-  add_number(render, "--bump-scale", ra.o.bump_scale, "override every material's bump scale (world units per unit of height)");
-  add_number(render, "--displacement-scale", ra.o.displacement_scale, "override every material's displacement scale (world units per unit of height)");
-  add_number(render, "--displacement-rate", ra.o.displacement_rate, "target micro-edge length on screen, pixels");
-  add_number(render, "--displacement-budget", ra.o.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened");
+  add_render_options(render, ra.o);
   render->add_option("-o,--output", ra.output, "output image, .png (sRGB) or .exr (linear float)")->capture_default_str();
-  add_number(render, "--width", ra.o.width, "image width in pixels");
-  add_number(render, "--height", ra.o.height, "image height in pixels");
-  add_number(render, "--spp", ra.o.spp, "samples per pixel");
-  add_number(render, "--max-depth", ra.o.max_depth, "maximum path length in bounces");
-  add_number(render, "--seed", ra.o.seed, "random seed (same seed, same image, any thread count)");
-  add_number(render, "--threads", ra.o.threads, "worker threads (0 = all cores)");
-  render->add_option("--sampler", ra.o.sampler, "sobol|independent: Owen-scrambled Sobol' (Z-order) or independent random numbers")
-      ->capture_default_str();
-  render->add_option("--env", ra.o.env, "environment: FILE.hdr|FILE.exr or a constant colour r,g,b");
-  render->add_option("--camera", ra.o.camera, "the scene's camera to use, by name or index");
-  render->add_option("--look-from", ra.o.look_from, "camera position x,y,z");
-  render->add_option("--look-at", ra.o.look_at, "camera target x,y,z");
-  render->add_option("--up", ra.o.up, "camera up vector x,y,z");
-  add_number(render, "--fov", ra.o.fov, "vertical field of view in degrees (0 = the camera's)");
-  render->add_option("--normal-maps", ra.o.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
-  render->add_option("--shading-normals", ra.o.shading_normals,
-                     "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
-      ->capture_default_str();
-  render->add_option("--terminator-offset", ra.o.terminator_offset,
-                     "on|off: shadow rays of smooth-normal meshes leave from the vertex tangent planes (Hanika 2021)")
-      ->capture_default_str();
-  render->add_option("--normal-map-aa", ra.o.normal_map_aa,
-                     "on|off: widen glossy lobes where mip-filtered normals spread (Toksvig)")->capture_default_str();
-  render->add_option("--normal-map-convention", ra.o.normal_map_convention,
-                     "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
-  render->add_option("--tangents", ra.o.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")
-      ->capture_default_str();
-  render->add_option("--aov", ra.o.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
-  add_number(render, "--exposure", ra.o.exposure, "exposure in stops (PNG)");
-  render->add_option("--tonemap", ra.o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
-  render->add_flag("-q,--quiet", ra.o.quiet, "no progress or summary on stderr");
-  add_load_options(render, ra.o.load);
   render->add_option("--checkpoint", ra.checkpoint.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
   add_number(render, "--checkpoint-every", ra.checkpoint.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.checkpoint.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
   render->add_option("--passes", ra.passes,
                      "FIRST:COUNT: render only passes FIRST..FIRST+COUNT-1 of the --spp render, as a part EXR for `relief merge`");
+
+  ViewArgs va;
+  CLI::App* view = app.add_subcommand("view", "a live render in the browser, with an inspector for the tangent frame under any pixel");
+  add_render_options(view, va.o);
+  add_number(view, "--port", va.server.port, "TCP port to serve on (0 = any free port)");
+  view->add_option("--bind", va.server.bind, "address to serve on (numeric IPv4 or IPv6)")->capture_default_str();
 
   relief::MergeOptions mo;
   CLI::App* merge = app.add_subcommand("merge", "add the part EXRs of a render split with --passes into its image");
@@ -293,6 +338,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);  // numeric flags throw relief::Error here (add_number)
     if (render->parsed()) return run_render(ra);
+    if (view->parsed()) return run_view(va);
     if (info->parsed()) {
       relief::Scene scene = relief::load_scene(info_scene, info_load);
       relief::prepare_tangents(scene, relief::TangentSource::File);
