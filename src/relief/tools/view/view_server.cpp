@@ -1,6 +1,7 @@
 #include "relief/tools/view/view_server.h"
 
 #include <arpa/inet.h>
+#include <sys/socket.h>
 #include <httplib.h>
 
 #include <csignal>
@@ -55,6 +56,16 @@ std::string route(std::string_view path) {
   return r;
 }
 
+// httplib listens with a backlog of 5 (compiled into the library): a burst of connections while
+// the accepting thread waits for a core overflows it, and the kernel drops SYNs that the client
+// resends only after a second. The listening socket is a protected member; listen() again on it
+// sets a larger backlog.
+constexpr int kListenBacklog = 128;
+class WideBacklogServer : public httplib::Server {
+ public:
+  void widen_backlog() { ::listen(svr_sock_, kListenBacklog); }
+};
+
 bool is_ipv6(const std::string& a) { return a.find(':') != std::string::npos; }
 
 }  // namespace
@@ -66,7 +77,7 @@ void check_bind_address(const std::string& address) {
 }
 
 ViewServer::ViewServer(ViewSession& session, const ViewServerOptions& options)
-    : session_(session), options_(options), server_(std::make_unique<httplib::Server>()),
+    : session_(session), options_(options), server_(std::make_unique<WideBacklogServer>()),
       limiter_(options.max_requests_per_second, options.max_requests_per_second) {
   check_bind_address(options_.bind);
   // A client that closes its socket mid-response makes the next write raise SIGPIPE, whose default
@@ -79,7 +90,16 @@ ViewServer::ViewServer(ViewSession& session, const ViewServerOptions& options)
   server_->set_keep_alive_timeout(kKeepAliveSeconds);
   server_->set_keep_alive_max_count(kKeepAliveRequests);
   server_->set_payload_max_length(kViewMaxBodyBytes);
+  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle's algorithm holds the
+  // body of a kept-alive response until the client's delayed ACK (40 ms a request).
+  server_->set_tcp_nodelay(true);
   if (is_ipv6(options_.bind)) server_->set_address_family(AF_INET6);
+  // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, which lets a second process bind
+  // the same port and take a share of the connections; a port in use must be an error instead.
+  server_->set_socket_options([](int sock) {
+    const int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   add_routes();
   if (options_.port == 0) {
     port_ = server_->bind_to_any_port(options_.bind);
@@ -87,6 +107,7 @@ ViewServer::ViewServer(ViewSession& session, const ViewServerOptions& options)
   } else {
     port_ = server_->bind_to_port(options_.bind, options_.port) ? options_.port : -1;
   }
+  if (port_ > 0) static_cast<WideBacklogServer&>(*server_).widen_backlog();
   if (port_ < 0)
     throw Error("relief view: cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
                 " (in use, or not an address of this machine)");
@@ -127,6 +148,17 @@ void ViewServer::add_routes() {
     if (r.status) {
       send_error(res, r.status, r.reason);
       return httplib::Server::HandlerResponse::Handled;
+    }
+    // A declared body over the cap is refused before it is read (httplib would read and drop it
+    // first, waiting for bytes that may never come).
+    if (req.has_header("Content-Length")) {
+      const std::string length = req.get_header_value("Content-Length");
+      if (length.size() > 9 || length.find_first_not_of("0123456789") != std::string::npos ||
+          std::stoull("0" + length) > kViewMaxBodyBytes) {
+        res.set_header("Connection", "close");
+        send_error(res, 413, "request body over 64 KiB");
+        return httplib::Server::HandlerResponse::Handled;
+      }
     }
     return httplib::Server::HandlerResponse::Unhandled;
   });
