@@ -96,9 +96,39 @@ class JsonWriter {
     std::snprintf(buf, sizeof buf, format, v);
     return raw(buf);
   }
+  // The length of the well-formed UTF-8 sequence at s[i] (RFC 3629: no overlong forms, no
+  // surrogates, nothing past U+10FFFF), 0 for a byte that starts none.
+  static size_t utf8_length(std::string_view s, size_t i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return 0;
+    uint32_t cp = n == 1 ? c : n == 2 ? c & 0x1f : n == 3 ? c & 0x0f : c & 0x07;
+    for (size_t k = 1; k < n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      if ((d >> 6) != 0x2) return 0;
+      cp = cp << 6 | (d & 0x3f);
+    }
+    static const uint32_t kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return 0;
+    return n;
+  }
   void string_literal(std::string_view s) {
     out_ += '"';
-    for (char ch : s) {
+    for (size_t i = 0; i < s.size();) {
+      // Names come from files and messages may quote a client's bytes: what is not UTF-8 becomes
+      // U+FFFD, so the document always parses.
+      const size_t n = utf8_length(s, i);
+      if (n == 0) {
+        out_ += "\\ufffd";
+        ++i;
+        continue;
+      }
+      if (n > 1) {
+        out_.append(s.substr(i, n));
+        i += n;
+        continue;
+      }
+      const char ch = s[i++];
       const unsigned char c = static_cast<unsigned char>(ch);
       switch (c) {
         case '"': out_ += "\\\""; break;
@@ -112,7 +142,7 @@ class JsonWriter {
             std::snprintf(buf, sizeof buf, "\\u%04x", c);
             out_ += buf;
           } else {
-            out_ += ch;  // UTF-8 bytes pass through (names from files are UTF-8 in glTF)
+            out_ += ch;
           }
       }
     }
