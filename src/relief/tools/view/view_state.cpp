@@ -150,7 +150,10 @@ ViewState initial_view_state(const RenderOptions& o, const Scene& scene, const C
     if (!(depth > 1e-4f)) depth = std::max(length(centre - s.look_from), 1.f);
     s.look_at = s.look_from + forward * depth;
   }
-  s.up = !o.up.empty() ? parse_vec3("--up", o.up) : normalize(m.vector(Vec3f(0, 1, 0)));
+  // (With --look-from or --look-at but no --up, job_camera's up is +Y: the same camera again.)
+  s.up = !o.up.empty()                              ? parse_vec3("--up", o.up)
+         : !o.look_from.empty() || !o.look_at.empty() ? Vec3f(0, 1, 0)
+                                                      : normalize(m.vector(Vec3f(0, 1, 0)));
   if (is_black(s.up) || !is_finite(s.up)) s.up = Vec3f(0, 1, 0);
   if (!(length(s.look_at - s.look_from) > 0)) s.look_at = s.look_from + Vec3f(0, 0, -1);
   s.fov = o.fov > 0 ? o.fov : camera.yfov * 180.f / kPi;
