@@ -120,6 +120,9 @@ std::string subcommand_args(std::string_view command) {
   if (command == "texture") return "texture in.png -o out.png";
   if (command == "info" || command == "tangents") return std::string(command) + " scene.obj";
   if (command == "bake") return "bake high.obj low.obj -o out.png";
+  // (An address that is none: should a bad value ever get past the parse, the run still ends at
+  // once, with another message, instead of serving.)
+  if (command == "view") return "view --bind not-an-address";
   return std::string(command);
 }
 
@@ -136,7 +139,7 @@ TEST_P(NumericFlagCli, RefusesNonNumbersAndValuesOutOfRange) {
     if (std::isfinite(f.high)) bad.push_back(numeric_text(f.high_open ? f.high : f.high + 1));
   }
   int commands = 0;
-  for (const char* command : {"render", "merge", "texture", "furnace", "info", "tangents", "bake"}) {
+  for (const char* command : {"render", "view", "merge", "texture", "furnace", "info", "tangents", "bake"}) {
     if (!f.used_by(command)) continue;
     ++commands;
     for (const std::string& value : bad) {

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <stb_image_write.h>
 
+#include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "relief/error.h"
 #include "test_support.h"
@@ -76,4 +78,24 @@ TEST(Image, ExrLayersRoundTrip) {
 TEST(Image, SrgbTransferRoundTrips) {
   for (float v : {0.f, 0.001f, 0.04f, 0.2f, 0.5f, 1.f}) EXPECT_NEAR(srgb_to_linear(linear_to_srgb(v)), v, 1e-5f);
   EXPECT_NEAR(srgb_to_linear(0.5f), 0.2140f, 1e-4f);  // IEC 61966-2-1
+}
+
+// encode_png (relief view's frames) gives the bytes write_png writes, for every channel count.
+TEST(Image, EncodedPngIsTheWrittenFile) {
+  relief::test::TempDir dir;
+  for (int channels = 1; channels <= 4; ++channels) {
+    Image img(7, 5, channels);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 11) / 9.f - 0.05f;  // also < 0 and > 1
+    img.pixels[3] = NAN;
+    const std::string path = dir.file("x" + std::to_string(channels) + ".png");
+    write_png(path, img);
+    std::ifstream f(path, std::ios::binary);
+    const std::string file((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::vector<unsigned char> bytes = encode_png(img);
+    EXPECT_TRUE(file == std::string(bytes.begin(), bytes.end())) << channels << " channels";
+    const Image back = decode_image(bytes.data(), bytes.size(), "x.png");
+    EXPECT_EQ(back.width, 7);
+    EXPECT_EQ(back.channels, channels);
+  }
+  EXPECT_THROW(encode_png(Image(2, 2, 5)), Error);
 }

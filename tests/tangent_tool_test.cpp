@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 
 #include <tiny_gltf.h>
 
 #include "relief/scene/load_scene.h"
+#include "relief/tools/tangent_tool.h"
 #include "test_support.h"
 
 using namespace relief;
@@ -63,6 +65,26 @@ TEST(TangentTool, CheckMirrorTestSuppliedTangents) {
   parse_check(r.output, &disagreements, &max_angle);
   EXPECT_EQ(disagreements, 0);  // the exporter used MikkTSpace: signs agree everywhere
   EXPECT_LT(max_angle, 0.1);
+}
+
+// check_file_tangents (what relief view reports) holds the figures --check prints.
+TEST(TangentTool, CheckAsDataHasThePrintedFigures) {
+  const std::string path = test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf");
+  ASSERT_TEST_DATA(path);
+  auto r = run_cli("tangents " + path + " --check");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ostringstream notes;
+  const TangentCheck c = check_file_tangents(path, LoadOptions{}, notes);
+  EXPECT_CONTAINS(r.output, std::to_string(c.corners) + " corners compared");
+  EXPECT_EQ(c.corners, 15720u);
+  EXPECT_CONTAINS(r.output, "sign disagreements: " + std::to_string(c.sign_disagreements));
+  char line[200];
+  std::snprintf(line, sizeof line, "median %.4f, 90%% %.4f, 99%% %.4f, max %.4f", c.median_deg, c.p90_deg, c.p99_deg, c.max_deg);
+  EXPECT_CONTAINS(r.output, line);
+  EXPECT_GT(c.max_deg, 0);
+  // A file without TANGENT: nothing compared.
+  const TangentCheck none = check_file_tangents(test::test_data("gltf/NormalTangentTest/NormalTangentTest.glb"), LoadOptions{}, notes);
+  EXPECT_EQ(none.corners, 0u);
 }
 
 TEST(TangentTool, WritesSelfContainedGlbWithTangents) {

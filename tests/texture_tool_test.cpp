@@ -127,3 +127,20 @@ TEST(TextureTool, GuessOnTheKhronosNormalMap) {
   EXPECT_TRUE(dx.directx);
   EXPECT_GT(dx.confidence, 0.9);
 }
+
+// relief view measures normal maps as a scene holds them (normal_map_stats of a Texture): the same
+// figures as --stats on the file, up to the rounding of the blue channel the store drops.
+TEST(TextureTool, StatsOfASceneTextureAreTheFilesStats) {
+  const std::string path = relief::test::test_data("gltf/NormalTangentMirrorTest/NormalTangentMirrorTest_Normal.png");
+  ASSERT_TEST_DATA(path);
+  const RawImage raw = read_image_raw(path);
+  const NormalMapStats file = normal_map_stats(raw);
+  const Texture tex = make_texture(raw, TextureRole::Normal, "normal");
+  ASSERT_TRUE(tex.reconstruct_z);
+  const NormalMapStats scene = normal_map_stats(tex);
+  EXPECT_EQ(scene.two_channel, file.two_channel);
+  EXPECT_NEAR(scene.mean_length, file.mean_length, 1e-3);
+  EXPECT_EQ(scene.convention.directx, file.convention.directx);
+  EXPECT_NEAR(scene.convention.confidence, file.convention.confidence, 0.01);
+  EXPECT_TRUE(scene.convention.decided());
+}
