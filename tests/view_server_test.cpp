@@ -128,12 +128,35 @@ TEST(ViewRequestGuard, PlainPathsOnly) {
   for (const char* bad : {"", "api/status", "/../etc/passwd", "/%2e%2e/", "/api/../../x", "/api%2Fstatus", "//etc/passwd",
                           "/a\\b", "/index.html/..", "/api/status%00", "http://127.0.0.1/api/status", "/api/ status"})
     EXPECT_FALSE(is_plain_request_path(bad)) << bad;
-  EXPECT_EQ(check_request("/api/status", 100, 3, false, false).status, 0);
-  EXPECT_EQ(check_request("/api/status", 9000, 3, false, false).status, 431);
-  EXPECT_EQ(check_request("/api/status", 100, 65, false, false).status, 431);
-  EXPECT_EQ(check_request("/api/status", 100, 3, true, false).status, 415);
-  EXPECT_EQ(check_request("/api/status", 100, 3, false, true).status, 416);
-  EXPECT_EQ(check_request("/%2e%2e/", 100, 3, false, false).status, 400);
+  auto verdict = [](auto&& change) {
+    RequestFacts r;
+    r.target = "/api/status";
+    r.header_bytes = 100;
+    r.header_count = 3;
+    r.host = "127.0.0.1:8080";
+    change(r);
+    return check_request(r).status;
+  };
+  EXPECT_EQ(verdict([](RequestFacts&) {}), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.header_bytes = 9000; }), 431);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.header_count = 65; }), 431);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.content_encoding = true; }), 415);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.range = true; }), 416);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.target = "/%2e%2e/"; }), 400);
+  // Host and Origin: this machine's loopback names only (DNS rebinding), the page's own origin only.
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = ""; }), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = "localhost:8080"; }), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = "[::1]:8080"; }), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = "evil.example:8080"; }), 403);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = "127.0.0.1.evil.example"; }), 403);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.host = "evil.example"; r.loopback = false; }), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.origin = "http://127.0.0.1:8080"; }), 0);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.origin = "http://evil.example"; }), 403);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.origin = "null"; }), 403);
+  EXPECT_EQ(verdict([](RequestFacts& r) { r.origin = "http://localhost:8080"; }), 403);
+  for (const char* h : {"localhost", "LOCALHOST:1", "127.0.0.1", "127.1.2.3:80", "[::1]"}) EXPECT_TRUE(is_loopback_host(h)) << h;
+  for (const char* h : {"", "127.0.0", "127.0.0.256", "127.0.0.1.2", "128.0.0.1", "[::2]", "localhost.evil", "0.0.0.0", "[::1"})
+    EXPECT_FALSE(is_loopback_host(h)) << h;
 }
 
 TEST(ViewRequestGuard, PixelCoordinatesAreWholeNumbers) {
@@ -272,15 +295,23 @@ TEST(ViewServer, PathsOutsideTheRoutesAre4xx) {
     EXPECT_LT(status, 500) << target;
   }
   // Methods the routes do not take.
-  EXPECT_EQ(raw_status(s.port(), "DELETE /api/status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n") / 100, 4);
-  EXPECT_EQ(raw_status(s.port(), "PUT /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\nConnection: close\r\n\r\n{}") / 100, 4);
-  EXPECT_EQ(raw_status(s.port(), "BREW /api/status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n") / 100, 4);
-  EXPECT_EQ(raw_status(s.port(), "POST /api/status HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\nConnection: close\r\n\r\n") / 100, 4);
-  EXPECT_EQ(raw_status(s.port(), "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status(s.port(), "DELETE /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status(s.port(), "PUT /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 2\r\nConnection: close\r\n\r\n{}") / 100, 4);
+  EXPECT_EQ(raw_status(s.port(), "BREW /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status(s.port(), "POST /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n") / 100, 4);
+  EXPECT_EQ(raw_status(s.port(), "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n") / 100, 4);
   // Malformed request lines and headers.
   EXPECT_EQ(raw_status(s.port(), "GET\r\n\r\n") / 100, 4);
   EXPECT_EQ(raw_status(s.port(), "GET / HTTP/9.9\r\nConnection: close\r\n\r\n") / 100, 4);
   EXPECT_EQ(raw_status(s.port(), std::string("GET /\0 HTTP/1.1\r\nConnection: close\r\n\r\n", 38)) / 100, 4);
+  // Another site's name for 127.0.0.1 (DNS rebinding), another site's page posting here.
+  EXPECT_EQ(raw_status(s.port(), "GET /api/status HTTP/1.1\r\nHost: evil.example:8080\r\nConnection: close\r\n\r\n"), 403);
+  EXPECT_EQ(raw_status(s.port(), "POST /api/stop HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s.port()) +
+                                     "\r\nOrigin: http://evil.example\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"),
+            403);
+  EXPECT_EQ(raw_status(s.port(), "POST /api/stop HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(s.port()) + "\r\nOrigin: http://127.0.0.1:" +
+                                     std::to_string(s.port()) + "\r\nContent-Length: 0\r\nConnection: close\r\n\r\n"),
+            200);
   // The server still answers.
   EXPECT_EQ(raw_status(s.port(), get_request("/api/status")), 200);
 }
@@ -301,22 +332,22 @@ TEST(ViewServer, OversizedHeadersAndBodiesAre4xx) {
   EXPECT_EQ(raw_status(port, get_request("/api/inspect?x=1&y=1&pad=" + std::string(9000, 'p'))) / 100, 4);
   // Bodies: over 64 KiB by Content-Length, and by chunks.
   const std::string big(70 * 1024, ' ');
-  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: " +
+  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: " +
                                  std::to_string(big.size()) + "\r\nConnection: close\r\n\r\n" + big),
             413);
   // (Refused at once, not after waiting for the 93 GiB announced.)
   const auto t0 = clock_type::now();
-  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 99999999999\r\nConnection: close\r\n\r\n{}"),
+  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 99999999999\r\nConnection: close\r\n\r\n{}"),
             413);
   EXPECT_LT(std::chrono::duration<double>(clock_type::now() - t0).count(), 1.0);
-  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: -5\r\nConnection: close\r\n\r\n{}") / 100, 4);
-  std::string chunked = "POST /api/state HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
+  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: -5\r\nConnection: close\r\n\r\n{}") / 100, 4);
+  std::string chunked = "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
   for (int i = 0; i < 20; ++i) chunked += "1000\r\n" + std::string(4096, ' ') + "\r\n";
   chunked += "0\r\n\r\n";
   const int chunked_status = raw_status(port, chunked);
   EXPECT_TRUE(chunked_status == 413 || chunked_status == 400) << chunked_status;
   // Compressed bodies and byte ranges are refused.
-  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Encoding: gzip\r\nContent-Length: 2\r\nConnection: close\r\n\r\n{}"),
+  EXPECT_EQ(raw_status(port, "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Encoding: gzip\r\nContent-Length: 2\r\nConnection: close\r\n\r\n{}"),
             415);
   EXPECT_EQ(raw_status(port, get_request("/api/frame.png", "Range: bytes=0-1,2-3,4-5\r\n")), 416);
   // A body just under the cap is read (and refused for what it says, not its size).
@@ -399,7 +430,7 @@ TEST(ViewServer, SurvivesManyRequestsAndAbruptDisconnects) {
     ASSERT_GE(fd, 0);
     switch (i % 4) {
       case 0: send_all(fd, "GET /api/sta"); break;
-      case 1: send_all(fd, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{\"fo"); break;
+      case 1: send_all(fd, "POST /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 100\r\n\r\n{\"fo"); break;
       case 2: break;  // connect, then nothing
       case 3: {
         send_all(fd, get_request("/api/frame.png"));

@@ -269,3 +269,27 @@ TEST(ViewState, SkyEnvironmentRoundTrips) {
   ASSERT_TRUE(f.png);
   EXPECT_TRUE(std::string(f.png->begin(), f.png->end()) == read_file(dir.file("cli.png"))) << command;
 }
+
+// A displaced scene is tessellated for its camera: the session re-tessellates for each new
+// full-resolution view, so its image is still the command's (not the first view's tessellation).
+TEST(ViewState, DisplacedSceneFollowsTheCameraLikeTheCommand) {
+  TempDir dir;
+  RenderOptions o;
+  o.demo = "surfaces";
+  o.width = 40;
+  o.height = 30;
+  o.spp = 1;
+  o.quiet = true;
+  std::ostringstream notes;
+  ViewSession session(o, notes);
+  for (const char* change : {"{}", R"({"look_from": [1.5, 2.5, 6], "look_at": [0.5, 0.3, 0], "fov": 30})"}) {
+    session.update_state(change);
+    ASSERT_TRUE(wait_complete(session)) << change;
+    const std::string command = nlohmann::json::parse(session.status_json())["command"];
+    EXPECT_NE(command.find("--demo surfaces"), std::string::npos) << command;
+    ASSERT_EQ(run_cli(command_args(command) + " -q -o " + dir.file("cli.png")).exit_code, 0) << command;
+    const ViewSession::Frame f = session.frame();
+    ASSERT_TRUE(f.png);
+    EXPECT_TRUE(std::string(f.png->begin(), f.png->end()) == read_file(dir.file("cli.png"))) << change << ": " << command;
+  }
+}

@@ -22,7 +22,9 @@ void split_mesh_name(const std::string& name, std::string* mesh, std::string* pr
     *primitive = name.substr(hash + 2);
   } else {
     *mesh = name;
-    *primitive = "0";
+    // (push_back, not `= "0"`: GCC 12 sees a false -Wrestrict overlap in the literal's assignment.)
+    primitive->clear();
+    primitive->push_back('0');
   }
 }
 

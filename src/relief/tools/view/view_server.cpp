@@ -80,6 +80,7 @@ ViewServer::ViewServer(ViewSession& session, const ViewServerOptions& options)
     : session_(session), options_(options), server_(std::make_unique<WideBacklogServer>()),
       limiter_(options.max_requests_per_second, options.max_requests_per_second) {
   check_bind_address(options_.bind);
+  loopback_ = is_loopback_host(is_ipv6(options_.bind) ? "[" + options_.bind + "]" : options_.bind);
   // A client that closes its socket mid-response makes the next write raise SIGPIPE, whose default
   // action ends the process; ignored, the write fails and httplib drops the connection.
   std::signal(SIGPIPE, SIG_IGN);
@@ -143,8 +144,17 @@ void ViewServer::add_routes() {
     }
     size_t header_bytes = 0;
     for (const auto& [name, value] : req.headers) header_bytes += name.size() + value.size() + 4;
-    const RequestRefusal r = check_request(req.target, header_bytes, req.headers.size(),
-                                           req.has_header("Content-Encoding"), req.has_header("Range"));
+    RequestFacts facts;
+    facts.target = req.target;
+    facts.header_bytes = header_bytes;
+    facts.header_count = req.headers.size();
+    facts.content_encoding = req.has_header("Content-Encoding");
+    facts.range = req.has_header("Range");
+    const std::string host = req.get_header_value("Host"), origin = req.get_header_value("Origin");
+    facts.host = host;
+    facts.origin = origin;
+    facts.loopback = loopback_;
+    const RequestRefusal r = check_request(facts);
     if (r.status) {
       send_error(res, r.status, r.reason);
       return httplib::Server::HandlerResponse::Handled;

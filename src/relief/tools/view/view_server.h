@@ -22,7 +22,9 @@ namespace relief {
 struct ViewServerOptions {
   std::string bind = "127.0.0.1";  // a numeric IPv4 or IPv6 address
   int port = 8080;                 // 0: any free port
-  int threads = 8;                 // worker threads (connections served at once)
+  // Worker threads: connections served at once (a browser keeps up to six alive, each holding a
+  // worker for the keep-alive timeout).
+  int threads = 16;
   double max_requests_per_second = 200;
 };
 
@@ -55,6 +57,7 @@ class ViewServer {
   ViewServerOptions options_;
   std::unique_ptr<httplib::Server> server_;
   RateLimiter limiter_;
+  bool loopback_ = true;  // bound to a loopback address: Host must name one
   int port_ = 0;
   std::thread thread_;
 };
