@@ -100,6 +100,15 @@ if(NOT RELIEF_SANITIZE)
     set_tests_properties(python_tests PROPERTIES
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELIEF_CLI=$<TARGET_FILE:relief>;RELIEF_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data"
       TIMEOUT 120)
+    # relief view's page in Debian's headless chromium (python3-selenium, chromium-driver): starts
+    # `relief view` on 127.0.0.1, drives the page and checks it against relief render (reads EXRs with
+    # the module above). Writes the screenshot of the page that README.md shows (docs/view_screenshot.png
+    # is a copy of one). Debian's interpreter, where selenium is.
+    add_test(NAME browser_tests COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+      ${CMAKE_SOURCE_DIR}/tests/browser)
+    set_tests_properties(browser_tests PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELIEF_CLI=$<TARGET_FILE:relief>;RELIEF_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data;RELIEF_VIEW_SCREENSHOT=${CMAKE_BINARY_DIR}/view_screenshot.png"
+      TIMEOUT 300 RUN_SERIAL TRUE)
   elseif(RELIEF_REQUIRE_PYTHON)
     message(FATAL_ERROR "relief: RELIEF_REQUIRE_PYTHON is set but pybind11 or the Python3 development files were not found")
   else()

@@ -11,6 +11,7 @@ packages=(
   clang-14 libclang-rt-14-dev libpng-dev ccache
   pybind11-dev python3-dev python3-pytest python3-numpy
   slurm-wlm munge  # tests/slurm/slurm_test.sh: a single-node Slurm (started by the test, not by systemd)
+  chromium chromium-driver python3-selenium  # tests/browser: relief view's page in headless chromium
 )
 missing=()
 for p in "${packages[@]}"; do
