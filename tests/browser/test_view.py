@@ -561,21 +561,27 @@ def test_opening_a_copied_url_restores_the_view(server, browser):
     saved = page_state(browser)
     assert state_matches(saved_status["state"], saved)
 
-    # Someone else changes everything; then the copied URL is opened again.
+    # Someone else changes everything (the open page follows); then the copied URL is opened again:
+    # pasted into the same tab (only the hash changes, no reload), then in a fresh page load.
     other = {"look_from": [1.5, 0.5, 2.0], "normal_maps": "on", "shading_normals": "microfacet", "aov": "beauty",
              "spp": 8}
-    server.post("api/state", other)
-    final_frame(browser, server, other)
-    browser.get("about:blank")
-    browser.get(saved_url)
-    wait_until("the page to start", lambda: browser.execute_script("return document.body.dataset.ready === '1'"),
-               timeout=20)
-    restored, image = final_frame(browser, server, saved)
-    assert state_matches(restored["state"], saved), (restored["state"], saved)
-    assert browser.current_url == saved_url
-    assert not browser.find_element(By.ID, "normal_maps").is_selected()
-    assert browser.find_element(By.ID, "shading_normals").get_attribute("value") == "flip"
-    assert browser.find_element(By.ID, "aov").get_attribute("value") == "normal"
-    assert np.array_equal(image, saved_image), "the restored view renders another image (RMSE %g)" % rmse(image, saved_image)
+    for fresh in (False, True):
+        server.post("api/state", other)
+        final_frame(browser, server, other)
+        wait_until("the page to follow the server", lambda: state_matches(page_state(browser), other), timeout=10)
+        if fresh:
+            browser.get("about:blank")
+        browser.get(saved_url)
+        if fresh:
+            wait_until("the page to start",
+                       lambda: browser.execute_script("return document.body.dataset.ready === '1'"), timeout=20)
+        restored, image = final_frame(browser, server, saved)
+        assert state_matches(restored["state"], saved), (restored["state"], saved)
+        assert browser.current_url == saved_url
+        assert not browser.find_element(By.ID, "normal_maps").is_selected()
+        assert browser.find_element(By.ID, "shading_normals").get_attribute("value") == "flip"
+        assert browser.find_element(By.ID, "aov").get_attribute("value") == "normal"
+        assert np.array_equal(image, saved_image), \
+            "the restored view renders another image (RMSE %g)" % rmse(image, saved_image)
     assert_only_own_server(browser, server)
     assert_no_console_errors(browser)

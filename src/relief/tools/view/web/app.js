@@ -202,20 +202,14 @@
   function clearErrorIfConnection() { if (connectionLost) { connectionLost = false; clearError(); } }
 
   // ---- status -----------------------------------------------------------------------------------
+  // Equal up to float precision (the server keeps single-precision numbers).
+  function close(x, y) {
+    if (Array.isArray(x)) return Array.isArray(y) && x.length === y.length && x.every((v, i) => close(v, y[i]));
+    if (typeof x === 'number') return typeof y === 'number' && Math.abs(x - y) <= 1e-6 * Math.max(1, Math.abs(x));
+    return x === y;
+  }
   function sameState(a, b) {
-    for (const k of URL_FIELDS) {
-      const x = a[k], y = b[k];
-      if (x === undefined || y === undefined) continue;
-      if (Array.isArray(x)) {
-        if (!Array.isArray(y) || x.length !== y.length) return false;
-        for (let i = 0; i < x.length; i++) {
-          if (Math.abs(x[i] - y[i]) > 1e-6 * Math.max(1, Math.abs(x[i]))) return false;
-        }
-      } else if (typeof x === 'number') {
-        if (Math.abs(x - y) > 1e-6 * Math.max(1, Math.abs(x))) return false;
-      } else if (x !== y) return false;
-    }
-    return true;
+    return URL_FIELDS.every((k) => a[k] === undefined || b[k] === undefined || close(a[k], b[k]));
   }
 
   function onStatus(s, mayAdoptState) {
@@ -261,7 +255,7 @@
     const pill = $('run-state');
     const done = !s.running && s.spp >= s.target_spp;
     pill.textContent = s.preview ? 'preview' : s.running ? 'rendering' : done ? 'done' : 'stopped';
-    pill.className = 'pill ' + (s.running ? 'running' : done ? 'done' : 'stopped');
+    pill.className = 'pill ' + (s.running || s.preview ? 'running' : done ? 'done' : 'stopped');
     $('btn-stop').disabled = !s.running;
     $('btn-continue').disabled = !!s.running;
     const cmd = $('command');
@@ -336,10 +330,11 @@
   new ResizeObserver(layout).observe(viewport);
 
   // ---- controls ---------------------------------------------------------------------------------
+  const fmtEV = (x) => (Number(x) > 0 ? '+' : '') + String(Number(Number(x).toFixed(2))) + ' EV';
   function showControls() {
     $('aov').value = state.aov;
     $('exposure').value = state.exposure;
-    $('exposure-value').textContent = Number(state.exposure).toFixed(1) + ' EV';
+    $('exposure-value').textContent = fmtEV(state.exposure);
     $('tonemap').value = state.tonemap;
     $('normal_maps').checked = state.normal_maps !== 'off';
     $('normal_map_convention').value = state.normal_map_convention;
@@ -369,7 +364,7 @@
     $('tonemap').addEventListener('change', (e) => setField('tonemap', e.target.value));
     $('exposure').addEventListener('input', (e) => {
       const x = Number(e.target.value);
-      $('exposure-value').textContent = x.toFixed(1) + ' EV';
+      $('exposure-value').textContent = fmtEV(x);
       setField('exposure', x);
     });
     $('normal_maps').addEventListener('change', (e) => setField('normal_maps', e.target.checked ? 'on' : 'off'));
@@ -417,6 +412,23 @@
     $('ab-show-a').addEventListener('click', () => applySide('A'));
     $('ab-show-b').addEventListener('click', () => applySide('B'));
     $('ab-toggle').addEventListener('click', toggleAB);
+    // A URL pasted into this tab changes only the hash (no reload): apply it as on load.
+    window.addEventListener('hashchange', () => {
+      if (!ready) return;
+      const fromURL = parseURL();
+      if (fromURL.errors.length) showError('ignored from the URL: ' + fromURL.errors.join(', '));
+      const changed = {};
+      for (const [k, v] of Object.entries(fromURL.fields)) {
+        if (!close(state[k], v)) changed[k] = v;
+      }
+      Object.assign(state, fromURL.fields);
+      ab.A = fromURL.ab.A;
+      ab.B = fromURL.ab.B;
+      ab.side = fromURL.ab.side && matchesSet(ab[fromURL.ab.side]) ? fromURL.ab.side : null;
+      showControls();
+      writeURL();
+      if (Object.keys(changed).length) sendState(Object.assign(changed, { preview: false }));
+    });
     document.addEventListener('keydown', (e) => {
       if (e.target && ['INPUT', 'SELECT', 'TEXTAREA'].includes(e.target.tagName)) return;
       if (e.key === 'b' && !e.ctrlKey && !e.metaKey && !e.altKey) toggleAB();
@@ -514,7 +526,8 @@
     viewport.addEventListener('contextmenu', (e) => e.preventDefault());
     viewport.addEventListener('pointerdown', (e) => {
       if (!ready) return;
-      e.preventDefault();
+      e.preventDefault();   // (no text selection, no native image drag; so move the focus by hand)
+      if (document.activeElement && document.activeElement !== document.body) document.activeElement.blur();
       try { viewport.setPointerCapture(e.pointerId); } catch (err) { /* synthetic pointer */ }
       pointers.set(e.pointerId, { x: e.clientX, y: e.clientY });
       if (e.pointerType === 'touch' && pointers.size === 2) {
