@@ -6,8 +6,9 @@ Starts `relief view` on 127.0.0.1 (--port 0), opens the page at 1280x800 and che
   - a click on a pixel shows the inspector, every field of /api/inspect, and its AOVs equal that
     pixel of `relief render --aov ...` at the same camera, size, seed and spp; status.command
     renders the image the page shows;
-  - the normal-map toggle and A/B change the image; a drag moves the camera (URL, state, image);
-  - opening a copied URL restores the view (state, controls and image).
+  - the normal-map toggle, A/B and the convention (with the diagnostics' warning) change the image;
+    Stop and Continue; a drag, a pinch and a one-finger orbit move the camera (URL, state, image);
+  - opening a copied URL restores the view (state, controls and image), in the same tab and fresh.
 The page may only ever ask its own server for anything.
 
 Environment (set by CMake's browser_tests): RELIEF_CLI (the relief binary), RELIEF_TEST_DATA
@@ -389,7 +390,7 @@ def test_page_shows_the_render_and_it_refines(server, browser, references):
     converged = read_png(open(references.get("converged"), "rb").read())
     errors = [rmse(by_spp[s], converged) for s in (first, middle, last)]
     assert errors[0] > errors[1] > errors[2], "frames at spp %r: RMSE %r" % ((first, middle, last), errors)
-    assert errors[2] < 0.03, errors
+    assert errors[2] < 0.01, errors
 
     # The URL now holds the whole state: the camera given to relief view and the URL's spp.
     st = page_state(browser)
@@ -514,6 +515,44 @@ def test_normal_maps_toggle_and_ab(server, browser):
     browser.find_element(By.ID, "ab-toggle").click()
     final_frame(browser, server, {"normal_maps": "on"})
     assert browser.find_element(By.ID, "normal_maps").is_selected()
+
+    # The convention control: DirectX on this OpenGL map changes the image, and the diagnostics warn;
+    # their "Try opengl" button sets OpenGL, the file's own convention: the first image again.
+    warnings = lambda: browser.find_elements(By.CSS_SELECTOR, '#normal-maps [data-diag="warning"]')
+    assert not warnings() and not browser.find_element(By.ID, "nm-warning").is_displayed()
+    Select(browser.find_element(By.ID, "normal_map_convention")).select_by_value("directx")
+    s, directx = final_frame(browser, server, {"normal_map_convention": "directx"})
+    assert rmse(directx, on) > 0.005, "the DirectX convention renders the same image"
+    wait_until("the convention warning", lambda: warnings() and browser.find_element(By.ID, "nm-warning").is_displayed(),
+               timeout=10)
+    assert server.status()["normal_maps"][0]["disagrees"] is True
+    warnings()[0].find_element(By.TAG_NAME, "button").click()
+    s, opengl = final_frame(browser, server, {"normal_map_convention": "opengl"})
+    assert np.array_equal(opengl, on)
+    wait_until("the warning to go", lambda: not warnings(), timeout=10)
+    assert browser.find_element(By.ID, "normal_map_convention").get_attribute("value") == "opengl"
+    assert_no_console_errors(browser)
+
+
+def test_stop_and_continue(server, browser):
+    box = browser.find_element(By.ID, "spp-target")
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys("100000", Keys.ENTER)
+    wait_until("a long render", lambda: server.status()["state"]["spp"] == 100000 and server.status()["spp"] > 0,
+               timeout=10)
+    wait_until("an ETA", lambda: browser.find_element(By.ID, "eta").text.endswith(("s", "min")), timeout=5)
+    browser.find_element(By.ID, "btn-stop").click()
+    wait_until("the render to stop", lambda: not server.status()["running"], timeout=10)
+    spp = server.status()["spp"]
+    time.sleep(0.3)
+    assert server.status()["spp"] == spp < 100000, "samples were added after Stop"
+    wait_until("the stopped state", lambda: browser.find_element(By.ID, "run-state").text == "stopped"
+               and browser.find_element(By.ID, "btn-continue").is_enabled(), timeout=5)
+    browser.find_element(By.ID, "btn-continue").click()
+    wait_until("the render to continue", lambda: server.status()["spp"] > spp, timeout=10)
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys(str(SPP), Keys.ENTER)
+    final_frame(browser, server, {"spp": SPP})
     assert_no_console_errors(browser)
 
 
@@ -547,6 +586,37 @@ def test_drag_orbits_the_camera(server, browser):
     assert not close(url_after["look_from"], url_before["look_from"], 1e-3)
     assert state_matches(st, url_after), (st, url_after)
     assert rmse(image_after, image_before) > 0.01, "the image did not change with the camera"
+    assert_no_console_errors(browser)
+
+
+def test_touch_pinch_and_orbit(server, browser):
+    before, image_before = final_frame(browser, server)
+    dist = lambda s: float(np.linalg.norm(np.subtract(s["state"]["look_from"], s["state"]["look_at"])))
+    touch = lambda kind, points: browser.execute_cdp_cmd("Input.dispatchTouchEvent", {
+        "type": kind, "touchPoints": [{"x": x, "y": y, "id": i} for i, (x, y) in enumerate(points)]})
+    cx, cy = client_point(browser, W // 2, H // 2)
+    # Two fingers 100 px apart spread to 200 px: dolly in to half the distance.
+    touch("touchStart", [(cx - 50, cy), (cx + 50, cy)])
+    for k in range(1, 11):
+        touch("touchMove", [(cx - 50 - 5 * k, cy), (cx + 50 + 5 * k, cy)])
+        time.sleep(0.02)
+    wait_until("preview while pinching", lambda: server.status()["preview"], timeout=10)
+    touch("touchEnd", [])
+    pinched, _ = final_frame(browser, server, {"preview": False})
+    ratio = dist(pinched) / dist(before)
+    assert abs(ratio - 0.5) < 0.05, "a pinch from 100 to 200 px changed the distance by %g" % ratio
+    # One finger orbits: the distance stays, the camera moves.
+    touch("touchStart", [(cx, cy)])
+    for k in range(1, 11):
+        touch("touchMove", [(cx + 6 * k, cy)])
+        time.sleep(0.02)
+    touch("touchEnd", [])
+    wait_until("the orbit", lambda: not close(server.status()["state"]["look_from"], pinched["state"]["look_from"], 1e-3),
+               timeout=10)
+    orbited, image = final_frame(browser, server, {"preview": False})
+    assert abs(dist(orbited) - dist(pinched)) < 1e-4 * dist(pinched)
+    assert state_matches(orbited["state"], page_state(browser))
+    assert rmse(image, image_before) > 0.01
     assert_no_console_errors(browser)
 
 

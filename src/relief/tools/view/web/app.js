@@ -179,15 +179,13 @@
   let resyncSoon = false;   // after a rejected state: take the server's state on the next poll
   const quiet = () => !inFlight && !pending && postsStarted === postsDone && !drag && wheelTimer === null;
 
-  let pollTimer = null;
   async function poll() {
-    pollTimer = null;
     const startedAt = postsStarted;
     const wasQuiet = quiet();
     try {
       const r = await api('GET', '/api/status');
       if (r.ok && r.json) {
-        if (!(r.json && r.json.error)) clearErrorIfConnection();
+        clearErrorIfConnection();
         // The status may adopt the server's state only if no state change of ours crossed it.
         onStatus(r.json, wasQuiet && quiet() && startedAt === postsStarted);
       }
@@ -196,7 +194,7 @@
       connectionLost = true;
     }
     const busy = status && (status.running || status.preview);
-    pollTimer = setTimeout(poll, busy ? 100 : 300);
+    setTimeout(poll, busy ? 100 : 300);
   }
   let connectionLost = false;
   function clearErrorIfConnection() { if (connectionLost) { connectionLost = false; clearError(); } }
@@ -249,7 +247,7 @@
     $('spp').textContent = s.spp;
     $('target-spp').textContent = s.target_spp;
     $('progress-bar').style.width = (s.target_spp > 0 ? clamp(100 * s.spp / s.target_spp, 0, 100) : 0) + '%';
-    $('rate').textContent = s.running ? fmtRate(s.samples_per_second) : (s.spp > 0 ? fmtRate(s.samples_per_second) : '–');
+    $('rate').textContent = s.running || s.spp > 0 ? fmtRate(s.samples_per_second) : '–';
     $('eta').textContent = s.running ? fmtTime(s.eta_seconds) : '–';
     $('resolution').textContent = s.width + ' × ' + s.height;
     const pill = $('run-state');
