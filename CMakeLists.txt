@@ -24,6 +24,12 @@ find_package(OpenEXR REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+# Compressed glTF (README "What is read"): KHR_draco_mesh_compression through libdraco (CMake config,
+# target draco::draco), EXT_meshopt_compression through libmeshoptimizer (CMake config), EXT_texture_webp
+# through libwebp (pkg-config only).
+find_package(draco CONFIG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
@@ -42,7 +48,7 @@ target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initi
 # libpng: 16-bit PNG output (write_png16; stb_image_write has none).
 find_package(PNG REQUIRED)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
-  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG)
+  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
 
 add_executable(relief src/relief/cli/main.cpp)
 target_link_libraries(relief PRIVATE relief_lib)
@@ -130,7 +136,10 @@ if(RELIEF_FUZZ)
   target_include_directories(relief_fuzz_lib PUBLIC src)
   target_compile_options(relief_fuzz_lib PRIVATE ${RELIEF_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
   target_link_options(relief_fuzz_lib PUBLIC -fsanitize=address,undefined)
-  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG)
+  # (libdraco, libmeshoptimizer and libwebp are the system's, not instrumented: the fuzzer reaches them
+  # through relief's checks and sees the coverage of relief's side only.)
+  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG
+    draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
   target_include_directories(relief_fuzz_lib PUBLIC ${STB_INCLUDE_DIRS})
   foreach(fuzz_target gltf glb obj image cli_values)
     add_executable(fuzz_${fuzz_target} fuzz/fuzz_${fuzz_target}.cpp)

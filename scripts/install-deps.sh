@@ -7,6 +7,8 @@ packages=(
   libembree-dev libtbb-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev libturbojpeg0-dev libtinyobjloader-dev libcli11-dev
+  libdraco-dev libmeshoptimizer-dev libwebp-dev  # compressed glTF: Draco meshes, meshopt buffer views, WebP images
+  gltfpack webp draco  # tests/gltf_variants.cpp: quantized/meshopt (gltfpack), WebP (cwebp), Draco (draco_transcoder) test assets
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev libpng-dev ccache
   pybind11-dev python3-dev python3-pytest python3-numpy
