@@ -27,6 +27,7 @@
 #include "relief/error.h"
 #include "relief/image/bc5.h"
 #include "relief/image/dds.h"
+#include "relief/image/webp_decode.h"
 
 namespace relief {
 
@@ -418,6 +419,7 @@ RawImage decode_image_raw(const unsigned char* data, size_t size, const std::str
   if (has_exr_magic(data, size)) return decode_exr(data, size, name, limits);
   if (has_jpeg_magic(data, size)) return decode_jpeg(data, size, name, limits);
   if (has_dds_magic(data, size)) return decode_dds(data, size, name, limits);
+  if (has_webp_magic(data, size)) return decode_webp(data, size, name, limits);
   if (size > size_t(INT32_MAX)) throw file_error(name, "image data is larger than 2 GiB");
   const int len = static_cast<int>(size);
   if (const char* format = unsupported_format(data, size))

@@ -64,11 +64,11 @@ struct RawImage {
 // Refuses (relief::Error "NAME: problem") a size outside the limits or without pixels.
 void check_image_dimensions(int64_t width, int64_t height, const std::string& name, const ImageLimits& limits);
 
-// Decodes PNG/JPEG/HDR/TGA/BMP (stb_image), EXR (OpenEXR, float channels at full precision) or DDS
-// (BC5/BC4, relief's own reader) from a file or memory. The float forms map 8/16-bit values to
-// [0,1] exactly as stored (no colour conversion: callers decide sRGB vs linear) and decode BC
-// blocks. Throws relief::Error "NAME: problem" on failure (also for images over `limits`, checked
-// before any pixel is allocated); `name` is used only for messages.
+// Decodes PNG/JPEG/HDR/TGA/BMP (stb_image), EXR (OpenEXR, float channels at full precision), DDS
+// (BC5/BC4, relief's own reader) or WebP (libwebp, image/webp_decode.h) from a file or memory. The
+// float forms map 8/16-bit values to [0,1] exactly as stored (no colour conversion: callers decide
+// sRGB vs linear) and decode BC blocks. Throws relief::Error "NAME: problem" on failure (also for
+// images over `limits`, checked before any pixel is allocated); `name` is used only for messages.
 Image read_image(const std::string& path, const ImageLimits& limits = {});
 Image decode_image(const unsigned char* data, size_t size, const std::string& name, const ImageLimits& limits = {});
 RawImage read_image_raw(const std::string& path, const ImageLimits& limits = {});
