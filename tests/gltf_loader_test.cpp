@@ -730,14 +730,18 @@ TEST(GltfLoaderErrors, UndecodableImage) {
 TEST(GltfLoaderErrors, UnsupportedRequiredExtension) {
   TempDir dir;
   Gltf g;
-  g.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-  g.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  g.doc["extensionsUsed"] = {"EXT_lights_image_based"};
+  g.doc["extensionsRequired"] = {"EXT_lights_image_based"};
   g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
-  std::string path = g.write(dir, "draco.gltf");
-  EXPECT_CONTAINS(load_error(path), path + ": unsupported required extension KHR_draco_mesh_compression");
+  std::string path = g.write(dir, "ibl.gltf");
+  EXPECT_CONTAINS(load_error(path), path + ": unsupported required extension EXT_lights_image_based");
   EXPECT_TRUE(gltf_extension_supported("KHR_lights_punctual"));
   EXPECT_TRUE(gltf_extension_supported("KHR_texture_transform"));
-  EXPECT_FALSE(gltf_extension_supported("KHR_draco_mesh_compression"));
+  EXPECT_FALSE(gltf_extension_supported("EXT_lights_image_based"));
+  // The compressed and quantized data relief decodes (tests/gltf_decoders_test.cpp); KTX2 it does not.
+  for (const char* name : {"KHR_mesh_quantization", "KHR_draco_mesh_compression", "EXT_meshopt_compression", "EXT_texture_webp"})
+    EXPECT_TRUE(gltf_extension_supported(name)) << name;
+  EXPECT_FALSE(gltf_extension_supported("KHR_texture_basisu"));
 }
 
 TEST(GltfLoaderErrors, NoTriangleMeshes) {

@@ -4,6 +4,12 @@
 // checked, the node hierarchy of the default scene is flattened into world-space meshes, and images
 // are decoded by relief::decode_image through tinygltf's image-loader callback.
 //
+// Compressed and quantized data as pipelines ship it: KHR_mesh_quantization (integer attribute
+// types, read_accessor), EXT_meshopt_compression (buffer views decoded before any accessor is read,
+// gltf_meshopt.*), KHR_draco_mesh_compression (a primitive's accessors filled from its Draco mesh,
+// gltf_draco.*), EXT_texture_webp (image/webp_decode.*); KHR_texture_basisu's KTX2 images are not
+// decoded (the texture's own source is used, or the file is refused with a way to convert it).
+//
 // Section numbers refer to the glTF 2.0 specification (Khronos, version 2.0.1).
 
 #include <tiny_gltf.h>
@@ -24,6 +30,9 @@
 
 #include "relief/error.h"
 #include "relief/image/image.h"
+#include "relief/image/webp_decode.h"
+#include "relief/scene/gltf_draco.h"
+#include "relief/scene/gltf_meshopt.h"
 #include "relief/scene/gltf_textures.h"
 #include "relief/scene/input_limits.h"
 #include "relief/scene/load_scene.h"
@@ -34,7 +43,8 @@ namespace relief {
 bool gltf_extension_supported(const std::string& name) {
   return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
          name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height" ||
-         name == "MSFT_texture_dds";
+         name == "MSFT_texture_dds" || name == "KHR_mesh_quantization" || name == "KHR_draco_mesh_compression" ||
+         name == "EXT_meshopt_compression" || name == "EXT_texture_webp";
 }
 
 namespace {
@@ -55,6 +65,10 @@ constexpr int kMaxJsonDepth = 128;
 constexpr int kMaxNodeDepth = 1024;
 constexpr size_t kMaxNodeInstances = size_t(1) << 22;
 
+// How to turn KHR_texture_basisu's KTX2 textures into images relief reads.
+constexpr const char* kConvertKtx2 =
+    "convert the file's KTX2 textures to PNG/JPEG/WebP, e.g. with gltfpack without -tc, or KTX-Software's ktx extract";
+
 // ---------------------------------------------------------------------------------------------
 // Images: tinygltf hands every image's encoded bytes (external file, data: URI or buffer view,
 // §3.8.2) to this callback; relief decodes them itself so that failures become relief errors.
@@ -65,6 +79,7 @@ struct ImageStore {
   const tinygltf::Model* model = nullptr;  // the model being parsed (buffers and views come first)
   std::map<int, RawImage> decoded;  // glTF image index -> decoded texels (as stored: 8/16-bit, float, BC)
   std::string error;             // first decoding failure, already "FILE: image N (uri): problem"
+  std::set<int> ktx2;            // KTX2 images (KHR_texture_basisu): not decoded, refused where used
   // For tools that rewrite the file (relief tangents): the encoded bytes of data-URI images, which
   // tinygltf decodes without keeping the uri, so they can be embedded again.
   bool keep_data_uri_bytes = false;
@@ -103,6 +118,17 @@ bool decode_image_callback(tinygltf::Image* image, const int index, std::string*
                     std::to_string(v.buffer) + " has " + std::to_string(have) + " bytes");
     }
     if (bytes == nullptr || size <= 0) throw Error(label + ": image data is empty");
+    // KHR_texture_basisu: a KTX2 image (mimeType image/ktx2; the KTX 2.0 file identifier «KTX 20»\r\n\x1A\n)
+    // has no decoder in relief. It is kept undecoded; texture_for and build_textures say what to
+    // do where a texture needs it.
+    static const unsigned char kKtx2Identifier[12] = {0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB, '\r', '\n', 0x1A, '\n'};
+    if (image->mimeType == "image/ktx2" || (size >= 12 && std::memcmp(bytes, kKtx2Identifier, 12) == 0)) {
+      store->ktx2.insert(index);
+      return true;
+    }
+    // EXT_texture_webp: an image that says it is WebP must be one (others decode by their bytes).
+    if (image->mimeType == "image/webp" && !has_webp_magic(bytes, size_t(size)))
+      throw Error(label + ": mimeType is image/webp but the data is not WebP (no RIFF/WEBP header)");
     RawImage decoded = decode_image_raw(bytes, size_t(size), label, store->limits);
     // tinygltf's own pixel vector stays empty: relief keeps only its compact copy.
     image->width = decoded.width;
@@ -429,15 +455,60 @@ uint32_t read_index(const unsigned char* p, int component_type) {
   }
 }
 
-// What an attribute accessor may contain (§3.7.2.1, "Meshes": the attribute table).
+// The row of the attribute table an accessor is read by (§3.7.2.1 "Meshes"; KHR_mesh_quantization,
+// "Extending Mesh Attributes").
+enum class AccessorUse : uint8_t { Position, Normal, Tangent, Texcoord, Indices, Tool };
+
 struct AttributeFormat {
-  int components;               // 1 (indices), 2, 3, 4; 0 = whatever the accessor has
-  bool allow_float = true;
-  bool allow_normalized_u8_u16 = false;  // TEXCOORD_n
-  bool indices = false;         // unsigned byte/short/int, never normalised
-  bool any_component_type = false;  // tools: accept every type, values as stored unless `normalize`
-  bool normalize = true;            // with any_component_type: apply the accessor's normalized flag
+  int components;          // 1 (indices), 2, 3, 4; 0 = whatever the accessor has
+  AccessorUse use;
+  bool normalize = true;   // Tool: apply the accessor's normalized flag (else values as stored)
 };
+
+// Component types an attribute may have. glTF 2.0 §3.7.2.1: POSITION, NORMAL, TANGENT float;
+// TEXCOORD_n float, normalized unsigned byte or normalized unsigned short. KHR_mesh_quantization
+// adds: POSITION byte, unsigned byte, short, unsigned short, each normalized or not; NORMAL and
+// TANGENT normalized byte or normalized short; TEXCOORD_n byte, unsigned byte, short, unsigned
+// short, each normalized or not. (Indices: unsigned byte, short or int, never normalized.)
+bool component_allowed(AccessorUse use, int type, bool normalized, bool quantization) {
+  const bool small_int = type == TINYGLTF_COMPONENT_TYPE_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                         type == TINYGLTF_COMPONENT_TYPE_SHORT || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  const bool is_float = type == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  switch (use) {
+    case AccessorUse::Position: return is_float || (quantization && small_int);
+    case AccessorUse::Normal:
+    case AccessorUse::Tangent:
+      return is_float || (quantization && normalized &&
+                          (type == TINYGLTF_COMPONENT_TYPE_BYTE || type == TINYGLTF_COMPONENT_TYPE_SHORT));
+    case AccessorUse::Texcoord:
+      return is_float || (quantization && small_int) ||
+             (normalized && (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    case AccessorUse::Indices:
+      return type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+             type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    case AccessorUse::Tool: return true;
+  }
+  return false;
+}
+
+// What component_allowed accepts, in words, for a message.
+std::string allowed_components(AccessorUse use, bool quantization) {
+  const std::string q = " (KHR_mesh_quantization, which the file does not list in extensionsUsed, allows ";
+  switch (use) {
+    case AccessorUse::Position:
+      return quantization ? "float, or byte/unsigned byte/short/unsigned short, normalized or not"
+                          : "float" + q + "byte/unsigned byte/short/unsigned short)";
+    case AccessorUse::Normal:
+    case AccessorUse::Tangent:
+      return quantization ? "float, or normalized byte/short" : "float" + q + "normalized byte/short)";
+    case AccessorUse::Texcoord:
+      return quantization ? "float, or byte/unsigned byte/short/unsigned short, normalized or not"
+                          : "float or normalized unsigned byte/short" + q + "byte/unsigned byte/short/unsigned short)";
+    case AccessorUse::Indices: return "unsigned byte/short/int";
+    case AccessorUse::Tool: return "any";
+  }
+  return "?";
+}
 
 // Decoded accessor: `count` elements of `components` floats (attributes) or indices.
 struct AccessorValues {
@@ -491,20 +562,16 @@ class GltfLoader {
     parse(bytes.data(), bytes.size());
     check_asset_version();
     check_required_extensions();
+    refuse_compressed_for_tools();
     return model_;
   }
 
   std::vector<float> accessor_floats(int index, bool normalize, const std::string& role) const {
-    AttributeFormat f{0};
-    f.any_component_type = true;
-    f.normalize = normalize;
-    return read_accessor(index, f, role, -1).floats;
+    return read_accessor(index, {0, AccessorUse::Tool, normalize}, role, -1).floats;
   }
 
   std::vector<uint32_t> accessor_indices(int index, const std::string& role) const {
-    AttributeFormat f{1};
-    f.indices = true;
-    return read_accessor(index, f, role, -1).indices;
+    return read_accessor(index, {1, AccessorUse::Indices}, role, -1).indices;
   }
 
   Scene load(const unsigned char* data, size_t size) {
@@ -512,6 +579,7 @@ class GltfLoader {
     parse(data, size);
     check_asset_version();
     check_required_extensions();
+    decode_meshopt_views();
     for (const std::string& w : extension_warnings_) warn(w);
     warn_ignored_extensions();
     scene_.source = path_;
@@ -554,20 +622,45 @@ class GltfLoader {
   std::map<std::string, PartUse> ignored_parts_;  // "KHR_materials_specular specularTexture" -> use
   uint64_t triangles_ = 0;       // in scene_.meshes so far
   size_t node_instances_ = 0;    // nodes visited so far
+  // Compressed and quantized data.
+  bool quantization_ = false;    // KHR_mesh_quantization is in extensionsUsed: its integer attribute types are read
+  std::map<int, scene_detail::MeshoptView> meshopt_views_;  // buffer view -> its EXT_meshopt_compression
+  std::map<int, uint64_t> meshopt_placeholders_;  // buffers never read (fallbacks, placeholders) -> declared byteLength
+  struct DracoExtension {
+    int buffer_view = -1;
+    std::vector<std::pair<std::string, uint32_t>> attributes;  // attribute name -> Draco unique id
+  };
+  std::map<std::pair<int, int>, DracoExtension> draco_;  // (mesh, primitive) -> its KHR_draco_mesh_compression
+  std::map<int, int> draco_index_views_;  // Draco indices accessors without a view -> the view tinygltf is shown
+  std::set<int> basisu_warned_;  // textures whose KTX2 image was reported as ignored
 
   [[noreturn]] void fail(const std::string& problem) const { throw file_error(path_, problem); }
 
   // --- Parsing --------------------------------------------------------------------------------
 
+  // The tools rewrite the file's own accessors and buffers (relief tangents): compressed geometry
+  // would have to be decoded and written back uncompressed, which they do not do.
+  void refuse_compressed_for_tools() const {
+    const std::string why = ", which relief's tools do not read (they rewrite uncompressed glTF only)";
+    if (!meshopt_views_.empty())
+      fail("buffer view " + std::to_string(meshopt_views_.begin()->first) + " is EXT_meshopt_compression data" + why);
+    for (size_t m = 0; m < model_.meshes.size(); ++m)
+      for (size_t p = 0; p < model_.meshes[m].primitives.size(); ++p)
+        if (model_.meshes[m].primitives[p].extensions.count("KHR_draco_mesh_compression"))
+          fail("mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " is KHR_draco_mesh_compression data" + why);
+  }
+
   // Checks what tinygltf would allocate or open on the JSON's word alone: buffer byteLength
   // against the cap, buffer and image uris against the asset folder, image buffer views against
   // their buffers; when loading a scene, the values of the extensions relief reads
-  // (check_extension_values). Malformed JSON is left to tinygltf to report.
-  void prescan(std::string_view text, const fs::path& folder) {
+  // (check_extension_values); EXT_meshopt_compression's view objects and the buffers relief never
+  // reads (prescan_meshopt). Malformed JSON is left to tinygltf to report. Returns the JSON text to
+  // hand to tinygltf when it had to change (meshopt placeholders), else an empty string.
+  std::string prescan(std::string_view text, const fs::path& folder, bool binary) {
     if (scene_detail::json_nesting_depth(text.data(), text.size(), kMaxJsonDepth) > kMaxJsonDepth)
       fail("JSON is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     const nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
-    if (doc.is_discarded() || !doc.is_object()) return;
+    if (doc.is_discarded() || !doc.is_object()) return {};
     if (check_extensions_) check_extension_values(doc);
     auto check_uri = [&](const nlohmann::json& item, const std::string& what) {
       if (options_.allow_external_paths || !item.is_object()) return;
@@ -603,6 +696,7 @@ class GltfLoader {
     check_unsigned("buffers", "buffer", {"byteLength"});
     check_unsigned("bufferViews", "buffer view", {"buffer", "byteOffset", "byteLength", "byteStride"});
     check_unsigned("accessors", "accessor", {"bufferView", "byteOffset", "count"});
+    prescan_meshopt(doc, binary);
     std::vector<uint64_t> buffer_lengths;
     if (auto b = doc.find("buffers"); b != doc.end() && b->is_array()) {
       for (size_t i = 0; i < b->size(); ++i) {
@@ -613,7 +707,7 @@ class GltfLoader {
           fail("buffer " + std::to_string(i) + " byteLength " + std::to_string(length) + " is larger than the limit of " +
                std::to_string(options_.max_buffer_bytes) + " bytes");
         buffer_lengths.push_back(known ? length : 0);
-        check_uri(buffer, "buffer " + std::to_string(i));
+        if (!meshopt_placeholders_.count(int(i))) check_uri(buffer, "buffer " + std::to_string(i));
       }
     }
     const nlohmann::json* views = nullptr;
@@ -626,6 +720,10 @@ class GltfLoader {
         if (!views || !json_u64(image, "bufferView", &view) || view >= views->size()) continue;
         const nlohmann::json& bv = (*views)[size_t(view)];
         if (!json_u64(bv, "buffer", &buffer) || buffer >= buffer_lengths.size()) continue;
+        // Images are decoded while tinygltf parses, from the view's own buffer: never a meshopt one.
+        if (meshopt_views_.count(int(view)) || meshopt_placeholders_.count(int(buffer)))
+          fail("image " + std::to_string(i) + " uses buffer view " + std::to_string(view) +
+               ", which holds EXT_meshopt_compression data (relief decodes it for geometry only)");
         json_u64(bv, "byteOffset", &offset);
         json_u64(bv, "byteLength", &length);
         if (offset > buffer_lengths[buffer] || length > buffer_lengths[buffer] - offset)
@@ -633,6 +731,145 @@ class GltfLoader {
                std::to_string(offset) + "+" + std::to_string(length) + ") but buffer " + std::to_string(buffer) +
                " has " + std::to_string(buffer_lengths[buffer]) + " bytes");
       }
+    }
+    prescan_draco_indices(doc);
+    if (meshopt_placeholders_.empty() && draco_index_views_.empty()) return {};
+    // tinygltf would read every buffer, and refuses one without a uri in a .gltf: each buffer relief
+    // never reads becomes one zero byte (tinygltf refuses empty data: URIs) before tinygltf sees it.
+    json changed = doc;
+    for (const auto& [b, length] : meshopt_placeholders_) {
+      json& buffer = changed["buffers"][size_t(b)];
+      buffer["uri"] = "data:application/octet-stream;base64,AA==";
+      buffer["byteLength"] = 1;
+    }
+    for (const auto& [accessor, view] : draco_index_views_) changed["accessors"][size_t(accessor)]["bufferView"] = view;
+    return changed.dump(-1, ' ', false, json::error_handler_t::replace);
+  }
+
+  // tinygltf 2.7 refuses a primitive whose indices accessor has no buffer view, which is how a
+  // KHR_draco_mesh_compression primitive without fallback data comes ("the accessors ... must not
+  // define the bufferView"): such an accessor is given the Draco view for tinygltf to accept, and
+  // none again once parsed (restore_draco_indices).
+  void prescan_draco_indices(const json& doc) {
+    auto array = [&](const char* key) { return doc.contains(key) && doc[key].is_array() ? &doc[key] : nullptr; };
+    const json* meshes = array("meshes");
+    const json* accessors = array("accessors");
+    const json* views = array("bufferViews");
+    if (!meshes || !accessors || !views || views->empty()) return;
+    for (const json& mesh : *meshes) {
+      if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+      for (const json& p : mesh["primitives"]) {
+        if (!p.is_object() || !p.contains("extensions") || !p["extensions"].is_object()) continue;
+        auto ext = p["extensions"].find("KHR_draco_mesh_compression");
+        uint64_t index = 0, view = 0;
+        if (ext == p["extensions"].end() || !json_u64(p, "indices", &index) || index >= accessors->size()) continue;
+        const json& a = (*accessors)[size_t(index)];
+        if (!a.is_object() || a.contains("bufferView")) continue;
+        if (!json_u64(*ext, "bufferView", &view) || view >= views->size()) view = 0;
+        draco_index_views_[int(index)] = int(view);
+      }
+    }
+  }
+
+  void restore_draco_indices() {
+    for (const auto& [accessor, view] : draco_index_views_)
+      if (size_t(accessor) < model_.accessors.size()) model_.accessors[size_t(accessor)].bufferView = -1;
+  }
+
+  // EXT_meshopt_compression in the JSON: every compressed view's extension object, parsed (its
+  // member types and names checked here, on the JSON, where tinygltf would cut integers to 32
+  // bits) and kept for decode_meshopt_views; and the buffers relief never reads: those tagged
+  // {"fallback": true} (their uri, if any, is not even opened), and those without a uri that only
+  // compressed views use (the extension's placeholder, "Fallback buffers"), except a GLB's first
+  // buffer, which is its BIN chunk.
+  void prescan_meshopt(const json& doc, bool binary) {
+    const json* views = doc.contains("bufferViews") && doc["bufferViews"].is_array() ? &doc["bufferViews"] : nullptr;
+    const json* buffers = doc.contains("buffers") && doc["buffers"].is_array() ? &doc["buffers"] : nullptr;
+    const size_t buffer_count = buffers ? buffers->size() : 0;
+    std::vector<int> compressed_uses(buffer_count, 0), plain_uses(buffer_count, 0);
+    for (size_t i = 0; views && i < views->size(); ++i) {
+      const json& view = (*views)[i];
+      uint64_t buffer = 0;
+      const bool known = json_u64(view, "buffer", &buffer) && buffer < buffer_count;
+      const json* ext = nullptr;
+      if (view.is_object() && view.contains("extensions") && view["extensions"].is_object() &&
+          view["extensions"].contains("EXT_meshopt_compression"))
+        ext = &view["extensions"]["EXT_meshopt_compression"];
+      if (!ext) {
+        if (known) ++plain_uses[size_t(buffer)];
+        continue;
+      }
+      try {
+        meshopt_views_[int(i)] = scene_detail::parse_meshopt_view(*ext);
+      } catch (const Error& e) {
+        fail("buffer view " + std::to_string(i) + ": EXT_meshopt_compression " + e.what());
+      }
+      if (known) ++compressed_uses[size_t(buffer)];
+    }
+    for (size_t b = 0; b < buffer_count; ++b) {
+      const json& buffer = (*buffers)[b];
+      const bool tagged = scene_detail::is_meshopt_fallback_buffer(buffer);
+      const bool placeholder = buffer.is_object() && !buffer.contains("uri") && compressed_uses[b] > 0 &&
+                               plain_uses[b] == 0 && (!binary || b > 0);
+      if (!tagged && !placeholder) continue;
+      // "All references to the buffer must come from bufferViews that have a EXT_meshopt_compression extension".
+      if (plain_uses[b] > 0)
+        fail("buffer " + std::to_string(b) + " is an EXT_meshopt_compression fallback buffer, but " +
+             std::to_string(plain_uses[b]) + " buffer view(s) without EXT_meshopt_compression use it");
+      uint64_t length = 0;
+      json_u64(buffer, "byteLength", &length);
+      meshopt_placeholders_[int(b)] = length;
+    }
+  }
+
+  // EXT_meshopt_compression: every compressed view's bytes are decoded (gltf_meshopt.*) into a
+  // buffer of their own, and the view points there, before any accessor is read.
+  void decode_meshopt_views() {
+    std::map<int, uint64_t> decoded_bytes;  // parent buffer -> bytes of its views decoded so far
+    for (const auto& [index, mv] : meshopt_views_) {
+      if (size_t(index) >= model_.bufferViews.size()) continue;
+      const std::string where = "buffer view " + std::to_string(index) + ": EXT_meshopt_compression: ";
+      tinygltf::BufferView& view = model_.bufferViews[size_t(index)];
+      try {
+        scene_detail::check_meshopt_view(mv, view.byteLength, view.byteStride);
+      } catch (const Error& e) {
+        fail(where + e.what());
+      }
+      // "No references to the buffer may come from EXT_meshopt_compression extension JSON."
+      if (mv.buffer >= model_.buffers.size())
+        fail(where + "buffer " + std::to_string(mv.buffer) + " does not exist (the file has " +
+             std::to_string(model_.buffers.size()) + ")");
+      if (meshopt_placeholders_.count(int(mv.buffer)))
+        fail(where + "its compressed data is in buffer " + std::to_string(mv.buffer) + ", a fallback buffer without data");
+      const std::vector<unsigned char>& source = model_.buffers[size_t(mv.buffer)].data;
+      if (mv.byte_offset > source.size() || mv.byte_length > source.size() - mv.byte_offset)
+        fail(where + "bytes " + std::to_string(mv.byte_offset) + "+" + std::to_string(mv.byte_length) + " are outside buffer " +
+             std::to_string(mv.buffer) + " (" + std::to_string(source.size()) + " bytes)");
+      // The decoded view must fit in its own buffer as declared ("The byteLength property of such a
+      // placeholder buffer MUST be sufficiently large to contain all uncompressed buffer views").
+      if (view.buffer < 0 || size_t(view.buffer) >= model_.buffers.size())
+        fail("buffer view " + std::to_string(index) + " uses buffer " + std::to_string(view.buffer) +
+             " but the file has only " + std::to_string(model_.buffers.size()));
+      auto placeholder = meshopt_placeholders_.find(view.buffer);
+      const uint64_t declared = placeholder != meshopt_placeholders_.end() ? placeholder->second
+                                                                          : model_.buffers[size_t(view.buffer)].data.size();
+      uint64_t& used = decoded_bytes[view.buffer];
+      if (view.byteOffset > declared || view.byteLength > declared - view.byteOffset || view.byteLength > declared - used)
+        fail(where + "the decoded view (bytes " + std::to_string(view.byteOffset) + "+" + std::to_string(view.byteLength) +
+             ") does not fit in buffer " + std::to_string(view.buffer) + " (byteLength " + std::to_string(declared) +
+             (used ? ", " + std::to_string(used) + " of them decoded by earlier views" : std::string()) + ")");
+      used += view.byteLength;
+      std::vector<unsigned char> bytes;
+      try {
+        bytes = scene_detail::decode_meshopt_view(source.data() + mv.byte_offset, size_t(mv.byte_length), mv);
+      } catch (const Error& e) {
+        fail(where + e.what());
+      }
+      tinygltf::Buffer decoded;
+      decoded.data = std::move(bytes);
+      model_.buffers.push_back(std::move(decoded));  // (`source` is not used past here)
+      view.buffer = int(model_.buffers.size()) - 1;
+      view.byteOffset = 0;
     }
   }
 
@@ -654,7 +891,36 @@ class GltfLoader {
 
     const std::string_view json_text =
         binary ? glb_json_chunk(data, size, path_) : std::string_view(reinterpret_cast<const char*>(data), size);
-    prescan(json_text, guard.folder);
+    const std::string changed_json = prescan(json_text, guard.folder, binary);
+    // The changed JSON replaces the file's: a .gltf is the JSON; a GLB is rebuilt around it (§4.4:
+    // header, JSON chunk padded with spaces to 4 bytes, then the file's BIN chunk as it was).
+    std::vector<unsigned char> rebuilt;
+    if (!changed_json.empty()) {
+      if (binary) {
+        std::string chunk = changed_json;
+        while (chunk.size() % 4) chunk += ' ';
+        // (glb_json_chunk checked the header: its length is at most the file's, the JSON chunk inside it.)
+        uint32_t length = 0;
+        std::memcpy(&length, data + 8, 4);
+        const size_t rest_at = 20 + json_text.size(), end = length;
+        const uint64_t total = 20 + chunk.size() + (end - rest_at);
+        if (total > UINT32_MAX) fail("file is larger than 4 GiB");
+        auto u32 = [&](uint32_t v) {
+          for (int k = 0; k < 4; ++k) rebuilt.push_back(uint8_t(v >> (8 * k)));
+        };
+        rebuilt.reserve(size_t(total));
+        rebuilt.insert(rebuilt.end(), data, data + 8);  // magic, version
+        u32(uint32_t(total));
+        u32(uint32_t(chunk.size()));
+        u32(0x4E4F534A);  // "JSON"
+        rebuilt.insert(rebuilt.end(), chunk.begin(), chunk.end());
+        rebuilt.insert(rebuilt.end(), data + rest_at, data + end);
+      } else {
+        rebuilt.assign(changed_json.begin(), changed_json.end());
+      }
+      data = rebuilt.data();
+      size = rebuilt.size();
+    }
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&decode_image_callback, &images_);
@@ -675,6 +941,10 @@ class GltfLoader {
              " bytes, more than the limit of " + std::to_string(options_.max_buffer_bytes));
     // Warnings that matter (a missing image file) are turned into errors where the image is used.
     (void)warnings;
+    restore_draco_indices();
+    // KHR_mesh_quantization: the integer attribute types it adds are read when the file uses it.
+    for (const auto* list : {&model_.extensionsUsed, &model_.extensionsRequired})
+      if (std::find(list->begin(), list->end(), "KHR_mesh_quantization") != list->end()) quantization_ = true;
   }
 
   // §3.2 (Asset): "version" is "<major>.<minor>"; a loader must not load a major version it does
@@ -700,8 +970,12 @@ class GltfLoader {
 
   // §3.12: "If a required extension is not supported, the asset MUST NOT be loaded".
   void check_required_extensions() const {
-    for (const std::string& name : model_.extensionsRequired)
+    for (const std::string& name : model_.extensionsRequired) {
+      if (name == "KHR_texture_basisu")
+        fail("unsupported required extension KHR_texture_basisu: its KTX2 (Basis Universal) textures cannot be decoded "
+             "by relief; " + std::string(kConvertKtx2));
       if (!gltf_extension_supported(name)) fail("unsupported required extension " + name);
+    }
   }
 
   // §3.12: extensionsUsed names every extension the file uses. One that relief does not implement
@@ -709,8 +983,9 @@ class GltfLoader {
   // relief does not read: the picture then differs from a viewer that has them, so say so.
   void warn_ignored_extensions() const {
     std::set<std::string> seen;
+    // (KHR_texture_basisu is reported per texture, by texture_for.)
     for (const std::string& name : model_.extensionsUsed)
-      if (!gltf_extension_supported(name) && seen.insert(name).second)
+      if (!gltf_extension_supported(name) && name != "KHR_texture_basisu" && seen.insert(name).second)
         warn(path_ + ": ignoring " + name + ": the image will differ from viewers that support it");
     for (const auto& [part, use] : ignored_parts_)
       warn(path_ + ": ignoring " + part + " (" + use.first +
@@ -861,6 +1136,34 @@ class GltfLoader {
     }
   }
 
+  // KHR_draco_mesh_compression on a primitive (its schema): bufferView, a glTF id, and attributes,
+  // an object of attribute name -> Draco unique id (integers >= 0); both required. Kept for
+  // decode_primitive. Ignored with a warning when wrong and only used: the primitive's accessors are
+  // then read as a viewer without the extension reads them.
+  void check_draco_extension(const json& primitive, size_t mesh, size_t index) {
+    const std::string place = "mesh " + std::to_string(mesh) + " primitive " + std::to_string(index) + ":";
+    const std::string pointer = "/meshes/" + std::to_string(mesh) + "/primitives/" + std::to_string(index);
+    const json* ext = checked_extension(primitive, "KHR_draco_mesh_compression", place, pointer, [](const json& x) {
+      if (!x.contains("bufferView")) return std::string("has no bufferView");
+      if (!x.contains("attributes")) return std::string("has no attributes");
+      std::string p = first_problem({wrong_index(x, "bufferView"), wrong_object(x, "attributes")});
+      if (!p.empty()) return p;
+      for (const auto& [name, id] : x["attributes"].items())
+        if (!unsigned_integer(id)) return "attributes " + name + " is " + json_shown(id) + ", not a non-negative integer";
+      return std::string();
+    }, "KHR_draco_mesh_compression there (the primitive's own accessors are read)");
+    if (!ext) return;
+    check_id_range(*ext, "bufferView", place + " KHR_draco_mesh_compression");
+    DracoExtension d;
+    d.buffer_view = (*ext)["bufferView"].get<int>();
+    for (const auto& [name, id] : (*ext)["attributes"].items()) {
+      if (id.get<uint64_t>() > UINT32_MAX)
+        fail(place + " KHR_draco_mesh_compression attributes " + name + " " + id.dump() + " is out of range");
+      d.attributes.emplace_back(name, id.get<uint32_t>());
+    }
+    draco_[{int(mesh), int(index)}] = std::move(d);
+  }
+
   void check_extension_values(const json& doc) {
     if (auto r = doc.find("extensionsRequired"); r != doc.end() && r->is_array())
       for (const json& name : *r)
@@ -873,11 +1176,20 @@ class GltfLoader {
       for (size_t i = 0; i < materials->size(); ++i) check_material((*materials)[i], i);
     if (const json* textures = array("textures"))
       for (size_t i = 0; i < textures->size(); ++i) {
-        // MSFT_texture_dds: source, the index of the DDS image (its absence stays an error, texture_for).
+        // MSFT_texture_dds, EXT_texture_webp, KHR_texture_basisu: source, the index of the DDS, WebP
+        // or KTX2 image (its absence stays an error, texture_for).
         const std::string place = "texture " + std::to_string(i);
-        const json* dds = checked_extension((*textures)[i], "MSFT_texture_dds", place, "/textures/" + std::to_string(i),
-                                            [](const json& x) { return wrong_index(x, "source"); });
-        if (dds) check_id_range(*dds, "source", place + " MSFT_texture_dds");
+        for (const char* name : {"MSFT_texture_dds", "EXT_texture_webp", "KHR_texture_basisu"}) {
+          const json* ext = checked_extension((*textures)[i], name, place, "/textures/" + std::to_string(i),
+                                              [](const json& x) { return wrong_index(x, "source"); });
+          if (ext) check_id_range(*ext, "source", place + " " + name);
+        }
+      }
+    if (const json* meshes = array("meshes"))
+      for (size_t i = 0; i < meshes->size(); ++i) {
+        const json& mesh = (*meshes)[i];
+        if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+        for (size_t j = 0; j < mesh["primitives"].size(); ++j) check_draco_extension(mesh["primitives"][j], i, j);
       }
     if (const json* nodes = array("nodes"))
       for (size_t i = 0; i < nodes->size(); ++i) {
@@ -909,9 +1221,27 @@ class GltfLoader {
     // MSFT_texture_dds: {"source": N} names a DDS image that replaces (and is preferred to) the
     // texture's own source, which is the fallback for viewers without the extension.
     int source = t.source;
-    if (const tinygltf::Value* dds = extension(t.extensions, "MSFT_texture_dds", "/textures/" + std::to_string(gltf_texture))) {
-      if (dds->Has("source") && dds->Get("source").IsNumber()) source = dds->Get("source").GetNumberAsInt();
-      else fail("texture " + std::to_string(gltf_texture) + " has an MSFT_texture_dds extension without a source");
+    const std::string texture = "texture " + std::to_string(gltf_texture), pointer = "/textures/" + std::to_string(gltf_texture);
+    // EXT_texture_webp likewise: {"source": N} names a WebP image, preferred to the texture's own
+    // source (then the PNG/JPEG fallback).
+    auto extension_source = [&](const char* name) {
+      const tinygltf::Value* ext = extension(t.extensions, name, pointer);
+      if (!ext) return false;
+      if (ext->Has("source") && ext->Get("source").IsNumber()) source = ext->Get("source").GetNumberAsInt();
+      else fail(texture + " has an " + name + " extension without a source");
+      return true;
+    };
+    if (!extension_source("MSFT_texture_dds")) extension_source("EXT_texture_webp");
+    // KHR_texture_basisu: {"source": N} names a KTX2 image, which relief cannot decode: the texture's
+    // other image is used (a warning says so, once per texture), and without one the file is refused.
+    if (const tinygltf::Value* basisu = extension(t.extensions, "KHR_texture_basisu", pointer)) {
+      const int ktx2 = basisu->Has("source") && basisu->Get("source").IsNumber() ? basisu->Get("source").GetNumberAsInt() : -1;
+      const std::string image = ktx2 >= 0 ? " (image " + std::to_string(ktx2) + ")" : "";
+      if (source < 0)
+        fail(texture + " has only a KHR_texture_basisu (KTX2) image" + image + ", which relief cannot decode: " + kConvertKtx2);
+      if (basisu_warned_.insert(gltf_texture).second)
+        warn(path_ + ": " + texture + ": ignoring its KHR_texture_basisu (KTX2) image" + image +
+             ", which relief cannot decode; using image " + std::to_string(source));
     }
     if (source < 0) {
       warn(path_ + ": texture " + std::to_string(gltf_texture) + " has no image that relief can read; ignored");
@@ -1111,6 +1441,8 @@ class GltfLoader {
       if (found == images_.decoded.end()) {
         // tinygltf only warns when an external image cannot be read; relief refuses the file.
         std::string label = image_label(path_, k.image, gi);
+        if (images_.ktx2.count(k.image))
+          throw Error(label + ": a KTX2 image (KHR_texture_basisu), which relief cannot decode: " + kConvertKtx2);
         if (!gi.uri.empty()) {
           std::filesystem::path full = std::filesystem::path(path_).parent_path() / gi.uri;
           throw Error(label + ": cannot read image file " + full.string());
@@ -1166,7 +1498,10 @@ class GltfLoader {
     return buffer.data.data() + view.byteOffset + offset;
   }
 
-  AccessorValues read_accessor(int index, const AttributeFormat& format, const std::string& role, int mesh) const {
+  // Reads accessor `index` from its buffer view, or, for a KHR_draco_mesh_compression primitive,
+  // from `decoded`: the accessor's elements tightly packed (decode_draco_primitive).
+  AccessorValues read_accessor(int index, const AttributeFormat& format, const std::string& role, int mesh,
+                               const std::vector<unsigned char>* decoded = nullptr) const {
     const std::string who =
         "accessor " + std::to_string(index) + " (" + role + (mesh >= 0 ? " of mesh " + std::to_string(mesh) : "") + ")";
     if (index < 0 || size_t(index) >= model_.accessors.size())
@@ -1181,24 +1516,12 @@ class GltfLoader {
     if (csize == 0) fail(who + " has an invalid component type " + std::to_string(a.componentType));
     if (components == 0) fail(who + " has an invalid type " + std::to_string(a.type));
     const bool is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
-    const bool is_unsigned_int = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-                                 a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    if (format.any_component_type) {
-      // Tools read every accessor as it is.
-    } else if (format.indices) {
-      // §3.7.2.1: indices are unsigned byte, unsigned short or unsigned int.
-      if (!is_unsigned_int) fail(who + " has component type " + component_name(a.componentType) + "; indices must be unsigned integers");
-    } else {
-      bool ok = is_float ||
-                (format.allow_normalized_u8_u16 && a.normalized &&
-                 (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                  a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
-      if (!ok)
-        fail(who + " has component type " + std::string(a.normalized ? "normalized " : "") +
-             component_name(a.componentType) +
-             (format.allow_normalized_u8_u16 ? "; expected float or normalized unsigned byte/short" : "; expected float"));
-    }
+    const bool indices = format.use == AccessorUse::Indices;
+    // Tools read every accessor as it is; the renderer what the attribute table allows.
+    if (!component_allowed(format.use, a.componentType, a.normalized, quantization_))
+      fail(who + " has component type " + std::string(a.normalized && !indices ? "normalized " : "") +
+           component_name(a.componentType) + (indices ? "; indices must be " : "; " + role + " must be ") +
+           allowed_components(format.use, quantization_));
     if (a.count > options_.max_accessor_count)
       fail(who + " has " + std::to_string(a.count) + " elements, more than the limit of " +
            std::to_string(options_.max_accessor_count));
@@ -1210,23 +1533,29 @@ class GltfLoader {
     const size_t n = a.count * size_t(components);
     // The decoded values must fit the buffer cap too: an accessor without a bufferView reads as
     // zeros (§3.6.2.3) and would otherwise cost count × element size with no bytes in the file.
-    if (a.bufferView < 0 && uint64_t(n) * 4 > options_.max_buffer_bytes)
+    if (!decoded && a.bufferView < 0 && uint64_t(n) * 4 > options_.max_buffer_bytes)
       fail(who + " has no buffer view and " + std::to_string(a.count) + " elements: " + std::to_string(uint64_t(n) * 4) +
            " bytes of zeros, more than the limit of " + std::to_string(options_.max_buffer_bytes));
-    if (format.indices) out.indices.assign(n, 0);
+    if (indices) out.indices.assign(n, 0);
     else out.floats.assign(n, 0.f);  // §3.6.2.3: without a bufferView the accessor starts as zeros
 
     auto store_element = [&](size_t element, const unsigned char* p) {
       for (int c = 0; c < components; ++c) {
         const unsigned char* q = p + size_t(c) * csize;
-        if (format.indices) out.indices[element * components + c] = read_index(q, a.componentType);
+        if (indices) out.indices[element * components + c] = read_index(q, a.componentType);
         else
           out.floats[element * components + c] =
-              read_component(q, a.componentType, a.normalized && (!format.any_component_type || format.normalize));
+              read_component(q, a.componentType, a.normalized && (format.use != AccessorUse::Tool || format.normalize));
       }
     };
 
-    if (a.bufferView >= 0) {
+    if (decoded) {
+      // KHR_draco_mesh_compression: "ignore the bufferView and byteOffset of the accessor".
+      if (decoded->size() != a.count * element_size)
+        fail(who + " has " + std::to_string(a.count) + " elements but its decoded data has " +
+             std::to_string(decoded->size()) + " bytes");
+      for (size_t e = 0; e < a.count; ++e) store_element(e, decoded->data() + e * element_size);
+    } else if (a.bufferView >= 0) {
       // §3.6.2.4 data alignment: byteStride (when defined) is the distance between elements;
       // otherwise elements are tightly packed.
       size_t stride = element_size;
@@ -1265,7 +1594,7 @@ class GltfLoader {
       }
     }
 
-    if (!format.indices && is_float) {
+    if (!indices && is_float) {
       for (size_t i = 0; i < out.floats.size(); ++i)
         if (!std::isfinite(out.floats[i]))
           fail(who + " has a non-finite value (" + std::to_string(out.floats[i]) + ") in element " +
@@ -1275,6 +1604,100 @@ class GltfLoader {
   }
 
   // --- Meshes (§3.7) --------------------------------------------------------------------------
+
+  // A KHR_draco_mesh_compression primitive's accessors, decoded (gltf_draco.*): by attribute name,
+  // and the indices.
+  struct DracoData {
+    bool used = false;
+    std::map<std::string, std::vector<unsigned char>> attributes;
+    std::vector<unsigned char> indices;
+    const std::vector<unsigned char>* attribute(const std::string& name) const {
+      auto it = attributes.find(name);
+      return it == attributes.end() ? nullptr : &it->second;
+    }
+  };
+
+  // The primitive's Draco mesh, when it has a KHR_draco_mesh_compression relief reads. The
+  // extension's conformance rules: the compressed data is used first ("The loader must process
+  // KHR_draco_mesh_compression first"); attributes it does not list are read from their accessors.
+  // A problem with the compressed data is an error naming the primitive, unless the file also
+  // carries the uncompressed data (every accessor the Draco mesh fills has a buffer view, and the
+  // extension is not in extensionsRequired): then a warning, and the accessors are read as they are.
+  DracoData draco_data(const tinygltf::Primitive& p, int mesh_index, int prim_index, int mode, const std::string& where) const {
+    DracoData out;
+    auto found = draco_.find({mesh_index, prim_index});
+    if (found == draco_.end()) return out;
+    const DracoExtension& ext = found->second;
+    const std::string prefix = where + ": KHR_draco_mesh_compression: ";
+    // The attributes relief reads are decoded; every other id the extension lists is only checked.
+    static const std::set<std::string> kRead = {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0", "TEXCOORD_1"};
+    scene_detail::DracoRequest request;
+    request.max_bytes = options_.max_buffer_bytes;
+    bool fallback = std::find(model_.extensionsRequired.begin(), model_.extensionsRequired.end(),
+                              "KHR_draco_mesh_compression") == model_.extensionsRequired.end();
+    auto accessor = [&](int index, const std::string& role) -> const tinygltf::Accessor& {
+      if (index < 0 || size_t(index) >= model_.accessors.size())
+        fail(role + " of mesh " + std::to_string(mesh_index) + " uses accessor " + std::to_string(index) +
+             " but the file has only " + std::to_string(model_.accessors.size()));
+      const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+      if (a.count > options_.max_accessor_count)
+        fail("accessor " + std::to_string(index) + " (" + role + " of mesh " + std::to_string(mesh_index) + ") has " +
+             std::to_string(a.count) + " elements, more than the limit of " + std::to_string(options_.max_accessor_count));
+      fallback = fallback && a.bufferView >= 0;
+      return a;
+    };
+    for (const auto& [name, id] : ext.attributes) {
+      scene_detail::DracoAttributeRequest r;
+      r.name = name;
+      r.unique_id = id;
+      auto in_primitive = p.attributes.find(name);
+      r.decode = kRead.count(name) && in_primitive != p.attributes.end();
+      if (r.decode) {
+        const tinygltf::Accessor& a = accessor(in_primitive->second, name);
+        r.accessor = in_primitive->second;
+        r.component_type = a.componentType;
+        r.components = type_components(a.type);
+        r.normalized = a.normalized;
+        r.count = a.count;
+      }
+      request.attributes.push_back(r);
+    }
+    if (p.indices >= 0) {
+      const tinygltf::Accessor& a = accessor(p.indices, "indices");
+      request.indices_accessor = p.indices;
+      request.index_component_type = a.componentType;
+      request.index_count = a.count;
+    }
+    try {
+      // "When using this extension, the mode of primitive must be either TRIANGLES or TRIANGLE_STRIP."
+      if (mode != kModeTriangles && mode != kModeTriangleStrip)
+        throw Error("mode " + std::to_string(mode) + "; the extension allows TRIANGLES (4) or TRIANGLE_STRIP (5)");
+      if (p.indices < 0) throw Error("the primitive has no indices accessor for the Draco mesh's triangles");
+      if (ext.buffer_view < 0 || size_t(ext.buffer_view) >= model_.bufferViews.size())
+        throw Error("bufferView " + std::to_string(ext.buffer_view) + " does not exist (the file has " +
+                    std::to_string(model_.bufferViews.size()) + ")");
+      const tinygltf::BufferView& view = model_.bufferViews[size_t(ext.buffer_view)];
+      if (view.buffer < 0 || size_t(view.buffer) >= model_.buffers.size())
+        throw Error("buffer view " + std::to_string(ext.buffer_view) + " uses buffer " + std::to_string(view.buffer) +
+                    " but the file has only " + std::to_string(model_.buffers.size()));
+      const std::vector<unsigned char>& bytes = model_.buffers[size_t(view.buffer)].data;
+      if (view.byteOffset > bytes.size() || view.byteLength > bytes.size() - view.byteOffset || view.byteLength == 0)
+        throw Error("buffer view " + std::to_string(ext.buffer_view) + " (bytes " + std::to_string(view.byteOffset) + "+" +
+                    std::to_string(view.byteLength) + ") is not inside buffer " + std::to_string(view.buffer) + " (" +
+                    std::to_string(bytes.size()) + " bytes)");
+      scene_detail::DracoPrimitive decoded =
+          scene_detail::decode_draco_primitive(bytes.data() + view.byteOffset, view.byteLength, request);
+      for (size_t k = 0; k < request.attributes.size(); ++k)
+        if (request.attributes[k].decode) out.attributes[request.attributes[k].name] = std::move(decoded.attributes[k]);
+      out.indices = std::move(decoded.indices);
+      out.used = true;
+    } catch (const Error& e) {
+      if (!fallback) fail(prefix + e.what());
+      warn(path_ + ": " + prefix + e.what() + "; reading the primitive's uncompressed accessors instead");
+      return DracoData{};
+    }
+    return out;
+  }
 
   const LocalPrimitive& local_primitive(int mesh_index, int prim_index) {
     auto key = std::make_pair(mesh_index, prim_index);
@@ -1313,8 +1736,9 @@ class GltfLoader {
       return lp;
     }
     if (!p.targets.empty()) warn(path_ + ": " + where + " has morph targets; relief uses the base shape");
+    const DracoData draco = draco_data(p, mesh_index, prim_index, mode, where);
 
-    AccessorValues pos = read_accessor(pos_acc, {3}, "POSITION", mesh_index);
+    AccessorValues pos = read_accessor(pos_acc, {3, AccessorUse::Position}, "POSITION", mesh_index, draco.attribute("POSITION"));
     const size_t n = pos.count;
     lp.positions.resize(n);
     for (size_t i = 0; i < n; ++i) lp.positions[i] = {pos.floats[3 * i], pos.floats[3 * i + 1], pos.floats[3 * i + 2]};
@@ -1327,7 +1751,7 @@ class GltfLoader {
 
     const int nrm_acc = attr("NORMAL");
     if (nrm_acc >= 0) {
-      AccessorValues v = read_accessor(nrm_acc, {3}, "NORMAL", mesh_index);
+      AccessorValues v = read_accessor(nrm_acc, {3, AccessorUse::Normal}, "NORMAL", mesh_index, draco.attribute("NORMAL"));
       check_count(v, nrm_acc, "NORMAL");
       lp.normals.resize(n);
       for (size_t i = 0; i < n; ++i) lp.normals[i] = normalize(Vec3f(v.floats[3 * i], v.floats[3 * i + 1], v.floats[3 * i + 2]));
@@ -1336,7 +1760,7 @@ class GltfLoader {
     // §3.7.2.1: "When normals are not specified, client implementations MUST calculate flat normals
     // and the provided tangents (if present) MUST be ignored."
     if (tan_acc >= 0 && nrm_acc >= 0) {
-      AccessorValues v = read_accessor(tan_acc, {4}, "TANGENT", mesh_index);
+      AccessorValues v = read_accessor(tan_acc, {4, AccessorUse::Tangent}, "TANGENT", mesh_index, draco.attribute("TANGENT"));
       check_count(v, tan_acc, "TANGENT");
       lp.tangents.resize(n);
       for (size_t i = 0; i < n; ++i) {
@@ -1344,13 +1768,11 @@ class GltfLoader {
         lp.tangents[i] = Vec4f(t, v.floats[4 * i + 3] < 0 ? -1.f : 1.f);  // w is the bitangent sign
       }
     }
-    AttributeFormat uv_format{2};
-    uv_format.allow_normalized_u8_u16 = true;
     for (int set = 0; set < 2; ++set) {
       const std::string role = "TEXCOORD_" + std::to_string(set);
       const int uv_acc = attr(role.c_str());
       if (uv_acc < 0) continue;
-      AccessorValues v = read_accessor(uv_acc, uv_format, role, mesh_index);
+      AccessorValues v = read_accessor(uv_acc, {2, AccessorUse::Texcoord}, role, mesh_index, draco.attribute(role));
       check_count(v, uv_acc, role.c_str());
       auto& uv = set == 0 ? lp.uv0 : lp.uv1;
       uv.resize(n);
@@ -1360,9 +1782,8 @@ class GltfLoader {
     // Indices, or 0..n-1 for non-indexed geometry (§3.7.2.1).
     std::vector<uint32_t> idx;
     if (p.indices >= 0) {
-      AttributeFormat f{1};
-      f.indices = true;
-      AccessorValues v = read_accessor(p.indices, f, "indices", mesh_index);
+      AccessorValues v = read_accessor(p.indices, {1, AccessorUse::Indices}, "indices", mesh_index,
+                                       draco.used ? &draco.indices : nullptr);
       for (size_t k = 0; k < v.indices.size(); ++k)
         if (v.indices[k] >= n)
           fail("accessor " + std::to_string(p.indices) + " (indices of mesh " + std::to_string(mesh_index) + ") has index " +
