@@ -16,8 +16,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
+#include <tuple>
 
+#include "gltf_variants.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/render/camera_rays.h"
 #include "relief/render/renderer.h"
@@ -288,5 +291,36 @@ TEST(KhronosRender, MirrorTestTileRadianceUnderWhiteSkyPerMode) {
     // paper's) gave 0.094 / 0.137 and fails.
     EXPECT_LT(c.mean, 0.05) << shading_normal_mode_name(mode);
     EXPECT_LT(c.worst, 0.08) << shading_normal_mode_name(mode);
+  }
+}
+
+// The same tile comparison on the models as pipelines ship them (tests/gltf_variants.*): quantized
+// (gltfpack's defaults, 14-bit positions, 12-bit texture coordinates, 8-bit normals and tangents),
+// meshopt-compressed with the octahedral filter (gltfpack -cc), Draco-compressed
+// (draco_transcoder's defaults, 11/10/8/8 bits) and with lossy WebP textures (cwebp -q 80). Each
+// normal-mapped tile must still match its geometry tile within kMeanAngleLimitDeg.
+TEST(KhronosRender, QuantizedAndCompressedVariantsMatchGeometryTiles) {
+  test::TempDir dir;
+  const std::string mirror = test::copy_mirror_test(dir), normal_tangent = test::copy_normal_tangent_test(dir);
+  struct Variant {
+    std::string what, path;
+    int sets, per_set;
+  };
+  std::vector<Variant> variants;
+  for (const auto& [model, sets, per_set] : {std::tuple{mirror, 2, 4}, std::tuple{normal_tangent, 3, 2}}) {
+    const std::string ext = std::filesystem::path(model).extension().string(), stem = std::filesystem::path(model).stem().string();
+    variants.push_back({stem + " gltfpack", test::gltfpack(model, dir.file(stem + "_q" + ext), ""), sets, per_set});
+    variants.push_back({stem + " gltfpack -cc", test::gltfpack(model, dir.file(stem + "_cc" + ext), "-cc"), sets, per_set});
+    variants.push_back({stem + " draco_transcoder", test::draco_transcoder(model, dir.file(stem + "_draco" + ext), ""), sets, per_set});
+    variants.push_back({stem + " lossy WebP", test::webp_variant(model, dir.file(stem + "_webp" + ext), false, true), sets, per_set});
+  }
+  for (const Variant& v : variants) {
+    ASSERT_FALSE(v.path.empty()) << v.what;
+    Scene scene = load_scene(v.path);
+    prepare_tangents(scene, TangentSource::File);
+    TileComparison c = compare_tiles(scene, v.sets, v.per_set);
+    ASSERT_EQ(c.tiles_found, 5 * v.sets * v.per_set) << v.what;
+    std::printf("%s: worst mean angle %.2f deg (limit %.1f)\n", v.what.c_str(), c.worst_mean_angle, kMeanAngleLimitDeg);
+    EXPECT_LT(c.worst_mean_angle, kMeanAngleLimitDeg) << v.what;
   }
 }
