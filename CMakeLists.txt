@@ -143,7 +143,7 @@ if(RELIEF_FUZZ)
   # (libdraco, libmeshoptimizer and libwebp are the system's, not instrumented: the fuzzer reaches them
   # through relief's checks and sees the coverage of relief's side only.)
   target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG
-    draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
+    PNG::PNG draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
   target_include_directories(relief_fuzz_lib PUBLIC ${STB_INCLUDE_DIRS})
   foreach(fuzz_target gltf glb obj image cli_values)
     add_executable(fuzz_${fuzz_target} fuzz/fuzz_${fuzz_target}.cpp)

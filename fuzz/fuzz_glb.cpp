@@ -1,5 +1,6 @@
 // libFuzzer target: GLB containers (header, JSON chunk, BIN chunk) through relief's glTF loader
-// (tinygltf's LoadBinaryFromMemory after relief's container checks), from memory.
+// (tinygltf's LoadBinaryFromMemory after relief's container checks; the compressed views, Draco
+// meshes and WebP images in the BIN chunk decoded), from memory.
 #include <string>
 
 #include "fuzz_common.h"

@@ -1,5 +1,6 @@
-// libFuzzer target: .gltf JSON text through relief's glTF loader (tinygltf + relief's checks),
-// from memory; external uris resolve inside a folder that does not exist.
+// libFuzzer target: .gltf JSON text through relief's glTF loader (tinygltf + relief's checks, the
+// KHR_mesh_quantization types, EXT_meshopt_compression views, KHR_draco_mesh_compression meshes and
+// WebP images in data: URIs), from memory; external uris resolve inside a folder that does not exist.
 #include <cstring>
 #include <string>
 

@@ -1,6 +1,7 @@
 // libFuzzer target: relief::decode_image_raw as the loaders call it (PNG/JPEG/HDR/TGA/BMP through
-// stb_image, EXR through OpenEXR from memory, DDS BC4/BC5 through relief's own reader), under small
-// limits; then the float form and a normal-map texture built from it, with texel fetches. The same
+// stb_image, EXR through OpenEXR from memory, DDS BC4/BC5 through relief's own reader, WebP through
+// libwebp), under small limits; then the float form and a normal-map texture built from it, with
+// texel fetches. The same
 // bytes also go to decode_render_part (film/render_parts.h: every EXR channel and the part's
 // header attributes, the input of `relief merge`).
 #include "fuzz_common.h"

@@ -1,10 +1,15 @@
 // Writes the fuzz seed corpus: small VALID inputs for every target, made by relief's own writers and
 // this file's glTF builder. Usage: relief_make_corpus DIR  ->  DIR/<target>/seed_*.
 // Every seed is checked to load before it is written (a seed that fails would teach nothing).
+#include <draco/compression/encode.h>
+#include <draco/mesh/triangle_soup_mesh_builder.h>
+#include <meshoptimizer.h>
 #include <stb_image_write.h>
+#include <webp/encode.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -67,6 +72,7 @@ std::string base64(const Bytes& data) { return tinygltf::base64_encode(data.data
 struct Gltf {
   json doc = {{"asset", {{"version", "2.0"}}}};
   Bytes bin;
+  std::vector<json> extra_buffers;  // buffers 1, 2, ... (a meshopt fallback)
 
   int view(const void* data, size_t size, size_t stride = 0) {
     while (bin.size() % 4) bin.push_back(0);
@@ -88,6 +94,7 @@ struct Gltf {
   std::string gltf() const {
     json d = doc;
     d["buffers"] = {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}};
+    for (const json& b : extra_buffers) d["buffers"].push_back(b);
     return d.dump();
   }
   Bytes glb() const {
@@ -95,6 +102,7 @@ struct Gltf {
     Bytes b = bin;
     while (b.size() % 4) b.push_back(0);
     d["buffers"] = {{{"byteLength", bin.size()}}};
+    for (const json& extra : extra_buffers) d["buffers"].push_back(extra);
     std::string text = d.dump();
     while (text.size() % 4) text += ' ';
     Bytes out;
@@ -114,7 +122,7 @@ struct Gltf {
   }
 };
 
-constexpr int kFloat = 5126, kUByte = 5121, kUShort = 5123, kUInt = 5125;
+constexpr int kFloat = 5126, kByte = 5120, kUByte = 5121, kShort = 5122, kUShort = 5123, kUInt = 5125;
 
 // An indexed quad with normals, tangents, UVs and a textured material (image in a buffer view).
 Gltf textured_quad() {
@@ -229,13 +237,196 @@ Gltf extension_values() {
   return g;
 }
 
+// A quad whose attributes use KHR_mesh_quantization's types: normalized short positions under a
+// dequantizing node, normalized byte normals and tangents, unnormalized unsigned byte and unsigned
+// short texture coordinates; a second primitive with unsigned short positions and normalized byte
+// texture coordinates.
+Gltf quantized() {
+  Gltf g;
+  // (Elements padded to 4 bytes, as §3.6.2.4 has vertex attributes aligned: count and type fixed below.)
+  auto padded = [&](int accessor, const char* type, size_t count, size_t stride) {
+    json& a = g.doc["accessors"][size_t(accessor)];
+    a["type"] = type;
+    a["count"] = count;
+    g.doc["bufferViews"][a["bufferView"].get<size_t>()]["byteStride"] = stride;
+    return accessor;
+  };
+  json attributes = {
+      {"POSITION", padded(g.accessor(std::vector<int16_t>{0, 0, 0, 0, 32767, 0, 0, 0, 32767, 32767, 0, 0, 0, 32767, 0, 0}, kShort,
+                                     "VEC4", 4, true), "VEC3", 4, 8)},
+      {"NORMAL", padded(g.accessor(std::vector<int8_t>{0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0}, kByte, "VEC4", 4, true),
+                        "VEC3", 4, 4)},
+      {"TANGENT", g.accessor(std::vector<int8_t>{127, 0, 0, 127, 127, 0, 0, 127, 127, 0, 0, -128, 127, 0, 0, 127}, kByte, "VEC4", 4, true)},
+      {"TEXCOORD_0", padded(g.accessor(std::vector<uint8_t>{0, 4, 0, 0, 4, 4, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0}, kUByte, "VEC4", 4), "VEC2", 4, 4)},
+      {"TEXCOORD_1", g.accessor(std::vector<uint16_t>{0, 0, 9, 0, 9, 9, 0, 9}, kUShort, "VEC2", 2)}};
+  json second = {{"attributes",
+                  {{"POSITION", padded(g.accessor(std::vector<uint16_t>{0, 0, 0, 0, 9, 0, 0, 0, 0, 9, 0, 0}, kUShort, "VEC4", 4), "VEC3", 3, 8)},
+                   {"TEXCOORD_0", g.accessor(std::vector<int8_t>{0, 0, 127, -127, -128, 64, 0, 0}, kByte, "VEC2", 2, true)}}}};
+  g.doc["accessors"][size_t(second["attributes"]["TEXCOORD_0"])]["count"] = 3;
+  g.doc["meshes"] = {{{"primitives", {{{"attributes", attributes}, {"indices", g.accessor(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, kUByte, "SCALAR", 1)}},
+                                      second}}}};
+  g.doc["nodes"] = {{{"mesh", 0}, {"scale", {1.0 / 32767, 1.0 / 32767, 1.0 / 32767}}, {"translation", {-0.5, -0.5, 0}}}};
+  g.doc["extensionsUsed"] = {"KHR_mesh_quantization"};
+  g.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  return g;
+}
+
+// EXT_meshopt_compression: the quad's vertex streams and indices through every mode and filter
+// (ATTRIBUTES with OCTAHEDRAL normals, QUATERNION tangents, EXPONENTIAL positions, no filter for
+// the texture coordinates; TRIANGLES for a list, INDICES for a strip), the views in a tagged
+// fallback buffer without data.
+Gltf meshopt() {
+  Gltf g;
+  const size_t n = 4;
+  std::vector<float> pos = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, nrm(16), quat(16);
+  for (size_t v = 0; v < n; ++v) {
+    nrm[4 * v + 2] = 1;
+    quat[4 * v] = 0.6f, quat[4 * v + 3] = 0.8f;
+  }
+  std::vector<uint16_t> uv = {0, 65535, 65535, 65535, 65535, 0, 0, 0};
+  std::vector<unsigned> list = {0, 1, 2, 0, 2, 3}, strip = {0, 1, 3, 2};
+  size_t fallback = 0;
+  // One compressed view: `raw` (count elements of `stride` bytes) encoded by `mode`.
+  auto compressed = [&](const Bytes& raw, size_t count, size_t stride, const char* mode, const char* filter) {
+    Bytes out;
+    if (std::string(mode) == "ATTRIBUTES") {
+      out.resize(meshopt_encodeVertexBufferBound(count, stride));
+      out.resize(meshopt_encodeVertexBuffer(out.data(), out.size(), raw.data(), count, stride));
+    } else {
+      std::vector<unsigned> idx(count);
+      for (size_t i = 0; i < count; ++i) idx[i] = stride == 2 ? uint16_t(raw[2 * i] | raw[2 * i + 1] << 8) : raw[4 * i];
+      const bool triangles = std::string(mode) == "TRIANGLES";
+      out.resize(triangles ? meshopt_encodeIndexBufferBound(count, n) : meshopt_encodeIndexSequenceBound(count, n));
+      out.resize(triangles ? meshopt_encodeIndexBuffer(out.data(), out.size(), idx.data(), count)
+                           : meshopt_encodeIndexSequence(out.data(), out.size(), idx.data(), count));
+    }
+    const int v = g.view(out.data(), out.size());
+    json& jv = g.doc["bufferViews"][size_t(v)];
+    json ext = {{"buffer", 0}, {"byteOffset", jv["byteOffset"]}, {"byteLength", out.size()}, {"byteStride", stride},
+                {"count", count}, {"mode", mode}};
+    if (filter) ext["filter"] = filter;
+    jv = {{"buffer", 1}, {"byteOffset", fallback}, {"byteLength", count * stride}, {"extensions", {{"EXT_meshopt_compression", ext}}}};
+    if (std::string(mode) == "ATTRIBUTES") jv["byteStride"] = stride;
+    fallback += (count * stride + 3) / 4 * 4;
+    return v;
+  };
+  Bytes p(n * 12), o(n * 4), q(n * 8), t(reinterpret_cast<uint8_t*>(uv.data()), reinterpret_cast<uint8_t*>(uv.data()) + 16);
+  meshopt_encodeFilterExp(p.data(), n, 12, 15, pos.data());
+  meshopt_encodeFilterOct(o.data(), n, 4, 8, nrm.data());
+  meshopt_encodeFilterQuat(q.data(), n, 8, 12, quat.data());
+  Bytes l(12), st(16);
+  for (size_t i = 0; i < 6; ++i) l[2 * i] = uint8_t(list[i]);
+  for (size_t i = 0; i < 4; ++i) st[4 * i] = uint8_t(strip[i]);
+  auto accessor = [&](int view, int type, size_t count, const char* kind, bool normalized) {
+    json a = {{"bufferView", view}, {"componentType", type}, {"count", count}, {"type", kind}};
+    if (normalized) a["normalized"] = true;
+    g.doc["accessors"].push_back(a);
+    return int(g.doc["accessors"].size()) - 1;
+  };
+  json attributes = {{"POSITION", accessor(compressed(p, n, 12, "ATTRIBUTES", "EXPONENTIAL"), kFloat, n, "VEC3", false)},
+                     {"NORMAL", accessor(compressed(o, n, 4, "ATTRIBUTES", "OCTAHEDRAL"), kByte, n, "VEC3", true)},
+                     {"TANGENT", accessor(compressed(q, n, 8, "ATTRIBUTES", "QUATERNION"), kShort, n, "VEC4", true)},
+                     {"TEXCOORD_0", accessor(compressed(t, n, 4, "ATTRIBUTES", nullptr), kUShort, n, "VEC2", true)}};
+  g.doc["meshes"] = {{{"primitives",
+                       {{{"attributes", attributes}, {"indices", accessor(compressed(l, 6, 2, "TRIANGLES", nullptr), kUShort, 6, "SCALAR", false)}},
+                        {{"attributes", attributes},
+                         {"indices", accessor(compressed(st, 4, 4, "INDICES", nullptr), kUInt, 4, "SCALAR", false)},
+                         {"mode", 5}}}}}};
+  g.doc["nodes"] = {{{"mesh", 0}}};
+  g.extra_buffers.push_back({{"byteLength", fallback}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
+  g.doc["extensionsUsed"] = {"EXT_meshopt_compression", "KHR_mesh_quantization"};
+  g.doc["extensionsRequired"] = {"EXT_meshopt_compression", "KHR_mesh_quantization"};
+  return g;
+}
+
+// KHR_draco_mesh_compression: the quad as a Draco mesh (positions quantized to 11 bits, normals,
+// unsigned short texture coordinates), its accessors without buffer views; a second primitive of
+// the same stream whose accessors also have the uncompressed data (the fallback, the extension
+// then only used would apply; here it is required, so only the Draco data is read).
+Gltf draco() {
+  draco::TriangleSoupMeshBuilder b;
+  b.Start(2);
+  const int pos = b.AddAttribute(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32);
+  const int nrm = b.AddAttribute(draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32);
+  const int tex = b.AddAttribute(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_UINT16, true);
+  const float p[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, n[3] = {0, 0, 1};
+  const uint16_t t[4][2] = {{0, 65535}, {65535, 65535}, {65535, 0}, {0, 0}};
+  const int faces[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  for (int f = 0; f < 2; ++f) {
+    b.SetAttributeValuesForFace(pos, draco::FaceIndex(f), p[faces[f][0]], p[faces[f][1]], p[faces[f][2]]);
+    b.SetAttributeValuesForFace(nrm, draco::FaceIndex(f), n, n, n);
+    b.SetAttributeValuesForFace(tex, draco::FaceIndex(f), t[faces[f][0]], t[faces[f][1]], t[faces[f][2]]);
+  }
+  std::unique_ptr<draco::Mesh> mesh = b.Finalize();
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 11);
+  draco::EncoderBuffer out;
+  if (!encoder.EncodeMeshToBuffer(*mesh, &out).ok()) throw std::runtime_error("Draco encoding failed");
+  Gltf g;
+  const int view = g.view(out.data(), out.size());
+  const size_t points = mesh->num_points();
+  auto accessor = [&](int type, size_t count, const char* kind, bool normalized) {
+    json a = {{"componentType", type}, {"count", count}, {"type", kind}};
+    if (normalized) a["normalized"] = true;
+    g.doc["accessors"].push_back(a);
+    return int(g.doc["accessors"].size()) - 1;
+  };
+  json ext = {{"bufferView", view},
+              {"attributes", {{"POSITION", mesh->attribute(pos)->unique_id()}, {"NORMAL", mesh->attribute(nrm)->unique_id()},
+                              {"TEXCOORD_0", mesh->attribute(tex)->unique_id()}}}};
+  json prim = {{"attributes", {{"POSITION", accessor(kFloat, points, "VEC3", false)}, {"NORMAL", accessor(kFloat, points, "VEC3", false)},
+                               {"TEXCOORD_0", accessor(kUShort, points, "VEC2", true)}}},
+               {"indices", accessor(kUByte, 6, "SCALAR", false)},
+               {"extensions", {{"KHR_draco_mesh_compression", ext}}}};
+  json fallback = prim;
+  fallback["attributes"]["POSITION"] = g.accessor(std::vector<float>(points * 3, 0.5f), kFloat, "VEC3", 3);
+  fallback["indices"] = g.accessor(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, kUByte, "SCALAR", 1);
+  g.doc["meshes"] = {{{"primitives", {prim, fallback}}}};
+  g.doc["nodes"] = {{{"mesh", 0}}};
+  g.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  g.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  return g;
+}
+
+Bytes webp(int w, int h, int channels, bool lossless) {
+  Bytes px = pixels(w, h, channels);
+  uint8_t* out = nullptr;
+  size_t size = 0;
+  if (lossless) size = channels == 4 ? WebPEncodeLosslessRGBA(px.data(), w, h, w * 4, &out) : WebPEncodeLosslessRGB(px.data(), w, h, w * 3, &out);
+  else size = channels == 4 ? WebPEncodeRGBA(px.data(), w, h, w * 4, 60, &out) : WebPEncodeRGB(px.data(), w, h, w * 3, 60, &out);
+  Bytes b(out, out + size);
+  WebPFree(out);
+  return b;
+}
+
+// EXT_texture_webp and KHR_texture_basisu: the textured quad's texture reads a WebP image (its PNG
+// the fallback); a second texture's KHR_texture_basisu names a KTX2 image (only its identifier and
+// a header's zeros: relief never decodes it) and falls back to the PNG.
+Gltf webp_textures() {
+  Gltf g = textured_quad();
+  const Bytes w = webp(4, 4, 3, true);
+  g.doc["images"].push_back({{"bufferView", g.view(w.data(), w.size())}, {"mimeType", "image/webp"}});
+  Bytes ktx2(64, 0);
+  const uint8_t id[12] = {0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB, '\r', '\n', 0x1A, '\n'};
+  std::memcpy(ktx2.data(), id, 12);
+  g.doc["images"].push_back({{"bufferView", g.view(ktx2.data(), ktx2.size())}, {"mimeType", "image/ktx2"}});
+  g.doc["textures"][0]["extensions"]["EXT_texture_webp"] = {{"source", 1}};
+  g.doc["textures"].push_back({{"source", 0}, {"extensions", {{"KHR_texture_basisu", {{"source", 2}}}}}});
+  g.doc["materials"][0]["normalTexture"]["index"] = 1;
+  g.doc["extensionsUsed"].push_back("EXT_texture_webp");
+  g.doc["extensionsUsed"].push_back("KHR_texture_basisu");
+  return g;
+}
+
 void check_scene(const std::string& name, const void* data, size_t size) {
   relief::load_gltf_from_memory(static_cast<const unsigned char*>(data), size, "/nonexistent-relief-fuzz/" + name);
 }
 
 void gltf_seeds() {
   for (auto& [name, g] : {std::pair{std::string("quad"), textured_quad()}, std::pair{std::string("topologies"), topologies()},
-                          std::pair{std::string("extension_values"), extension_values()}}) {
+                          std::pair{std::string("extension_values"), extension_values()},
+                          std::pair{std::string("quantized"), quantized()}, std::pair{std::string("meshopt"), meshopt()},
+                          std::pair{std::string("draco"), draco()}, std::pair{std::string("webp"), webp_textures()}}) {
     std::string text = g.gltf();
     check_scene(name + ".gltf", text.data(), text.size());
     put("gltf", "seed_" + name + ".gltf", text);
@@ -318,6 +509,11 @@ void image_seeds() {
   (void)relief::decode_render_part(part_exr.data(), part_exr.size(), "seed_render_part.exr");
   fs::remove(tmp);
   put("image", "seed_render_part.exr", part_exr);
+  // WebP: lossless RGB and RGBA (VP8L), lossy RGB (VP8) and RGBA (VP8X with an ALPH chunk).
+  put("image", "seed_lossless_rgb.webp", webp(6, 5, 3, true));
+  put("image", "seed_lossless_rgba.webp", webp(4, 4, 4, true));
+  put("image", "seed_lossy_rgb.webp", webp(8, 8, 3, false));
+  put("image", "seed_lossy_rgba.webp", webp(8, 4, 4, false));
   // DDS: BC5 with a DX10 header (odd size: 6x5, 2x2 blocks), BC4, and legacy FourCC headers.
   Bytes blocks = pixels(4, 4, 4);
   put("image", "seed_bc5.dds", relief::encode_dds(6, 5, 2, blocks.data(), 64));
