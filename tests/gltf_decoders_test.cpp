@@ -1183,6 +1183,45 @@ TEST(GltfVariants, DracoModelsMatchTheOriginalWithinTheirGrids) {
   }
 }
 
+TEST(GltfVariants, DamagedToolOutputsAreOneLineErrorsThroughTheCli) {
+  // The real streams of gltfpack -c and draco_transcoder, cut short or described wrongly.
+  TempDir dir;
+  const std::string original = test::copy_mirror_test(dir);
+  const std::string meshopt = test::gltfpack(original, dir.file("c.gltf"), "-c");
+  const std::string draco = test::draco_transcoder(original, dir.file("d.gltf"), "");
+  ASSERT_FALSE(meshopt.empty());
+  ASSERT_FALSE(draco.empty());
+  struct Damage {
+    std::string source, name;
+    std::function<void(json&)> change;
+    std::string message;
+  };
+  auto draco_ext = [](json& d) -> json& { return d["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]; };
+  const std::vector<Damage> damage = {
+      {meshopt, "meshopt_truncated", [](json& d) {
+         json& e = d["bufferViews"][1]["extensions"]["EXT_meshopt_compression"];
+         e["byteLength"] = e["byteLength"].get<int>() - 8;
+       }, "buffer view 1: EXT_meshopt_compression: ATTRIBUTES stream does not decode"},
+      {meshopt, "meshopt_mode", [](json& d) { d["bufferViews"][4]["extensions"]["EXT_meshopt_compression"]["mode"] = "INDICES"; },
+       "buffer view 4: EXT_meshopt_compression: INDICES stream does not decode"},  // (a TRIANGLES stream read as another mode)
+      {draco, "draco_truncated", [&](json& d) {
+         json& v = d["bufferViews"][draco_ext(d)["bufferView"].get<size_t>()];
+         v["byteLength"] = v["byteLength"].get<int>() / 2;
+       }, "mesh 0 primitive 0: KHR_draco_mesh_compression: the Draco stream does not decode"},
+      {draco, "draco_count", [&](json& d) { d["accessors"][d["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<size_t>()]["count"] = 2771; },
+       "mesh 0 primitive 0: KHR_draco_mesh_compression: the Draco stream has 2770 vertices but accessor 1 (POSITION) has count 2771"},
+      {draco, "draco_id", [&](json& d) { draco_ext(d)["attributes"]["NORMAL"] = 99; },
+       "mesh 0 primitive 0: KHR_draco_mesh_compression: attribute NORMAL has id 99, which the Draco stream does not have"},
+  };
+  for (const Damage& d : damage) {
+    json doc = test::read_json(d.source);
+    d.change(doc);
+    const std::string path = dir.file(d.name + ".gltf");
+    test::write_json(path, doc);
+    test::expect_one_line_error(test::run_cli("info '" + path + "'"), {path + ": " + d.message});
+  }
+}
+
 TEST(GltfVariants, TheComparisonsCatchAShiftOfOneAndAHalfSteps) {
   // The two checks above fail for a decoder that is off by more than the grid allows: the quantized
   // model with its node moved by 1.5 position steps, and its texture transform by 1.5 uv steps.
