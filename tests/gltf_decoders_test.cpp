@@ -1222,6 +1222,22 @@ TEST(GltfVariants, DamagedToolOutputsAreOneLineErrorsThroughTheCli) {
   }
 }
 
+TEST(GltfVariants, TheTangentToolRefusesCompressedFilesAndReadsQuantizedOnes) {
+  // relief tangents rewrites the file's own accessors: compressed data it would have to write back
+  // is refused with one line; quantized accessors it reads as they are.
+  TempDir dir;
+  const std::string original = test::copy_mirror_test(dir);
+  const std::string meshopt = test::gltfpack(original, dir.file("c.gltf"), "-c");
+  const std::string draco = test::draco_transcoder(original, dir.file("d.gltf"), "");
+  const std::string quantized = test::gltfpack(original, dir.file("q.gltf"), "");
+  test::expect_one_line_error(test::run_cli("tangents --check '" + meshopt + "'"),
+                              {meshopt + ": buffer view 0 is EXT_meshopt_compression data, which relief's tools do not read"});
+  test::expect_one_line_error(test::run_cli("tangents --check '" + draco + "'"),
+                              {draco + ": mesh 0 primitive 0 is KHR_draco_mesh_compression data, which relief's tools do not read"});
+  const test::CommandResult r = test::run_cli("tangents --check '" + quantized + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
 TEST(GltfVariants, TheComparisonsCatchAShiftOfOneAndAHalfSteps) {
   // The two checks above fail for a decoder that is off by more than the grid allows: the quantized
   // model with its node moved by 1.5 position steps, and its texture transform by 1.5 uv steps.
