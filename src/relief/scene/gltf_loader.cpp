@@ -469,7 +469,7 @@ struct AttributeFormat {
 // TEXCOORD_n float, normalized unsigned byte or normalized unsigned short. KHR_mesh_quantization
 // adds: POSITION byte, unsigned byte, short, unsigned short, each normalized or not; NORMAL and
 // TANGENT normalized byte or normalized short; TEXCOORD_n byte, unsigned byte, short, unsigned
-// short, each normalized or not. (Indices: unsigned byte, short or int, never normalized.)
+// short, each normalized or not. (Indices: unsigned byte, short or int.)
 bool component_allowed(AccessorUse use, int type, bool normalized, bool quantization) {
   const bool small_int = type == TINYGLTF_COMPONENT_TYPE_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                          type == TINYGLTF_COMPONENT_TYPE_SHORT || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
@@ -655,7 +655,8 @@ class GltfLoader {
   // their buffers; when loading a scene, the values of the extensions relief reads
   // (check_extension_values); EXT_meshopt_compression's view objects and the buffers relief never
   // reads (prescan_meshopt). Malformed JSON is left to tinygltf to report. Returns the JSON text to
-  // hand to tinygltf when it had to change (meshopt placeholders), else an empty string.
+  // hand to tinygltf when it had to change (meshopt placeholders, Draco indices without a view:
+  // prescan_draco_indices), else an empty string.
   std::string prescan(std::string_view text, const fs::path& folder, bool binary) {
     if (scene_detail::json_nesting_depth(text.data(), text.size(), kMaxJsonDepth) > kMaxJsonDepth)
       fail("JSON is nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
