@@ -26,6 +26,12 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 # relief view's HTTP server (Debian's libcpp-httplib-dev: the compiled library and its header).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# Compressed glTF (README "What is read"): KHR_draco_mesh_compression through libdraco (CMake config,
+# target draco::draco), EXT_meshopt_compression through libmeshoptimizer (CMake config), EXT_texture_webp
+# through libwebp (pkg-config only).
+find_package(draco CONFIG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
@@ -57,7 +63,7 @@ target_compile_options(relief_lib PRIVATE -Wall -Wextra -Wno-missing-field-initi
 # libpng: 16-bit PNG output (write_png16; stb_image_write has none).
 find_package(PNG REQUIRED)
 target_link_libraries(relief_lib PUBLIC embree TBB::tbb tinygltf tinyobjloader::tinyobjloader
-  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG PkgConfig::HTTPLIB)
+  OpenEXR::OpenEXR PkgConfig::STB PkgConfig::TURBOJPEG PNG::PNG PkgConfig::HTTPLIB draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
 
 add_executable(relief src/relief/cli/main.cpp)
 target_link_libraries(relief PRIVATE relief_lib)
@@ -77,6 +83,10 @@ foreach(test_source ${RELIEF_TESTS})
   add_dependencies(${test_name} relief)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# Compressed glTF variants of the Khronos models, made at test time by gltfpack, draco_transcoder and cwebp.
+target_sources(gltf_decoders_test PRIVATE tests/gltf_variants.cpp)
+target_sources(khronos_render_test PRIVATE tests/gltf_variants.cpp)
 
 # numeric_flags_test reads README.md's flag table (its "valid values" must be the table's).
 target_compile_definitions(numeric_flags_test PRIVATE RELIEF_README="${CMAKE_SOURCE_DIR}/README.md")
@@ -154,7 +164,10 @@ if(RELIEF_FUZZ)
   target_include_directories(relief_fuzz_lib PUBLIC src)
   target_compile_options(relief_fuzz_lib PRIVATE ${RELIEF_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
   target_link_options(relief_fuzz_lib PUBLIC -fsanitize=address,undefined)
-  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG PkgConfig::HTTPLIB PNG::PNG)
+  # (libdraco, libmeshoptimizer and libwebp are the system's, not instrumented: the fuzzer reaches them
+  # through relief's checks and sees the coverage of relief's side only.)
+  target_link_libraries(relief_fuzz_lib PUBLIC embree TBB::tbb OpenEXR::OpenEXR PkgConfig::TURBOJPEG
+    PNG::PNG PkgConfig::HTTPLIB draco::draco meshoptimizer::meshoptimizer PkgConfig::WEBP)
   add_dependencies(relief_fuzz_lib relief_web_assets)
   target_include_directories(relief_fuzz_lib PUBLIC ${STB_INCLUDE_DIRS})
   foreach(fuzz_target gltf glb obj image cli_values)
