@@ -74,6 +74,12 @@ ViewSession::ViewSession(const RenderOptions& options, std::ostream& notes) : ba
         maps.textures[size_t(m.normal_texture.texture)] = job_.scene.textures[size_t(m.normal_texture.texture)];
   }
   diagnostics_ = std::async(std::launch::async, [maps = std::move(maps), this] {
+                   // After the first frame (or 10 s): measuring 2048² maps takes about a second
+                   // of a core, which the first pass should not share.
+                   {
+                     std::unique_lock lock(mutex_);
+                     changed_.wait_for(lock, std::chrono::seconds(10), [this] { return frame_ > 0 || quit_; });
+                   }
                    Diagnostics d;
                    d.normal_maps = normal_map_reports(maps);
                    d.tangent_check = scene_tangent_check(base_.scene, base_.load, notes_);
@@ -105,10 +111,12 @@ void ViewSession::prepare_scene(const RenderOptions& options) {
   RenderJob job = prepare_render_job(o);
   for (const std::string& note : job.notes) notes_ << "relief: note: " << note << "\n";
   for (const std::string& w : job.warnings) notes_ << "relief: warning: " << w << "\n";
-  auto accel = std::make_unique<Accel>(job.scene);
   std::unique_lock lock(scene_mutex_);
   job_ = std::move(job);
-  accel_ = std::move(accel);
+  {
+    std::lock_guard accel_lock(accel_mutex_);
+    accel_.reset();  // built again by the first inspection (inspector_accel)
+  }
   file_y_down_.clear();
   file_convention_source_.clear();
   for (const Material& m : job_.scene.materials) {
@@ -394,10 +402,16 @@ PixelInspection ViewSession::inspect(int x, int y) {
   {
     // The centre ray of the image shown (the snapshot's camera), at full resolution.
     std::shared_lock lock(scene_mutex_);
-    trace_pixel_centre(job_.scene, *accel_, camera, base_.width, base_.height, shading, p);
+    trace_pixel_centre(job_.scene, inspector_accel(), camera, base_.width, base_.height, shading, p);
   }
   if (snap) read_accumulated_pixel(snap->acc, base_.width, base_.height, p);
   return p;
+}
+
+const Accel& ViewSession::inspector_accel() {
+  std::lock_guard lock(accel_mutex_);
+  if (!accel_) accel_ = std::make_unique<Accel>(job_.scene);
+  return *accel_;
 }
 
 std::string ViewSession::status_json() {

@@ -122,7 +122,11 @@ class ViewSession {
   // inspector and the diagnostics read it under a shared one.
   mutable std::shared_mutex scene_mutex_;
   RenderJob job_;
-  std::unique_ptr<Accel> accel_;  // for the inspector's centre rays
+  // The inspector's own Embree scene for its centre rays, built by the first inspection (not in
+  // the way of the first frame); inspector_accel() is called with scene_mutex_ held shared.
+  std::mutex accel_mutex_;
+  std::unique_ptr<Accel> accel_;
+  const Accel& inspector_accel();
   std::vector<bool> file_y_down_;
   std::vector<Material::ConventionSource> file_convention_source_;
   Environment scene_environment_;
