@@ -468,6 +468,11 @@ bool same_triangles(const std::vector<uint32_t>& a, const std::vector<uint32_t>&
   return true;
 }
 
+template <typename T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
 void expect_same_meshes(const Scene& a, const Scene& b, const std::string& what, bool rotated_triangles = false) {
   ASSERT_EQ(a.meshes.size(), b.meshes.size()) << what;
   for (size_t m = 0; m < a.meshes.size(); ++m) {
@@ -479,10 +484,10 @@ void expect_same_meshes(const Scene& a, const Scene& b, const std::string& what,
     ASSERT_EQ(x.tangents.size(), y.tangents.size()) << what;
     ASSERT_EQ(x.uv0.size(), y.uv0.size()) << what;
     // Bit for bit: the same bytes read the same way.
-    EXPECT_EQ(std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(Vec3f)), 0) << what;
-    EXPECT_EQ(std::memcmp(x.normals.data(), y.normals.data(), x.normals.size() * sizeof(Vec3f)), 0) << what;
-    EXPECT_EQ(std::memcmp(x.tangents.data(), y.tangents.data(), x.tangents.size() * sizeof(Vec4f)), 0) << what;
-    EXPECT_EQ(std::memcmp(x.uv0.data(), y.uv0.data(), x.uv0.size() * sizeof(Vec2f)), 0) << what;
+    EXPECT_TRUE(same_bits(x.positions, y.positions)) << what;
+    EXPECT_TRUE(same_bits(x.normals, y.normals)) << what;
+    EXPECT_TRUE(same_bits(x.tangents, y.tangents)) << what;
+    EXPECT_TRUE(same_bits(x.uv0, y.uv0)) << what;
   }
 }
 
@@ -1295,8 +1300,7 @@ TEST(GltfWebp, LosslessWebpTexturesRenderBitIdenticallyToThePngs) {
         EXPECT_TRUE(t.name.find(".webp") != std::string::npos || t.name == "image 3" || t.name == "image 4" || t.name == "image 5")
             << what << ": " << t.name;
       const Film f = render_radiance(scene);
-      ASSERT_EQ(f.radiance.pixels.size(), ref.radiance.pixels.size());
-      EXPECT_EQ(std::memcmp(f.radiance.pixels.data(), ref.radiance.pixels.data(), f.radiance.pixels.size() * sizeof(float)), 0) << what;
+      EXPECT_TRUE(same_bits(f.radiance.pixels, ref.radiance.pixels)) << what;
     }
   }
 }
