@@ -99,3 +99,19 @@ TEST(Image, EncodedPngIsTheWrittenFile) {
   }
   EXPECT_THROW(encode_png(Image(2, 2, 5)), Error);
 }
+
+// encode_png_fast (relief view's frames): other bytes, the same pixels as write_png's file.
+TEST(Image, FastPngHasTheWrittenFilesPixels) {
+  for (int channels = 1; channels <= 4; ++channels) {
+    Image img(13, 6, channels);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float((i * 7) % 23) / 20.f - 0.05f;
+    img.pixels[5] = INFINITY;
+    const std::vector<unsigned char> slow = encode_png(img), fast = encode_png_fast(img);
+    const Image a = decode_image(slow.data(), slow.size(), "slow.png"), b = decode_image(fast.data(), fast.size(), "fast.png");
+    EXPECT_EQ(b.width, 13);
+    EXPECT_EQ(b.height, 6);
+    EXPECT_EQ(b.channels, channels);
+    EXPECT_TRUE(a.pixels == b.pixels) << channels << " channels";
+  }
+  EXPECT_THROW(encode_png_fast(Image(0, 0, 3)), Error);
+}

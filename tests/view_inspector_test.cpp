@@ -196,7 +196,9 @@ TEST(ViewInspector, CentreRayRecordMatchesTheScene) {
     }
   EXPECT_GE(hits, 40);
   // The tangent check ran on the file (its TANGENT against MikkTSpace), the normal maps were measured.
+  ASSERT_TRUE(session.wait_for_diagnostics(std::chrono::seconds(60)));
   const json status = json::parse(session.status_json());
+  EXPECT_TRUE(status["diagnostics_ready"].get<bool>());
   ASSERT_FALSE(status["tangent_check"].is_null()) << status.dump();
   EXPECT_GT(status["tangent_check"]["corners"].get<int>(), 0);
   ASSERT_EQ(status["normal_maps"].size(), 1u);

@@ -196,9 +196,11 @@ TEST(ViewServer, EveryRouteAnswers) {
   EXPECT_NE(c.Get("/app.js")->get_header_value("Content-Type").find("javascript"), std::string::npos);
   EXPECT_NE(c.Get("/style.css")->get_header_value("Content-Type").find("text/css"), std::string::npos);
 
+  ASSERT_TRUE(s.session->wait_for_diagnostics(std::chrono::seconds(30)));
   json st = s.status();
+  EXPECT_TRUE(st["diagnostics_ready"].get<bool>());
   for (const char* k : {"frame", "generation", "spp", "target_spp", "samples_per_second", "eta_seconds", "running", "width",
-                        "height", "preview", "state", "command", "scene", "normal_maps", "tangent_check"})
+                        "height", "preview", "state", "command", "scene", "diagnostics_ready", "normal_maps", "tangent_check"})
     EXPECT_TRUE(st.contains(k)) << k;
   EXPECT_EQ(st["width"], 64);
   EXPECT_EQ(st["height"], 48);
@@ -239,7 +241,8 @@ TEST(ViewServer, EveryRouteAnswers) {
   auto png = c.Get("/api/save.png");
   ASSERT_TRUE(png);
   EXPECT_EQ(png->status, 200);
-  EXPECT_EQ(png->body, frame->body);
+  const Image saved = decode_image(reinterpret_cast<const unsigned char*>(png->body.data()), png->body.size(), "save.png");
+  EXPECT_TRUE(saved.pixels == img.pixels) << "save.png shows another image than frame.png";
 
   // A display change: a new frame number, the same accumulation.
   auto post = c.Post("/api/state", R"({"aov": "normal", "exposure": 1})", "application/json");

@@ -1,7 +1,8 @@
 // relief view's state (tools/view/view_state.h): the JSON merge takes what docs/view_api.md says
 // and refuses anything else with one line naming the field, changing nothing; and the command line
 // a state prints renders, through `relief render`, the very image the session shows at the same
-// spp (byte for byte), also after a stop and a continue.
+// spp (every pixel's code; save.png and its EXR byte for byte and float for float), also after
+// display changes, a restart, a stop and a continue.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -38,6 +39,25 @@ bool same(Vec3f a, Vec3f b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// The 8-bit codes of a PNG (from bytes or a file), exactly: decoded floats are code / 255.
+std::vector<float> png_pixels(const std::vector<unsigned char>& bytes) {
+  const Image img = decode_image(bytes.data(), bytes.size(), "frame.png");
+  std::vector<float> p = img.pixels;
+  p.push_back(float(img.width));
+  p.push_back(float(img.height));
+  p.push_back(float(img.channels));
+  return p;
+}
+std::vector<float> png_pixels(const std::string& path) {
+  const std::string b = read_file(path);
+  return png_pixels(std::vector<unsigned char>(b.begin(), b.end()));
+}
+
+// Whether a frame shows exactly the pixels of a PNG file.
+bool frame_is_file(const ViewSession::Frame& f, const std::string& path) {
+  return f.png && png_pixels(*f.png) == png_pixels(path);
 }
 
 // The command's arguments after "relief ", without its "-o view.png" (the test names the output).
@@ -204,11 +224,10 @@ TEST(ViewState, CommandRendersTheSessionsImage) {
   const ViewSession::Frame f = session.frame();
   ASSERT_TRUE(f.png);
   EXPECT_EQ(f.spp, 6u);
-  const std::string png(f.png->begin(), f.png->end());
-  EXPECT_TRUE(png == read_file(dir.file("cli.png"))) << "the frame differs from " << command;
-  // The saved PNG is the frame; the saved EXR's radiance is the command's EXR.
+  EXPECT_TRUE(frame_is_file(f, dir.file("cli.png"))) << "the frame's pixels differ from " << command;
+  // The saved PNG is the command's file byte for byte; the saved EXR's radiance is the command's EXR.
   const std::vector<unsigned char> saved = session.save("png");
-  EXPECT_TRUE(std::string(saved.begin(), saved.end()) == png);
+  EXPECT_TRUE(std::string(saved.begin(), saved.end()) == read_file(dir.file("cli.png")));
   ASSERT_EQ(run_cli(command_args(command) + " -q -o " + dir.file("cli.exr")).exit_code, 0);
   const std::vector<unsigned char> exr = session.save("exr");
   const ExrChannels a = decode_exr_channels(exr.data(), exr.size(), "save.exr");
@@ -245,9 +264,9 @@ TEST(ViewState, CommandRendersTheSessionsImageAfterChangesStopAndContinue) {
     const auto r = run_cli(command_args(command) + " -q -o " + dir.file("cli.png"));
     ASSERT_EQ(r.exit_code, 0) << command << "\n" << r.output;
     const std::string file = std::string(aov) == "beauty" ? "cli.png" : "cli.bitangent.png";
-    const ViewSession::Frame f = session.frame();
-    ASSERT_TRUE(f.png);
-    EXPECT_TRUE(std::string(f.png->begin(), f.png->end()) == read_file(dir.file(file))) << aov << ": " << command;
+    EXPECT_TRUE(frame_is_file(session.frame(), dir.file(file))) << aov << ": " << command;
+    const std::vector<unsigned char> saved = session.save("png");
+    EXPECT_TRUE(std::string(saved.begin(), saved.end()) == read_file(dir.file(file))) << aov;
   }
 }
 
@@ -265,9 +284,7 @@ TEST(ViewState, SkyEnvironmentRoundTrips) {
   EXPECT_NE(command.find("--env sky"), std::string::npos) << command;
   EXPECT_NE(command.find("--normal-maps off"), std::string::npos) << command;
   ASSERT_EQ(run_cli(command_args(command) + " -q -o " + dir.file("cli.png")).exit_code, 0);
-  const ViewSession::Frame f = session.frame();
-  ASSERT_TRUE(f.png);
-  EXPECT_TRUE(std::string(f.png->begin(), f.png->end()) == read_file(dir.file("cli.png"))) << command;
+  EXPECT_TRUE(frame_is_file(session.frame(), dir.file("cli.png"))) << command;
 }
 
 // A displaced scene is tessellated for its camera: the session re-tessellates for each new
@@ -288,8 +305,6 @@ TEST(ViewState, DisplacedSceneFollowsTheCameraLikeTheCommand) {
     const std::string command = nlohmann::json::parse(session.status_json())["command"];
     EXPECT_NE(command.find("--demo surfaces"), std::string::npos) << command;
     ASSERT_EQ(run_cli(command_args(command) + " -q -o " + dir.file("cli.png")).exit_code, 0) << command;
-    const ViewSession::Frame f = session.frame();
-    ASSERT_TRUE(f.png);
-    EXPECT_TRUE(std::string(f.png->begin(), f.png->end()) == read_file(dir.file("cli.png"))) << change << ": " << command;
+    EXPECT_TRUE(frame_is_file(session.frame(), dir.file("cli.png"))) << change << ": " << command;
   }
 }

@@ -650,6 +650,42 @@ std::vector<unsigned char> encode_png(const Image& image) {
   return out;
 }
 
+std::vector<unsigned char> encode_png_fast(const Image& image) {
+  if (image.channels < 1 || image.channels > 4 || image.empty()) throw Error("PNG needs 1 to 4 channels and pixels");
+  const std::vector<unsigned char> codes = png_codes(image);
+  std::vector<unsigned char> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw Error("cannot encode PNG: out of memory");
+  }
+  // libpng reports errors by longjmp: nothing with a destructor is made between here and the end.
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw Error("cannot encode PNG");
+  }
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep data, png_size_t size) {
+        auto* o = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(p));
+        o->insert(o->end(), data, data + size);
+      },
+      nullptr);
+  static const int kColor[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
+  png_set_IHDR(png, info, png_uint_32(image.width), png_uint_32(image.height), 8, kColor[image.channels],
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // The speed settings: zlib's fastest level, one filter for every row (Sub suits rendered images).
+  png_set_compression_level(png, 1);
+  png_set_filter(png, 0, PNG_FILTER_SUB);
+  png_write_info(png, info);
+  const size_t stride = size_t(image.width) * size_t(image.channels);
+  for (int y = 0; y < image.height; ++y) png_write_row(png, const_cast<png_bytep>(codes.data() + size_t(y) * stride));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
 void write_png16(const std::string& path, const Image& image) {
   if (image.channels < 1 || image.channels > 4) throw file_error(path, "PNG needs 1 to 4 channels");
   std::vector<png_uint_16> samples(image.pixels.size());

@@ -82,8 +82,13 @@ float linear_to_srgb(float v);
 
 // Writes an 8-bit PNG with `channels` 1..4, values already in display space [0,1]. Throws on failure.
 void write_png(const std::string& path, const Image& image);
-// The PNG file write_png writes, as bytes in memory (`relief view` serves frames this way).
+// The PNG file write_png writes, as bytes in memory.
 std::vector<unsigned char> encode_png(const Image& image);
+// A PNG of the same 8-bit codes encoded for speed (libpng, zlib level 1, the Sub filter on every
+// row): about twice the bytes of write_png's file, in a small fraction of the time (stb's encoder
+// tries five filters per row and deflates at level 8: 0.8 s for a 640x480 frame). For the frames
+// `relief view` streams; decoded, the pixels are write_png's.
+std::vector<unsigned char> encode_png_fast(const Image& image);
 // The same at 16 bits per channel (libpng; stb_image_write has no 16-bit PNG), values in [0,1]
 // rounded to 65535 steps: for data maps (baked normals and heights) that 8 bits would band.
 void write_png16(const std::string& path, const Image& image);

@@ -74,11 +74,11 @@ ViewSession::ViewSession(const RenderOptions& options, std::ostream& notes) : ba
         maps.textures[size_t(m.normal_texture.texture)] = job_.scene.textures[size_t(m.normal_texture.texture)];
   }
   diagnostics_ = std::async(std::launch::async, [maps = std::move(maps), this] {
-                   // After the first frame (or 10 s): measuring 2048² maps takes about a second
-                   // of a core, which the first pass should not share.
+                   // After the first frame (or a stop before it, or 10 s): measuring 2048² maps
+                   // takes about a second of a core, which the first pass should not share.
                    {
                      std::unique_lock lock(mutex_);
-                     changed_.wait_for(lock, std::chrono::seconds(10), [this] { return frame_ > 0 || quit_; });
+                     changed_.wait_for(lock, std::chrono::seconds(10), [this] { return frame_ > 0 || quit_ || !want_run_; });
                    }
                    Diagnostics d;
                    d.normal_maps = normal_map_reports(maps);
@@ -353,7 +353,8 @@ ViewSession::Frame ViewSession::frame() {
   f.spp = snap->acc.samples_done;
   std::lock_guard lock(png_mutex_);
   if (png_frame_ != number || !png_) {
-    png_ = std::make_shared<const std::vector<unsigned char>>(encode_png(frame_image(snap->acc, s.aov, s.exposure, s.tonemap)));
+    png_ = std::make_shared<const std::vector<unsigned char>>(
+        encode_png_fast(frame_image(snap->acc, s.aov, s.exposure, s.tonemap)));
     png_frame_ = number;
   }
   f.png = png_;
@@ -361,18 +362,17 @@ ViewSession::Frame ViewSession::frame() {
 }
 
 std::vector<unsigned char> ViewSession::save(const std::string& format) {
-  if (format == "png") {
-    Frame f = frame();
-    if (!f.png) throw Error("save: nothing rendered yet");
-    return *f.png;
-  }
-  if (format != "exr") throw Error("save: expected exr or png");
+  if (format != "exr" && format != "png") throw Error("save: expected exr or png");
   std::shared_ptr<const Snapshot> snap;
+  ViewState s;
   {
     std::lock_guard lock(mutex_);
     snap = snapshot_;
+    s = state_;
   }
   if (!snap || snap->acc.sample_count() == 0) throw Error("save: nothing rendered yet");
+  // The frame's image in the file relief render writes (stb's encoder: the same bytes).
+  if (format == "png") return encode_png(frame_image(snap->acc, s.aov, s.exposure, s.tonemap));
   OutputOptions out;
   out.samples_per_pixel = snap->acc.samples_done;
   const std::string path = (std::filesystem::path(temp_dir_) / ("save-" + std::to_string(++save_count_) + ".exr")).string();
@@ -414,8 +414,16 @@ const Accel& ViewSession::inspector_accel() {
   return *accel_;
 }
 
+bool ViewSession::wait_for_diagnostics(std::chrono::milliseconds timeout) {
+  return diagnostics_.wait_for(timeout) == std::future_status::ready;
+}
+
 std::string ViewSession::status_json() {
-  const Diagnostics& d = diagnostics_.get();  // computed once, in the background
+  // Computed once, in the background after the first frame; until then the status says so rather
+  // than keep the page waiting.
+  const bool diagnosed = wait_for_diagnostics(std::chrono::milliseconds(0));
+  static const Diagnostics kNone;
+  const Diagnostics& d = diagnosed ? diagnostics_.get() : kNone;
   ViewProgress p;
   ViewState s;
   {
@@ -453,6 +461,7 @@ std::string ViewSession::status_json() {
       .field("meshes", uint64_t(meshes))
       .field("triangles", uint64_t(triangles))
       .end_object()
+      .field("diagnostics_ready", diagnosed)
       .key("normal_maps")
       .json(normal_maps_json(d.normal_maps, directx_in_use))
       .key("tangent_check")

@@ -56,8 +56,11 @@ class ViewSession {
   // from the last snapshot.
   void close();
 
-  // docs/view_api.md's status object.
+  // docs/view_api.md's status object. Until the diagnostics are done (they start after the first
+  // frame) "diagnostics_ready" is false, "normal_maps" [] and "tangent_check" null.
   std::string status_json();
+  // Waits for the diagnostics; whether they are done.
+  bool wait_for_diagnostics(std::chrono::milliseconds timeout);
   ViewProgress progress();
   ViewState state();
   int width() const { return base_.width; }
@@ -72,8 +75,8 @@ class ViewSession {
   void stop();
   void resume();
 
-  // The current frame as PNG bytes, encoded once per frame number; png is null before the first
-  // pass has finished.
+  // The current frame as PNG bytes (encode_png_fast: the pixels of relief render's PNG, encoded
+  // for speed), encoded once per frame number; png is null before the first pass has finished.
   struct Frame {
     uint64_t frame = 0;
     uint32_t spp = 0;
@@ -81,7 +84,8 @@ class ViewSession {
   };
   Frame frame();
   // The current image as a file's bytes: "exr" (write_film: radiance + every AOV, relief:spp) or
-  // "png" (the frame). relief::Error before the first pass.
+  // "png" (the frame as relief render's writer encodes it: the same bytes as its file).
+  // relief::Error before the first pass.
   std::vector<unsigned char> save(const std::string& format);
 
   // The inspector for full-resolution pixel (x, y); relief::Error for a pixel outside the image.
