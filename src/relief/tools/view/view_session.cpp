@@ -198,6 +198,7 @@ void ViewSession::render_loop() {
     run_start_ = clock::now();
     run_first_sample_ = acc.samples_done;
     const uint32_t before = acc.samples_done;
+    rendering_ = true;
     lock.unlock();
 
     RenderControl control;
@@ -220,6 +221,7 @@ void ViewSession::render_loop() {
     }
     if (publish_rest) publish(acc, generation, camera, shading);
     lock.lock();
+    rendering_ = false;
     if (generation == generation_) {
       complete_ = complete;
       if (complete || failed) want_run_ = false;
@@ -275,7 +277,7 @@ ViewProgress ViewSession::progress_locked() const {
   p.frame_generation = snapshot_ ? snapshot_->generation : 0;
   p.spp = spp_done_;
   p.target_spp = uint32_t(state_.spp);
-  p.running = !quit_ && (restart_pending_ || (want_run_ && !complete_));
+  p.running = !quit_ && (restart_pending_ || rendering_ || (want_run_ && !complete_));
   p.samples_per_second = samples_per_second_;
   p.eta_seconds = p.running ? eta_seconds_ : (complete_ ? 0 : -1);
   return p;

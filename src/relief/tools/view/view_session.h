@@ -144,6 +144,9 @@ class ViewSession {
   ViewState state_;
   uint64_t generation_ = 0, frame_ = 0;
   bool restart_pending_ = true, want_run_ = true, complete_ = false, quit_ = false;
+  // The render thread is inside render_progressive: a stop asked for takes effect only when it
+  // returns (the pass in flight may still finish), so "running" holds until then.
+  bool rendering_ = false;
   std::atomic<bool> cancel_{false};
   uint32_t spp_done_ = 0;
   double samples_per_second_ = 0, eta_seconds_ = -1;
