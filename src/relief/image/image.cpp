@@ -27,6 +27,7 @@
 #include "relief/error.h"
 #include "relief/image/bc5.h"
 #include "relief/image/dds.h"
+#include "relief/image/file_io.h"
 #include "relief/image/webp_decode.h"
 
 namespace relief {
@@ -539,9 +540,7 @@ std::vector<unsigned char> read_file_bytes(const std::string& path, const ImageL
 RawImage read_image_raw(const std::string& path, const ImageLimits& limits) {
   const std::vector<unsigned char> bytes = read_file_bytes(path, limits);
   // A .dds file goes to the DDS reader whatever its first bytes, so a bad magic says so.
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".dds") return decode_dds(bytes.data(), bytes.size(), path, limits);
+  if (lower_extension(path) == ".dds") return decode_dds(bytes.data(), bytes.size(), path, limits);
   return decode_image_raw(bytes.data(), bytes.size(), path, limits);
 }
 
@@ -599,22 +598,6 @@ ExrChannels read_exr_channels(const std::string& path, const ImageLimits& limits
   return decode_exr_channels(bytes.data(), bytes.size(), path, limits, pixels);
 }
 
-namespace {
-
-// Writes through a temporary name and renames, so the requested file is never half-written.
-template <class WriteFn>
-void write_atomically(const std::string& path, WriteFn&& write) {
-  std::string tmp = path + ".partial";
-  write(tmp);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw file_error(path, "cannot write file");
-  }
-}
-
-}  // namespace
 
 namespace {
 // The 8-bit codes of an image in display space: clamped to [0,1], rounded; non-finite values are 0.

@@ -6,6 +6,7 @@
 #include "relief/error.h"
 #include "relief/image/bc5_encode.h"
 #include "relief/image/dds.h"
+#include "relief/image/file_io.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/options/numeric_flags.h"
 #include "relief/scene/load_scene.h"
@@ -34,24 +35,6 @@ MapChoice parse_maps(const std::string& text) {
   return c;
 }
 
-std::string lower(std::string s) {
-  for (char& ch : s) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  return s;
-}
-
-void write_file_atomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".partial";
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw file_error(path, "cannot write file");
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    if (std::fclose(f) != 0 || !ok) throw file_error(path, "cannot write file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw file_error(path, "cannot write file");
-}
-
 void write_bc5(const std::string& path, const Image& rgb) {
   std::vector<uint8_t> rg(size_t(rgb.width) * size_t(rgb.height) * 2);
   for (size_t i = 0; i < size_t(rgb.width) * size_t(rgb.height); ++i)
@@ -70,9 +53,7 @@ Loaded load_inputs(const BakeToolOptions& o, std::ostream& log) {
   if (o.high.empty() || o.low.empty()) throw Error("relief bake: give HIGH and LOW scene files");
   Loaded in;
   in.high = load_scene(o.high, o.load);
-  size_t high_triangles = 0;
-  for (const Mesh& m : in.high.meshes) high_triangles += m.triangle_count();
-  if (high_triangles == 0) throw file_error(o.high, "has no triangles to bake from");
+  bake::check_high_for_bake(in.high, o.high);
   prepare_tangents(in.high, TangentSource::File);  // HIGH's own normal maps need their frames
   for (const Material& m : in.high.materials)
     if (m.height_texture.valid() && m.height_mode != HeightMode::Bump) {
@@ -155,9 +136,9 @@ BakeToolResult run_bake_tool(const BakeToolOptions& o, std::ostream& log) {
   const MapChoice maps = parse_maps(o.maps);
   if (o.output.empty()) throw Error("relief bake: -o OUT.png (or OUT.dds) is required");
   const std::filesystem::path out(o.output);
-  const std::string ext = lower(out.extension().string());
+  const std::string ext = lower_extension(out.string());
   if (ext != ".png" && ext != ".dds") throw file_error(o.output, "the output must end in .png or .dds");
-  if (!o.output_asset.empty() && lower(std::filesystem::path(o.output_asset).extension().string()) != ".glb")
+  if (!o.output_asset.empty() && lower_extension(o.output_asset) != ".glb")
     throw file_error(o.output_asset, "--output-asset writes a .glb");
   const std::string detail = !o.asset_detail.empty() ? o.asset_detail : maps.normal ? "normal" : "displacement";
   if (!o.output_asset.empty() && ((detail == "normal" && !maps.normal) || (detail == "displacement" && !maps.height)))

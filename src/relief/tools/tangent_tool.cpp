@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "relief/error.h"
+#include "relief/image/file_io.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/mesh/mikktspace.h"
 #include "relief/scene/gltf_model.h"
@@ -26,10 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool has_suffix(std::string s, const std::string& suffix) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
+bool has_suffix(const std::string& path, const std::string& extension) { return lower_extension(path) == extension; }
 
 Vec3f face_normal(const Vec3f* p, int n) {
   // Quads: the cross product of the diagonals (exact for planar quads, a fair average otherwise).

@@ -11,18 +11,13 @@
 #include "relief/math/vec.h"
 #include "relief/image/bc5_encode.h"
 #include "relief/image/dds.h"
+#include "relief/image/file_io.h"
 #include "relief/options/numeric_flags.h"
 #include "relief/texture/texture.h"
 
 namespace relief {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 // Decoded normal of a float image texel (1 channel: flat; 2: X, Y with Z reconstructed).
 Vec3f texel_normal(const Image& m, int x, int y) {
@@ -31,18 +26,6 @@ Vec3f texel_normal(const Image& m, int x, int y) {
   const float nx = 2 * p[0] - 1, ny = 2 * p[1] - 1;
   const float nz = m.channels >= 3 ? 2 * p[2] - 1 : std::sqrt(std::max(0.f, 1 - nx * nx - ny * ny));
   return {nx, ny, nz};
-}
-
-void write_file(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(bytes.data(), std::streamsize(bytes.size()));
-    if (!f) throw file_error(path, "cannot write file");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw file_error(path, "cannot write file");
 }
 
 }  // namespace
@@ -187,7 +170,7 @@ void run_texture_tool(const TextureToolOptions& o, std::ostream& out) {
       rg[2 * i + 1] = q8(img.pixels[i * img.channels + 1]);
     }
     const std::vector<uint8_t> blocks = bc::encode_bc_image(rg.data(), img.width, img.height, 2);
-    write_file(o.output, encode_dds(img.width, img.height, 2, blocks.data(), blocks.size()));
+    write_file_atomically(o.output, encode_dds(img.width, img.height, 2, blocks.data(), blocks.size()));
   } else if (ext == ".png") {
     Image rgb(img.width, img.height, 3);
     for (int y = 0; y < img.height; ++y)

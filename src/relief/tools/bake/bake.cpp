@@ -141,14 +141,24 @@ LowPoint low_point_at(const Scene& low, const UvSample& s, int uv_set) {
   return {hit.p, hit.n, tbn.t, tbn.b};
 }
 
-std::vector<std::string> prepare_low_for_bake(Scene& low, int uv_set, const std::string& low_name) {
-  std::vector<std::string> notes;
+void check_high_for_bake(const Scene& high, const std::string& high_name) {
+  size_t high_triangles = 0;
+  for (const Mesh& m : high.meshes) high_triangles += m.triangle_count();
+  if (high_triangles == 0) throw file_error(high_name, "has no triangles to bake from");
+}
+
+void check_low_for_bake(const Scene& low, int uv_set, const std::string& low_name) {
   if (low.meshes.empty()) throw file_error(low_name, "has no triangles to bake onto");
-  for (Mesh& m : low.meshes) {
-    const std::vector<Vec2f>& uv = uv_set == 1 ? m.uv1 : m.uv0;
-    if (uv.empty())
+  for (const Mesh& m : low.meshes)
+    if ((uv_set == 1 ? m.uv1 : m.uv0).empty())
       throw file_error(low_name, "mesh '" + m.name + "' has no TEXCOORD_" + std::to_string(uv_set) +
                                      ": the bake needs LOW's UV layout");
+}
+
+std::vector<std::string> prepare_low_for_bake(Scene& low, int uv_set, const std::string& low_name) {
+  std::vector<std::string> notes;
+  check_low_for_bake(low, uv_set, low_name);
+  for (Mesh& m : low.meshes) {
     if (m.tangents.empty()) {
       if (!add_mikktspace_tangents(m, uv_set))
         throw file_error(low_name, "mesh '" + m.name + "': cannot compute MikkTSpace tangents");
@@ -159,13 +169,8 @@ std::vector<std::string> prepare_low_for_bake(Scene& low, int uv_set, const std:
 
 BakeMaps bake_maps(const Scene& high, const Scene& low, const Scene* cage, const BakeSettings& s,
                    const std::string& low_name, const std::string& cage_name) {
-  size_t high_triangles = 0;
-  for (const Mesh& m : high.meshes) high_triangles += m.triangle_count();
-  if (high_triangles == 0) throw Error("HIGH: has no triangles to bake from");
-  for (const Mesh& m : low.meshes)
-    if ((s.uv_set == 1 ? m.uv1 : m.uv0).empty())
-      throw file_error(low_name, "mesh '" + m.name + "' has no TEXCOORD_" + std::to_string(s.uv_set) +
-                                     ": the bake needs LOW's UV layout");
+  check_high_for_bake(high, "HIGH");
+  check_low_for_bake(low, s.uv_set, low_name);
   if (cage) check_cage(low, *cage, cage_name);
 
   BakeMaps out;

@@ -68,6 +68,11 @@ LowPoint low_point_at(const Scene& low, const UvSample& sample, int uv_set);
 BakeMaps bake_maps(const Scene& high, const Scene& low, const Scene* cage, const BakeSettings& settings,
                    const std::string& low_name = "LOW", const std::string& cage_name = "CAGE");
 
+// The inputs' own checks, in one place for the CLI, Python and bake_maps: HIGH must have a
+// triangle ("NAME: has no triangles to bake from"); LOW a mesh, each with UV set `uv_set`.
+void check_high_for_bake(const Scene& high, const std::string& high_name);
+void check_low_for_bake(const Scene& low, int uv_set, const std::string& low_name);
+
 // LOW as the renderer will see it: every mesh must have UV set `uv_set` (else "NAME: mesh ... has
 // no TEXCOORD_k"); meshes without tangents get MikkTSpace ones of that set (vertices split where
 // corners differ, mesh/mesh_tangents.h), the basis `relief render` computes for a normal-mapped
