@@ -43,10 +43,9 @@ The coverage of a pixel is its albedo AOV divided by the material's base colour 
 sums over the pixel's samples divided by the sample count, misses included, so a silhouette pixel's
 uv is scaled down and would look like a seam otherwise.
 
-Reads EXRs with relief's Python module (relief.read_exr) when it can find it (next to the binary,
-in its build tree, $RELIEF_PYTHON, /work/main/build/python; RELIEF_PYTHON=none: never);
-otherwise renders 8-bit PNG AOVs and reads those (coarser: 8-bit normals carry ~0.2 degrees of quantisation). Needs Python 3 with
-numpy (/usr/bin/python3 here).
+Reads the renders' EXRs and the baked PNGs with relief's Python module (relief.read_exr,
+relief.read_image), found next to the binary, in its build tree, $RELIEF_PYTHON or
+/work/main/build/python. Needs Python 3 with numpy (/usr/bin/python3 here).
 
 Writes per-view error images (DIR/err_VARIANT_vK.png, 0 to 10 degrees black to white, red where
 only one hits), preview renders under a grazing directional light (DIR/preview_high.png,
@@ -103,58 +102,12 @@ def run(cmd, log=None, check=True):
 # Images: PNG read/write (any filter, 8/16-bit grey/RGB/RGBA), EXR through relief's module
 
 
+_MODULE = None  # relief's Python module, found once by Renderer (find_relief_module)
+
+
 def read_png(path):
-    """H x W x C uint8/uint16 array of a non-interlaced PNG (colour types 0, 2, 4, 6)."""
-    with open(path, "rb") as f:
-        data = f.read()
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError(f"{path}: not a PNG")
-    pos, idat, hdr = 8, [], None
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            hdr = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            break
-        pos += 12 + n
-    w, h, depth, ctype, _, _, interlace = hdr
-    if interlace or depth not in (8, 16) or ctype not in (0, 2, 4, 6):
-        raise ValueError(f"{path}: unsupported PNG (depth {depth}, colour type {ctype}, interlace {interlace})")
-    ch = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
-    bpp = ch * depth // 8
-    raw = np.frombuffer(zlib.decompress(b"".join(idat)), np.uint8).reshape(h, 1 + w * bpp)
-    ftype = raw[:, 0].astype(np.int32)
-    rows = raw[:, 1:].reshape(h, w, bpp).astype(np.int32)
-    out = np.zeros((h + 1, w + 1, bpp), np.int32)  # one zero row above, one zero column left
-    if np.all(ftype <= 2):  # None/Sub/Up only: row by row, vectorised
-        for y in range(h):
-            r = rows[y]
-            if ftype[y] == 1:
-                r = np.cumsum(r, axis=0)
-            elif ftype[y] == 2:
-                r = r + out[y, 1:]
-            out[y + 1, 1:] = r & 255
-    else:  # Avg/Paeth depend on the left pixel: sweep anti-diagonals, all rows at once
-        for d in range(h + w - 1):
-            ys = np.arange(max(0, d - w + 1), min(h, d + 1))
-            xs = d - ys
-            a = out[ys + 1, xs]
-            b = out[ys, xs + 1]
-            c = out[ys, xs]
-            f = ftype[ys][:, None]
-            p = a + b - c
-            pa, pb, pc = np.abs(p - a), np.abs(p - b), np.abs(p - c)
-            paeth = np.where((pa <= pb) & (pa <= pc), a, np.where(pb <= pc, b, c))
-            pred = np.select([f == 0, f == 1, f == 2, f == 3], [0, a, b, (a + b) >> 1], paeth)
-            out[ys + 1, xs + 1] = (rows[ys, xs] + pred) & 255
-    img = out[1:, 1:].astype(np.uint8)
-    if depth == 16:
-        img = img.reshape(h, w, ch, 2).astype(np.uint16)
-        return (img[..., 0] << 8) | img[..., 1]
-    return img.reshape(h, w, ch)
+    """H x W x C uint8/uint16 codes of a PNG, decoded by relief's own reader (relief.read_image)."""
+    return _MODULE.read_image(path)
 
 
 def write_png(path, img):
@@ -173,8 +126,6 @@ def write_png(path, img):
 
 
 def find_relief_module(relief_bin):
-    if os.environ.get("RELIEF_PYTHON") == "none":  # force the PNG path
-        return None, None
     if os.environ.get("RELIEF_PYTHON"):
         cands = [os.environ["RELIEF_PYTHON"]]
     else:
@@ -187,7 +138,7 @@ def find_relief_module(relief_bin):
                 spec = importlib.util.spec_from_file_location("relief", so)
                 mod = importlib.util.module_from_spec(spec)
                 spec.loader.exec_module(mod)
-                if hasattr(mod, "read_exr"):
+                if hasattr(mod, "read_exr") and hasattr(mod, "read_image"):
                     return mod, so
             except Exception:  # another Python's build, a stale module: try the next
                 continue
@@ -197,14 +148,19 @@ def find_relief_module(relief_bin):
 class Renderer:
     def __init__(self, a, log):
         self.a, self.log = a, log
+        global _MODULE
         self.mod, self.mod_path = find_relief_module(a.relief)
+        if self.mod is None:
+            raise SystemExit("bake_roundtrip: needs relief's Python module with read_exr and read_image "
+                             "(build/python next to the binary, or $RELIEF_PYTHON)")
+        _MODULE = self.mod
         self.seconds = {}
 
     def render(self, scene, view, out_stem, extra=()):
         """Renders one view; returns dict normal (H,W,3) float, uv (H,W,2), coverage (H,W)."""
         a = self.a
         eye, at, fov = view
-        ext = ".exr" if self.mod else ".png"
+        ext = ".exr"
         cmd = [a.relief, "render", scene, "--look-from", ",".join(f"{v:.6f}" for v in eye),
                "--look-at", ",".join(f"{v:.6f}" for v in at), "--fov", str(fov), "--width", str(a.width),
                "--height", str(a.height), "--spp", str(a.spp), "--aov", "normal,uv,albedo", "-o", out_stem + ext,
@@ -212,16 +168,10 @@ class Renderer:
         dt, _, _, _ = run(cmd, self.log)
         key = os.path.basename(out_stem).rsplit("_v", 1)[0]
         self.seconds[key] = self.seconds.get(key, 0.0) + dt
-        if self.mod:
-            layers = self.mod.read_exr(out_stem + ext)
-            n = np.asarray(layers["normal"], np.float64)
-            uv = np.asarray(layers["uv"], np.float64)
-            alb = np.asarray(layers["albedo"], np.float64)
-        else:
-            n = read_png(out_stem + ".normal.png")[..., :3].astype(np.float64) / 255.0 * 2 - 1
-            uv = read_png(out_stem + ".uv.png")[..., :2].astype(np.float64) / 255.0
-            alb = read_png(out_stem + ".albedo.png")[..., :3].astype(np.float64) / 255.0
-            n[np.all(read_png(out_stem + ".normal.png")[..., :3] == 128, axis=-1)] = 0  # 0 encodes as 128
+        layers = self.mod.read_exr(out_stem + ext)
+        n = np.asarray(layers["normal"], np.float64)
+        uv = np.asarray(layers["uv"], np.float64)
+        alb = np.asarray(layers["albedo"], np.float64)
         cov = np.clip(alb[..., 0] / BASE_COLOUR, 0.0, 1.0)
         return {"normal": n, "uv": uv, "coverage": cov}
 

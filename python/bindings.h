@@ -1,7 +1,8 @@
 // The Python module `relief` (pybind11): what its files share. One file per concept: the module
 // and its exception (relief_module.cpp), keyword arguments as RenderOptions (keyword_options.cpp),
 // rendering (render_binding.cpp), MikkTSpace tangents (tangents_binding.cpp), EXR layers
-// (exr_binding.cpp), baking (bake_binding.cpp).
+// (exr_binding.cpp), image codes (image_binding.cpp), baking
+// (bake_binding.cpp).
 #pragma once
 
 #include <pybind11/numpy.h>
@@ -22,6 +23,7 @@ void bind_render(py::module_& m);
 void bind_tangents(py::module_& m);
 void bind_exr(py::module_& m);
 void bind_bake(py::module_& m);
+void bind_image(py::module_& m);
 
 // A float32 array of `shape` that takes over `values` (no copy).
 py::array_t<float> to_numpy(std::vector<float>&& values, std::vector<py::ssize_t> shape);

@@ -21,5 +21,6 @@ PYBIND11_MODULE(relief, m) {
   relief_python::bind_render(m);
   relief_python::bind_tangents(m);
   relief_python::bind_exr(m);
+  relief_python::bind_image(m);
   relief_python::bind_bake(m);
 }

@@ -306,3 +306,21 @@ def test_checkpoint_and_resume_continue_to_the_uninterrupted_image(tmp_path):
     assert str(e.value).startswith(f"{checkpoint}: checkpoint was made with another scene")
     with pytest.raises(relief.Error, match=r"^--checkpoint-every needs --checkpoint FILE$"):
         relief.render(checkpoint_every=5.0, **options)
+
+
+def test_read_image_gives_the_stored_codes_of_a_file_and_of_its_bytes(tmp_path):
+    png = tmp_path / "demo.png"
+    r = relief.render(width=12, height=8, spp=1, output=str(png))
+    codes = relief.read_image(png)
+    assert codes.shape == (8, 12, 3) and codes.dtype == np.uint8
+    assert np.array_equal(codes, relief.read_image(png.read_bytes()))
+    # The PNG is the clamped, sRGB-encoded radiance: dark pixels have low codes, bright ones high.
+    lum = r.radiance.mean(axis=2)
+    assert codes.mean(axis=2)[lum > np.percentile(lum, 90)].mean() > codes.mean(axis=2)[lum < np.percentile(lum, 10)].mean()
+    exr = tmp_path / "demo.exr"
+    relief.render(width=12, height=8, spp=1, output=str(exr))
+    assert relief.read_image(exr).dtype == np.float32
+    with pytest.raises(relief.Error, match="^<bytes>: "):
+        relief.read_image(b"not an image")
+    with pytest.raises(relief.Error, match="missing.png"):
+        relief.read_image(tmp_path / "missing.png")

@@ -28,7 +28,6 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
-import zlib
 from urllib.parse import parse_qsl, urlsplit
 
 import numpy as np
@@ -63,57 +62,11 @@ def camera_flags(cam):
             "--up", ",".join(map(str, cam["up"])), "--fov", str(cam["fov"])]
 
 
-# ---- a small PNG reader (8 or 16 bit, grey/RGB/alpha, not interlaced) ---------------------------
 def read_png(data):
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    pos, idat, ihdr = 8, [], None
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        pos += 12 + n
-        if kind == b"IHDR":
-            ihdr = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            break
-    w, h, depth, ctype, _, _, interlace = ihdr
-    assert interlace == 0 and depth in (8, 16) and ctype in (0, 2, 4, 6), ihdr
-    channels = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
-    bpp = channels * depth // 8
-    stride = w * bpp
-    raw = zlib.decompress(b"".join(idat))
-    out = np.zeros((h, stride), np.uint8)
-    prev = np.zeros(stride, np.int32)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = np.frombuffer(raw, np.uint8, stride, y * (stride + 1) + 1).astype(np.int32)
-        if f == 0:
-            cur = line
-        elif f == 2:
-            cur = (line + prev) & 255
-        else:
-            cur = np.zeros(stride, np.int32)
-            for i in range(stride):
-                a = cur[i - bpp] if i >= bpp else 0
-                b = prev[i]
-                c = prev[i - bpp] if i >= bpp else 0
-                if f == 1:
-                    p = a
-                elif f == 3:
-                    p = (a + b) >> 1
-                else:
-                    pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                    p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                cur[i] = (line[i] + p) & 255
-        out[y] = cur
-        prev = cur
-    if depth == 16:
-        img = out.reshape(h, w * channels, 2).astype(np.uint16)
-        img = ((img[..., 0] << 8) | img[..., 1]).reshape(h, w, channels) / 65535.0
-    else:
-        img = out.reshape(h, w, channels) / 255.0
-    if channels in (1, 2):
+    """RGB in [0, 1] of PNG bytes, decoded by relief's own reader (relief.read_image: 8/16-bit codes)."""
+    img = relief.read_image(bytes(data))
+    img = img / (65535.0 if img.dtype == np.uint16 else 255.0)
+    if img.shape[2] in (1, 2):
         img = np.repeat(img[..., :1], 3, axis=2)
     return img[..., :3]
 
