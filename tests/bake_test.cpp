@@ -32,6 +32,19 @@ Scene scene_of(std::vector<Mesh> meshes) {
   return s;
 }
 
+// LOW as `relief bake` prepares it (MikkTSpace tangents of UV set 0).
+Scene prepared_low(Scene low) {
+  bake::prepare_low_for_bake(low, 0, "LOW");
+  return low;
+}
+
+// The settings of a bake of size x size texels (the other fields at their defaults).
+bake::BakeSettings settings_of_size(int size) {
+  bake::BakeSettings s;
+  s.size = size;
+  return s;
+}
+
 double angle_deg(Vec3f a, Vec3f b) {
   return std::acos(std::clamp(double(dot(normalize(a), normalize(b))), -1.0, 1.0)) * 180.0 / M_PI;
 }
@@ -108,10 +121,8 @@ Mesh flat_quad() {
 
 TEST(Bake, FineSphereOntoCoarseSphereGivesTheAnalyticNormal) {
   const Scene high = scene_of({make_uv_sphere({0, 0, 0}, 1.f, 256, 128)});
-  Scene low = scene_of({make_uv_sphere({0, 0, 0}, 1.f, 16, 8)});
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = 128;
+  const Scene low = prepared_low(scene_of({make_uv_sphere({0, 0, 0}, 1.f, 16, 8)}));
+  bake::BakeSettings s = settings_of_size(128);
   s.padding = 0;
   const bake::BakeMaps maps = bake::bake_maps(high, low, nullptr, s);
   ASSERT_GT(maps.texels_covered, 10000u);
@@ -139,10 +150,8 @@ TEST(Bake, PyramidPlaneOntoQuadGivesTheAnalyticNormalAndHeightMaps) {
   const int size = 128, cells = 8;  // a pyramid is 16 texels wide
   const float a = 0.02f;
   const Scene high = scene_of({pyramid_plane(cells, a)});
-  Scene low = scene_of({flat_quad()});
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = size;
+  const Scene low = prepared_low(scene_of({flat_quad()}));
+  bake::BakeSettings s = settings_of_size(size);
   s.max_front = 0.05f;
   s.max_back = 0.01f;
   const bake::BakeMaps maps = bake::bake_maps(high, low, nullptr, s);
@@ -187,9 +196,8 @@ TEST(Bake, CageAndDistanceBakesAgreeWhereBothHit) {
   Scene cage = low;  // LOW pushed out along its vertex normals, before any vertex split
   for (size_t i = 0; i < cage.meshes[0].positions.size(); ++i)
     cage.meshes[0].positions[i] += cage.meshes[0].normals[i] * 0.1f;
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = 96;
+  low = prepared_low(low);
+  bake::BakeSettings s = settings_of_size(96);
   s.padding = 0;
   s.max_front = 0.2f;
   s.max_back = 0.2f;
@@ -210,10 +218,8 @@ TEST(Bake, CageAndDistanceBakesAgreeWhereBothHit) {
 
 TEST(Bake, SameMapsForAnyThreadCount) {
   const Scene high = scene_of({make_uv_sphere({0, 0, 0}, 1.f, 64, 32)});
-  Scene low = scene_of({make_uv_sphere({0, 0, 0}, 1.f, 10, 5)});
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = 64;
+  const Scene low = prepared_low(scene_of({make_uv_sphere({0, 0, 0}, 1.f, 10, 5)}));
+  bake::BakeSettings s = settings_of_size(64);
   s.samples = 4;
   s.threads = 1;
   const bake::BakeMaps one = bake::bake_maps(high, low, nullptr, s);
@@ -228,9 +234,8 @@ TEST(Bake, PaddingFillsTheGutterAroundAnIsland) {
   const Scene high = scene_of({pyramid_plane(4, 0.02f)});
   Scene low = scene_of({flat_quad()});
   for (Vec2f& t : low.meshes[0].uv0) t = t * 0.5f + Vec2f(0.25f, 0.25f);  // an island in the middle
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = 64;
+  low = prepared_low(low);
+  bake::BakeSettings s = settings_of_size(64);
   s.max_front = 0.05f;
   s.padding = 3;
   const bake::BakeMaps maps = bake::bake_maps(high, low, nullptr, s);
@@ -352,10 +357,8 @@ TEST(Bake, HighCoincidingWithLowIsFound) {
   Mesh high = flat_quad();
   high.normals.clear();
   const Scene high_scene = scene_of({high});
-  Scene low = scene_of({flat_quad()});
-  bake::prepare_low_for_bake(low, 0, "LOW");
-  bake::BakeSettings s;
-  s.size = 64;
+  const Scene low = prepared_low(scene_of({flat_quad()}));
+  bake::BakeSettings s = settings_of_size(64);
   s.max_front = 0.01f;
   s.max_back = 0.01f;
   const bake::BakeMaps maps = bake::bake_maps(high_scene, low, nullptr, s);

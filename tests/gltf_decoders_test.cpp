@@ -376,27 +376,25 @@ struct MeshoptCase {
       quats.insert(quats.end(), {t.x, t.y, t.z, v % 2 ? -0.8f : 0.8f});
       if (v % 2) for (int k = 0; k < 4; ++k) quats[size_t(4 * v + k)] = -quats[size_t(4 * v + k)];
     }
+    // Each filtered stream: the filter's encoding of the values, and as expected bytes what the
+    // library's own decoder gives back (the filters are lossy).
+    const auto filtered = [&](const char* name, size_t stride, const char* filter, auto encode, auto decode) {
+      MeshoptStream& st = streams[name];
+      st.count = 5, st.stride = stride, st.filter = filter;
+      st.raw.resize(5 * stride);
+      encode(st.raw.data());
+      st.expected = st.raw;
+      decode(st.expected.data());
+    };
     // POSITION: float VEC3, EXPONENTIAL (15-bit mantissas shared per vertex).
-    MeshoptStream& p = streams["POSITION"];
-    p.count = 5, p.stride = 12, p.filter = "EXPONENTIAL";
-    p.raw.resize(60);
-    meshopt_encodeFilterExp(p.raw.data(), 5, 12, 15, positions.data());
-    p.expected = p.raw;
-    meshopt_decodeFilterExp(p.expected.data(), 5, 12);
+    filtered("POSITION", 12, "EXPONENTIAL", [&](void* d) { meshopt_encodeFilterExp(d, 5, 12, 15, positions.data()); },
+             [](void* d) { meshopt_decodeFilterExp(d, 5, 12); });
     // NORMAL: normalized byte VEC3 in 4-byte elements, OCTAHEDRAL (8 bits).
-    MeshoptStream& n = streams["NORMAL"];
-    n.count = 5, n.stride = 4, n.filter = "OCTAHEDRAL";
-    n.raw.resize(20);
-    meshopt_encodeFilterOct(n.raw.data(), 5, 4, 8, normals.data());
-    n.expected = n.raw;
-    meshopt_decodeFilterOct(n.expected.data(), 5, 4);
+    filtered("NORMAL", 4, "OCTAHEDRAL", [&](void* d) { meshopt_encodeFilterOct(d, 5, 4, 8, normals.data()); },
+             [](void* d) { meshopt_decodeFilterOct(d, 5, 4); });
     // TANGENT: normalized short VEC4, QUATERNION (12 bits).
-    MeshoptStream& t = streams["TANGENT"];
-    t.count = 5, t.stride = 8, t.filter = "QUATERNION";
-    t.raw.resize(40);
-    meshopt_encodeFilterQuat(t.raw.data(), 5, 8, 12, quats.data());
-    t.expected = t.raw;
-    meshopt_decodeFilterQuat(t.expected.data(), 5, 8);
+    filtered("TANGENT", 8, "QUATERNION", [&](void* d) { meshopt_encodeFilterQuat(d, 5, 8, 12, quats.data()); },
+             [](void* d) { meshopt_decodeFilterQuat(d, 5, 8); });
     // TEXCOORD_0: normalized unsigned short VEC2, no filter.
     MeshoptStream& u = streams["TEXCOORD_0"];
     u.count = 5, u.stride = 4;
@@ -1109,29 +1107,42 @@ struct Model {
 const Model kModels[] = {{"NormalTangentMirrorTest", test::copy_mirror_test, ".gltf"},
                          {"NormalTangentTest", test::copy_normal_tangent_test, ".glb"}};
 
+// Every model through one tool at each of its settings: the tool's file loads and matches the
+// original within the bounds of that setting's grids, in its vertices and in its image.
+// encode(original, out, args) runs the tool; bounds(extents, variant) gives the grids' bounds.
+template <class Variant, class Encode, class Bounds>
+void expect_tool_variants_match(const char* tool, const char* prefix, const std::vector<Variant>& variants,
+                                Encode encode, Bounds bounds) {
+  for (const Model& model : kModels) {
+    TempDir dir;
+    const std::string original = model.copy(dir);
+    const Scene ref = load_scene(original);
+    const Extents e = extents(ref.meshes.at(0));
+    for (size_t i = 0; i < variants.size(); ++i) {
+      const Variant& v = variants[i];
+      const std::string what = std::string(model.name) + " " + tool + " " + v.args;
+      const std::string out = encode(original, dir.file(prefix + std::to_string(i) + model.extension), v.args);
+      ASSERT_FALSE(out.empty()) << what;
+      const Scene var = load_scene(out);
+      const VertexBounds b = bounds(e, v);
+      expect_within(ref, var, b, what);
+      expect_same_image_within(ref, var, b, what);
+    }
+  }
+}
+
 TEST(GltfVariants, QuantizedModelsMatchTheOriginalWithinTheirGrids) {
   struct Variant {
     const char* args;
     int p, t, n;
   };
   // gltfpack's defaults are -vp 14 -vt 12 -vn 8; -vpn stores positions as normalized integers.
-  const Variant variants[] = {{"", 14, 12, 8}, {"-vpn", 14, 12, 8}, {"-vp 16 -vt 16 -vn 16", 16, 16, 16},
-                              {"-vp 10 -vt 10 -vn 6", 10, 10, 6}};
-  for (const Model& model : kModels) {
-    TempDir dir;
-    const std::string original = model.copy(dir);
-    const Scene ref = load_scene(original);
-    const Extents e = extents(ref.meshes.at(0));
-    for (const Variant& v : variants) {
-      const std::string what = std::string(model.name) + " gltfpack " + v.args;
-      const std::string out = test::gltfpack(original, dir.file("q" + std::to_string(&v - variants) + model.extension), v.args);
-      ASSERT_FALSE(out.empty()) << what;
-      const Scene var = load_scene(out);
-      const VertexBounds b = gltfpack_bounds(e, v.p, v.t, v.n);
-      expect_within(ref, var, b, what);
-      expect_same_image_within(ref, var, b, what);
-    }
-  }
+  const std::vector<Variant> variants = {{"", 14, 12, 8}, {"-vpn", 14, 12, 8}, {"-vp 16 -vt 16 -vn 16", 16, 16, 16},
+                                         {"-vp 10 -vt 10 -vn 6", 10, 10, 6}};
+  expect_tool_variants_match(
+      "gltfpack", "q", variants,
+      [](const std::string& in, const std::string& out, const char* args) { return test::gltfpack(in, out, args); },
+      [](const Extents& e, const Variant& v) { return gltfpack_bounds(e, v.p, v.t, v.n); });
 }
 
 TEST(GltfVariants, MeshoptModelsDecodeToTheQuantizedModelsBytes) {
@@ -1170,22 +1181,11 @@ TEST(GltfVariants, DracoModelsMatchTheOriginalWithinTheirGrids) {
     int p, t, n, g;
   };
   // draco_transcoder's defaults are -qp 11 -qt 10 -qn 8 -qtg 8.
-  const Variant variants[] = {{"", 11, 10, 8, 8}, {"-qp 16 -qt 14 -qn 12 -qtg 12", 16, 14, 12, 12}};
-  for (const Model& model : kModels) {
-    TempDir dir;
-    const std::string original = model.copy(dir);
-    const Scene ref = load_scene(original);
-    const Extents e = extents(ref.meshes.at(0));
-    for (const Variant& v : variants) {
-      const std::string what = std::string(model.name) + " draco_transcoder " + v.args;
-      const std::string out = test::draco_transcoder(original, dir.file("d" + std::to_string(&v - variants) + model.extension), v.args);
-      ASSERT_FALSE(out.empty()) << what;
-      const Scene var = load_scene(out);
-      const VertexBounds b = draco_bounds(e, v.p, v.t, v.n, v.g);
-      expect_within(ref, var, b, what);
-      expect_same_image_within(ref, var, b, what);
-    }
-  }
+  const std::vector<Variant> variants = {{"", 11, 10, 8, 8}, {"-qp 16 -qt 14 -qn 12 -qtg 12", 16, 14, 12, 12}};
+  expect_tool_variants_match(
+      "draco_transcoder", "d", variants,
+      [](const std::string& in, const std::string& out, const char* args) { return test::draco_transcoder(in, out, args); },
+      [](const Extents& e, const Variant& v) { return draco_bounds(e, v.p, v.t, v.n, v.g); });
 }
 
 TEST(GltfVariants, DamagedToolOutputsAreOneLineErrorsThroughTheCli) {
