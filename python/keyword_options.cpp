@@ -123,6 +123,8 @@ const std::map<std::string, Setter<RenderOptions>>& render_setters() {
       {"width", integer(&RenderOptions::width)},
       {"height", integer(&RenderOptions::height)},
       {"spp", integer(&RenderOptions::spp)},
+      {"noise_threshold", real(&RenderOptions::noise_threshold)},
+      {"min_spp", integer(&RenderOptions::min_spp)},
       {"max_depth", integer(&RenderOptions::max_depth)},
       {"threads", integer(&RenderOptions::threads)},
       {"seed", integer(&RenderOptions::seed)},

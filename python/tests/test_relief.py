@@ -161,6 +161,9 @@ BAD_NUMBERS = [
     ("height", 16385, "--height: expected an integer from 1 to 16384, got '16385'"),
     ("spp", -4, "--spp: expected an integer from 1 to 2147483647, got '-4'"),
     ("spp", 2**40, "--spp: expected an integer from 1 to 2147483647, got '1099511627776'"),
+    ("noise_threshold", -0.5, "--noise-threshold: expected a finite number >= 0 and <= 1, got '-0.5'"),
+    ("noise_threshold", 2, "--noise-threshold: expected a finite number >= 0 and <= 1, got '2'"),
+    ("min_spp", -1, "--min-spp: expected an integer from 0 to 2147483647, got '-1'"),
     ("max_depth", -1, "--max-depth: expected an integer from 0 to 2147483647, got '-1'"),
     ("threads", -2, "--threads: expected an integer from 0 to 2147483647, got '-2'"),
     ("seed", -1, "--seed: expected an integer from 0 to 9223372036854775807, got '-1'"),
@@ -280,6 +283,17 @@ def test_other_python_threads_run_while_rendering():
     stop.set()
     spinner.join()
     assert during > 10000
+
+
+def test_adaptive_sampling_keywords_and_the_spp_aov():
+    options = dict(demo="default", width=32, height=24, spp=16, seed=3, aov="spp")
+    adaptive = relief.render(noise_threshold=0.05, min_spp=4, **options)
+    counts = adaptive.aovs["spp"][..., 0]
+    assert adaptive.complete
+    assert counts.min() >= 4 and counts.max() <= 16 and counts.min() < counts.max()
+    off = relief.render(noise_threshold=0.0, **options)
+    assert (off.aovs["spp"] == 16).all()
+    assert np.array_equal(bits(off.radiance), bits(relief.render(**options).radiance))
 
 
 def test_checkpoint_and_resume_continue_to_the_uninterrupted_image(tmp_path):

@@ -137,7 +137,7 @@ void add_render_options(CLI::App* app, relief::RenderOptions& o) {
   app->add_option("--normal-map-convention", o.normal_map_convention,
                   "opengl|directx: green up (glTF) or down, for every normal map (default: what the file says)");
   app->add_option("--tangents", o.tangents, "file|mikktspace|uv-derivative: where vertex tangents come from")->capture_default_str();
-  app->add_option("--aov", o.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth");
+  app->add_option("--aov", o.aovs, "extra passes: normal,geometric_normal,tangent,bitangent,uv,albedo,depth,spp");
   add_number(app, "--exposure", o.exposure, "exposure in stops (PNG)");
   app->add_option("--tonemap", o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   app->add_flag("-q,--quiet", o.quiet, "no progress or summary on stderr");
@@ -169,6 +169,9 @@ int run_render(const RenderArgs& a) {
     part = parse_pass_range("--passes", a.passes, s.spp);
     if (!a.checkpoint.checkpoint.empty() || !a.checkpoint.resume.empty())
       throw Error("--passes: cannot be combined with --checkpoint or --resume (a part is rerun whole)");
+    // A part sees only its own passes' sums, so it could not stop a pixel on the whole frame's error.
+    if (s.adaptive.enabled())
+      throw Error("--passes: cannot be combined with --noise-threshold (a part cannot see the whole render's error)");
     const std::string ext = a.output.size() >= 4 ? a.output.substr(a.output.size() - 4) : "";
     if (ext != ".exr" && ext != ".EXR") throw file_error(a.output, "--passes writes a part EXR: the output must end in .exr");
   }
@@ -200,6 +203,10 @@ int run_render(const RenderArgs& a) {
   if (!o.quiet) {
     std::fprintf(stderr, "relief: %dx%d, %u spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", s.width, s.height,
                  acc.sample_count(), stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
+    if (acc.adaptive() && acc.sample_count() > 0)
+      std::fprintf(stderr, "relief: adaptive: %.1f%% of the %d-spp cap (%.1f samples per pixel on average)\n",
+                   100.0 * double(adaptive_total_samples(acc)) / (double(s.width) * s.height * s.spp), s.spp,
+                   double(adaptive_total_samples(acc)) / (double(s.width) * s.height));
     for (const std::string& f : files) std::fprintf(stderr, "wrote %s\n", f.c_str());
   }
   if (!complete) {
@@ -262,6 +269,9 @@ int main(int argc, char** argv) {
   render->add_option("--checkpoint", ra.checkpoint.checkpoint, "save the render state to FILE (atomically) when stopped early, and every --checkpoint-every seconds");
   add_number(render, "--checkpoint-every", ra.checkpoint.checkpoint_every, "seconds between checkpoints (0 = only when interrupted)");
   render->add_option("--resume", ra.checkpoint.resume, "continue the render saved in a checkpoint FILE (same scene and settings)");
+  add_number(render, "--noise-threshold", ra.o.noise_threshold,
+             "adaptive sampling: a pixel stops once its error (relative to sqrt of its brightness) is below this; 0 = off; --spp is the cap");
+  add_number(render, "--min-spp", ra.o.min_spp, "adaptive sampling: samples before a pixel may stop (0 = automatic: 64 at threshold 0.01)");
   render->add_option("--passes", ra.passes,
                      "FIRST:COUNT: render only passes FIRST..FIRST+COUNT-1 of the --spp render, as a part EXR for `relief merge`");
 

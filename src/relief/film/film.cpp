@@ -10,7 +10,7 @@ namespace relief {
 
 namespace {
 constexpr Aov kAllAovs[] = {Aov::Normal, Aov::GeometricNormal, Aov::Tangent, Aov::Bitangent,
-                            Aov::Uv,     Aov::Albedo,          Aov::Depth};
+                            Aov::Uv,     Aov::Albedo,          Aov::Depth,     Aov::Spp};
 
 bool ends_with_ci(const std::string& s, const std::string& suffix) {
   if (s.size() < suffix.size()) return false;
@@ -29,6 +29,7 @@ const char* aov_name(Aov aov) {
     case Aov::Uv: return "uv";
     case Aov::Albedo: return "albedo";
     case Aov::Depth: return "depth";
+    case Aov::Spp: return "spp";
   }
   return "?";
 }
@@ -36,7 +37,8 @@ const char* aov_name(Aov aov) {
 int aov_channels(Aov aov) {
   switch (aov) {
     case Aov::Uv: return 2;
-    case Aov::Depth: return 1;
+    case Aov::Depth:
+    case Aov::Spp: return 1;
     default: return 3;
   }
 }
@@ -57,7 +59,7 @@ std::vector<Aov> parse_aov_list(const std::string& list) {
       }
     if (!found)
       throw Error("--aov: unknown AOV '" + item +
-                  "' (known: normal, geometric_normal, tangent, bitangent, uv, albedo, depth)");
+                  "' (known: normal, geometric_normal, tangent, bitangent, uv, albedo, depth, spp)");
   }
   return out;
 }
@@ -94,8 +96,8 @@ Image to_display(const Image& radiance, const OutputOptions& options) {
 
 Image aov_to_png(const Image& aov, Aov kind) {
   Image out(aov.width, aov.height, 3);
-  float max_depth = 0;
-  if (kind == Aov::Depth)
+  float max_depth = 0;  // depth's or spp's
+  if (kind == Aov::Depth || kind == Aov::Spp)
     for (float d : aov.pixels) max_depth = std::max(max_depth, std::isfinite(d) ? d : 0.f);
   for (int y = 0; y < aov.height; ++y)
     for (int x = 0; x < aov.width; ++x)
@@ -104,7 +106,8 @@ Image aov_to_png(const Image& aov, Aov kind) {
         switch (kind) {
           case Aov::Uv: v = c < 2 ? aov.at(x, y, c) : 0.f; break;
           case Aov::Albedo: v = aov.at(x, y, c); break;
-          case Aov::Depth: v = max_depth > 0 ? aov.at(x, y, 0) / max_depth : 0.f; break;
+          case Aov::Depth:
+          case Aov::Spp: v = max_depth > 0 ? aov.at(x, y, 0) / max_depth : 0.f; break;
           default: v = aov.at(x, y, c) * 0.5f + 0.5f; break;
         }
         out.at(x, y, c) = v;

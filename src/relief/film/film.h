@@ -9,7 +9,9 @@
 
 namespace relief {
 
-enum class Aov { Normal, GeometricNormal, Tangent, Bitangent, Uv, Albedo, Depth };
+// Spp: the samples each pixel took (adaptive sampling stops pixels early; without it every pixel
+// has the render's count). Not a sum of path attributes: Accumulation::to_film fills it.
+enum class Aov { Normal, GeometricNormal, Tangent, Bitangent, Uv, Albedo, Depth, Spp };
 
 const char* aov_name(Aov aov);
 int aov_channels(Aov aov);
@@ -35,7 +37,7 @@ struct OutputOptions {
 
 // Display transform for PNG: exposure, tone map, sRGB encoding.
 Image to_display(const Image& radiance, const OutputOptions& options);
-// Vector AOVs as v·0.5+0.5, uv and albedo as they are, depth divided by its maximum; no tone map.
+// Vector AOVs as v·0.5+0.5, uv and albedo as they are, depth and spp divided by their maximum; no tone map.
 Image aov_to_png(const Image& aov, Aov kind);
 
 // Writes `path` (.png or .exr). PNG: the display image, plus PATH_STEM.NAME.png per AOV.

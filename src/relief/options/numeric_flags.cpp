@@ -21,7 +21,8 @@ constexpr int64_t kInt64Max = std::numeric_limits<int64_t>::max();
 //   negative seed is only another spelling of one of 2^63 and up, so seeds are 0 to 2^63-1, the
 //   same for render and furnace (whose field is a uint64);
 // - bump and displacement scales may be negative (the height inverted) or 0 (off), but finite;
-// - --fov 0 is "the scene's camera's", anything else must make a camera: (0, 180).
+// - --fov 0 is "the scene's camera's", anything else must make a camera: (0, 180);
+// - --noise-threshold is an error relative to sqrt(brightness): 1 already stops nearly everything.
 constexpr NumericFlag kFlags[] = {
     {.name = "--bump-scale", .commands = "render view", .kind = K::Real, .valid = "finite"},
     {.name = "--displacement-scale", .commands = "render view", .kind = K::Real, .valid = "finite"},
@@ -32,6 +33,10 @@ constexpr NumericFlag kFlags[] = {
     {.name = "--width", .commands = "render view", .min = 1, .max = 16384, .valid = "1 to 16384"},
     {.name = "--height", .commands = "render view", .min = 1, .max = 16384, .valid = "1 to 16384"},
     {.name = "--spp", .commands = "render view furnace", .min = 1, .max = kInt32Max, .valid = "1 or more"},
+    // Adaptive sampling (film/adaptive_sampling.h): 0 is off; Cycles takes thresholds up to 1 too.
+    {.name = "--noise-threshold", .commands = "render", .kind = K::Real, .low = 0, .high = 1,
+     .valid = "0 (off), or > 0 and <= 1"},
+    {.name = "--min-spp", .commands = "render", .min = 0, .max = kInt32Max, .valid = "0 (automatic) or more"},
     {.name = "--max-depth", .commands = "render view", .min = 0, .max = kInt32Max, .valid = "0 or more"},
     {.name = "--seed", .commands = "render view furnace", .min = 0, .max = kInt64Max, .valid = "0 to 2^63-1"},
     {.name = "--threads", .commands = "render view furnace bake", .min = 0, .max = kInt32Max, .valid = "0 or more"},

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace relief {
@@ -29,9 +30,10 @@ void Progress::finish() {
 
 void Progress::print(uint64_t done, bool final) {
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const uint64_t total = std::max(total_.load(), done);
   double rate = secs > 0 ? done / secs : 0;
-  double eta = rate > 0 ? (total_ - done) / rate : 0;
-  double pct = total_ ? 100.0 * done / total_ : 100.0;
+  double eta = rate > 0 ? (total - done) / rate : 0;
+  double pct = total ? 100.0 * done / total : 100.0;
   std::fprintf(stderr, "\r  %5.1f%%  %7.2f M samples/s  %s %5.1f s   ", pct, rate * 1e-6, final ? "took" : "ETA ",
                final ? secs : eta);
   if (final) std::fprintf(stderr, "\n");

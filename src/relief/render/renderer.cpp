@@ -51,7 +51,7 @@ PixelRect tile_rect(int tile, int tiles_x, int width, int height) {
 // Copies the sums (radiance and every AOV) of the pixels in `r` from one accumulation to another of
 // the same size.
 void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
-  auto copy_rows = [&](const std::vector<float>& src, std::vector<float>& dst, int channels) {
+  auto copy_rows = [&](const auto& src, auto& dst, int channels) {
     for (int y = r.y0; y < r.y1; ++y) {
       const size_t begin = (size_t(y) * from.width + r.x0) * channels, count = size_t(r.x1 - r.x0) * channels;
       std::copy_n(src.begin() + begin, count, dst.begin() + begin);
@@ -59,6 +59,7 @@ void copy_tile(const Accumulation& from, Accumulation& to, PixelRect r) {
   };
   copy_rows(from.radiance, to.radiance, 3);
   for (size_t a = 0; a < from.aovs.size(); ++a) copy_rows(from.aovs[a], to.aovs[a], aov_channels(from.aov_kinds[a]));
+  if (from.adaptive()) copy_rows(from.pixel_samples, to.pixel_samples, 1), copy_rows(from.odd_radiance, to.odd_radiance, 3);
 }
 
 // Adds one path's first-hit attributes to the AOV sums of its pixel.
@@ -73,6 +74,7 @@ void add_aovs(const RenderSettings& s, Accumulation& acc, uint64_t pixel, const 
       case Aov::Albedo: v = hit.albedo; break;
       case Aov::Uv: v = {hit.uv.x, hit.uv.y, 0}; break;
       case Aov::Depth: v = Vec3f(hit.depth); break;
+      case Aov::Spp: continue;  // the counts, not a sum (Accumulation::to_film)
     }
     const int channels = aov_channels(s.aovs[a]);
     float* dst = &acc.aovs[a][pixel * channels];
@@ -111,10 +113,14 @@ bool needs_copy(const ZSobolSampler& started, const ZSobolSampler& path) { retur
 // alone would draw (IndependentSampler draws in call order). Each path's camera ray and hit are
 // those of the path traced alone, and each pixel still adds its samples in increasing order, so
 // the sums are those of a pixel-by-pixel loop.
+//
+// `active` (adaptive sampling; nullptr: every pixel): a packet holds only the active pixels of its
+// kPacketSize-wide run of a row, in order, so with every pixel active it is the packet it always
+// was. An adaptive accumulation also gets each odd sample in its half buffer and each pixel's count.
 template <PixelSampler Sampler>
 void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const PathTracer& tracer, const Accel& accel,
                       const CameraRays& camera_rays, const RenderSettings& s, Accumulation& acc, int tile, int tiles_x,
-                      uint32_t first, uint32_t last, uint64_t* rays) {
+                      uint32_t first, uint32_t last, const uint8_t* active, uint64_t* rays) {
   constexpr int kPacket = Accel::kPacketSize;
   const PixelRect r = tile_rect(tile, tiles_x, s.width, s.height);
   const bool want_aovs = !s.aovs.empty();
@@ -126,25 +132,37 @@ void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const
   std::vector<Sampler>& path_sampler = kept.path;
   Ray camera_ray[kPacket];
   RayHit camera_hit[kPacket];
+  int lane_x[kPacket];
+  const bool adaptive = acc.adaptive();
   for (uint32_t i = first; i < last; ++i)
     for (int y = r.y0; y < r.y1; ++y)
       for (int xp = r.x0; xp < r.x1; xp += kPacket) {
-        const int count = std::min(kPacket, r.x1 - xp);
+        int count = 0;
+        for (int x = xp; x < std::min(xp + kPacket, r.x1); ++x)
+          if (!active || active[size_t(y) * s.width + x]) lane_x[count++] = x;
+        if (count == 0) continue;
         for (int k = 0; k < count; ++k) {
-          path_sampler[k].start_pixel_sample(xp + k, y, uint64_t(i));
+          path_sampler[k].start_pixel_sample(lane_x[k], y, uint64_t(i));
           // Box filter: a uniform position inside the pixel.
           const Vec2f u = path_sampler[k].get_2d(sample_dim::kPixel);
-          camera_ray[k] = camera_rays.generate(float(xp + k) + u.x, float(y) + u.y);
+          camera_ray[k] = camera_rays.generate(float(lane_x[k]) + u.x, float(y) + u.y);
         }
         accel.intersect_packet(camera_ray, count, camera_hit);
         for (int k = 0; k < count; ++k) {
-          const uint64_t pixel = uint64_t(y) * s.width + uint64_t(xp + k);
+          const uint64_t pixel = uint64_t(y) * s.width + uint64_t(lane_x[k]);
           FirstHit hit;
           const Vec3f L =
               tracer.radiance(camera_ray[k], camera_hit[k], path_sampler[k], want_aovs ? &hit : nullptr, rays);
           float* sum = &acc.radiance[pixel * 3];
           sum[0] += L.x, sum[1] += L.y, sum[2] += L.z;
           if (want_aovs && hit.hit) add_aovs(s, acc, pixel, hit);
+          if (adaptive) {
+            if (i & 1) {
+              float* odd = &acc.odd_radiance[pixel * 3];
+              odd[0] += L.x, odd[1] += L.y, odd[2] += L.z;
+            }
+            acc.pixel_samples[pixel] = i + 1;
+          }
         }
       }
 }
@@ -152,14 +170,14 @@ void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const
 // render_tile_with the sampler that settings.sampler names.
 void render_tile(ThreadSamplers& kept, const PathTracer& tracer, const Accel& accel, const CameraRays& camera_rays,
                  const RenderSettings& s, Accumulation& acc, int tile, int tiles_x, uint32_t first, uint32_t last,
-                 uint64_t* rays) {
+                 const uint8_t* active, uint64_t* rays) {
   switch (s.sampler) {
     case SamplerKind::Independent:
       return render_tile_with(IndependentSampler(s.seed, s.width), kept.independent, tracer, accel, camera_rays, s, acc,
-                              tile, tiles_x, first, last, rays);
+                              tile, tiles_x, first, last, active, rays);
     case SamplerKind::Sobol:
       return render_tile_with(ZSobolSampler(s.seed, int(acc.sample_budget_log2)), kept.sobol, tracer, accel, camera_rays,
-                              s, acc, tile, tiles_x, first, last, rays);
+                              s, acc, tile, tiles_x, first, last, active, rays);
   }
 }
 
@@ -196,6 +214,12 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
   if (s.sampler == SamplerKind::Sobol) h.add(uint64_t(s.sampler) << 32);
   h.add(uint64_t(s.path.shading.normal_map_aa) | uint64_t(s.path.shading.mipmaps) << 1);
   for (Aov a : s.aovs) h.add(uint64_t(a));
+  // Adaptive sampling decides which samples a pixel has (off adds nothing: older checkpoints resume).
+  if (s.adaptive.enabled()) {
+    h.add(uint64_t(0x41440000u));
+    h.add(s.adaptive.noise_threshold);
+    h.add(uint64_t(adaptive_min_samples(s.adaptive)));
+  }
   return h.h;
 }
 
@@ -227,6 +251,14 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   // starting at sample FIRST (acc.first_sample) lays them out for the whole render's count too.
   if (acc.samples_done == acc.first_sample) acc.sample_budget_log2 = uint32_t(sample_budget_log2_for(target));
   const uint32_t last_sample = control.stop_at_samples ? std::min(target, control.stop_at_samples) : target;
+  // Adaptive sampling: the per-pixel counts and half buffer start with the render (a checkpoint of
+  // one carries them; the settings hash keeps a non-adaptive checkpoint from resuming adaptively).
+  if (s.adaptive.enabled() && !acc.adaptive()) acc.start_adaptive();
+  if (!s.adaptive.enabled() && acc.adaptive()) throw Error("checkpoint: made with adaptive sampling, this render has it off");
+  // The bar counts samples: with adaptive sampling its total is, at each pass, the samples taken
+  // so far plus those the active pixels would take up to the cap: an upper bound on the work that
+  // falls as pixels stop, so the percentage is of the work that can still be needed, never of
+  // samples that will not be taken, and it reaches 100% when the last pixel stops.
   Progress progress(uint64_t(s.width) * s.height * (last_sample > first_sample ? last_sample - first_sample : 0), s.progress);
   std::atomic<uint64_t> total_rays{0};
   const int tiles_x = (s.width + kTile - 1) / kTile, tiles_y = (s.height + kTile - 1) / kTile;
@@ -238,15 +270,41 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   // checkpoint and resume all see whole passes only.
   const bool can_stop = control.cancel != nullptr;
   Accumulation before = can_stop ? Accumulation(acc.width, acc.height, acc.aov_kinds, acc.settings_hash) : Accumulation();
+  if (can_stop && acc.adaptive()) before.start_adaptive();
   std::vector<char> tile_ran(size_t(tiles_x) * tiles_y);
+  // Adaptive sampling: the pixels that take the pass's sample, and how many of them each tile has.
+  std::vector<uint8_t> active;
+  std::vector<uint32_t> tile_active(size_t(tiles_x) * tiles_y);
+  bool converged = false;  // every pixel has stopped
+  uint64_t taken = 0;      // samples of the finished passes
   auto cancelled = [&] { return can_stop && control.cancel->load(std::memory_order_relaxed); };
   // Each thread's samplers, kept for the whole render (TileSamplers).
   tbb::enumerable_thread_specific<ThreadSamplers> thread_samplers;
 
-  // One sample per pixel per pass: the granularity at which a render can checkpoint.
+  // One sample per pixel per pass: the granularity at which a render can checkpoint (adaptive
+  // sampling: per check, every kAdaptiveCheckStep passes).
   while (acc.samples_done < target && (control.stop_at_samples == 0 || acc.samples_done < control.stop_at_samples)) {
     if (cancelled()) break;
     const uint32_t pass = acc.samples_done;
+    // Passes [pass, pass_end) run as one parallel_for: one pass, or with adaptive sampling every
+    // pass up to the next check (the active pixels cannot change before it). Each pixel still adds
+    // its samples in order, so the sums are the same; what changes is that the threads meet once per
+    // check instead of once per pass, which matters once few pixels are left.
+    const uint32_t pass_end =
+        acc.adaptive() ? std::min((pass / kAdaptiveCheckStep + 1) * kAdaptiveCheckStep, last_sample) : pass + 1;
+    uint64_t pass_samples = uint64_t(s.width) * s.height;  // per pass
+    if (acc.adaptive()) {
+      pass_samples = select_active_pixels(acc, s.adaptive, pass, active);
+      if (pass_samples == 0) {
+        converged = true;
+        break;
+      }
+      std::fill(tile_active.begin(), tile_active.end(), 0u);
+      for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x)
+          tile_active[size_t(y / kTile) * tiles_x + x / kTile] += active[size_t(y) * s.width + x];
+      progress.set_total(progress.done() + pass_samples * (last_sample - pass));
+    }
     std::atomic<bool> stopped_in_pass{false};
     std::fill(tile_ran.begin(), tile_ran.end(), char(0));
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& range) {
@@ -257,13 +315,16 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
           stopped_in_pass = true;
           break;
         }
+        if (acc.adaptive() && tile_active[tile] == 0) continue;
         if (can_stop) {
           copy_tile(acc, before, tile_rect(tile, tiles_x, s.width, s.height));
           tile_ran[tile] = 1;  // one writer per tile; read after the parallel_for joins
         }
-        render_tile(kept, tracer, accel, camera_rays, s, acc, tile, tiles_x, pass, pass + 1, &rays);
+        render_tile(kept, tracer, accel, camera_rays, s, acc, tile, tiles_x, pass, pass_end,
+                    acc.adaptive() ? active.data() : nullptr, &rays);
         const int tx = tile % tiles_x, ty = tile / tiles_x;
-        progress.add(uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
+        progress.add(acc.adaptive() ? uint64_t(tile_active[tile]) * (pass_end - pass)
+                                    : uint64_t(std::min(kTile, s.width - tx * kTile)) * std::min(kTile, s.height - ty * kTile));
       }
       total_rays += rays;
     });
@@ -272,7 +333,8 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
         if (tile_ran[tile]) copy_tile(before, acc, tile_rect(tile, tiles_x, s.width, s.height));
       break;
     }
-    acc.samples_done = pass + 1;
+    acc.samples_done = pass_end;
+    taken += pass_samples * (pass_end - pass);
     if (control.on_pass) control.on_pass(acc.samples_done, target);
     if (!control.checkpoint_path.empty() && control.checkpoint_every > 0 &&
         std::chrono::duration<double>(clock::now() - last_checkpoint).count() >= control.checkpoint_every) {
@@ -280,12 +342,13 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
       last_checkpoint = clock::now();
     }
   }
+  if (converged) progress.set_total(progress.done());
   progress.finish();
-  const bool complete = acc.samples_done >= target;
+  const bool complete = acc.samples_done >= target || converged;
   if (!complete && !control.checkpoint_path.empty()) save_checkpoint(control.checkpoint_path, acc);
   if (stats) {
     stats->seconds = std::chrono::duration<double>(clock::now() - start).count();
-    stats->samples = uint64_t(s.width) * s.height * (acc.samples_done - first_sample);
+    stats->samples = taken;
     stats->rays = total_rays.load();
   }
   return complete;

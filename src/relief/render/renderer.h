@@ -9,6 +9,7 @@
 #include <string>
 
 #include "relief/film/accumulation.h"
+#include "relief/film/adaptive_sampling.h"
 #include "relief/film/film.h"
 #include "relief/render/path_tracer.h"
 #include "relief/scene/scene.h"
@@ -17,7 +18,8 @@ namespace relief {
 
 struct RenderSettings {
   int width = 640, height = 480;
-  int spp = 64;
+  int spp = 64;  // with adaptive sampling: the cap
+  AdaptiveSettings adaptive;  // off by default (film/adaptive_sampling.h)
   uint64_t seed = 0;
   int threads = 0;  // 0 = all cores
   PathTracerSettings path;
@@ -28,7 +30,7 @@ struct RenderSettings {
 
 struct RenderStats {
   double seconds = 0;
-  uint64_t samples = 0;
+  uint64_t samples = 0;  // taken in this call (adaptive sampling: fewer than pixels × passes)
   uint64_t rays = 0;  // every ray traced: camera, bounce and shadow rays
 };
 
@@ -49,12 +51,14 @@ struct RenderControl {
 };
 
 // A hash of everything that decides the pixels (scene summary, camera, size, seed, depth, options,
-// sampler, AOVs; not spp, so a checkpoint can be continued to more samples).
+// sampler, AOVs, the adaptive threshold and minimum when on; not spp, so a checkpoint can be
+// continued to more samples).
 uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const RenderSettings& settings);
 
 // Renders in passes of one sample per pixel, continuing `acc` (fresh, or loaded from a checkpoint
 // made with the same settings hash) until it has settings.spp samples or control.cancel is set.
-// Returns true when the render completed.
+// With adaptive sampling (settings.adaptive) each pass samples only the pixels still active, and
+// the render completes early once none is. Returns true when the render completed.
 bool render_progressive(const Scene& scene, const Camera& camera, const RenderSettings& settings, Accumulation& acc,
                         const RenderControl& control, RenderStats* stats = nullptr);
 

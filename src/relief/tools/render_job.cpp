@@ -21,6 +21,8 @@ void check_numbers(const RenderOptions& a) {
   check_numeric_flag("--width", a.width);
   check_numeric_flag("--height", a.height);
   check_numeric_flag("--spp", a.spp);
+  check_numeric_flag("--noise-threshold", a.noise_threshold);
+  check_numeric_flag("--min-spp", a.min_spp);
   check_numeric_flag("--max-depth", a.max_depth);
   check_numeric_flag("--seed", a.seed);
   check_numeric_flag("--threads", a.threads);
@@ -63,6 +65,8 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   s.width = a.width;
   s.height = a.height;
   s.spp = a.spp;
+  s.adaptive.noise_threshold = a.noise_threshold;
+  s.adaptive.min_spp = a.min_spp;
   s.seed = uint64_t(a.seed);
   s.threads = a.threads;
   s.path.max_depth = a.max_depth;

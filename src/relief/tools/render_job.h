@@ -22,6 +22,8 @@ struct RenderOptions {
   std::string scene;  // file; empty: the demo named by `demo`
   std::string demo;   // "", "default" or "surfaces"
   int width = 640, height = 480, spp = 64, max_depth = 8, threads = 0;
+  float noise_threshold = 0;  // adaptive sampling (film/adaptive_sampling.h): 0 off
+  int min_spp = 0;            // 0: automatic
   int64_t seed = 0;
   std::string env, camera, look_from, look_at, up;
   std::string normal_maps = "on", normal_map_aa = "on", normal_map_convention, aovs;

@@ -97,6 +97,7 @@ void read_accumulated_pixel(const Accumulation& acc, int full_width, int full_he
       case Aov::Albedo: out.aov_albedo = v; break;
       case Aov::Uv: out.aov_uv = {v.x, v.y}; break;
       case Aov::Depth: out.aov_depth = v.x; break;
+      case Aov::Spp: break;  // (not among the view's AOVs)
     }
   }
 }
