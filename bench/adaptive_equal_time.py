@@ -12,11 +12,13 @@ For each built-in demo it renders (relief's Python module, so one process and no
   off        --spp samples, adaptive off, seed 0
   on         --spp as the cap, --noise-threshold, seed 0: the samples it took (the `spp` AOV summed)
   off@time   adaptive off, seed 0, with the spp that takes as long as `on` did (off's CPU seconds
-             per spp scaled to on's CPU time; the time it really took is printed beside it)
+             per spp scaled to on's CPU time; the time it really took is printed beside it, and
+             for the equal-time ratio its RMSE is moved to on's time with RMSE ∝ time^-1/2)
 
 and prints per row: samples taken (and their share of the cap), CPU seconds of the render call (all
-threads; on a shared machine CPU time is far less inflated by other load than wall time), and the
-RMSE of the linear radiance against the reference. Quote ratios from one run only.
+threads; on a shared machine CPU time is far less inflated by other load than wall time) less the
+CPU seconds of a 1-spp render (the scene's preparation), and the RMSE of the linear radiance
+against the reference. Quote ratios from one run only.
 """
 import argparse
 import os
@@ -68,20 +70,27 @@ def main():
         else:
             reference = relief.render(demo=scene, spp=a.ref_spp, seed=1000, **base).radiance
             np.save(ref_file, reference)
+        # The CPU time of preparing the scene (the surfaces demo tessellates its displacement), the
+        # same for every mode: measured by a 1-spp render and taken off each render's time.
+        _, overhead = timed_render(demo=scene, spp=1, seed=0, **base)
         off, off_cpu = timed_render(demo=scene, spp=a.spp, seed=0, **base)
         on, on_cpu = timed_render(demo=scene, spp=a.spp, seed=0, noise_threshold=a.threshold, min_spp=a.min_spp,
                                   aov="spp", **base)
+        off_cpu, on_cpu = off_cpu - overhead, on_cpu - overhead
         on_samples = float(on.aovs["spp"].mean())
         equal_spp = max(1, round(a.spp * on_cpu / off_cpu))
         eq, eq_cpu = timed_render(demo=scene, spp=equal_spp, seed=0, **base)
+        eq_cpu -= overhead
         off_rmse = rmse(off.radiance, reference)
         rows = [("off", a.spp, off_cpu, off_rmse), ("on", on_samples, on_cpu, rmse(on.radiance, reference)),
                 ("off@time", equal_spp, eq_cpu, rmse(eq.radiance, reference))]
         for mode, samples, cpu, err in rows:
-            print(f"{scene:10} {mode:10} {samples:10.1f} {100 * samples / a.spp:6.1f}% {cpu:8.2f} {err:10.5f} "
+            print(f"{scene:10} {mode:10} {samples:10.1f} {100 * samples / a.spp:6.1f}% {cpu:8.2f} {err:10.6f} "
                   f"{err / off_rmse:9.3f}")
-        on_err, eq_err = rows[1][3], rows[2][3]
-        print(f"{scene:10} at equal time: RMSE adaptive / non-adaptive = {on_err / eq_err:.3f}")
+        # off@time's measured time misses on's (CPU time is noisy on a shared machine): its RMSE is
+        # moved to on's time with RMSE ∝ time^-1/2 (its variance falls as 1/samples).
+        on_err, eq_err = rows[1][3], rows[2][3] * (eq_cpu / on_cpu) ** 0.5
+        print(f"{scene:10} at equal time ({on_cpu:.2f} CPU s): RMSE adaptive / non-adaptive = {on_err / eq_err:.3f}")
         sys.stdout.flush()
 
 
