@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "relief/error.h"
@@ -295,4 +296,40 @@ TEST(AdaptiveSamplingCli, BadValuesAreRefused) {
   expect_one_line_error(run_cli("render --min-spp -1 -o /dev/null"),
                         {"--min-spp: expected an integer from 0 to 2147483647, got '-1'"});
   expect_one_line_error(run_cli("render --aov sp -o /dev/null"), {"--aov", "unknown AOV 'sp'", "spp"});
+}
+
+TEST(AdaptiveSampling, VersionTwoCheckpointsStillLoad) {
+  // A non-adaptive checkpoint written as version 3, rewritten as version 2 was (no flags word after
+  // the AOV kinds), loads to the same sums.
+  TempDir dir;
+  Accumulation acc(4, 3, {Aov::Depth}, 99);
+  acc.samples_done = 2;
+  for (size_t i = 0; i < acc.radiance.size(); ++i) acc.radiance[i] = float(i) * 0.25f;
+  acc.aovs[0][5] = 7.f;
+  save_checkpoint(dir.file("v3"), acc);
+  std::string bytes;
+  {
+    std::ifstream in(dir.file("v3"), std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // magic 8, version 4, w 4, h 4, samples 4, hash 8, budget 4, AOV count 4, 1 kind 4: the flags word at 44.
+  ASSERT_EQ(bytes[8], 3);
+  bytes[8] = 2;
+  bytes.erase(44, 4);
+  {
+    std::ofstream out(dir.file("v2"), std::ios::binary);
+    out << bytes;
+  }
+  const Accumulation loaded = load_checkpoint(dir.file("v2"));
+  EXPECT_FALSE(loaded.adaptive());
+  EXPECT_EQ(loaded.samples_done, 2u);
+  EXPECT_EQ(loaded.radiance, acc.radiance);
+  EXPECT_EQ(loaded.aovs[0], acc.aovs[0]);
+  // The same bytes kept as version 3 (flags word missing) are refused as broken.
+  bytes[8] = 3;
+  {
+    std::ofstream out(dir.file("bad3"), std::ios::binary);
+    out << bytes;
+  }
+  EXPECT_THROW(load_checkpoint(dir.file("bad3")), Error);
 }
