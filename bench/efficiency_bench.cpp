@@ -9,6 +9,9 @@
 //   sphere    the normal-mapped sphere under the default sky (relief_bench --scene sphere)
 //   emitters  a floor and two spheres lit by a 24x24 grid of small emissive quads (1152 emissive
 //             triangles), no environment
+//   bumpsphere, textured   noise per shading-normal mode at equal spp instead of the sampler curves
+//             (shading_mode_noise.h: a Lambert sphere with a steep hemispherical-bump normal map
+//             under a small quad light; the texture bench's five-texture asset under a white sky)
 //
 // Options (command line; the RELIEF_BENCH_EFF_* environment variables in upper case also work):
 //   --eff-width W --eff-height H   image size (default 128x128; the 512x512 with --eff-width 512
@@ -19,7 +22,9 @@
 //   --eff-depth N                  max path depth (default 5)
 //   --eff-threads N                worker threads (default 0 = all cores)
 //   --eff-seed N                   seed of the measured renders (default 0)
-//   --eff-scenes LIST              which scenes (default lambert,demo,sphere,emitters)
+//   --eff-scenes LIST              which scenes (default lambert,demo,sphere,emitters,bumpsphere,textured)
+//   --eff-mode-spp N               samples per pixel of the per-mode noise scenes (default 64)
+//   --eff-mode-png DIR             also write each mode's seed-0 render of those scenes to DIR
 //   --eff-cache DIR                reference cache (default $RELIEF_BENCH_CACHE, else bench/.cache next to
 //                                  this source file); files are keyed by scene, size, depth, reference spp
 //                                  and render_settings_hash
@@ -50,6 +55,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "shading_mode_noise.h"
 #include "relief/image/image.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/demo_scene.h"
@@ -148,7 +154,9 @@ struct EffOptions {
   int width = 128, height = 128, ref_spp = 2048, depth = 5, threads = 0;
   uint64_t seed = 0;
   std::vector<int> spps = {16, 64, 256};
-  std::vector<std::string> scenes = {"lambert", "demo", "sphere", "emitters"};
+  std::vector<std::string> scenes = {"lambert", "demo", "sphere", "emitters", "bumpsphere", "textured"};
+  int mode_spp = 64;
+  std::string mode_png;
   std::string cache;
   std::string ref_sampler = "sobol";
   bool refresh = false;
@@ -165,7 +173,7 @@ std::vector<std::string> split(const std::string& s) {
 
 EffOptions parse(int argc, char** argv) {
   EffOptions o;
-  std::string spps = "16,64,256", scenes = "lambert,demo,sphere,emitters";
+  std::string spps = "16,64,256", scenes = "lambert,demo,sphere,emitters,bumpsphere,textured";
   long seed = 0;
   CLI::App app{"relief_bench --part efficiency"};
   app.add_option("--eff-width", o.width)->envname("RELIEF_BENCH_EFF_WIDTH");
@@ -178,6 +186,8 @@ EffOptions parse(int argc, char** argv) {
   app.add_option("--eff-scenes", scenes)->envname("RELIEF_BENCH_EFF_SCENES");
   app.add_option("--eff-cache", o.cache)->envname("RELIEF_BENCH_CACHE");
   app.add_flag("--eff-refresh", o.refresh);
+  app.add_option("--eff-mode-spp", o.mode_spp)->envname("RELIEF_BENCH_EFF_MODE_SPP");
+  app.add_option("--eff-mode-png", o.mode_png);
   app.add_option("--eff-ref-sampler", o.ref_sampler)->check(CLI::IsMember({"sobol", "independent"}));
   app.allow_extras();
   try {
@@ -288,6 +298,7 @@ int run_efficiency_bench(int argc, char** argv) {
   std::fflush(stdout);
   std::vector<std::string> summary;
   for (const std::string& name : o.scenes) {
+    if (run_mode_noise(name, {std::max(1, o.mode_spp), o.depth, o.threads, o.mode_png})) continue;
     Scene scene;
     if (name == "lambert") scene = make_lambert_quad_scene();
     else if (name == "demo") scene = make_demo_scene();

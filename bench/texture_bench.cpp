@@ -265,6 +265,8 @@ void write_gltf_asset(const std::string& dir, int size) {
 
 }  // namespace
 
+relief::Scene make_texture_bench_scene(int size) { return textured_scene(size, true); }
+
 void run_texture_bench(int argc, char** argv) {
   const TexOptions o = parse(argc, argv);
   if (!o.write_gltf.empty()) {

@@ -1,6 +1,8 @@
 // Texture benchmark (texture_bench.cpp), relief_bench --part texture. Call from relief_bench's main().
 #pragma once
 
+#include "relief/scene/scene.h"
+
 // Options (argv; unknown arguments are ignored so that it can share a command line):
 //   --tex-size N      side of the textures (default 2048)
 //   --tex-lookups N   lookups per timed case (default 4000000)
@@ -10,3 +12,7 @@
 //                     sphere, five 2048² PNG textures: base colour, metallic-roughness, normal,
 //                     emissive, occlusion) for measuring `relief render` itself
 void run_texture_bench(int argc, char** argv);
+
+// The scene of the bench's textured renders: a normal-mapped sphere with five size² textures and a
+// metal torus with a second normal map, under a constant sky of 0.8 (the caller may change it).
+relief::Scene make_texture_bench_scene(int size);

@@ -12,8 +12,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <sstream>
+#include <string>
 
 using namespace relief;
 
@@ -47,23 +51,53 @@ FurnaceResult checked_furnace(FurnaceOptions o, const char* what) {
 
 }  // namespace
 
-TEST(Furnace, MicrofacetSphereConservesEnergy) {
-  FurnaceOptions o;
-  o.mode = ShadingNormalMode::Microfacet;
-  FurnaceResult r = checked_furnace(o, "sphere");
-  ASSERT_GT(r.pixels, 5000);
-  EXPECT_NEAR(r.mean, 1.0, 0.01);
-  EXPECT_GE(r.p5, 0.95);
+// The default (matte) and Schüssler's mode: both conserve energy (the matte lobe carries exactly
+// the energy of the mirror it replaces, matte_normal_mapping.h).
+constexpr ShadingNormalMode kConservingModes[] = {kDefaultShadingNormalMode, ShadingNormalMode::Schussler};
+static_assert(kDefaultShadingNormalMode == ShadingNormalMode::Matte);
+
+TEST(Furnace, DefaultAndSchusslerSphereConserveEnergy) {
+  for (ShadingNormalMode mode : kConservingModes) {
+    FurnaceOptions o;
+    EXPECT_EQ(o.mode, kDefaultShadingNormalMode);
+    o.mode = mode;
+    FurnaceResult r = checked_furnace(o, "sphere");
+    ASSERT_GT(r.pixels, 5000);
+    EXPECT_NEAR(r.mean, 1.0, 0.01) << shading_normal_mode_name(mode);
+    EXPECT_GE(r.p5, 0.95) << shading_normal_mode_name(mode);
+  }
 }
 
-TEST(Furnace, MicrofacetPlaneConservesEnergy) {
+TEST(Furnace, DefaultAndSchusslerPlaneConserveEnergy) {
+  for (ShadingNormalMode mode : kConservingModes) {
+    FurnaceOptions o;
+    o.mode = mode;
+    o.shape = FurnaceShape::Plane;
+    FurnaceResult r = checked_furnace(o, "plane");
+    ASSERT_GT(r.pixels, 5000);
+    EXPECT_NEAR(r.mean, 1.0, 0.01) << shading_normal_mode_name(mode);
+    EXPECT_GE(r.p5, 0.95) << shading_normal_mode_name(mode);
+  }
+}
+
+// `relief furnace` with no mode (--shading-normals all): a row per mode, the default first and marked.
+TEST(Furnace, AllModesPrintsARowPerMode) {
   FurnaceOptions o;
-  o.mode = ShadingNormalMode::Microfacet;
-  o.shape = FurnaceShape::Plane;
-  FurnaceResult r = checked_furnace(o, "plane");
-  ASSERT_GT(r.pixels, 5000);
-  EXPECT_NEAR(r.mean, 1.0, 0.01);
-  EXPECT_GE(r.p5, 0.95);
+  o.spp = 1;
+  o.size = 32;
+  std::ostringstream out;
+  run_furnace_all_modes(o, out);
+  const std::string text = out.str();
+  size_t last = 0;
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
+    const std::string row = std::string("\n") + shading_normal_mode_name(mode) +
+                            (mode == kDefaultShadingNormalMode ? " (default)" : " ");
+    const size_t at = text.find(row);
+    ASSERT_NE(at, std::string::npos) << row << " in\n" << text;
+    EXPECT_GT(at, last) << "rows in kAllShadingNormalModes order";
+    last = at;
+  }
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2 + int(std::size(kAllShadingNormalModes)));
 }
 
 // The same measure catches the energy the classic rule loses: shows the test above can fail.
@@ -84,18 +118,19 @@ TEST(Furnace, FlipLosesEnergyAndIsCaught) {
 // standard errors below 1e-3 at these spp (same derivation), so 2% is about the model. (Measured
 // ratios 0.999, 0.997, 1.000 at roughness 0.2, 0.3, 0.4; above that the lossless mirror facet
 // outweighs GGX's single-scattering loss: 1.019 at 0.5, 1.065 at 0.6.)
-TEST(Furnace, MicrofacetConductorMatchesUnmappedConductor) {
+TEST(Furnace, MicrosurfaceConductorMatchesUnmappedConductor) {
+  for (ShadingNormalMode mode : kConservingModes)
   for (float roughness : {0.2f, 0.3f, 0.4f}) {
     FurnaceOptions o;
-    o.mode = ShadingNormalMode::Microfacet;
+    o.mode = mode;
     o.material = FurnaceMaterial::Conductor;
     o.roughness = roughness;
     o.spp = 64;
     FurnaceResult mapped = run_furnace(o);
     o.normal_map = false;
     FurnaceResult plain = run_furnace(o);
-    std::printf("conductor roughness %.1f: mapped mean %.4f, unmapped %.4f (ratio %.4f)\n", roughness, mapped.mean,
-                plain.mean, mapped.mean / plain.mean);
+    std::printf("conductor (%s) roughness %.1f: mapped mean %.4f, unmapped %.4f (ratio %.4f)\n",
+                shading_normal_mode_name(mode), roughness, mapped.mean, plain.mean, mapped.mean / plain.mean);
     EXPECT_NEAR(mapped.mean / plain.mean, 1.0, 0.02) << "roughness " << roughness;
   }
 }
@@ -116,8 +151,7 @@ TEST(Furnace, SummaryStatistics) {
 // at 1° above its surface (and the sphere, whose silhouette is grazing everywhere), rough
 // conductor and Lambertian, every AOV.
 TEST(Furnace, NoNanOrInfAtGrazingAngles) {
-  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
-                                 ShadingNormalMode::Estevez}) {
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
     for (FurnaceShape shape : {FurnaceShape::Plane, FurnaceShape::Sphere}) {
       for (FurnaceMaterial material : {FurnaceMaterial::Diffuse, FurnaceMaterial::Conductor}) {
         FurnaceOptions o;

@@ -144,8 +144,7 @@ TileComparison compare_tiles(const Scene& scene, int sets, int per_set,
   return result;
 }
 
-constexpr ShadingNormalMode kAllModes[] = {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip,
-                                           ShadingNormalMode::Chiang, ShadingNormalMode::Estevez};
+constexpr auto& kAllModes = kAllShadingNormalModes;
 
 // Under a uniform white sky, the mean radiance of every normal-mapped tile of NormalTangentMirrorTest
 // relative to its geometry tile's: |mapped / geometry - 1| per tile, worst and mean.

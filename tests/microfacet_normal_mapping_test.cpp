@@ -242,7 +242,7 @@ TEST(MicrofacetNormalMapping, FiniteAtGrazingAngles) {
     for (float zp : zs) {
       for (float zo : zs) {
         ShadingNormalModel m;
-        m.mode = ShadingNormalMode::Microfacet;
+        m.mode = ShadingNormalMode::Schussler;
         m.micro = make_microfacet_surface(normalize(Vec3f(std::sqrt(std::max(0.f, 1 - zp * zp)), 0.f, zp)));
         for (int k = 0; k < 200; ++k) {
           const float phi = 2 * kPi * rng.next();
@@ -293,8 +293,7 @@ TEST(MicrofacetNormalMapping, SharedSurfaceBsdfViewIsBitIdentical) {
   };
   Rng rng(17);
   int samples = 0, evaluated = 0;
-  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
-                                 ShadingNormalMode::Estevez}) {
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
     for (const BsdfParams& p : {lambert(), plastic(0.3f), conductor(0.2f)}) {
       for (int i = 0; i < 3000; ++i) {
         ShadingNormalModel m;

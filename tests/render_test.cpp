@@ -180,8 +180,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
   // A camera under a floor lit only from above must see black: light from above cannot pass through
   // the geometric surface, whatever the shading normals say. The floor's normal map tilts strongly.
   // Every shading-normal mode, with the sun on either side of the tilt.
-  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
-                                 ShadingNormalMode::Estevez}) {
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
     double lit = 0;
     for (Vec3f sun_dir : {Vec3f(0.3f, -1, 0.2f), Vec3f(-0.3f, -1, -0.2f)}) {
       Scene s;

@@ -18,8 +18,7 @@
 using namespace relief;
 
 namespace {
-constexpr ShadingNormalMode kModes[] = {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip,
-                                        ShadingNormalMode::Chiang, ShadingNormalMode::Estevez};
+constexpr auto& kModes = kAllShadingNormalModes;
 Vec3f tilted(float angle) { return {std::sin(angle), 0.f, std::cos(angle)}; }
 std::string read_binary_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -33,9 +32,13 @@ TEST(ShadingNormalMode, ParsesNamesAndRejectsOthers) {
     parse_shading_normal_mode("bump");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), "--shading-normals: unknown mode 'bump' (known: microfacet, flip, chiang, estevez)");
+    EXPECT_EQ(std::string(e.what()),
+              "--shading-normals: unknown mode 'bump' (known: matte|schussler|flip|chiang|estevez)");
   }
-  EXPECT_EQ(RenderSettings{}.path.shading.shading_normals, ShadingNormalMode::Microfacet);  // the default
+  EXPECT_EQ(parse_shading_normal_mode("microfacet"), ShadingNormalMode::Schussler);  // the former name
+  EXPECT_STREQ(shading_normal_mode_name(ShadingNormalMode::Schussler), "schussler");
+  EXPECT_EQ(RenderSettings{}.path.shading.shading_normals, ShadingNormalMode::Matte);  // the default
+  EXPECT_EQ(kAllShadingNormalModes[0], kDefaultShadingNormalMode);
 }
 
 TEST(ShadingNormalMode, IsPartOfTheSettingsHash) {
@@ -46,19 +49,21 @@ TEST(ShadingNormalMode, IsPartOfTheSettingsHash) {
     s.path.shading.shading_normals = m;
     hashes.insert(render_settings_hash(scene, scene.cameras[0], s));
   }
-  EXPECT_EQ(hashes.size(), 4u);
+  EXPECT_EQ(hashes.size(), std::size(kModes));
 }
 
 TEST(ShadingNormalModeCli, FlagAndFurnace) {
   test::TempDir dir;
-  const std::string common = "render --width 24 --height 16 --spp 2 -q ";
+  // (48x32: at 24x16 no pixel of the demo saw the tangent facet's escaping light, where matte and
+  // schussler differ.)
+  const std::string common = "render --width 48 --height 32 --spp 2 -q ";
   std::set<std::string> images;
   for (ShadingNormalMode m : kModes) {
     const std::string out = dir.file(std::string(shading_normal_mode_name(m)) + ".exr");
     ASSERT_EQ(test::run_cli(common + "--shading-normals " + shading_normal_mode_name(m) + " -o " + out).exit_code, 0);
     images.insert(read_binary_file(out));
   }
-  EXPECT_EQ(images.size(), 4u);  // the demo is normal-mapped: every mode looks different
+  EXPECT_EQ(images.size(), std::size(kModes));  // the demo is normal-mapped: every mode looks different
   test::CommandResult bad = test::run_cli(common + "--shading-normals bump -o " + dir.file("x.png"));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("relief: error: --shading-normals: unknown mode 'bump'"), std::string::npos) << bad.output;
@@ -67,6 +72,16 @@ TEST(ShadingNormalModeCli, FlagAndFurnace) {
   EXPECT_NE(f.output.find("mean "), std::string::npos) << f.output;
   EXPECT_NE(f.output.find("p5 "), std::string::npos);
   EXPECT_NE(f.output.find("off>2% "), std::string::npos);
+  EXPECT_NE(f.output.find("furnace: schussler,"), std::string::npos) << f.output;  // the former name's mode
+  // Without --shading-normals (all): every mode, a row each.
+  test::CommandResult all = test::run_cli("furnace --spp 1 --threads 2");
+  EXPECT_EQ(all.exit_code, 0);
+  for (ShadingNormalMode m : kModes)
+    EXPECT_NE(all.output.find(std::string("\n") + shading_normal_mode_name(m) + (m == kDefaultShadingNormalMode ? " (default)" : " ")),
+              std::string::npos) << all.output;
+  test::CommandResult bad_furnace = test::run_cli("furnace --shading-normals bump --spp 1");
+  EXPECT_NE(bad_furnace.exit_code, 0);
+  EXPECT_NE(bad_furnace.output.find("--shading-normals: unknown mode 'bump'"), std::string::npos) << bad_furnace.output;
 }
 
 // Chiang 2019: G = min(1, <ng,wi> / (<ns,wi> <ns,ng>)), then -G³ + G² + G.

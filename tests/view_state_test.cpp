@@ -141,7 +141,7 @@ TEST(ViewState, BadUpdatesAreOneLineErrorsAndChangeNothing) {
       {R"({"spp": -1})", "state: spp: expected an integer"},
       {R"({"normal_maps": true})", "state: normal_maps: expected on or off, got true"},
       {R"({"normal_map_convention": "OpenGL"})", "state: normal_map_convention: expected file, opengl or directx"},
-      {R"({"shading_normals": "bent"})", "state: shading_normals: expected microfacet, flip, chiang or estevez"},
+      {R"({"shading_normals": "bent"})", "state: shading_normals: expected matte, schussler, flip, chiang or estevez"},
       {R"({"env": "/etc/passwd"})", "state: env: expected scene, sky, white or \"r,g,b\""},
       {R"({"env": "sky.hdr"})", "state: env: expected scene, sky, white"},
       {R"({"env": "1,1,-1"})", "state: env: expected"},

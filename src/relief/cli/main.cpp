@@ -127,7 +127,8 @@ void add_render_options(CLI::App* app, relief::RenderOptions& o) {
   app->add_option("--up", o.up, "camera up vector x,y,z");
   add_number(app, "--fov", o.fov, "vertical field of view in degrees (0 = the camera's)");
   app->add_option("--normal-maps", o.normal_maps, "on|off: off ignores every normal map")->capture_default_str();
-  app->add_option("--shading-normals", o.shading_normals, "microfacet|flip|chiang|estevez: how shading normals act on the BSDF")
+  app->add_option("--shading-normals", o.shading_normals,
+                  std::string(relief::shading_normal_mode_list()) + ": how shading normals act on the BSDF")
       ->capture_default_str();
   app->add_option("--terminator-offset", o.terminator_offset,
                   "on|off: shadow rays of smooth-normal meshes leave from the vertex tangent planes (Hanika 2021)")
@@ -296,9 +297,11 @@ int main(int argc, char** argv) {
   add_load_options(tangents, tt.load);
 
   relief::FurnaceOptions fo;
-  std::string furnace_mode = relief::shading_normal_mode_name(fo.mode);
+  std::string furnace_mode = "all";
   CLI::App* furnace = app.add_subcommand("furnace", "white furnace of the shading-normal modes: mean, p5, min, pixels off by >2%");
-  furnace->add_option("--shading-normals", furnace_mode, "microfacet|flip|chiang|estevez")->capture_default_str();
+  furnace->add_option("--shading-normals", furnace_mode,
+                      std::string("all|") + relief::shading_normal_mode_list() + ": all = a row per mode, the default first")
+      ->capture_default_str();
   add_number(furnace, "--spp", fo.spp, "samples per pixel");
   add_number(furnace, "--seed", fo.seed, "random seed");
   add_number(furnace, "--threads", fo.threads, "worker threads (0 = all cores)");
@@ -347,8 +350,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (furnace->parsed()) {
-      fo.mode = relief::parse_shading_normal_mode(furnace_mode);
-      relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
+      if (furnace_mode == "all") {
+        relief::run_furnace_all_modes(fo, std::cout);
+      } else {
+        fo.mode = relief::parse_shading_normal_mode(furnace_mode);
+        relief::print_furnace(fo, relief::run_furnace(fo), std::cout);
+      }
       return 0;
     }
     if (merge->parsed()) {

@@ -93,11 +93,11 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     LightSample ls;
     // One 2D point both chooses the light and places the sample on it (LightSet::sample).
     const Vec2f u_light = sampler.get_2d(sample_dim::light_point(bounce));
-    // The microfacet mode samples its BSDF nearly in proportion to f·cos (the walk's density is
+    // The microsurface modes (matte, schussler) sample their BSDF nearly in proportion to f·cos (the walk's density is
     // closed form; measured on nmsphere, its BSDF samples alone carry a constant sky with less
     // noise than with light samples added); the other modes' f has factors (shadowing, the flip
     // repair) that their sampling ignores, and they keep light samples above the horizon.
-    const bool bsdf_exact = sp.normals.mode == ShadingNormalMode::Microfacet;
+    const bool bsdf_exact = uses_microsurface(sp.normals.mode);
     // No light leaks: a direction below the geometric surface, on the side being shaded, carries
     // no light even when the shading normal says it would. With the terminator offset, a smooth
     // mesh's surface is the one its vertex normals describe: the light counts above the
@@ -144,8 +144,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     // One 2D point both chooses the lobe and samples the direction (bsdf_sample).
     const Vec2f u_dir = sampler.get_2d(sample_dim::bsdf_direction(bounce));
     const Vec3f u_bsdf{0.f, u_dir.x, u_dir.y};
-    // The microfacet walk's numbers are only drawn in that mode (the other modes' layout is unchanged).
-    const Vec2f u_walk = sp.normals.mode == ShadingNormalMode::Microfacet && !sp.normals.micro.flat
+    // The microfacet walk's numbers are only drawn in the microsurface modes (the other modes' layout is unchanged).
+    const Vec2f u_walk = uses_microsurface(sp.normals.mode) && !sp.normals.micro.flat
                              ? sampler.get_2d(sample_dim::shading_walk(bounce))
                              : Vec2f(0.f, 0.f);
     std::optional<BsdfSample> bs = surface_bsdf_sample(bsdf, u_bsdf, u_walk);

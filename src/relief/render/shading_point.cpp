@@ -156,7 +156,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   // --- Repair shading normals that face away from the viewer, then keep the mirror direction
   // above the geometric surface (see repair_shading_normal, ensure_valid_reflection) ---
   sp.normals.mode = options.shading_normals;
-  if (options.shading_normals == ShadingNormalMode::Microfacet) {
+  if (uses_microsurface(options.shading_normals)) {
     // The rules act on the unperturbed normal, which becomes the frame; the perturbed normal is
     // the microsurface's facet (microfacet_normal_mapping.h), with the same perturbation relative
     // to the repaired normal as the map gives relative to the interpolated one.

@@ -123,20 +123,11 @@ Vec3f eval_walk(const FacetBsdf& fb, const MicrofacetView& v, Vec3f wi, float* p
 
 // The colour of the light that leaves by the tangent facet's mirror: the paper's facet is a white
 // mirror, which makes the flanks of bumps on dark or coloured materials reflect the environment
-// unfiltered (bright rims). relief filters it by the wrapped material's reflectance at that angle,
-// estimated from its lobe weights: (1 - metallic) (base (1 - max F_d) + F_d) + metallic F_m with
-// the Schlick terms at c = <ωo,ωt> (bsdf.cpp's Fresnel model). 1 for a white Lambertian or an
-// F = 1 conductor (the furnaces are unchanged); it depends on ωo only through <ωo,ωt>, which the
-// mirror preserves, so the Dirac lobe stays reciprocal.
-Vec3f mirror_tint(const BsdfParams& p, float c) {
-  const float m = std::clamp(p.metallic, 0.f, 1.f), sp = std::clamp(p.specular, 0.f, 1.f);
-  const float t = schlick_weight(std::clamp(c, 0.f, 1.f));  // (bsdf.cpp's Schlick weight)
-  const Vec3f f0d = vmin(p.specular_color * 0.04f, Vec3f(1.f)) * sp;
-  const Vec3f fd = f0d + (Vec3f(sp) - f0d) * t;
-  const Vec3f dielectric = p.base_color * (1.f - max_component(fd)) + fd;
-  const Vec3f fm = p.base_color + (Vec3f(1.f) - p.base_color) * t;
-  return vmin(vmax(dielectric * (1.f - m) + fm * m, Vec3f(0.f)), Vec3f(1.f));
-}
+// unfiltered (bright rims). relief filters it by the wrapped material's reflectance at that angle
+// (microfacet_reflectance_estimate at c = <ωo,ωt>). 1 for a white Lambertian or an F = 1 conductor
+// (the furnaces are unchanged); it depends on ωo only through <ωo,ωt>, which the mirror preserves,
+// so the Dirac lobe stays reciprocal.
+Vec3f mirror_tint(const BsdfParams& p, float c) { return microfacet_reflectance_estimate(p, schlick_weight(std::clamp(c, 0.f, 1.f))); }
 
 }  // namespace
 
@@ -162,6 +153,15 @@ MicrofacetSurface make_microfacet_surface(Vec3f wp) {
   s.fp.t = s.wt;
   s.fp.b = cross(wp, s.wt);
   return s;
+}
+
+Vec3f microfacet_reflectance_estimate(const BsdfParams& p, float t) {
+  const float m = std::clamp(p.metallic, 0.f, 1.f), sp = std::clamp(p.specular, 0.f, 1.f);
+  const Vec3f f0d = vmin(p.specular_color * 0.04f, Vec3f(1.f)) * sp;
+  const Vec3f fd = f0d + (Vec3f(sp) - f0d) * t;
+  const Vec3f dielectric = p.base_color * (1.f - max_component(fd)) + fd;
+  const Vec3f fm = p.base_color + (Vec3f(1.f) - p.base_color) * t;
+  return vmin(vmax(dielectric * (1.f - m) + fm * m, Vec3f(0.f)), Vec3f(1.f));
 }
 
 float microfacet_g1(const MicrofacetSurface& s, Vec3f w) { return g1_of(s, w); }

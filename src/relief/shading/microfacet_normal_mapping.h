@@ -55,6 +55,13 @@ struct MicrofacetSurface {
 MicrofacetSurface make_microfacet_surface(Vec3f wp);
 inline constexpr float kMinPerturbedZ = 1e-3f;
 
+// The wrapped material's reflectance, estimated from its lobe weights with the Schlick weight t:
+// (1 - metallic) (base (1 - max F_d) + F_d) + metallic F_m, F = F0 + (F90 - F0) t (bsdf.cpp's
+// Fresnel model), clamped to [0, 1]. t = (1 - c)^5 gives it at the cosine c (the mirror's colour);
+// t = 1/21, the cosine-weighted hemispherical mean of (1 - c)^5 (2 ∫ (1-c)^5 c dc = 2 B(2,6)),
+// gives the material's mean (the matte mode's redistribution lobe, matte_normal_mapping.h).
+Vec3f microfacet_reflectance_estimate(const BsdfParams& p, float t);
+
 // Projected-area masking and the first-facet probability (exposed for tests).
 float microfacet_g1(const MicrofacetSurface& s, Vec3f w);
 float microfacet_lambda_p(const MicrofacetSurface& s, Vec3f w);

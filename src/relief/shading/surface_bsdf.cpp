@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "relief/shading/matte_normal_mapping.h"
 #include "relief/shading/shadow_terminator.h"
 
 namespace relief {
@@ -27,7 +28,7 @@ const MicrofacetSurface kFlatSurface{};  // flip: the plain BSDF, as on a flat m
 
 SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo) {
   // Flip is the plain BSDF, as for a flat microsurface; chiang and estevez use wo only.
-  const MicrofacetSurface& s = m.mode == ShadingNormalMode::Microfacet ? m.micro : kFlatSurface;
+  const MicrofacetSurface& s = uses_microsurface(m.mode) ? m.micro : kFlatSurface;
   return {&p, &m, MicrofacetView(p, s, wo)};
 }
 
@@ -35,7 +36,8 @@ Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
-    case ShadingNormalMode::Microfacet: return microfacet_eval_pdf(p, m.micro, b.v, wi, pdf);
+    case ShadingNormalMode::Matte: return matte_eval_pdf(p, m.micro, b.v, wi, pdf);
+    case ShadingNormalMode::Schussler: return microfacet_eval_pdf(p, m.micro, b.v, wi, pdf);
     case ShadingNormalMode::Flip: return bsdf_eval_pdf(p, b.v.l, b.v.o, bsdf_dir(b.v.l, wi), pdf);
     case ShadingNormalMode::Chiang:
     case ShadingNormalMode::Estevez: return shadowed_eval_pdf(p, m, b.v.wo, wi, pdf);
@@ -48,7 +50,8 @@ std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u,
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
-    case ShadingNormalMode::Microfacet: return microfacet_sample(p, m.micro, b.v, u, u_walk);
+    case ShadingNormalMode::Matte: return matte_sample(p, m.micro, b.v, u, u_walk);
+    case ShadingNormalMode::Schussler: return microfacet_sample(p, m.micro, b.v, u, u_walk);
     case ShadingNormalMode::Flip: return bsdf_sample(p, b.v.l, b.v.o, u);
     case ShadingNormalMode::Chiang:
     case ShadingNormalMode::Estevez: {

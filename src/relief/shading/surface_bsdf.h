@@ -2,7 +2,7 @@
 // it (shading_normal_mode.h): ShadingNormalModel is what a shading point knows about its normals. The one interface the path tracer uses for evaluation,
 // pdf and sampling; it dispatches on the mode with a switch (no virtual calls).
 //
-// Frames: for microfacet, the local frame is that of the unperturbed (interpolated, repaired)
+// Frames: for matte and schussler, the local frame is that of the unperturbed (interpolated, repaired)
 // surface normal and `micro` holds the perturbed normal in it; for flip, chiang and estevez it is
 // the frame of the repaired shading normal, and `ng` is the geometric normal in it.
 #pragma once
@@ -17,7 +17,7 @@ namespace relief {
 
 struct ShadingNormalModel {
   ShadingNormalMode mode = kDefaultShadingNormalMode;
-  MicrofacetSurface micro;  // microfacet mode
+  MicrofacetSurface micro;  // matte and schussler modes (uses_microsurface)
   Vec3f ng{0, 0, 1};        // chiang, estevez: unit geometric normal (viewer's side) in the local frame
 };
 
@@ -34,7 +34,7 @@ std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const Shading
 struct SurfaceBsdfView {
   const BsdfParams* p;
   const ShadingNormalModel* m;
-  MicrofacetView v;  // microfacet and flip (flip: as for a flat microsurface, the plain BSDF)
+  MicrofacetView v;  // matte, schussler and flip (flip: as for a flat microsurface, the plain BSDF)
 };
 SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo);
 Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
@@ -115,6 +116,22 @@ void print_furnace(const FurnaceOptions& o, const FurnaceResult& r, std::ostream
                 shading_normal_mode_name(o.mode), o.spp, o.size, o.size, r.pixels, r.mean, r.p5, r.min,
                 100.0 * r.fraction_off, r.stats.seconds > 0 ? r.stats.samples / r.stats.seconds * 1e-6 : 0.0);
   out << line;
+}
+
+void run_furnace_all_modes(const FurnaceOptions& options, std::ostream& out) {
+  char line[256];
+  std::snprintf(line, sizeof line, "furnace: every shading-normal mode, %d spp, %dx%d\n%-22s %7s %7s %7s %8s %10s\n",
+                options.spp, options.size, options.size, "mode", "mean", "p5", "min", "off>2%", "M spp/s");
+  out << line;
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
+    FurnaceOptions o = options;
+    o.mode = mode;
+    const FurnaceResult r = run_furnace(o);
+    const std::string name = std::string(shading_normal_mode_name(mode)) + (mode == kDefaultShadingNormalMode ? " (default)" : "");
+    std::snprintf(line, sizeof line, "%-22s %7.4f %7.4f %7.4f %7.1f%% %10.2f\n", name.c_str(), r.mean, r.p5, r.min,
+                  100.0 * r.fraction_off, r.stats.seconds > 0 ? r.stats.samples / r.stats.seconds * 1e-6 : 0.0);
+    out << line;
+  }
 }
 
 }  // namespace relief

@@ -50,7 +50,11 @@ FurnaceResult run_furnace(const FurnaceOptions& options);
 // Summary statistics of a set of values (the region's): exposed for tests.
 FurnaceResult summarise_furnace(std::vector<float> values);
 
-// "mode spp mean p5 min off>2%" lines, as `relief furnace` prints them.
+// "mode spp mean p5 min off>2%" lines, as `relief furnace --shading-normals MODE` prints them.
 void print_furnace(const FurnaceOptions& options, const FurnaceResult& r, std::ostream& out);
+// `relief furnace` (--shading-normals all, the default): the furnace of every mode
+// (kAllShadingNormalModes, the default first), one header line and a row per mode:
+// "MODE  mean p5 min off>2%  M samples/s", the default marked. options.mode is ignored.
+void run_furnace_all_modes(const FurnaceOptions& options, std::ostream& out);
 
 }  // namespace relief

@@ -25,7 +25,7 @@ struct RenderOptions {
   int64_t seed = 0;
   std::string env, camera, look_from, look_at, up;
   std::string normal_maps = "on", normal_map_aa = "on", normal_map_convention, aovs;
-  std::string tangents = "file", sampler = "sobol", shading_normals = "microfacet", terminator_offset = "on";
+  std::string tangents = "file", sampler = "sobol", shading_normals = "matte", terminator_offset = "on";
   float fov = 0;
   float bump_scale = NAN, displacement_scale = NAN, displacement_rate = 1;
   std::string displacement_budget = "2G";

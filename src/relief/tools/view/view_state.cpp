@@ -21,7 +21,7 @@ using nlohmann::json;
 
 constexpr const char* kNormalMaps[] = {"on", "off"};
 constexpr const char* kConventions[] = {"file", "opengl", "directx"};
-constexpr const char* kShadingNormals[] = {"microfacet", "flip", "chiang", "estevez"};
+constexpr const char* kShadingNormals[] = {"matte", "schussler", "flip", "chiang", "estevez"};
 constexpr const char* kAovNames[] = {"beauty", "normal", "geometric_normal", "tangent", "bitangent", "uv", "albedo", "depth"};
 constexpr const char* kTonemaps[] = {"clamp", "aces", "reinhard"};
 

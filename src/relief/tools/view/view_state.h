@@ -18,7 +18,7 @@ struct ViewState {
   float fov = 45;
   std::string normal_maps = "on";               // on | off
   std::string normal_map_convention = "file";   // file | opengl | directx
-  std::string shading_normals = "microfacet";   // microfacet | flip | chiang | estevez
+  std::string shading_normals = "matte";        // matte | schussler | flip | chiang | estevez
   int spp = 64;                                 // the progressive render stops here
   std::string env = "scene";                    // scene | sky | white | "r,g,b" (never a file)
   bool preview = false;                         // reduced resolution while the user drags

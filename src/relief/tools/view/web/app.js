@@ -17,13 +17,13 @@
   const ENUMS = {
     normal_maps: ['on', 'off'],
     normal_map_convention: ['file', 'opengl', 'directx'],
-    shading_normals: ['microfacet', 'flip', 'chiang', 'estevez'],
+    shading_normals: ['matte', 'schussler', 'flip', 'chiang', 'estevez'],
     aov: ['beauty', 'normal', 'geometric_normal', 'tangent', 'bitangent', 'uv', 'albedo', 'depth'],
     tonemap: ['clamp', 'aces', 'reinhard'],
   };
   const AB_PRESETS = {
     normal_maps: [{ normal_maps: 'on' }, { normal_maps: 'off' }],
-    shading_normals: [{ shading_normals: 'microfacet' }, { shading_normals: 'flip' }],
+    shading_normals: [{ shading_normals: 'matte' }, { shading_normals: 'flip' }],
     normal_map_convention: [{ normal_map_convention: 'opengl' }, { normal_map_convention: 'directx' }],
   };
 
