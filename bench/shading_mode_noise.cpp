@@ -96,6 +96,9 @@ bool run_mode_noise(const std::string& name, const ModeNoiseOptions& o) {
     double mean, brightest, noise, seconds;
   };
   std::vector<Row> rows;
+  // --eff-mode-png also writes NAME_modes.png: flip | schussler | the default, side by side.
+  constexpr ShadingNormalMode kCompared[3] = {ShadingNormalMode::Flip, ShadingNormalMode::Schussler, kDefaultShadingNormalMode};
+  Image compared[3];
   for (ShadingNormalMode mode : kAllShadingNormalModes) {
     Image img[2];
     double seconds = 0;
@@ -113,9 +116,9 @@ bool run_mode_noise(const std::string& name, const ModeNoiseOptions& o) {
       img[k] = render(scene, scene.cameras.at(0), s, &st).radiance;
       seconds += st.seconds;
       if (k == 0 && !o.png_dir.empty()) {
-        const std::string base = o.png_dir + "/" + name + "_" + shading_normal_mode_name(mode);
-        write_png(base + ".png", img[k]);
-        write_exr(base + ".exr", {{"", &img[k]}}, uint64_t(o.spp));
+        write_png(o.png_dir + "/" + name + "_" + shading_normal_mode_name(mode) + ".png", img[k]);
+        for (int c = 0; c < 3; ++c)
+          if (mode == kCompared[c]) compared[c] = img[k];
       }
     }
     double sum = 0, sq = 0, brightest = 0;
@@ -125,15 +128,18 @@ bool run_mode_noise(const std::string& name, const ModeNoiseOptions& o) {
       const double d = double(img[0].pixels[i]) - img[1].pixels[i];
       sq += d * d;
     }
-    size_t at = 0;
     for (int k = 0; k < 2; ++k)
-      for (size_t p = 0; p + 2 < n; p += 3) {
-        const double v = (double(img[k].pixels[p]) + img[k].pixels[p + 1] + img[k].pixels[p + 2]) / 3.0;
-        if (v > brightest) brightest = v, at = p;
-      }
-    std::fprintf(stderr, "DEBUG brightest %s at %zu,%zu: %.3f %.3f\n", shading_normal_mode_name(mode), (at / 3) % width,
-                 (at / 3) / width, img[0].pixels[at], img[1].pixels[at]);
+      for (size_t p = 0; p + 2 < n; p += 3)
+        brightest = std::max(brightest, (double(img[k].pixels[p]) + img[k].pixels[p + 1] + img[k].pixels[p + 2]) / 3.0);
     rows.push_back({mode, sum / (2.0 * n), brightest, std::sqrt(sq / n) / std::sqrt(2.0), seconds / 2});
+  }
+  if (!o.png_dir.empty()) {
+    Image strip(3 * width, height, 3);
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+          for (int ch = 0; ch < 3; ++ch) strip.at(c * width + x, y, ch) = compared[c].at(x, y, ch);
+    write_png(o.png_dir + "/" + name + "_modes.png", strip);
   }
   double flip_noise = 0;
   for (const Row& r : rows)

@@ -285,9 +285,9 @@ TEST(KhronosRender, MirrorTestTileRadianceUnderWhiteSkyPerMode) {
     ASSERT_EQ(c.tiles, 30);
     std::printf("NormalTangentMirrorTest under a white sky (%s): |mapped/geometry - 1| mean %.3f worst %.3f\n",
                 shading_normal_mode_name(mode), c.mean, c.worst);
-    // Measured (8 spp; a tile mean's noise is below 0.5%): microfacet 0.034 / 0.050, flip 0.015 /
-    // 0.023, chiang 0.033 / 0.059, estevez 0.019 / 0.037. A white tangent-facet mirror (the
-    // paper's) gave 0.094 / 0.137 and fails.
+    // Measured (8 spp; a tile mean's noise is below 0.5%): matte 0.033 / 0.052, schussler 0.030 /
+    // 0.048 (0.034 / 0.050 when first measured), flip 0.015 / 0.023, chiang 0.033 / 0.059, estevez
+    // 0.026 / 0.037. A white tangent-facet mirror (the paper's) gave 0.094 / 0.137 and fails.
     EXPECT_LT(c.mean, 0.05) << shading_normal_mode_name(mode);
     EXPECT_LT(c.worst, 0.08) << shading_normal_mode_name(mode);
   }

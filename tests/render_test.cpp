@@ -202,7 +202,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
       below.camera_to_world = Mat4::look_at({0, -1, 0}, {0, 0, 0.001f}, {0, 0, 1});
       Film f = render(s, below, rs);
       for (float v : f.radiance.pixels) ASSERT_EQ(v, 0.f) << shading_normal_mode_name(mode);
-      // And from above the same floor is lit (so the scene is not simply dark). (In microfacet mode
+      // And from above the same floor is lit (so the scene is not simply dark). (In schussler mode
       // the 77°-tilted facets face away from one of the two suns, directly and by way of the
       // mirror facet, and that floor is black: the model's answer, hence the sum over both suns.)
       Camera above;

@@ -129,6 +129,20 @@ def test_an_exception_in_progress_stops_the_render_and_propagates():
     assert time.monotonic() - start < 10.0
 
 
+def test_every_shading_normal_mode_and_the_default():
+    """The keyword takes the CLI's modes; no keyword is the default, matte; 'microfacet' is the
+    former name of schussler (the same image)."""
+    kw = dict(width=48, height=32, spp=2)
+    images = {m: relief.render(shading_normals=m, **kw).radiance for m in
+              ["matte", "schussler", "flip", "chiang", "estevez", "microfacet"]}
+    assert (bits(relief.render(**kw).radiance) == bits(images["matte"])).all()
+    assert (bits(images["microfacet"]) == bits(images["schussler"])).all()
+    for a in ["schussler", "flip", "chiang", "estevez"]:
+        assert not (bits(images[a]) == bits(images["matte"])).all(), a
+    with pytest.raises(relief.Error, match=r"^--shading-normals: unknown mode 'bump' \(known: matte\|schussler"):
+        relief.render(shading_normals="bump", **kw)
+
+
 def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path):
     assert issubclass(relief.Error, RuntimeError)
     with pytest.raises(relief.Error) as e:

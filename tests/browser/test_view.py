@@ -633,7 +633,7 @@ def test_opening_a_copied_url_restores_the_view(server, browser):
 
     # Someone else changes everything (the open page follows); then the copied URL is opened again:
     # pasted into the same tab (only the hash changes, no reload), then in a fresh page load.
-    other = {"look_from": [1.5, 0.5, 2.0], "normal_maps": "on", "shading_normals": "microfacet", "aov": "beauty",
+    other = {"look_from": [1.5, 0.5, 2.0], "normal_maps": "on", "shading_normals": "schussler", "aov": "beauty",
              "spp": 8}
     for fresh in (False, True):
         server.post("api/state", other)
