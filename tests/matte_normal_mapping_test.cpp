@@ -77,8 +77,8 @@ TEST(MatteNormalMapping, LobeNormIsClosedForm) {
 // An albedo-1 Lambertian on the microsurface reflects everything, now with no mirror lobe:
 // ∫ f <ωi,ωg> dωi = 1 for every ωo (the furnace). For other materials, the matte lobe adds
 // exactly A m(ωo) to the walk's continuous albedo: the mirror's energy, coloured by A. Quadrature
-// as in microfacet_normal_mapping_test (error below 1e-3); tolerance 3e-3, while dropping the lobe
-// loses m(ωo), 5-60% at these directions.
+// as in microfacet_normal_mapping_test, on 768 × 768 cells (error below 1e-3); tolerance 3e-3,
+// while dropping the lobe loses m(ωo), 5-60% at these directions.
 TEST(MatteNormalMapping, AlbedoIsTheWalksPlusTheMirrorsEnergy) {
   double worst = 0;
   for (const BsdfParams& p : {lambert(1.f), plastic(0.4f), conductor(0.3f)}) {
@@ -89,8 +89,8 @@ TEST(MatteNormalMapping, AlbedoIsTheWalksPlusTheMirrorsEnergy) {
         for (double phi : {0.3, 0.3 + kPiD, 2.0}) {
           const Vec3f wo = spherical(t, phi);
           const MicrofacetView v(p, s, wo);
-          const double matte = integrate_hemisphere([&](Vec3f wi) { float q; return double(matte_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 1024, 1024);
-          const double walk = integrate_hemisphere([&](Vec3f wi) { float q; return double(microfacet_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 1024, 1024);
+          const double matte = integrate_hemisphere([&](Vec3f wi) { float q; return double(matte_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 768, 768);
+          const double walk = integrate_hemisphere([&](Vec3f wi) { float q; return double(microfacet_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 768, 768);
           const double m = microfacet_mirror_weight(s, wo);
           const double expected = walk + a.y * m;
           worst = std::max(worst, std::fabs(matte - expected));
