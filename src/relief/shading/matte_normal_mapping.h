@@ -37,7 +37,8 @@
 //
 // Sampling: the walk's first-facet choice keeps its three outcomes; the third, taken with
 // probability m(ωo), now samples the matte lobe (no new sample dimensions: the walk's mirror
-// branch used none of u, and the lobe uses u.y, u.z). Its directions are drawn with density
+// branch used none of u: the first try's proposal uses u.y, u.z, its acceptance u_walk.x rescaled
+// within the branch's interval). Its directions are drawn with density
 // ∝ m(ω) <ω,ωg> by rejection: propose ω ∝ <ω,ωt>⁺ (a cosine lobe about ωt, density <ω,ωt>⁺/π) and
 // accept with probability m(ω) <ω,ωg> / (At <ω,ωt>), which is at most 1 (where ω sees both facets
 // <ω,ωg> = <ω,ωp> Ap + <ω,ωt> At, so m <ω,ωg> = λt (1-r)(pa + ta) = At <ω,ωt> (1-r); where ω does
@@ -48,7 +49,15 @@
 // closed form, and the mode's pdf is pdf_walk(ωi) + m(ωo) pdf_matte(ωi): what matte_eval_pdf
 // returns is the density matte_sample draws from, so MIS uses the true pdf (as for Schüssler's
 // mode). A matte sample's weight f cos / pdf is at most A / (1 - (1-a)^K) (A exactly at 90°).
-// Tries after the first take their numbers from a hash of (u.y, u.z, try): deterministic per sample.
+// Tries after the first take their numbers from a hash of (u.y, u.z, try): deterministic per
+// sample, so images stay the same for any thread count.
+//
+// Limit (measured in relief_bench --part efficiency, bumpsphere): the brightest pixel is 2.75x
+// flip's. At small tilts m(ω) is non-zero only in a thin band of grazing directions, and any
+// lobe that is reciprocal, non-negative and returns exactly m(ωo) for every ωo must keep that
+// band's energy in the band (a direction with m = 0 can neither send nor receive), so values of
+// order A / M appear for grazing view and grazing light: a rim light at silhouettes, not a Dirac
+// glint. Removing it needs a different walk (a tangent facet that is itself matte).
 #pragma once
 
 #include <optional>
