@@ -180,8 +180,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
   // A camera under a floor lit only from above must see black: light from above cannot pass through
   // the geometric surface, whatever the shading normals say. The floor's normal map tilts strongly.
   // Every shading-normal mode, with the sun on either side of the tilt.
-  for (ShadingNormalMode mode : {ShadingNormalMode::Microfacet, ShadingNormalMode::Flip, ShadingNormalMode::Chiang,
-                                 ShadingNormalMode::Estevez}) {
+  for (ShadingNormalMode mode : kAllShadingNormalModes) {
     double lit = 0;
     for (Vec3f sun_dir : {Vec3f(0.3f, -1, 0.2f), Vec3f(-0.3f, -1, -0.2f)}) {
       Scene s;
@@ -203,7 +202,7 @@ TEST(Render, NoLightLeaksUnderAGroundPlane) {
       below.camera_to_world = Mat4::look_at({0, -1, 0}, {0, 0, 0.001f}, {0, 0, 1});
       Film f = render(s, below, rs);
       for (float v : f.radiance.pixels) ASSERT_EQ(v, 0.f) << shading_normal_mode_name(mode);
-      // And from above the same floor is lit (so the scene is not simply dark). (In microfacet mode
+      // And from above the same floor is lit (so the scene is not simply dark). (In schussler mode
       // the 77°-tilted facets face away from one of the two suns, directly and by way of the
       // mirror facet, and that floor is black: the model's answer, hence the sum over both suns.)
       Camera above;
