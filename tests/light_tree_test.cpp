@@ -180,21 +180,22 @@ float scalar_importance(const LightBounds& b, Vec3f p, Vec3f n) {
   const float cos_o = std::cos(b.theta_o), sin_o = std::max(0.f, std::sin(b.theta_o)), cos_e = std::cos(b.theta_e);
   const Vec3f d = p - center;
   const float dist2 = dot(d, d);
+  const float along_axis = dot(d, b.axis), along_n = dot(d, n);  // |d| cos θ, −|d| cos θ_i
   const bool has_n = !(n.x == 0 && n.y == 0 && n.z == 0);
-  if (has_n && dot(half, vabs(n)) - dot(d, n) <= 0) return 0;
-  if (cos_o == 1 && dot(d, b.axis) + dot(half, vabs(b.axis)) <= 0) return 0;
+  if (has_n && dot(half, vabs(n)) - along_n <= 0) return 0;
+  if (cos_o == 1 && along_axis + dot(half, vabs(b.axis)) <= 0) return 0;
   float importance;
   if (dist2 > r2 && dist2 > 1e-20f) {
+    // Sines and cosines as lengths along d over |d| (see lanes_importance).
     const float inv_dist = 1.f / std::sqrt(dist2);
     const float inv_dist2 = inv_dist * inv_dist;
     importance = b.phi * inv_dist2;
-    const Vec3f wd = d * inv_dist;
-    const float sin2_u = std::min(r2 * inv_dist2, 1.f);
-    const float sin_u = std::sqrt(sin2_u), cos_u = std::sqrt(std::max(0.f, 1 - sin2_u));
-    const float cos_t = std::clamp(dot(b.axis, wd), -1.f, 1.f);
+    const float sin_u = std::min(std::sqrt(r2) * inv_dist, 1.f);
+    const float cos_u = std::sqrt(std::max(0.f, dist2 - r2)) * inv_dist;
+    const float cos_t = std::clamp(along_axis * inv_dist, -1.f, 1.f);
     float cos_p = 1;
     if (cos_t < cos_o) {
-      const float sin_t = std::sqrt(std::max(0.f, 1 - cos_t * cos_t));
+      const float sin_t = std::min(std::sqrt(std::max(0.f, dist2 - along_axis * along_axis)) * inv_dist, 1.f);
       const float c1 = cos_t * cos_o + sin_t * sin_o;
       const float s1 = sin_t * cos_o - cos_t * sin_o;
       if (c1 < cos_u) cos_p = c1 * cos_u + std::max(s1, 0.f) * sin_u;
@@ -202,9 +203,9 @@ float scalar_importance(const LightBounds& b, Vec3f p, Vec3f n) {
     if (cos_p <= cos_e) return 0;
     float cos_r = 1;
     if (has_n) {
-      const float cos_i = std::clamp(-dot(n, wd), -1.f, 1.f);
+      const float cos_i = std::clamp(-along_n * inv_dist, -1.f, 1.f);
       if (cos_i < cos_u) {
-        const float sin_i = std::sqrt(std::max(0.f, 1 - cos_i * cos_i));
+        const float sin_i = std::min(std::sqrt(std::max(0.f, dist2 - along_n * along_n)) * inv_dist, 1.f);
         cos_r = cos_i * cos_u + sin_i * sin_u;
         if (cos_r <= 0) return 0;
       }
@@ -421,10 +422,8 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
       const bool bsdf_exact = k % 2 == 0;  // both ways of sampling a constant environment
       if (!lights.sample(p, n, {r.uniform(), r.uniform()}, &ls, bsdf_exact)) continue;
       if (ls.mesh >= 0) {
-        const Mesh& m = s.meshes[size_t(ls.mesh)];
-        float omega = spherical_triangle_solid_angle(p, m.vertex(ls.triangle, 0), m.vertex(ls.triangle, 1), m.vertex(ls.triangle, 2));
         float pdf = lights.pdf_emitter(uint32_t(ls.mesh), ls.triangle, p, n, p + ls.wi * ls.distance);
-        if (omega >= kMinSphericalSolidAngle && omega <= kMaxSphericalSolidAngle) {
+        if (lights.samples_by_solid_angle(uint32_t(ls.mesh), ls.triangle, p)) {
           ++solid;
           ASSERT_EQ(pdf, ls.pdf) << k;
         } else {
@@ -441,6 +440,58 @@ TEST(LightTree, SamplePdfEqualsPdfEmitter) {
     EXPECT_GT(env, 1000);
     std::printf("%s: %d solid-angle, %d area, %d environment samples checked\n",
                 sel == LightSelection::Tree ? "tree" : "power", solid, area, env);
+  }
+}
+
+// Far triangles are sampled by area without their solid angle (kAreaSamplingMaxSin2): one
+// emissive triangle (equilateral, a quad's half, a sliver) seen from points just inside that rule's
+// reach, the light's normal at θ_l = 0°, 30° and 60° to the point, the receiver facing the
+// triangle. There the one-sample irradiance estimate is unbiased (its mean within 5 standard
+// errors, from its own variance, plus 1e-4 relative for rounding of the closed form) and its
+// relative variance, var / mean², stays below the 1 % light_set.h derives as the bound for the
+// area estimator's extra factor up to θ_l = 60° (the receiver cosine adds little here; measured:
+// at most 0.3 %). Just outside the rule's reach the same triangle is sampled by solid angle, unless
+// its solid angle is below kMinSphericalSolidAngle (the sliver seen at 60°).
+TEST(LightTree, FarTrianglesAreSampledByAreaWithLittleVariance) {
+  const Vec3f shapes[3][3] = {{{1, 0, 0}, {-0.5f, 0, 0.866f}, {-0.5f, 0, -0.866f}},
+                              {{-0.5f, 0, -0.5f}, {0.5f, 0, 0.5f}, {0.5f, 0, -0.5f}},
+                              {{-1, 0, -0.1f}, {1, 0, 0}, {0, 0, 0.1f}}};
+  for (const auto& shape : shapes) {
+    Scene s;
+    Mesh m;
+    m.positions = {shape[0], shape[1], shape[2]};  // normal: -y (counter-clockwise from below)
+    m.indices = {0, 1, 2};
+    if (cross(shape[1] - shape[0], shape[2] - shape[0]).y > 0) std::swap(m.indices[1], m.indices[2]);
+    m.material = 0;
+    s.meshes.push_back(m);
+    Material e;
+    e.base_color = Vec3f(0);
+    e.emissive = Vec3f(1);
+    s.materials.push_back(e);
+    const LightSet lights(s);
+    const Vec3f c = (shape[0] + shape[1] + shape[2]) * (1.f / 3.f);
+    float r2 = 0;
+    for (const Vec3f& v : shape) r2 = std::max(r2, dot(v - c, v - c));
+    const Vec3f a = s.meshes[0].vertex(0, 0), b = s.meshes[0].vertex(0, 1), cc = s.meshes[0].vertex(0, 2);
+    for (float theta_deg : {0.f, 30.f, 60.f}) {
+      const float theta = theta_deg * kPi / 180;
+      const Vec3f dir(std::sin(theta), -std::cos(theta), 0);  // from the centroid toward p
+      const float d_near = std::sqrt(r2 / 0.0026f), d_far = std::sqrt(r2 / 0.0024f);
+      const Vec3f p_near = c + dir * d_near;
+      EXPECT_EQ(lights.samples_by_solid_angle(0, 0, p_near),
+                spherical_triangle_solid_angle(p_near, a, b, cc) >= kMinSphericalSolidAngle)
+          << theta_deg;
+      const Vec3f p = c + dir * d_far;
+      ASSERT_FALSE(lights.samples_by_solid_angle(0, 0, p)) << theta_deg;
+      const Vec3f n = -dir;
+      const double exact = projected_solid_angle(p, n, a, b, cc);
+      const int count = 200000;
+      const Estimate est = estimate_irradiance(lights, p, n, count, 31);
+      EXPECT_NEAR(est.mean, exact, 5 * std::sqrt(est.variance / count) + 1e-4 * exact) << theta_deg;
+      const double rel_var = est.variance / (est.mean * est.mean);
+      EXPECT_LT(rel_var, 0.01) << theta_deg;
+      std::printf("θ_l %2.0f°: E %.6g (exact %.6g), relative variance %.4f\n", theta_deg, est.mean, exact, rel_var);
+    }
   }
 }
 
@@ -510,8 +561,11 @@ TEST(LightTree, BuildsOneHundredThousandEmitters) {
   LightSet lights(s);
   auto t1 = std::chrono::steady_clock::now();
   ASSERT_EQ(lights.finite_light_count(), 100000u);
-  EXPECT_EQ(lights.tree().node_count(), 2 * 100000u - 1);
-  EXPECT_LE(lights.tree().max_depth(), 63);
+  // Four-child nodes over 100k leaves: at least (n − 1) / 3 of them (each adds at most three
+  // leaves), at most n − 1 (one per binary interior node); at most 32 steps (two binary levels each).
+  EXPECT_GE(lights.tree().node_count(), (100000u - 1) / 3);
+  EXPECT_LE(lights.tree().node_count(), 100000u - 1);
+  EXPECT_LE(lights.tree().max_depth(), 32);
   Rng r(21, 0, 0);
   auto t2 = std::chrono::steady_clock::now();
   const int draws = 100000;

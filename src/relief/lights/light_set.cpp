@@ -1,5 +1,6 @@
 #include "relief/lights/light_set.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "relief/math/distribution.h"
@@ -40,7 +41,9 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
       Vec3f p0 = m.vertex(t, 0), p1 = m.vertex(t, 1), p2 = m.vertex(t, 2);
       Vec3f c = cross(p1 - p0, p2 - p0);
       float area = 0.5f * length(c);
-      finite_.push_back({int32_t(mi), t, area, m.geometric_normal(t), textured});
+      const Vec3f centroid = (p0 + p1 + p2) * (1.f / 3.f);
+      const float radius2 = std::max({dot(p0 - centroid, p0 - centroid), dot(p1 - centroid, p1 - centroid), dot(p2 - centroid, p2 - centroid)});
+      finite_.push_back({int32_t(mi), t, area, m.geometric_normal(t), textured, centroid, radius2});
       LightBounds b;
       b.box.extend(p0);
       b.box.extend(p1);
@@ -59,7 +62,7 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
       directional_.push_back(li);
       continue;
     }
-    finite_.push_back({-1, li, 0.f, Vec3f(0.f), false});
+    finite_.push_back({-1, li, 0.f, Vec3f(0.f), false, Vec3f(0.f), 0.f});
     LightBounds b;
     b.box.extend(l.position);
     b.phi = std::min(l.intensity * luminance(l.color), kMaxPhi);
@@ -93,6 +96,15 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     directional_pick_ = infinite_share_ / infinite_weight_;
   }
   finite_share_ = has_finite_ ? 1.f - infinite_share_ : 0.f;
+}
+
+bool LightSet::samples_by_solid_angle(uint32_t mesh, uint32_t triangle, Vec3f p) const {
+  const int i = finite_light_of_triangle(mesh, triangle);
+  if (i < 0) return false;
+  const FiniteLight& fl = finite_[size_t(i)];
+  if (far_for_area_sampling(fl, p)) return false;
+  const Mesh& m = scene_.meshes[mesh];
+  return sample_by_solid_angle(spherical_triangle_solid_angle(p, m.vertex(triangle, 0), m.vertex(triangle, 1), m.vertex(triangle, 2)));
 }
 
 int LightSet::finite_light_of_triangle(uint32_t mesh, uint32_t triangle) const {
@@ -191,25 +203,30 @@ bool LightSet::sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f 
   if (!(fl.area > 0)) return false;
   float b0 = 0, b1 = 0, b2 = 0, dist, pdf;
   Vec3f wi;
-  const SphericalTriangle spherical(p, p0, p1, p2);
-  const float omega = spherical.solid_angle();
-  if (sample_by_solid_angle(omega)) {
-    // Uniform in the solid angle the triangle subtends; then where that direction meets it.
-    if (!spherical.sample(u, &wi)) return false;
-    const float denom = dot(ng, wi);
-    dist = dot(p0 - p, ng) / denom;
-    if (!(dist > 0) || !std::isfinite(dist)) return false;
-    if (dot(ng, -wi) <= 0 && !mat.double_sided) return false;  // the light's back faces p
-    if (fl.textured) {  // the point's barycentrics, for the emission's texture coordinates
-      const Vec3f q = p + wi * dist;
-      const Vec3f e1 = p1 - p0, e2 = p2 - p0, nn = cross(e1, e2);
-      const float inv = 1.f / dot(nn, nn);
-      b1 = std::clamp(dot(cross(q - p0, e2), nn) * inv, 0.f, 1.f);
-      b2 = std::clamp(dot(cross(e1, q - p0), nn) * inv, 0.f, 1.f - b1);
-      b0 = 1 - b1 - b2;
+  bool by_area = far_for_area_sampling(fl, p);
+  if (!by_area) {
+    const SphericalTriangle spherical(p, p0, p1, p2);
+    const float omega = spherical.solid_angle();
+    by_area = !sample_by_solid_angle(omega);
+    if (!by_area) {
+      // Uniform in the solid angle the triangle subtends; then where that direction meets it.
+      if (!spherical.sample(u, &wi)) return false;
+      const float denom = dot(ng, wi);
+      dist = dot(p0 - p, ng) / denom;
+      if (!(dist > 0) || !std::isfinite(dist)) return false;
+      if (dot(ng, -wi) <= 0 && !mat.double_sided) return false;  // the light's back faces p
+      if (fl.textured) {  // the point's barycentrics, for the emission's texture coordinates
+        const Vec3f q = p + wi * dist;
+        const Vec3f e1 = p1 - p0, e2 = p2 - p0, nn = cross(e1, e2);
+        const float inv = 1.f / dot(nn, nn);
+        b1 = std::clamp(dot(cross(q - p0, e2), nn) * inv, 0.f, 1.f);
+        b2 = std::clamp(dot(cross(e1, q - p0), nn) * inv, 0.f, 1.f - b1);
+        b0 = 1 - b1 - b2;
+      }
+      pdf = sel * spherical_triangle_pdf(omega);
     }
-    pdf = sel * spherical_triangle_pdf(omega);
-  } else {
+  }
+  if (by_area) {
     // Uniform by area, converted to solid angle.
     Vec2f b = sample_uniform_triangle(u);
     b0 = b.x, b1 = b.y, b2 = 1 - b.x - b.y;
@@ -248,9 +265,11 @@ float LightSet::pdf_emitter(uint32_t mesh, uint32_t triangle, Vec3f p, Vec3f n, 
   const float pmf = finite_selection_pmf(i, p, n);
   if (!(pmf > 0)) return 0;
   const float sel = finite_share_ * pmf;  // as in sample()
-  const Mesh& m = scene_.meshes[mesh];
-  const float omega = spherical_triangle_solid_angle(p, m.vertex(triangle, 0), m.vertex(triangle, 1), m.vertex(triangle, 2));
-  if (sample_by_solid_angle(omega)) return sel * spherical_triangle_pdf(omega);
+  if (!far_for_area_sampling(fl, p)) {  // as sample_triangle decides
+    const Mesh& m = scene_.meshes[mesh];
+    const float omega = spherical_triangle_solid_angle(p, m.vertex(triangle, 0), m.vertex(triangle, 1), m.vertex(triangle, 2));
+    if (sample_by_solid_angle(omega)) return sel * spherical_triangle_pdf(omega);
+  }
   const Vec3f ng = fl.ng;
   Vec3f d = hit_p - p;
   float d2 = dot(d, d);

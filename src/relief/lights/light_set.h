@@ -11,8 +11,9 @@
 //      (lights/light_tree.*, Conty Estevez & Kulla 2018) by power, distance and orientation at the
 //      shading point, or, for comparison, by power alone (LightSelection::Power).
 // An emissive triangle is then sampled uniformly in solid angle (lights/spherical_triangle.*, Arvo
-// 1995) where it subtends a solid angle in [kMinSphericalSolidAngle, kMaxSphericalSolidAngle] from
-// the shading point, and uniformly by area otherwise; pdf_emitter() makes the same choice.
+// 1995) where it is near (its bounding sphere wider than kAreaSamplingMaxSin2 allows, seen from the
+// shading point) and subtends a solid angle in [kMinSphericalSolidAngle, kMaxSphericalSolidAngle],
+// and uniformly by area otherwise; pdf_emitter() makes the same choice.
 #pragma once
 
 #include <cstdint>
@@ -49,6 +50,19 @@ enum class LightSelection {
 // margin, not the edge; area sampling is well defined there (the BSDF sample covers that case
 // well anyway: the light fills the hemisphere).
 constexpr float kMinSphericalSolidAngle = 3e-4f;
+// A triangle whose bounding sphere (centre: the centroid, radius R: to the farthest corner) lies
+// within a cone of half-angle asin(√kAreaSamplingMaxSin2) ≈ 2.9° around the direction from the
+// shading point, R² ≤ kAreaSamplingMaxSin2 · d² with d the distance to the centroid, is sampled by
+// area without computing its solid angle (an atan2 and three square roots in double, which
+// dominated the light sample on a scene of 1152 small emitters). Why by area is as good there: the
+// area estimator differs from the solid-angle one by the factor (A cos θ_l / d_x²) / Ω over the
+// triangle, whose mean is 1; every point is within R of the centroid, so d_x / d ∈ [1 − 1/20,
+// 1 + 1/20] and 1/d_x² within ±11 %, and the direction turns by at most 2.9°, so cos θ_l changes by
+// at most 0.05 · tan θ_l relative (±9 % at θ_l = 60°): for θ_l up to 60° a relative variance of
+// the factor of about 1 % or less (a uniform spread of ±20 % has 1.3 %), beside the cos θ_i,
+// visibility and selection noise it multiplies (tests/light_test.cpp measures it). (Ω < π · 0.0025 ≈ 0.008 sr there: the old rule alone sampled such
+// triangles by solid angle above 3e-4 sr.)
+constexpr float kAreaSamplingMaxSin2 = 0.0025f;
 // The selection weight of a constant-colour environment (a directional light or all finite lights
 // together weigh 1): for the default (microfacet) mode BSDF sampling carries it above the horizon
 // and its light samples only the sliver below it that smooth normals light, so it should take few
@@ -96,6 +110,9 @@ class LightSet {
   float finite_selection_pmf(int finite_light, Vec3f p, Vec3f n) const;
   int finite_light_of_triangle(uint32_t mesh, uint32_t triangle) const;
   const LightTree& tree() const { return tree_; }
+  // Whether sample() and pdf_emitter() sample emissive triangle (mesh, triangle) by solid angle
+  // from p (else by area); false for a triangle that is not a light.
+  bool samples_by_solid_angle(uint32_t mesh, uint32_t triangle, Vec3f p) const;
 
  private:
   struct FiniteLight {
@@ -104,6 +121,8 @@ class LightSet {
     float area;
     Vec3f ng;            // emissive triangle: Mesh::geometric_normal
     bool textured;       // emissive triangle: its emission depends on the point (an emissive texture)
+    Vec3f centroid;      // emissive triangle: its bounding sphere (kAreaSamplingMaxSin2)
+    float radius2;
   };
   const Scene& scene_;
   EnvironmentLight environment_;
@@ -126,6 +145,11 @@ class LightSet {
   int select_finite(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const;
   bool sample_punctual(const PunctualLight& l, Vec3f p, float sel, LightSample* out) const;
   bool sample_triangle(const FiniteLight& fl, Vec3f p, float sel, Vec2f u, LightSample* out) const;
+  // Where fl is far enough from p to be sampled by area without its solid angle (kAreaSamplingMaxSin2).
+  static bool far_for_area_sampling(const FiniteLight& fl, Vec3f p) {
+    const Vec3f d = p - fl.centroid;
+    return fl.radius2 <= kAreaSamplingMaxSin2 * dot(d, d);
+  }
 };
 
 }  // namespace relief

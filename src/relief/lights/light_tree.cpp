@@ -10,7 +10,11 @@
 // O(n) per level, like a midpoint split. Every leaf holds one light, so a subtree over k lights has
 // exactly 2k − 1 nodes, which fixes the depth-first node layout before the children are built and
 // lets the two halves be built in parallel into their own ranges. From depth 32 on the split falls
-// back to the median on the longest axis, so no trail is deeper than 32 + log2(n) < 64 bits.
+// back to the median on the longest axis, so no leaf is deeper than 32 + log2(n) < 64 levels.
+//
+// Collapse (see light_tree.h): the binary tree's node b becomes a four-child node whose slots are
+// b's children's children (a child that is a leaf takes one slot itself), so a light at binary
+// depth D is ⌈D/2⌉ steps from the root and its trail of 2-bit slots fits 64 bits.
 #include "relief/lights/light_tree.h"
 
 #include <tbb/parallel_invoke.h>
@@ -103,6 +107,12 @@ struct Bin {
   }
 };
 
+// The binary tree of the build, collapsed to LightTree::WideNode afterwards.
+struct Link {
+  int32_t right;  // interior: index of the right child (the left child is this + 1); leaf: -1
+  int32_t index;  // interior: its entry in the pairs (its children's bounds); leaf: the light's index
+};
+
 // A node's bounds as the build makes them (LightTree keeps them in lanes, put_lane).
 struct Node {
   Vec3f center;   // of the box
@@ -131,6 +141,7 @@ template <int W>
 void put_lane(LightTree::NodeLanes<W>& l, int i, const Node& nd) {
   l.cx[i] = nd.center.x, l.cy[i] = nd.center.y, l.cz[i] = nd.center.z;
   l.radius2[i] = nd.radius2;
+  l.radius[i] = std::sqrt(nd.radius2);
   l.hx[i] = nd.half.x, l.hy[i] = nd.half.y, l.hz[i] = nd.half.z;
   l.ax[i] = nd.axis.x, l.ay[i] = nd.axis.y, l.az[i] = nd.axis.z;
   l.cos_o[i] = nd.cos_o, l.sin_o[i] = nd.sin_o, l.cos_e[i] = nd.cos_e;
@@ -149,74 +160,76 @@ struct Query {
 };
 
 Float4 load_lanes(const float (&f)[4]) { return load4(f); }
-Float4 load_lanes(const float (&f)[2]) { return load2(f); }
 
-// Importance (LightTree::importance) of the nodes in the lanes of `nd` at the query point, in lanes
-// 0..W-1 of `out`. The scalar formula with its branches turned into lane selects: every lane takes
-// the same operations on the same values as the scalar code would, so each result is the scalar
-// result bit for bit (the remaining lanes hold garbage). Angles are combined through their sines and
-// cosines: cos(θ − θ_o) = cos θ cos θ_o + sin θ sin θ_o, and likewise for θ_u. Out of line, so that
-// sample() and pmf() run the same instructions.
-template <int W>
-[[gnu::noinline]] void lanes_importance(const LightTree::NodeLanes<W>& nd, const Query& q, float* out) {
-  const Float4 zero = splat4(0.f), one = splat4(1.f);
+// Importance (LightTree::importance) of the nodes in the lanes of `nd` at the query point, in
+// `out`. The scalar formula with its branches turned into lane selects: every lane takes the same
+// operations on the same values as the scalar code would, so each result is the scalar result bit
+// for bit. Angles are combined through their sines and cosines: cos(θ − θ_o) = cos θ cos θ_o +
+// sin θ sin θ_o, and likewise for θ_u. Every sine and cosine is a length along d = p − centre
+// times 1/|d| (cos θ = (axis·d)/|d|, sin θ = √(|d|² − (axis·d)²)/|d|, sin θ_u = r/|d|, cos θ_u =
+// √(|d|² − r²)/|d|), so the square roots run side by side with the one for |d| instead of after
+// it: the walk is one chain of dependent node evaluations, and its length is the walk's time.
+// Out of line, so that sample() and pmf() run the same instructions.
+[[gnu::noinline]] void lanes_importance(const LightTree::NodeLanes<4>& nd, const Query& q, float (&out)[4]) {
+  const Float4 zero = splat4(0.f), one = splat4(1.f), minus_one = splat4(-1.f);
   const Float4 r2 = load_lanes(nd.radius2), phi = load_lanes(nd.phi);
   // From the centre toward p.
   const Float4 dx = q.px - load_lanes(nd.cx), dy = q.py - load_lanes(nd.cy), dz = q.pz - load_lanes(nd.cz);
   const Float4 dist2 = dx * dx + dy * dy + dz * dz;
   const Float4 ax = load_lanes(nd.ax), ay = load_lanes(nd.ay), az = load_lanes(nd.az);
+  const Float4 along_axis = dx * ax + dy * ay + dz * az;       // |d| cos θ
+  const Float4 along_n = dx * q.nx + dy * q.ny + dz * q.nz;    // −|d| cos θ_i
   // Whole-box plane tests, exact where the sphere bounds below are loose (coplanar lights, points
   // inside the sphere): max over the box of dot(q − p, v) is dot(centre − p, v) + dot(half, |v|).
   // All on or below the receiver's plane; p sees only backs (a cluster of one facing).
   const Float4 reach_n = load_lanes(nd.hx) * q.anx + load_lanes(nd.hy) * q.any + load_lanes(nd.hz) * q.anz;
-  Mask4 culled = q.has_n & (reach_n - (dx * q.nx + dy * q.ny + dz * q.nz) <= zero);
-  culled = culled | ((load_lanes(nd.cos_o) == one) & (dx * ax + dy * ay + dz * az + load_lanes(nd.back) <= zero));
+  Mask4 culled = q.has_n & (reach_n - along_n <= zero);
+  culled = culled | ((load_lanes(nd.cos_o) == one) & (along_axis + load_lanes(nd.back) <= zero));
   // Outside the bounding sphere; inside it every direction is possible.
   const Mask4 outside = (dist2 > r2) & (dist2 > splat4(1e-20f));
   const Float4 inv_dist = one / sqrt4(dist2);
   const Float4 inv_dist2 = inv_dist * inv_dist;
-  const Float4 wx = dx * inv_dist, wy = dy * inv_dist, wz = dz * inv_dist;
-  const Float4 sin2_u = min4(r2 * inv_dist2, one);
-  const Float4 sin_u = sqrt4(sin2_u), cos_u = sqrt4(max4(zero, one - sin2_u));
+  const Float4 sin_u = min4(load_lanes(nd.radius) * inv_dist, one);
+  const Float4 cos_u = sqrt4(max4(zero, dist2 - r2)) * inv_dist;
   // Emitter side: θ' = max(0, θ − θ_o − θ_u) must stay below θ_e.
   const Float4 cos_o = load_lanes(nd.cos_o), sin_o = load_lanes(nd.sin_o);
-  const Float4 cos_t = clamp4(ax * wx + ay * wy + az * wz, splat4(-1.f), one);
-  const Float4 sin_t = sqrt4(max4(zero, one - cos_t * cos_t));
+  const Float4 cos_t = clamp4(along_axis * inv_dist, minus_one, one);
+  const Float4 sin_t = min4(sqrt4(max4(zero, dist2 - along_axis * along_axis)) * inv_dist, one);
   const Float4 c1 = cos_t * cos_o + sin_t * sin_o;  // cos(θ − θ_o), θ − θ_o in (0, π]
   const Float4 s1 = sin_t * cos_o - cos_t * sin_o;
   const Float4 cos_p = select4((cos_t < cos_o) & (c1 < cos_u), c1 * cos_u + max4(s1, zero) * sin_u, one);
   Mask4 outside_culled = cos_p <= load_lanes(nd.cos_e);
   // Receiver side: θ'_i = max(0, θ_i − θ_u) below π/2.
-  const Float4 cos_i = clamp4(-(q.nx * wx + q.ny * wy + q.nz * wz), splat4(-1.f), one);
-  const Float4 sin_i = sqrt4(max4(zero, one - cos_i * cos_i));
+  const Float4 cos_i = clamp4(-along_n * inv_dist, minus_one, one);
+  const Float4 sin_i = min4(sqrt4(max4(zero, dist2 - along_n * along_n)) * inv_dist, one);
   const Mask4 tilted = q.has_n & (cos_i < cos_u);
   const Float4 cos_r = select4(tilted, cos_i * cos_u + sin_i * sin_u, one);
   outside_culled = outside_culled | (tilted & (cos_r <= zero));
   const Float4 importance =
       select4(outside, phi * inv_dist2 * (cos_p * cos_r), phi / max4(r2, splat4(1e-20f)));
   culled = culled | (outside & outside_culled) | mask_not(importance > zero);
-  const Float4 result = select4(culled, zero, min4(importance, splat4(1e30f)));
-  float all[4];
-  store4(all, result);
-  for (int i = 0; i < W; ++i) out[i] = all[i];
+  store4(out, select4(culled, zero, min4(importance, splat4(1e30f))));
 }
 
-// The probability of the left child of an interior node whose children have importance il, ir and
-// intensity phil, phir. Out of line: sample() and pmf() compute it with the same instructions.
-//
-// Where neither child has any importance although the walk got here (the node's looser bounds let
-// it through: two back-facing triangles under one wide cone), the children are weighed by φ
-// alone, so that the pmf over all lights still sums to one. Those lights contribute nothing at p
-// (the bounds are conservative), so such a sample is wasted either way; returning "no light"
-// instead would lose the same probability mass without a proper pmf.
-[[gnu::noinline]] float left_probability(float il, float ir, float phil, float phir) {
-  const float sum = il + ir;
-  if (sum > 0) return il / sum;
-  return phil / (phil + phir);  // φ > 0 for every node
+// The weights a node's four slots are chosen by: their importance, or where no slot has any
+// although the walk got here (the node's looser bounds let it through: back-facing triangles
+// under one wide cone), their φ alone, so that the pmf over all lights still sums to one. Those
+// lights contribute nothing at p (the bounds are conservative), so such a sample is wasted either
+// way; returning "no light" instead would lose the same probability mass without a proper pmf.
+// At the root, no importance means that no light reaches p: returns null. Else the weights, with
+// their running sums in `prefix` (prefix[3]: the total, always added in this order).
+const float* slot_weights(const float (&importance)[4], const float (&phi)[4], bool root, float (&prefix)[4]) {
+  const float* w = importance;
+  prefix[0] = w[0], prefix[1] = prefix[0] + w[1], prefix[2] = prefix[1] + w[2], prefix[3] = prefix[2] + w[3];
+  if (prefix[3] > 0) return w;
+  if (root) return nullptr;
+  w = phi;  // φ > 0 for every used slot
+  prefix[0] = w[0], prefix[1] = prefix[0] + w[1], prefix[2] = prefix[1] + w[2], prefix[3] = prefix[2] + w[3];
+  return w;
 }
 
 struct Builder {
-  std::vector<LightTree::Link>& links;
+  std::vector<Link>& links;
   std::vector<LightTree::NodeLanes<2>>& pairs;
   std::vector<uint64_t>& bits;   // per light: its trail (LightTree::trail_bits_)
   std::vector<int8_t>& depths;   // per light: its depth (LightTree::trail_depth_)
@@ -335,6 +348,67 @@ struct Builder {
   }
 };
 
+// Copies lane `from` of `src` into lane `to` of `dst`.
+template <int A, int B>
+void copy_lane(LightTree::NodeLanes<A>& dst, int to, const LightTree::NodeLanes<B>& src, int from) {
+  dst.cx[to] = src.cx[from], dst.cy[to] = src.cy[from], dst.cz[to] = src.cz[from];
+  dst.radius2[to] = src.radius2[from], dst.radius[to] = src.radius[from];
+  dst.hx[to] = src.hx[from], dst.hy[to] = src.hy[from], dst.hz[to] = src.hz[from];
+  dst.ax[to] = src.ax[from], dst.ay[to] = src.ay[from], dst.az[to] = src.az[from];
+  dst.cos_o[to] = src.cos_o[from], dst.sin_o[to] = src.sin_o[from], dst.cos_e[to] = src.cos_e[from];
+  dst.back[to] = src.back[from];
+  dst.phi[to] = src.phi[from];
+}
+
+// The collapse (see the top of this file): binary nodes into four-child nodes, depth first.
+struct Collapser {
+  const std::vector<Link>& links;
+  const std::vector<LightTree::NodeLanes<2>>& pairs;
+  std::vector<LightTree::WideNode>& nodes;
+  std::vector<uint64_t>& bits;
+  std::vector<int8_t>& depths;
+
+  // Appends the four-child node of binary interior node b (depth `depth`, trail `trail`) and,
+  // depth first, the nodes below it; returns its index.
+  int32_t collapse(int b, int depth, uint64_t trail) {
+    const int32_t at = int32_t(nodes.size());
+    nodes.emplace_back();
+    LightTree::WideNode w{};  // unused slots: φ = 0
+    int binary[4];            // per slot: its binary node
+    int slots = 0;
+    const LightTree::NodeLanes<2>& children = pairs[size_t(links[size_t(b)].index)];
+    const int child_node[2] = {b + 1, links[size_t(b)].right};
+    for (int c = 0; c < 2; ++c) {
+      const Link& l = links[size_t(child_node[c])];
+      if (l.right < 0) {  // a leaf: one slot
+        copy_lane(w.lanes, slots, children, c);
+        binary[slots++] = child_node[c];
+      } else {  // its two children
+        const LightTree::NodeLanes<2>& grand = pairs[size_t(l.index)];
+        const int grand_node[2] = {child_node[c] + 1, l.right};
+        for (int g = 0; g < 2; ++g) {
+          copy_lane(w.lanes, slots, grand, g);
+          binary[slots++] = grand_node[g];
+        }
+      }
+    }
+    for (int k = 0; k < 4; ++k) w.child[k] = -1;
+    for (int k = 0; k < slots; ++k) {
+      const uint64_t t = trail | (uint64_t(k) << (2 * depth));
+      const Link& l = links[size_t(binary[k])];
+      if (l.right < 0) {
+        w.child[k] = ~l.index;
+        bits[size_t(l.index)] = t;
+        depths[size_t(l.index)] = static_cast<int8_t>(depth + 1);
+      } else {
+        w.child[k] = collapse(binary[k], depth + 1, t);
+      }
+    }
+    nodes[size_t(at)] = w;
+    return at;
+  }
+};
+
 }  // namespace
 
 float LightTree::importance(const LightBounds& b, Vec3f p, Vec3f n) {
@@ -364,96 +438,78 @@ LightTree::LightTree(std::vector<LightBounds> lights) {
   trail_depth_.assign(count, -1);
   if (items.empty()) return;
   const int n = int(items.size());
-  links_.resize(size_t(2 * n - 1));
-  pairs_.resize(size_t(n - 1));
-  Builder b{links_, pairs_, trail_bits_, trail_depth_};
-  b.build(items.data(), n, 0, 0, 0, 0, nullptr, &top_, 0);
-  if (n > 1) {  // the root's children, beside it for the walk's first step
-    for (int lane = 0; lane < 2; ++lane) {
-      const NodeLanes<2>& c = pairs_[0];
-      top_.cx[lane + 1] = c.cx[lane], top_.cy[lane + 1] = c.cy[lane], top_.cz[lane + 1] = c.cz[lane];
-      top_.radius2[lane + 1] = c.radius2[lane];
-      top_.hx[lane + 1] = c.hx[lane], top_.hy[lane + 1] = c.hy[lane], top_.hz[lane + 1] = c.hz[lane];
-      top_.ax[lane + 1] = c.ax[lane], top_.ay[lane + 1] = c.ay[lane], top_.az[lane + 1] = c.az[lane];
-      top_.cos_o[lane + 1] = c.cos_o[lane], top_.sin_o[lane + 1] = c.sin_o[lane], top_.cos_e[lane + 1] = c.cos_e[lane];
-      top_.back[lane + 1] = c.back[lane];
-      top_.phi[lane + 1] = c.phi[lane];
-    }
+  std::vector<Link> links(size_t(2 * n - 1));
+  std::vector<NodeLanes<2>> pairs(size_t(n - 1));
+  NodeLanes<2> root{};  // the root's own bounds, in lane 0
+  Builder b{links, pairs, trail_bits_, trail_depth_};
+  b.build(items.data(), n, 0, 0, 0, 0, nullptr, &root, 0);
+  std::vector<Item>().swap(items);
+  if (n == 1) {  // a root with one slot: the light
+    WideNode w{};
+    copy_lane(w.lanes, 0, root, 0);
+    w.child[0] = ~links[0].index;
+    w.child[1] = w.child[2] = w.child[3] = -1;
+    nodes_.push_back(w);
+    trail_bits_[size_t(links[0].index)] = 0;
+    trail_depth_[size_t(links[0].index)] = 1;
+  } else {
+    nodes_.reserve(size_t(n - 1));  // at most one per binary interior node; usually about a third
+    Collapser{links, pairs, nodes_, trail_bits_, trail_depth_}.collapse(0, 0, 0);
+    nodes_.shrink_to_fit();
   }
   for (size_t i = 0; i < count; ++i) {
     max_depth_ = std::max(max_depth_, int(trail_depth_[i]));
   }
 }
 
-namespace {
-// The walk: at each interior node, its children's importance and intensity.
-struct ChildWeights {
-  float il, ir, phil, phir;
-};
-}  // namespace
-
 int LightTree::sample(Vec3f p, Vec3f n, float u, float* pmf, float* u_remapped) const {
   *pmf = 0;
-  if (links_.empty()) return -1;
+  if (nodes_.empty()) return -1;
   const Query q(p, n);
-  float top[4];
-  lanes_importance(top_, q, top);  // the root and its children
-  if (!(top[0] > 0)) return -1;
   u = sample_number(u);
   float prob = 1;
-  int node = 0;
-  ChildWeights w{top[1], top[2], top_.phi[1], top_.phi[2]};
-  while (links_[size_t(node)].right >= 0) {
-    const float pl = left_probability(w.il, w.ir, w.phil, w.phir);
-    if (u < pl) {
-      u = std::min(u / pl, kOneMinusEpsilon);
-      prob *= pl;
-      node = node + 1;
-    } else {
-      const float pr = 1 - pl;
-      u = clamp_below_one((u - pl) / pr);
-      prob *= pr;
-      node = links_[size_t(node)].right;
-    }
-    const Link& l = links_[size_t(node)];
-    if (l.right >= 0) {
-      const NodeLanes<2>& c = pairs_[size_t(l.index)];
-      float imp[2];
-      lanes_importance(c, q, imp);
-      w = {imp[0], imp[1], c.phi[0], c.phi[1]};
-    }
+  int32_t node = 0;
+  for (bool root = true;; root = false) {
+    const WideNode& wn = nodes_[size_t(node)];
+    float imp[4], prefix[4];
+    lanes_importance(wn.lanes, q, imp);
+    const float* w = slot_weights(imp, wn.lanes.phi, root, prefix);
+    if (!w) return -1;
+    // The slot whose interval of [0, Σw) holds u·Σw (no division before the next node is known:
+    // the walk's time is its chain of dependent steps); the last slot of nonzero weight takes what
+    // rounding leaves above the others, so a slot of weight 0 is never taken.
+    const float t = u * prefix[3];
+    int last = 3;
+    while (last > 0 && !(w[last] > 0)) --last;
+    int k = 0;
+    while (k < last && !(w[k] > 0 && t < prefix[k])) ++k;
+    node = wn.child[k];
+    const float low = k > 0 ? prefix[k - 1] : 0.f;
+    u = clamp_below_one((t - low) / w[k]);
+    prob *= w[k] / prefix[3];  // as pmf() computes it
+    if (node < 0) break;
   }
   *pmf = prob;
   if (u_remapped) *u_remapped = u;
-  return links_[size_t(node)].index;
+  return ~node;
 }
 
 float LightTree::pmf(int light, Vec3f p, Vec3f n) const {
   if (light < 0 || size_t(light) >= trail_depth_.size() || trail_depth_[light] < 0) return 0;
   const Query q(p, n);
-  float top[4];
-  lanes_importance(top_, q, top);
-  if (!(top[0] > 0)) return 0;
-  const uint64_t bits = trail_bits_[light];
-  const int depth = trail_depth_[light];
+  const uint64_t bits = trail_bits_[size_t(light)];
+  const int depth = trail_depth_[size_t(light)];
   float prob = 1;
-  int node = 0;
-  ChildWeights w{top[1], top[2], top_.phi[1], top_.phi[2]};
-  for (int k = 0; k < depth; ++k) {
-    const float pl = left_probability(w.il, w.ir, w.phil, w.phir);
-    if ((bits >> k) & 1) {
-      prob *= 1 - pl;
-      node = links_[size_t(node)].right;
-    } else {
-      prob *= pl;
-      node = node + 1;
-    }
-    if (k + 1 < depth) {
-      const NodeLanes<2>& c = pairs_[size_t(links_[size_t(node)].index)];
-      float imp[2];
-      lanes_importance(c, q, imp);
-      w = {imp[0], imp[1], c.phi[0], c.phi[1]};
-    }
+  int32_t node = 0;
+  for (int d = 0; d < depth; ++d) {
+    const WideNode& wn = nodes_[size_t(node)];
+    float imp[4], prefix[4];
+    lanes_importance(wn.lanes, q, imp);
+    const float* w = slot_weights(imp, wn.lanes.phi, d == 0, prefix);
+    if (!w) return 0;
+    const int k = int((bits >> (2 * d)) & 3);
+    prob *= w[k] / prefix[3];
+    node = wn.child[k];
   }
   return prob;
 }
