@@ -3,7 +3,9 @@
 
   python3 bench/compare_cycles.py [--relief build-bench/relief] [--blender blender]
       [--size 256] [--ref-spp 1024] [--spp 64] [--depth 5] [--threads 2]
-      [--scenes lambert,nmsphere,emitters] [--reps 3] [--cache bench/.cache/cycles] [--refresh]
+      [--scenes lambert,nmsphere,emitters,bumps,textured] [--reps 3] [--cache bench/.cache/cycles]
+      [--refresh] [--adaptive off|on|both] [--noise-threshold 0.01] [--min-spp 16]
+      [--shading-normals MODE] [--baseline-relief OTHER/relief] [--relief-bench build-bench/relief_bench]
 
 For each scene it writes a glTF file (plain JSON + a binary buffer, made here: the same file goes
 to both renderers), renders a converged reference with each renderer (--ref-spp, cached), renders
@@ -28,6 +30,25 @@ Scenes:
             constant white environment
   emitters  a floor and two spheres under a 24x24 grid of small emissive quads (1152 triangles), no
             environment
+  bumps     a Lambert 0.8 sphere with a steep normal map of 8x8 hemispherical bumps (the normal tilts
+            to 90 degrees at each bump's rim) under one small quad light, no environment
+  textured  the render bench's five-texture asset (`relief_bench --part texture --tex-write-gltf`:
+            base colour, metallic-roughness, normal, emissive and occlusion textures on a sphere),
+            a camera added, under a white sky (constant environment 1,1,1)
+
+Adaptive sampling (--adaptive): `off` (the default) renders every measured image with a fixed
+sample count; `on` lets both renderers stop converged pixels: Cycles with use_adaptive_sampling,
+adaptive_threshold = --noise-threshold (Cycles' default 0.01) and adaptive_min_samples = --min-spp,
+relief with `--noise-threshold` and `--min-spp`, --spp then being the cap; `both` runs every scene
+both ways. References are always rendered without adaptivity. relief's cap is matched to Cycles'
+time as its sample count is without adaptivity (calibrated, then corrected from the measured
+median); where a converged relief cannot use Cycles' time, the t^-1/2 correction is only an
+approximation, and the table says "adjusted". A relief without --noise-threshold is refused with a
+message in the `on` modes.
+
+--shading-normals MODE is passed to relief on every scene when given (else relief's default
+mode); Cycles has one behaviour. --baseline-relief times a second relief binary with the same
+sample count in the same alternation (an earlier build: before/after ratios from one run).
 """
 import argparse
 import base64
@@ -233,7 +254,44 @@ def wave_normal_map(path, size=512):
     write_png_rgb(path, size, size, rows)
 
 
-def make_scene(name, folder, aspect):
+def hemisphere_bump_normal_map(path, size=512, cells=8):
+    """cells x cells hemispherical bumps in tangent space: inside each cell's inscribed circle (local
+    coordinates x, y in [-1, 1], r^2 = x^2 + y^2 < 1) the normal of the hemisphere h = sqrt(1 - r^2),
+    (x, y, h), which tilts to 90 degrees at the rim; flat (0, 0, 1) between the bumps. The bumps are
+    symmetric, so the map reads the same under either green-channel convention."""
+    rows = []
+    for py in range(size):
+        row = []
+        for px in range(size):
+            x = ((px + 0.5) * cells / size) % 1.0 * 2 - 1
+            y = ((py + 0.5) * cells / size) % 1.0 * 2 - 1
+            r2 = x * x + y * y
+            n = (x, y, math.sqrt(1 - r2)) if r2 < 1 else (0.0, 0.0, 1.0)
+            row += [max(0, min(255, int(round((c * 0.5 + 0.5) * 255)))) for c in n]
+        rows.append(row)
+    write_png_rgb(path, size, size, rows)
+
+
+def textured_asset(relief_bench, folder, aspect, tex_size):
+    """The render bench's five-texture asset (written by relief_bench), with a camera added."""
+    path = os.path.join(folder, "textured.gltf")
+    if not os.path.exists(relief_bench):
+        raise SystemExit("compare_cycles: the textured scene needs %s (build the relief_bench target, or pass "
+                         "--relief-bench)" % relief_bench)
+    run([relief_bench, "--part", "texture", "--tex-write-gltf", folder, "--tex-size", str(tex_size)])
+    with open(os.path.join(folder, "h.gltf")) as f:
+        doc = json.load(f)
+    g = Gltf()  # only for its camera node
+    g.doc = doc
+    doc.setdefault("nodes", [])
+    g.camera((0, 0.6, 3.4), (0, 0, 0), 40.0, aspect)
+    doc["asset"]["generator"] = "relief_bench --part texture --tex-write-gltf, camera by bench/compare_cycles.py"
+    with open(path, "w") as f:
+        json.dump(doc, f, indent=1)
+    return path
+
+
+def make_scene(name, folder, aspect, a=None):
     """Writes folder/NAME.gltf (+ .bin, textures); returns (path, environment r,g,b for both renderers)."""
     g = Gltf()
     env = "0,0,0"
@@ -258,6 +316,15 @@ def make_scene(name, folder, aspect):
                  for j in range(n) for i in range(n)]
         g.mesh("lamp grid", merge(quads), g.material("lamps", (0, 0, 0), emissive=(30.0, 28.0, 25.0), specular=0.0))
         g.camera((0, 1.8, 5.0), (0, 0.6, 0), 45.0, aspect)
+    elif name == "bumps":
+        hemisphere_bump_normal_map(os.path.join(folder, "bumps.png"))
+        g.mesh("sphere", sphere((0, 0, 0), 1.0, 128, 64),
+               g.material("lambert bumps", (0.8, 0.8, 0.8), specular=0.0, normal_texture=g.texture("bumps.png")))
+        g.mesh("light", plane((0.8, 2.6, 1.4), 0.2, normal_down=True),
+               g.material("light", (0, 0, 0), emissive=(40.0, 38.0, 34.0), specular=0.0))
+        g.camera((0, 0, 3.5), (0, 0, 0), 40.0, aspect)
+    elif name == "textured":
+        return textured_asset(a.relief_bench, folder, aspect, a.tex_size), "1,1,1"
     else:
         raise SystemExit("compare_cycles: unknown scene %r" % name)
     path = os.path.join(folder, name + ".gltf")
@@ -297,22 +364,37 @@ def blender_cmd(a, *args):
     return [a.blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python", os.path.join(HERE, "cycles_compare.py"), "--"] + list(args)
 
 
-def cycles_render(a, scene, env, out, spp, seed=0):
+def cycles_render(a, scene, env, out, spp, seed=0, adaptive=False):
     """(wall seconds, CPU seconds) of Cycles' render call."""
+    extra = ["--noise-threshold", str(a.noise_threshold), "--min-spp", str(a.min_spp)] if adaptive else []
     text, _ = run(blender_cmd(a, "render", scene, out, "--width", str(a.size), "--height", str(a.size), "--spp", str(spp),
-                              "--depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env))
+                              "--depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed), "--env", env,
+                              *extra))
     return (float(re.search(r"cycles_render_seconds ([0-9.eE+-]+)", text).group(1)),
             float(re.search(r"cycles_render_cpu_seconds ([0-9.eE+-]+)", text).group(1)))
 
 
-def relief_render(a, scene, env, out, spp, seed=0):
+def relief_render(a, scene, env, out, spp, seed=0, adaptive=False, binary=None):
     """(wall seconds of the render loop as relief reports it, CPU seconds of the whole relief process,
     glTF load and tangent generation included)."""
-    text, cpu = run([a.relief, "render", scene, "-o", out, "--width", str(a.size), "--height", str(a.size),
+    extra = ["--noise-threshold", str(a.noise_threshold), "--min-spp", str(a.min_spp)] if adaptive else []
+    if a.shading_normals:
+        extra += ["--shading-normals", a.shading_normals]
+    text, cpu = run([binary or a.relief, "render", scene, "-o", out, "--width", str(a.size), "--height", str(a.size),
                      "--spp", str(spp), "--max-depth", str(a.depth), "--threads", str(a.threads), "--seed", str(seed),
-                     "--env", env])
-    m = re.search(r"relief: \d+x\d+, \d+ spp in [0-9.]+ s \(([0-9.]+) M samples/s", text)
-    return a.size * a.size * spp / (float(m.group(1)) * 1e6), cpu
+                     "--env", env] + extra)
+    # The wall seconds of the render loop: relief prints "relief: WxH, N spp in S s (...)".
+    m = re.search(r"relief: \d+x\d+, \d+ spp in ([0-9.]+) s", text)
+    return float(m.group(1)), cpu
+
+
+def check_relief_flags(a, binary):
+    """Refuses a relief without what the run needs (adaptive sampling's flags), with a message."""
+    text, _ = run([binary, "render", "--help"])
+    for flag in ("--noise-threshold", "--min-spp"):
+        if flag not in text:
+            raise SystemExit("compare_cycles: %s has no %s (no adaptive sampling): build a relief that has it, or run "
+                             "with --adaptive off" % (binary, flag))
 
 
 def rmse(a, x, y):
@@ -333,87 +415,128 @@ def cached(path, refresh, make):
         print("  rendered %s (%.0f s)" % (os.path.basename(path), time.time() - t0), flush=True)
 
 
+def measure(a, name, folder, scene, env, tag, ref_r, ref_c, adaptive):
+    """One scene in one mode: Cycles at --spp timed, relief matched to its time. Returns the row."""
+    mode = "adaptive" if adaptive else "fixed"
+    # Cycles at --spp, timed.
+    # Times are CPU seconds (all threads), which other load on a shared machine inflates far less
+    # than wall time; wall seconds are printed alongside.
+    # This machine is shared and its speed drifts by 10-20 % within a minute, so with --reps R
+    # each renderer is timed R times, alternately (Cycles, relief, Cycles, relief, ...), and the
+    # medians are compared. Every repetition renders the same image (same seed): RMSEs are
+    # those of one repetition.
+    out_c = os.path.join(folder, "cycles_%s_%s_%dspp.exr" % (tag, mode, a.spp))
+    w_c, t_c = cycles_render(a, scene, env, out_c, a.spp, adaptive=adaptive)
+    e_c = rmse(a, out_c, ref_c)
+    # relief: calibrate its rate at 16 spp (with adaptivity: a cap of 16), then match Cycles' CPU time.
+    out_r = os.path.join(folder, "relief_%s_%s_calibrate.exr" % (tag, mode))
+    _, t16 = relief_render(a, scene, env, out_r, 16, adaptive=adaptive)
+    spp_r = max(1, int(round(16 * t_c / t16)))
+    out_r = os.path.join(folder, "relief_%s_%s_matched.exr" % (tag, mode))
+    out_b = os.path.join(folder, "baseline_%s_%s_matched.exr" % (tag, mode))
+    times_c, walls_c = [t_c], [w_c]
+    # The 16-spp calibration includes the fixed costs once and sees one moment of the machine:
+    # when the matched repetitions' median misses Cycles' by more than 3 %, relief's sample
+    # count is corrected from that median (the same workload) and its repetitions are redone.
+    for attempt in range(2):
+        times_r, walls_r, times_b = [], [], []
+        for k in range(a.reps):
+            if attempt == 0 and k > 0 or attempt == 1:
+                w, t = cycles_render(a, scene, env, out_c, a.spp, adaptive=adaptive)
+                times_c.append(t), walls_c.append(w)
+            w, t = relief_render(a, scene, env, out_r, spp_r, adaptive=adaptive)
+            times_r.append(t), walls_r.append(w)
+            if a.baseline_relief:
+                times_b.append(relief_render(a, scene, env, out_b, spp_r, adaptive=adaptive, binary=a.baseline_relief)[1])
+        t_c, t_r, w_c, w_r = median(times_c), median(times_r), median(walls_c), median(walls_r)
+        if a.reps > 1:
+            print("  CPU seconds per repetition: cycles %s, relief %s at %d spp%s (medians used)"
+                  % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r), spp_r,
+                     ", baseline relief %s" % " ".join("%.2f" % t for t in times_b) if times_b else ""), flush=True)
+        if abs(t_r / t_c - 1) <= 0.03 or attempt == 1:
+            break
+        spp_r = max(1, int(round(spp_r * t_c / t_r)))
+    e_r_measured = rmse(a, out_r, ref_r)
+    adjusted = abs(t_r / t_c - 1) > 0.03
+    e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
+    rate_r = a.size * a.size * spp_r / t_r
+    rate_c = a.size * a.size * a.spp / t_c
+    rate_b = a.size * a.size * spp_r / median(times_b) if times_b else None
+    what = " (caps)" if adaptive else ""
+    print("  %s: cycles %d spp%s %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f"
+          % (mode, a.spp, what, t_c, w_c, rate_c * 1e-6, e_c))
+    print("  %s: relief %d spp%s %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f%s"
+          % (mode, spp_r, what, t_r, w_r, rate_r * 1e-6, e_r_measured,
+             " -> %.5f at Cycles' CPU time" % e_r if adjusted else ""), flush=True)
+    if rate_b:
+        print("  %s: baseline relief %d spp %.2f cpu-s (%.3f M samples/cpu-s)" % (mode, spp_r, median(times_b), rate_b * 1e-6))
+    return (name, mode, rate_r / rate_c, e_r, e_c, adjusted, rate_b / rate_c if rate_b else None)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--relief", default=os.path.join(ROOT, "build-bench", "relief"))
+    p.add_argument("--relief-bench", default=None,
+                   help="relief_bench, which writes the textured asset (default: beside --relief)")
+    p.add_argument("--baseline-relief", default=None, help="a second relief timed alongside (before/after)")
     p.add_argument("--blender", default="blender")
     p.add_argument("--size", type=int, default=256, help="image width = height (default 256)")
     p.add_argument("--ref-spp", type=int, default=1024)
     p.add_argument("--spp", type=int, default=64, help="Cycles' measured sample count (default 64)")
     p.add_argument("--depth", type=int, default=5, help="relief --max-depth (Cycles: max_bounces = depth - 1)")
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--scenes", default="lambert,nmsphere,emitters")
+    p.add_argument("--scenes", default="lambert,nmsphere,emitters,bumps,textured")
     p.add_argument("--reps", type=int, default=3, help="timed repetitions of each renderer, alternated (medians used)")
     p.add_argument("--cache", default=os.environ.get("RELIEF_BENCH_CACHE_CYCLES", os.path.join(HERE, ".cache", "cycles")))
     p.add_argument("--refresh", action="store_true", help="re-render the references")
+    p.add_argument("--adaptive", default="off", choices=["off", "on", "both"],
+                   help="adaptive sampling in the measured renders: off, on, or both (each scene twice)")
+    p.add_argument("--noise-threshold", type=float, default=0.01, help="adaptive threshold, both renderers (Cycles' default 0.01)")
+    p.add_argument("--min-spp", type=int, default=16, help="adaptive sampling's minimum samples per pixel, both renderers")
+    p.add_argument("--shading-normals", default=None, help="relief --shading-normals on every scene (default: relief's default)")
+    p.add_argument("--tex-size", type=int, default=1024, help="texture size of the textured asset (default 1024)")
     a = p.parse_args()
     a.relief = os.path.abspath(a.relief)
+    a.relief_bench = os.path.abspath(a.relief_bench or os.path.join(os.path.dirname(a.relief), "relief_bench"))
+    if a.baseline_relief:
+        a.baseline_relief = os.path.abspath(a.baseline_relief)
+    modes = {"off": [False], "on": [True], "both": [False, True]}[a.adaptive]
+    if True in modes:
+        check_relief_flags(a, a.relief)
+        if a.baseline_relief:
+            check_relief_flags(a, a.baseline_relief)
     os.makedirs(a.cache, exist_ok=True)
     tag = "%dpx_d%d" % (a.size, a.depth)
     rows = []
     for name in a.scenes.split(","):
         folder = os.path.join(a.cache, name)
         os.makedirs(folder, exist_ok=True)
-        scene, env = make_scene(name, folder, 1.0)
+        scene, env = make_scene(name, folder, 1.0, a)
         print("%s: %s (env %s)" % (name, scene, env), flush=True)
-        # References: a seed no measured render uses, so their noise is independent of the renders'.
-        ref_r = os.path.join(folder, "ref_relief_%s_%dspp.exr" % (tag, a.ref_spp))
+        # References (never adaptive): a seed no measured render uses, so their noise is
+        # independent of the renders'. relief's depends on its shading-normal mode.
+        sn = "_" + a.shading_normals if a.shading_normals else ""
+        ref_r = os.path.join(folder, "ref_relief_%s%s_%dspp.exr" % (tag, sn, a.ref_spp))
         ref_c = os.path.join(folder, "ref_cycles_%s_%dspp.exr" % (tag, a.ref_spp))
         cached(ref_r, a.refresh, lambda out: relief_render(a, scene, env, out, a.ref_spp, seed=7919))
         cached(ref_c, a.refresh, lambda out: cycles_render(a, scene, env, out, a.ref_spp, seed=7919))
-        # Cycles at --spp, timed.
-        # Times are CPU seconds (all threads), which other load on a shared machine inflates far less
-        # than wall time; wall seconds are printed alongside.
-        # This machine is shared and its speed drifts by 10-20 % within a minute, so with --reps R
-        # each renderer is timed R times, alternately (Cycles, relief, Cycles, relief, ...), and the
-        # medians are compared. Every repetition renders the same image (same seed): RMSEs are
-        # those of one repetition.
-        out_c = os.path.join(folder, "cycles_%s_%dspp.exr" % (tag, a.spp))
-        w_c, t_c = cycles_render(a, scene, env, out_c, a.spp)
-        e_c = rmse(a, out_c, ref_c)
-        # relief: calibrate its rate at 16 spp, then match Cycles' CPU time.
-        out_r = os.path.join(folder, "relief_%s_calibrate.exr" % tag)
-        _, t16 = relief_render(a, scene, env, out_r, 16)
-        spp_r = max(1, int(round(16 * t_c / t16)))
-        out_r = os.path.join(folder, "relief_%s_matched.exr" % tag)
-        times_c, walls_c = [t_c], [w_c]
-        # The 16-spp calibration includes the fixed costs once and sees one moment of the machine:
-        # when the matched repetitions' median misses Cycles' by more than 3 %, relief's sample
-        # count is corrected from that median (the same workload) and its repetitions are redone.
-        for attempt in range(2):
-            times_r, walls_r = [], []
-            for k in range(a.reps):
-                if attempt == 0 and k > 0 or attempt == 1:
-                    w, t = cycles_render(a, scene, env, out_c, a.spp)
-                    times_c.append(t), walls_c.append(w)
-                w, t = relief_render(a, scene, env, out_r, spp_r)
-                times_r.append(t), walls_r.append(w)
-            t_c, t_r, w_c, w_r = median(times_c), median(times_r), median(walls_c), median(walls_r)
-            if a.reps > 1:
-                print("  CPU seconds per repetition: cycles %s, relief %s at %d spp (medians used)"
-                      % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r), spp_r),
-                      flush=True)
-            if abs(t_r / t_c - 1) <= 0.03 or attempt == 1:
-                break
-            spp_r = max(1, int(round(spp_r * t_c / t_r)))
-        e_r_measured = rmse(a, out_r, ref_r)
-        adjusted = abs(t_r / t_c - 1) > 0.03
-        e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
-        rate_r = a.size * a.size * spp_r / t_r
-        rate_c = a.size * a.size * a.spp / t_c
-        print("  cycles %d spp %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f" % (a.spp, t_c, w_c, rate_c * 1e-6, e_c))
-        print("  relief %d spp %.2f cpu-s [%.2f s wall] (%.3f M samples/cpu-s) RMSE %.5f%s"
-              % (spp_r, t_r, w_r, rate_r * 1e-6, e_r_measured,
-                 " -> %.5f at Cycles' CPU time" % e_r if adjusted else ""), flush=True)
-        rows.append((name, rate_r / rate_c, e_r, e_c, adjusted))
+        for adaptive in modes:
+            rows.append(measure(a, name, folder, scene, env, tag, ref_r, ref_c, adaptive))
     print()
     print("%dx%d, relief --max-depth %d (Cycles max_bounces %d), %d threads, references %d spp each; samples/s per"
-          " CPU second (relief's includes its glTF load), median of %d alternated repetitions"
-          % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp, a.reps))
-    print("| scene | relief samples/s ÷ Cycles' | RMSE at Cycles' %d-spp time: relief | Cycles |" % a.spp)
-    print("| --- | --- | --- | --- |")
-    for name, ratio, e_r, e_c, adjusted in rows:
-        print("| %s | %.3f | %.5f%s | %.5f |" % (name, ratio, e_r, " (t^-1/2 adjusted)" if adjusted else "", e_c))
+          " CPU second (relief's includes its glTF load), median of %d alternated repetitions; relief shading normals: %s"
+          % (a.size, a.size, a.depth, max(a.depth - 1, 0), a.threads, a.ref_spp, a.reps, a.shading_normals or "its default"))
+    if True in modes:
+        print("adaptive: --noise-threshold %g --min-spp %d (Cycles: adaptive_threshold, adaptive_min_samples); samples/s"
+              " counts the caps" % (a.noise_threshold, a.min_spp))
+    base = " | baseline relief samples/s ÷ Cycles'" if a.baseline_relief else ""
+    print("| scene | sampling | relief samples/s ÷ Cycles'%s | RMSE at Cycles' %d-spp time: relief | Cycles | relief ÷ Cycles |"
+          % (base, a.spp))
+    print("| --- | --- | --- |%s --- | --- | --- |" % (" --- |" if base else ""))
+    for name, mode, ratio, e_r, e_c, adjusted, ratio_b in rows:
+        b = " %.3f |" % ratio_b if a.baseline_relief else ""
+        print("| %s | %s | %.3f |%s %.5f%s | %.5f | %.2f |"
+              % (name, mode, ratio, b, e_r, " (t^-1/2 adjusted)" if adjusted else "", e_c, e_r / e_c))
 
 
 if __name__ == "__main__":

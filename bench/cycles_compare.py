@@ -2,11 +2,14 @@
 #
 #   blender -b --factory-startup --python bench/cycles_compare.py -- render SCENE.gltf OUT.exr \
 #       --width 256 --height 256 --spp 64 --depth 5 [--env R,G,B] [--threads 2] [--seed 0]
+#       [--noise-threshold 0.01 --min-spp 16]
 #   blender -b --factory-startup --python bench/cycles_compare.py -- rmse A.exr B.exr
 #
 # render: imports the glTF file, renders it with Cycles on the CPU with the settings that make it
 # comparable with relief (fixed thread count, 1-pixel box filter, no denoising, no adaptive
-# sampling, no clamping or glossy blur, fixed seed, the same path depth), writes a linear float EXR
+# sampling unless --noise-threshold is given (then use_adaptive_sampling with that
+# adaptive_threshold and adaptive_min_samples = --min-spp, --spp the cap), no clamping or glossy
+# blur, fixed seed, the same path depth), writes a linear float EXR
 # and prints "cycles_render_seconds S" (the time of the render call alone: scene sync, BVH build
 # and sampling, not Blender's start-up or the import) and "cycles_render_cpu_seconds C" (the CPU time
 # of all of Blender's threads during that call, which other load on the machine does not inflate).
@@ -89,6 +92,8 @@ def render(args):
     threads = int(option(args, "--threads", 2))
     seed = int(option(args, "--seed", 0))
     env = [float(v) for v in option(args, "--env", "0,0,0").split(",")]
+    noise_threshold = option(args, "--noise-threshold", None)
+    min_spp = int(option(args, "--min-spp", 0))
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     bpy.ops.import_scene.gltf(filepath=scene_path)
@@ -122,7 +127,10 @@ def render(args):
     c = scene.cycles
     c.device = "CPU"
     c.samples = spp
-    c.use_adaptive_sampling = False
+    c.use_adaptive_sampling = noise_threshold is not None
+    if noise_threshold is not None:
+        c.adaptive_threshold = float(noise_threshold)
+        c.adaptive_min_samples = min_spp
     c.use_denoising = False
     c.seed = seed
     c.use_animated_seed = False
