@@ -29,6 +29,8 @@
 #include "relief/tools/bake_tool.h"
 #include "relief/tools/furnace_tool.h"
 #include "relief/tools/merge_tool.h"
+#include "relief/tools/peak_memory.h"
+#include "relief/scene/scene_instances.h"
 #include "relief/tools/tangent_tool.h"
 #include "relief/tools/render_job.h"
 #include "relief/tools/texture_tool.h"
@@ -120,6 +122,9 @@ void add_render_options(CLI::App* app, relief::RenderOptions& o) {
   add_number(app, "--threads", o.threads, "worker threads (0 = all cores)");
   app->add_option("--sampler", o.sampler, "sobol|independent: Owen-scrambled Sobol' (Z-order) or independent random numbers")
       ->capture_default_str();
+  app->add_option("--bvh-quality", o.bvh_quality,
+                  "auto|low|medium|high: Embree's BVH build (auto: by the scene's size; COMPACT from 1 M triangles)")
+      ->capture_default_str();
   app->add_option("--env", o.env, "environment: FILE.hdr|FILE.exr, sky (the default sky) or a constant colour r,g,b");
   app->add_option("--camera", o.camera, "the scene's camera to use, by name or index");
   app->add_option("--look-from", o.look_from, "camera position x,y,z");
@@ -200,6 +205,11 @@ int run_render(const RenderArgs& a) {
   if (!o.quiet) {
     std::fprintf(stderr, "relief: %dx%d, %u spp in %.2f s (%.2f M samples/s, %.2f M rays/s)\n", s.width, s.height,
                  acc.sample_count(), stats.seconds, stats.samples / stats.seconds * 1e-6, stats.rays / stats.seconds * 1e-6);
+    // Peak memory of the whole process (getrusage's ru_maxrss, KiB on Linux) per triangle stored.
+    const uint64_t unique = unique_triangle_count(scene), drawn = drawn_triangle_count(scene);
+    std::fprintf(stderr, "relief: %llu triangles (%llu drawn, %zu instances), BVH %.2f s, peak RSS %.1f MiB = %.1f bytes/triangle\n",
+                 (unsigned long long)unique, (unsigned long long)drawn, scene.instances.size(), stats.bvh_seconds,
+                 peak_rss_bytes() / 1048576.0, unique ? double(peak_rss_bytes()) / double(unique) : 0.0);
     for (const std::string& f : files) std::fprintf(stderr, "wrote %s\n", f.c_str());
   }
   if (!complete) {
@@ -282,6 +292,7 @@ int main(int argc, char** argv) {
 
   std::string info_scene, info_convention;
   relief::LoadOptions info_load;
+  info_load.keep_instances = true;  // as render loads it: instances and unique triangles reported
   CLI::App* info = app.add_subcommand("info", "print what relief loads from a scene file");
   info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
   info->add_option("--normal-map-convention", info_convention, "opengl|directx: as for render");

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "relief/mesh/uv_derivative_tangent.h"
+#include "relief/scene/scene_instances.h"
 #include "relief/shading/bump_map.h"
 
 namespace relief {
@@ -418,6 +419,12 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
   stats.rate = s.rate;
   std::vector<size_t> todo;
   float pad = 0;
+  // Micro-meshes are made per placement (the edge metric is the camera's, in world space): an
+  // instanced mesh with a displacing material becomes world-space copies first.
+  flatten_instances(scene, [&](const Mesh& m) {
+    const Material& mat = scene.materials[m.material];
+    return mat.height_texture.valid() && mat.height_mode != HeightMode::Bump;
+  });
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const Mesh& m = scene.meshes[i];
     const Material& mat = scene.materials[m.material];

@@ -30,7 +30,9 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
   for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi) {
     const Mesh& m = scene.meshes[mi];
     const Material& mat = scene.materials[m.material];
-    if (!mat.emits()) continue;
+    // (The glTF loader flattens emissive meshes: an instanced mesh is never sampled as a light,
+    // and its emission, if any, is found by BSDF sampling alone, with MIS weight 1.)
+    if (!mat.emits() || m.instanced) continue;
     emitter_index_offset_[mi] = static_cast<int>(finite_.size());
     const float le = luminance(mat.emissive);
     // As material_emission (scene/material_lookup.cpp) decides: only a texture makes the emission

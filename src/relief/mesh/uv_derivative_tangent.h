@@ -15,5 +15,7 @@ namespace relief {
 // top of the image while normal-map green points up it. sign = +1 when cross(N, T) agrees with B,
 // -1 for mirrored UVs. Returns xyz = 0 when the triangle has no UV area.
 Vec4f uv_derivative_tangent(const Mesh& mesh, uint32_t triangle, int uv_set, Vec3f n);
+// The same from the triangle's corners and their UVs (an instanced mesh's corners in world space).
+Vec4f uv_derivative_tangent(const Vec3f p[3], const Vec2f uv[3], Vec3f n);
 
 }  // namespace relief

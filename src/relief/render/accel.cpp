@@ -5,13 +5,17 @@
 #include <string>
 
 #include "relief/error.h"
+#include "relief/render/accel_build.h"
 
 namespace relief {
 
 namespace {
 
-// A closest-hit answer of Embree (one ray or one lane of a packet) as relief's RayHit.
-RayHit ray_hit_from(unsigned geom_id, unsigned prim_id, float tfar, float u, float v) {
+// A closest-hit answer of Embree (one ray or one lane of a packet) as relief's RayHit. The child
+// scene of an instanced mesh holds its geometry under the mesh's index too, so geom_id is always
+// the mesh; inst_id is the instance geometry's ID in the top-level scene.
+RayHit ray_hit_from(unsigned geom_id, unsigned inst_id, unsigned prim_id, float tfar, float u, float v,
+                    uint32_t instance_base) {
   RayHit out;
   if (geom_id == RTC_INVALID_GEOMETRY_ID) return out;
   out.hit = true;
@@ -20,41 +24,23 @@ RayHit ray_hit_from(unsigned geom_id, unsigned prim_id, float tfar, float u, flo
   out.triangle = prim_id;
   out.b1 = u;
   out.b2 = v;
+  if (inst_id != RTC_INVALID_GEOMETRY_ID) out.instance = inst_id - instance_base;
   return out;
 }
 
 }  // namespace
 
-Accel::Accel(const Scene& scene) {
+Accel::Accel(const Scene& scene, BvhQuality quality) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw Error("embree: cannot create device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   scene_ = rtcNewScene(device_);
-  // Medium quality: Embree's SAH build without the spatial splits that HIGH adds. Measured with
-  // callgrind (nmsphere 128², 8 spp; demo 128², 4 spp): the build took 7.5× and 6.8× fewer
-  // instructions, 255 M → 34 M and 275 M → 41 M, while traversal grew by 0.09 % and 0.03 %. The
-  // build is in every render's time (and a whole render of a small image).
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
-  for (size_t i = 0; i < scene.meshes.size(); ++i) {
-    const Mesh& m = scene.meshes[i];
-    RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Embree reads 16 bytes per vertex (SSE loads), so the buffer gets one float of padding.
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), m.positions.size() + 1));
-    std::memcpy(v, m.positions.data(), m.positions.size() * sizeof(Vec3f));
-    v[3 * m.positions.size()] = 0;
-    auto* idx = static_cast<uint32_t*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangle_count()));
-    std::memcpy(idx, m.indices.data(), m.indices.size() * sizeof(uint32_t));
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(scene_, geom, static_cast<unsigned>(i));
-    rtcReleaseGeometry(geom);
-  }
-  rtcCommitScene(scene_);
+  instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), children_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw Error("embree: scene build failed");
 }
 
 Accel::~Accel() {
   if (scene_) rtcReleaseScene(scene_);
+  for (RTCScene child : children_) rtcReleaseScene(child);
   if (device_) rtcReleaseDevice(device_);
 }
 
@@ -76,7 +62,7 @@ RayHit Accel::intersect(const Ray& ray) const {
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
-  return ray_hit_from(rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v);
+  return ray_hit_from(rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, instance_base_);
 }
 
 void Accel::intersect_packet(const Ray* rays, int count, RayHit* out) const {
@@ -109,7 +95,8 @@ void Accel::intersect_packet(const Ray* rays, int count, RayHit* out) const {
   }
   rtcIntersect8(valid, scene_, &ctx, &rh);
   for (int k = 0; k < count; ++k)
-    out[k] = ray_hit_from(rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k], rh.hit.u[k], rh.hit.v[k]);
+    out[k] = ray_hit_from(rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.ray.tfar[k], rh.hit.u[k],
+                          rh.hit.v[k], instance_base_);
 }
 
 bool Accel::occluded(const Ray& ray) const {

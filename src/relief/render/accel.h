@@ -1,11 +1,15 @@
 // Accel: the Embree 3 scene built from relief's meshes; every ray query goes through it.
-// One triangle geometry per mesh, geometry ID = mesh index.
+// One triangle geometry per mesh placed in world space, geometry ID = mesh index; an instanced
+// mesh (Mesh::instanced) is one triangle geometry in a child scene of its own, placed by one
+// Embree instance geometry per Scene::instances entry (render/accel_build.*).
 #pragma once
 
 #include <embree3/rtcore.h>
 
 #include <atomic>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "relief/math/vec.h"
 #include "relief/scene/scene.h"
@@ -18,16 +22,26 @@ struct Ray {
   float tmax = INFINITY;
 };
 
+inline constexpr uint32_t kNoInstance = 0xFFFFFFFFu;
+
+// How much work Embree's BVH build spends (RTC_BUILD_QUALITY_*), and whether the scene is built
+// with RTC_SCENE_FLAG_COMPACT. Auto chooses by the scene's size (choose_bvh_build, accel_build.h).
+enum class BvhQuality : uint8_t { Auto, Low, Medium, High };
+
+// "auto", "low", "medium", "high" (--bvh-quality); anything else is an error naming the flag.
+BvhQuality parse_bvh_quality(const std::string& text);
+
 struct RayHit {
   bool hit = false;
   float t = 0;
   uint32_t mesh = 0, triangle = 0;
+  uint32_t instance = kNoInstance;  // index into Scene::instances, or kNoInstance for a world-space mesh
   float b1 = 0, b2 = 0;  // barycentrics of vertices 1 and 2 (Embree's u, v)
 };
 
 class Accel {
  public:
-  explicit Accel(const Scene& scene);
+  explicit Accel(const Scene& scene, BvhQuality quality = BvhQuality::Auto);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
@@ -44,6 +58,8 @@ class Accel {
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
+  std::vector<RTCScene> children_;  // one per instanced mesh
+  uint32_t instance_base_ = 0;      // geometry ID of Scene::instances[0] in scene_
 };
 
 }  // namespace relief

@@ -33,6 +33,17 @@ Ray shadow_ray_to_light(Vec3f origin, Vec3f p, const LightSample& ls) {
   return Ray{origin, d / len, len * (1.f - 1e-4f)};
 }
 
+// terminator_offset_point for a hit on an instanced mesh: the triangle's corners and vertex normals
+// in world space (the normals negated for the back, as the indexed version does).
+Vec3f instanced_terminator_point(const SurfaceHit& hit, const RayHit& rh, Vec3f p) {
+  Vec3f pos[3], nrm[3];
+  hit_corners(hit, pos);
+  hit_corner_normals(hit, nrm);
+  if (!hit.front_face)
+    for (Vec3f& n : nrm) n = -n;
+  return terminator_offset_point(p, pos, nrm, 1.f - rh.b1 - rh.b2, rh.b1, rh.b2);
+}
+
 }  // namespace
 
 template <PixelSampler S>
@@ -115,9 +126,10 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
         if (!is_black(f)) {
           const Mesh& m = *hit.mesh;
           const Vec3f origin_shadow =
-              smooth ? offset_ray_origin(terminator_offset_point(m.positions.data(), m.normals.data(),
-                                                                 &m.indices[3 * size_t(hit.triangle)], rh.b1, rh.b2, sp.p,
-                                                                 hit.front_face),
+              smooth ? offset_ray_origin(hit.instance ? instanced_terminator_point(hit, rh, sp.p)
+                                                      : terminator_offset_point(m.positions.data(), m.normals.data(),
+                                                                                &m.indices[3 * size_t(hit.triangle)],
+                                                                                rh.b1, rh.b2, sp.p, hit.front_face),
                                          sp.p_error, sp.ng)
                      : origin_front;
           const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)

@@ -174,6 +174,12 @@ uint64_t render_settings_hash(const Scene& scene, const Camera& camera, const Re
     h.add(uint64_t(m.positions.size()));
     if (!m.positions.empty()) h.add(m.positions.front()), h.add(m.positions.back());
   }
+  h.add(uint64_t(scene.instances.size()));
+  for (const MeshInstance& inst : scene.instances) {
+    h.add(uint64_t(inst.mesh));
+    for (const auto& row : inst.object_to_world.m)
+      for (float v : row) h.add(v);
+  }
   h.add(uint64_t(scene.materials.size()));
   for (const Material& m : scene.materials) h.add(uint64_t(m.normal_map_y_down));
   h.add(uint64_t(scene.environment.kind));
@@ -208,7 +214,9 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
   std::unique_ptr<tbb::global_control> limit;
   if (s.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, s.threads);
 
-  Accel accel(scene);
+  const auto bvh_start = clock::now();
+  Accel accel(scene, s.bvh_quality);
+  const double bvh_seconds = std::chrono::duration<double>(clock::now() - bvh_start).count();
   LightSet lights(scene);
   CameraRays camera_rays(camera, s.width, s.height);
   // Texture footprints: half a pixel's cone (the samples of a pixel already integrate over it;
@@ -287,6 +295,7 @@ bool render_progressive(const Scene& scene, const Camera& camera, const RenderSe
     stats->seconds = std::chrono::duration<double>(clock::now() - start).count();
     stats->samples = uint64_t(s.width) * s.height * (acc.samples_done - first_sample);
     stats->rays = total_rays.load();
+    stats->bvh_seconds = bvh_seconds;
   }
   return complete;
 }

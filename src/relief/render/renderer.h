@@ -10,6 +10,7 @@
 
 #include "relief/film/accumulation.h"
 #include "relief/film/film.h"
+#include "relief/render/accel.h"
 #include "relief/render/path_tracer.h"
 #include "relief/scene/scene.h"
 
@@ -24,12 +25,14 @@ struct RenderSettings {
   SamplerKind sampler = SamplerKind::Sobol;  // where the random numbers come from (sampling/sampler.h)
   std::vector<Aov> aovs;
   bool progress = true;
+  BvhQuality bvh_quality = BvhQuality::Auto;  // --bvh-quality (not part of the image: the same hits)
 };
 
 struct RenderStats {
   double seconds = 0;
   uint64_t samples = 0;
   uint64_t rays = 0;  // every ray traced: camera, bounce and shadow rays
+  double bvh_seconds = 0;  // of `seconds`, the Embree scene build
 };
 
 // Renders the whole image in one go.

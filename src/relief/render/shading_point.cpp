@@ -20,7 +20,8 @@ Vec3f bumped_normal(const Scene& scene, const Material& mat, const SurfaceHit& h
   const auto& uvs = ref.texcoord == 1 ? m.uv1 : m.uv0;
   if (uvs.empty()) return ns;
   const uint32_t* idx = &m.indices[3 * hit.triangle];
-  const Vec3f p[3] = {m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]]};
+  Vec3f p[3];
+  hit_corners(hit, p);
   const Vec2f uv[3] = {uvs[idx[0]], uvs[idx[1]], uvs[idx[2]]};
   const Texture& tex = scene.textures[ref.texture];
   const Vec2f grad = height_gradient(tex, ref, hit.uv[ref.texcoord == 1 ? 1 : 0]);
@@ -43,9 +44,10 @@ struct FootprintLookup {
       const std::vector<Vec2f>& uv = set == 1 ? m.uv1 : m.uv0;
       Vec3f dpdu, dpdv;
       const uint32_t* idx = &m.indices[3 * size_t(hit.triangle)];
+      Vec3f p[3];
+      if (width > 0 && !uv.empty()) hit_corners(hit, p);
       if (width > 0 && !uv.empty() &&
-          triangle_uv_derivatives(m.positions[idx[0]], m.positions[idx[1]], m.positions[idx[2]], uv[idx[0]], uv[idx[1]],
-                                  uv[idx[2]], &dpdu, &dpdv))
+          triangle_uv_derivatives(p[0], p[1], p[2], uv[idx[0]], uv[idx[1]], uv[idx[2]], &dpdu, &dpdv))
         fp[set] = uv_footprint(dir, hit.ng, width, dpdu, dpdv);
     }
     return fp[set];
@@ -102,7 +104,8 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
                      : mat.height_texture.valid() ? mat.height_texture.texcoord
                                                   : 0;
   Vec4f tangent = hit.tangent;
-  if (is_black(tangent.xyz())) tangent = uv_derivative_tangent(*hit.mesh, hit.triangle, uv_set, hit.n);
+  if (is_black(tangent.xyz())) tangent = hit.instance ? instanced_uv_derivative_tangent(hit, uv_set)
+                                                     : uv_derivative_tangent(*hit.mesh, hit.triangle, uv_set, hit.n);
   TangentFrame tbn = make_tangent_frame(hit.n, tangent.xyz(), tangent.w);
   if (trace) {
     trace->tbn = tbn;

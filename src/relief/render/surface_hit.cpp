@@ -1,6 +1,9 @@
 #include "relief/render/surface_hit.h"
 
+#include <cmath>
+
 #include "relief/math/vec3_lanes.h"
+#include "relief/mesh/uv_derivative_tangent.h"
 
 namespace relief {
 
@@ -8,7 +11,62 @@ namespace {
 
 const std::vector<Vec2f>& uv_array(const Mesh& m, int set) { return set == 1 ? m.uv1 : m.uv0; }
 
+// A hit on an instanced mesh, computed in object space, carried to world space: p by the
+// transform, its error bound as pbrt (Pharr, Jakob, Humphreys, 3rd ed., §3.9.3 "Transforming
+// points") bounds a transformed point's error, normals by the inverse transpose (Mat4::normal),
+// the tangent by the transform with its bitangent sign flipped for a mirroring transform (what
+// transform_mesh_to_world does to a flattened copy's tangents). The geometric normal needs no
+// winding fix: the flattened copy's swapped corners cancel the cofactor's sign.
+void place_in_world(SurfaceHit& s, const MeshInstance& inst, const Ray& ray) {
+  const Mat4& M = inst.object_to_world;
+  const Vec3f p = s.p, e = s.p_error;
+  // γ_3 of pbrt's bound, taken as kHitPointErrorGamma: the same margin for rounding not controlled here.
+  constexpr float g3 = kHitPointErrorGamma;
+  Vec3f err;
+  for (int r = 0; r < 3; ++r) {
+    const auto& row = M.m[r];
+    const float rounding = std::fabs(row[0] * p.x) + std::fabs(row[1] * p.y) + std::fabs(row[2] * p.z) + std::fabs(row[3]);
+    const float carried = std::fabs(row[0]) * e.x + std::fabs(row[1]) * e.y + std::fabs(row[2]) * e.z;
+    err[r] = (g3 + 1) * carried + g3 * rounding;
+  }
+  s.p = M.point(p);
+  s.p_error = err;
+  s.instance = &inst;
+  s.ng = normalize(M.normal(s.ng));
+  const Vec3f n = normalize(M.normal(s.n));
+  s.n = is_black(n) ? s.ng : n;
+  s.tangent = {M.vector(s.tangent.xyz()), inst.mirrored ? -s.tangent.w : s.tangent.w};
+  s.front_face = dot(s.ng, ray.dir) < 0;
+}
+
 }  // namespace
+
+void hit_corner_normals(const SurfaceHit& hit, Vec3f out[3]) {
+  const Mesh& m = *hit.mesh;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3f n = m.normals[m.indices[3 * size_t(hit.triangle) + k]];
+    out[k] = hit.instance ? normalize(hit.instance->object_to_world.normal(n)) : n;
+  }
+}
+
+Vec4f instanced_uv_derivative_tangent(const SurfaceHit& hit, int uv_set) {
+  const Mesh& m = *hit.mesh;
+  const auto& uvs = uv_set == 1 ? m.uv1 : m.uv0;
+  if (uvs.empty()) return {0, 0, 0, 1};
+  Vec3f p[3];
+  hit_corners(hit, p);
+  const uint32_t* idx = &m.indices[3 * size_t(hit.triangle)];
+  const Vec2f uv[3] = {uvs[idx[0]], uvs[idx[1]], uvs[idx[2]]};
+  return uv_derivative_tangent(p, uv, hit.n);
+}
+
+void hit_corners(const SurfaceHit& hit, Vec3f out[3]) {
+  const Mesh& m = *hit.mesh;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3f p = m.positions[m.indices[3 * size_t(hit.triangle) + k]];
+    out[k] = hit.instance ? hit.instance->object_to_world.point(p) : p;
+  }
+}
 
 #if defined(__SSE2__)
 // (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
@@ -56,6 +114,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
     const auto& uv = uv_array(m, set);
     if (!uv.empty()) _mm_storel_pi(reinterpret_cast<__m64*>(&s.uv[set].x), interpolate(load2(uv[i0]), w0, load2(uv[i1]), w1, load2(uv[i2]), w2));
   }
+  if (hit.instance != kNoInstance) place_in_world(s, scene.instances[hit.instance], ray);
   return s;
 }
 #else
@@ -92,6 +151,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
     const auto& uv = uv_array(m, set);
     if (!uv.empty()) s.uv[set] = uv[i0] * b0 + uv[i1] * b1 + uv[i2] * b2;
   }
+  if (hit.instance != kNoInstance) place_in_world(s, scene.instances[hit.instance], ray);
   return s;
 }
 

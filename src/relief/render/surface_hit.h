@@ -9,8 +9,11 @@
 
 namespace relief {
 
+// Every vector is in world space: for a hit on an instanced mesh, the object-space values are
+// carried through the instance's transform (place_in_world, surface_hit.cpp).
 struct SurfaceHit {
   const Mesh* mesh = nullptr;
+  const MeshInstance* instance = nullptr;  // the placement of an instanced mesh; null = mesh is in world space
   uint32_t triangle = 0;
   Vec3f p;             // from the barycentrics of the triangle's vertices (more exact than o + t·d)
   Vec3f p_error;       // per-component bound on the error of p (see ray_offset.h)
@@ -23,5 +26,15 @@ struct SurfaceHit {
 };
 
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
+
+// The world-space positions of the hit triangle's corners, as wound in hit.mesh->indices. For a
+// mirroring instance that winding is clockwise in world space (the flattened copy swaps two
+// corners); lengths, areas and UV derivatives do not depend on the order.
+void hit_corners(const SurfaceHit& hit, Vec3f out[3]);
+// The world-space unit vertex normals of the hit triangle's corners (the mesh must have normals).
+void hit_corner_normals(const SurfaceHit& hit, Vec3f out[3]);
+// uv_derivative_tangent (mesh/) of an instanced hit, from its world-space corners: the tangent and
+// sign the flattened copy of the mesh gives.
+Vec4f instanced_uv_derivative_tangent(const SurfaceHit& hit, int uv_set);
 
 }  // namespace relief

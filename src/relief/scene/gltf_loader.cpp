@@ -32,10 +32,12 @@
 #include "relief/image/image.h"
 #include "relief/image/webp_decode.h"
 #include "relief/scene/gltf_draco.h"
+#include "relief/scene/gltf_instancing.h"
 #include "relief/scene/gltf_meshopt.h"
 #include "relief/scene/gltf_textures.h"
 #include "relief/scene/input_limits.h"
 #include "relief/scene/load_scene.h"
+#include "relief/scene/scene_instances.h"
 #include "relief/scene/gltf_model.h"
 
 namespace relief {
@@ -44,7 +46,8 @@ bool gltf_extension_supported(const std::string& name) {
   return name == "KHR_lights_punctual" || name == "KHR_materials_emissive_strength" ||
          name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height" ||
          name == "MSFT_texture_dds" || name == "KHR_mesh_quantization" || name == "KHR_draco_mesh_compression" ||
-         name == "EXT_meshopt_compression" || name == "EXT_texture_webp";
+         name == "EXT_meshopt_compression" || name == "EXT_texture_webp" ||
+         name == "EXT_mesh_gpu_instancing";
 }
 
 namespace {
@@ -546,8 +549,12 @@ class GltfLoader {
   }
 
   Scene load_file() {
-    const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
-    return load(bytes.data(), bytes.size());
+    {
+      // The file's bytes are not needed once tinygltf holds its own copy of the buffers.
+      const std::vector<unsigned char> bytes = scene_detail::read_file_capped(path_, options_.max_buffer_bytes, path_);
+      parse_scene(bytes.data(), bytes.size());
+    }
+    return build_scene();
   }
 
   const std::vector<unsigned char>* data_uri_image_bytes(int image) const {
@@ -575,8 +582,17 @@ class GltfLoader {
   }
 
   Scene load(const unsigned char* data, size_t size) {
+    parse_scene(data, size);
+    return build_scene();
+  }
+
+ private:
+  void parse_scene(const unsigned char* data, size_t size) {
     check_extensions_ = true;
     parse(data, size);
+  }
+
+  Scene build_scene() {
     check_asset_version();
     check_required_extensions();
     decode_meshopt_views();
@@ -586,13 +602,14 @@ class GltfLoader {
     load_materials();
     build_textures();
     flatten_default_scene();
-    // A mesh with zero triangles carries nothing a renderer can hit.
-    std::erase_if(scene_.meshes, [](const Mesh& m) { return m.triangle_count() == 0; });
+    free_parsed_buffers();
+    place_primitives();
+    // (place_primitives makes no mesh without triangles: nothing a renderer can hit is dropped.)
+    for (Mesh& m : scene_.meshes) reserve_vertex_padding(m);
     if (scene_.meshes.empty()) throw file_error(path_, "no triangle meshes");
     return std::move(scene_);
   }
 
- private:
   const std::string path_;
   const LoadOptions options_;
   tinygltf::Model model_;
@@ -1741,6 +1758,7 @@ class GltfLoader {
 
     AccessorValues pos = read_accessor(pos_acc, {3, AccessorUse::Position}, "POSITION", mesh_index, draco.attribute("POSITION"));
     const size_t n = pos.count;
+    lp.positions.reserve(n + 1);  // reserve_vertex_padding's room, without a second copy later
     lp.positions.resize(n);
     for (size_t i = 0; i < n; ++i) lp.positions[i] = {pos.floats[3 * i], pos.floats[3 * i + 1], pos.floats[3 * i + 2]};
 
@@ -1836,43 +1854,116 @@ class GltfLoader {
     return lp;
   }
 
-  // One world-space relief Mesh for a primitive instantiated by a node (§3.7.4).
-  void instantiate(const LocalPrimitive& lp, const Mat4& world, int node) {
-    if (!lp.usable || lp.indices.size() < 3) return;  // nothing to hit: not even an empty mesh
+  // One world-space relief Mesh for a primitive placed by a node (§3.7.4). The last placement of a
+  // primitive takes its decoded arrays instead of copying them.
+  void instantiate(LocalPrimitive& lp, const Mat4& world, int node, bool last) {
+    count_triangles(lp, node);
+    Mesh m;
+    if (last) {
+      m = take_primitive(lp);
+    } else {
+      m.name = lp.name;
+      m.material = lp.material;
+      m.positions.reserve(lp.positions.size() + 1);
+      m.positions.assign(lp.positions.begin(), lp.positions.end());
+      m.normals = lp.normals;
+      m.tangents = lp.tangents;
+      m.uv0 = lp.uv0;
+      m.uv1 = lp.uv1;
+      m.indices = lp.indices;
+    }
+    const size_t bad = transform_mesh_to_world(m, world);
+    if (bad != SIZE_MAX)
+      fail("node " + std::to_string(node) + " transforms vertex " + std::to_string(bad) + " of " + m.name +
+           " to a non-finite position");
+    scene_.meshes.push_back(std::move(m));
+  }
+
+  // The decoded primitive's arrays moved into a Mesh (in object space); the primitive is used up.
+  static Mesh take_primitive(LocalPrimitive& lp) {
+    Mesh m;
+    m.name = lp.name;
+    m.material = lp.material;
+    m.positions = std::move(lp.positions);
+    m.normals = std::move(lp.normals);
+    m.tangents = std::move(lp.tangents);
+    m.uv0 = std::move(lp.uv0);
+    m.uv1 = std::move(lp.uv1);
+    m.indices = std::move(lp.indices);
+    lp.usable = false;
+    return m;
+  }
+
+  // LoadOptions::max_triangles counts the triangles stored: every flattened copy, an instanced mesh once.
+  void count_triangles(const LocalPrimitive& lp, int node) {
     const uint64_t triangles = lp.indices.size() / 3;
     if (triangles > options_.max_triangles || triangles_ > options_.max_triangles - triangles)
       fail("the scene has more than " + std::to_string(options_.max_triangles) +
            " triangles (after instancing by node " + std::to_string(node) + "), the limit");
     triangles_ += triangles;
-    Mesh m;
-    m.name = lp.name;
-    m.material = lp.material;
-    const bool mirrored = world.determinant3() < 0;
-    m.positions.resize(lp.positions.size());
-    for (size_t i = 0; i < lp.positions.size(); ++i) {
-      m.positions[i] = world.point(lp.positions[i]);
-      if (!is_finite(m.positions[i]))
-        fail("node " + std::to_string(node) + " transforms vertex " + std::to_string(i) + " of " + lp.name +
-             " to a non-finite position");
+  }
+
+  // A primitive placed by a node (or by one of its EXT_mesh_gpu_instancing instances).
+  struct Placement {
+    std::pair<int, int> primitive;  // (mesh, primitive)
+    Mat4 world;
+    int node;
+  };
+  std::vector<Placement> placements_;  // in the order the node hierarchy is walked
+
+  // The placements as meshes, in walk order: a primitive placed once, or any primitive unless
+  // LoadOptions::keep_instances, becomes world-space copies; otherwise one object-space mesh
+  // (Mesh::instanced, at its first placement's position in the list) and one instance per
+  // placement. Emissive primitives are always flattened (the light set samples world triangles).
+  void place_primitives() {
+    std::map<std::pair<int, int>, size_t> uses, left;
+    for (const Placement& pl : placements_) uses[pl.primitive]++;
+    left = uses;
+    std::map<std::pair<int, int>, uint32_t> instanced_mesh;
+    for (const Placement& pl : placements_) {
+      LocalPrimitive& lp = primitives_.at(pl.primitive);
+      const bool last = --left[pl.primitive] == 0;
+      const bool emits = lp.material >= 0 && scene_.materials[size_t(lp.material)].emits();
+      const bool instance = options_.keep_instances && uses[pl.primitive] > 1 && !emits;
+      if (!instance) {
+        if (lp.usable && lp.indices.size() >= 3) instantiate(lp, pl.world, pl.node, last);
+        continue;
+      }
+      auto it = instanced_mesh.find(pl.primitive);
+      if (it == instanced_mesh.end()) {
+        if (!lp.usable || lp.indices.size() < 3) continue;  // nothing to hit
+        count_triangles(lp, pl.node);
+        Mesh m = take_primitive(lp);
+        m.instanced = true;
+        it = instanced_mesh.emplace(pl.primitive, uint32_t(scene_.meshes.size())).first;
+        scene_.meshes.push_back(std::move(m));
+      }
+      MeshInstance inst = make_instance(it->second, pl.world);
+      // Every vertex lies in the mesh's box, so finite transformed corners mean finite vertices.
+      for (const Vec3f& c : object_box_corners(scene_.meshes[it->second]))
+        if (!is_finite(inst.object_to_world.point(c)))
+          fail("node " + std::to_string(pl.node) + " transforms " + scene_.meshes[it->second].name +
+               " to non-finite positions");
+      scene_.instances.push_back(inst);
     }
-    m.normals.resize(lp.normals.size());
-    for (size_t i = 0; i < lp.normals.size(); ++i) m.normals[i] = normalize(world.normal(lp.normals[i]));
-    m.tangents.resize(lp.tangents.size());
-    for (size_t i = 0; i < lp.tangents.size(); ++i) {
-      // A mirroring transform reverses the handedness of the tangent frame: flip the bitangent sign.
-      const Vec4f& t = lp.tangents[i];
-      m.tangents[i] = Vec4f(normalize(world.vector(t.xyz())), mirrored ? -t.w : t.w);
-    }
-    m.uv0 = lp.uv0;
-    m.uv1 = lp.uv1;
-    m.indices = lp.indices;
-    // §3.7.4: "When a mesh primitive uses any triangle-based topology, the determinant of the node's
-    // global transform defines the winding order of that primitive. If the determinant is a
-    // positive value, the winding order triangle faces is counterclockwise; in the opposite case,
-    // the winding order is clockwise." relief keeps counter-clockwise = front, so swap two corners.
-    if (mirrored)
-      for (size_t t = 0; t + 2 < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
-    scene_.meshes.push_back(std::move(m));
+    placements_.clear();
+    placements_.shrink_to_fit();
+  }
+
+  static std::vector<Vec3f> object_box_corners(const Mesh& m) {
+    Bounds3f b;
+    for (const Vec3f& p : m.positions) b.extend(p);
+    std::vector<Vec3f> out;
+    for (int c = 0; c < 8; ++c) out.push_back({c & 1 ? b.hi.x : b.lo.x, c & 2 ? b.hi.y : b.lo.y, c & 4 ? b.hi.z : b.lo.z});
+    return out;
+  }
+
+  // The parsed file's buffers and images are not read once every primitive is decoded and every
+  // texture built: free them before the meshes are placed (and long before the BVH build).
+  void free_parsed_buffers() {
+    for (tinygltf::Buffer& b : model_.buffers) std::vector<unsigned char>().swap(b.data);
+    for (tinygltf::Image& im : model_.images) std::vector<unsigned char>().swap(im.image);
+    meshopt_views_.clear();
   }
 
   // --- Scene graph (§3.5) ---------------------------------------------------------------------
@@ -1988,8 +2079,17 @@ class GltfLoader {
       if (size_t(node.mesh) >= model_.meshes.size())
         fail("node " + std::to_string(node_index) + " uses mesh " + std::to_string(node.mesh) + " but the file has only " +
              std::to_string(model_.meshes.size()));
-      for (size_t p = 0; p < model_.meshes[node.mesh].primitives.size(); ++p)
-        instantiate(local_primitive(node.mesh, int(p)), world, node_index);
+      // EXT_mesh_gpu_instancing (gltf_instancing.h): the node draws its mesh once per instance.
+      const std::vector<Mat4> instances = scene_detail::gpu_instance_transforms(
+          model_, node_index, world,
+          [&](int accessor, const std::string& role) { return accessor_floats(accessor, true, role); },
+          kMaxNodeInstances - node_instances_, path_);
+      node_instances_ += instances.size();
+      for (size_t p = 0; p < model_.meshes[node.mesh].primitives.size(); ++p) {
+        local_primitive(node.mesh, int(p));  // decoded now, while the file's buffers are held
+        if (instances.empty()) placements_.push_back({{node.mesh, int(p)}, world, node_index});
+        for (const Mat4& w : instances) placements_.push_back({{node.mesh, int(p)}, w, node_index});
+      }
     }
     if (node.camera >= 0) add_camera(node, node_index, world);
     add_light(node, node_index, world);

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "relief/error.h"
+#include "relief/scene/scene_instances.h"
 
 namespace relief {
 
@@ -16,12 +17,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   throw file_error(path, "unknown scene format '" + ext + "' (expected .gltf, .glb or .obj)");
 }
 
-Bounds3f Scene::bounds() const {
-  Bounds3f b;
-  for (const Mesh& m : meshes)
-    for (const Vec3f& p : m.positions) b.extend(p);
-  return b;
-}
+Bounds3f Scene::bounds() const { return scene_bounds(*this); }
 
 // Light sources inside the scene: punctual lights, or a mesh whose material emits. The environment
 // is not counted (it lights the scene from outside and is chosen separately).

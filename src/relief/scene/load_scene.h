@@ -22,6 +22,11 @@ struct LoadOptions {
   uint64_t max_accessor_count = uint64_t(1) << 28;  // glTF accessor.count
   uint64_t max_triangles = uint64_t(1) << 27;     // all meshes of the scene together, after instancing
   bool allow_external_paths = false;  // let uris/paths leave the asset's folder (.., absolute, symlinks)
+  // glTF: a mesh primitive placed by several nodes (or by EXT_mesh_gpu_instancing) is kept once in
+  // object space with one Scene::instances entry per placement (max_triangles then counts it
+  // once); false flattens every placement to its own world-space copy. Emissive meshes are always
+  // flattened (the light set samples world-space triangles).
+  bool keep_instances = false;
 
   ImageLimits image_limits() const { return {max_image_dimension, max_image_pixels, max_buffer_bytes}; }
 };

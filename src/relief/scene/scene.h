@@ -1,6 +1,8 @@
 // Scene: relief's own plain data, what every loader produces and the renderer consumes.
-// Everything is flattened to world space at load time (the glTF node hierarchy is baked in),
-// so the per-sample code never sees a file format or a scene graph.
+// The node hierarchy is flattened at load time: a mesh placed once is stored in world space; a
+// mesh placed several times (glTF nodes sharing a mesh, EXT_mesh_gpu_instancing) may instead be
+// stored once in object space (Mesh::instanced) with one MeshInstance per placement, so the
+// per-sample code never sees a file format or a scene graph, only a flat list of placements.
 #pragma once
 
 #include <string>
@@ -25,6 +27,10 @@ struct Mesh {
   // corners (a,b,c,d) is stored in `indices` as the two triangles (a,b,c), (a,c,d). Empty = all triangles.
   std::vector<uint8_t> face_sizes;
   int material = 0;              // index into Scene::materials
+  // Object space, drawn only where Scene::instances places it (never directly). Every attribute
+  // and the winding are as the file gave them: a mirroring instance's winding and tangent sign
+  // are fixed at the hit (render/surface_hit.*), exactly as the flattened copy would have them.
+  bool instanced = false;
   size_t triangle_count() const { return indices.size() / 3; }
   Vec3f vertex(uint32_t triangle, int corner) const { return positions[indices[3 * triangle + corner]]; }
   // Unit geometric normal of a triangle as wound: cross(p1 - p0, p2 - p0), counter-clockwise = front.
@@ -101,9 +107,18 @@ struct Environment {
   std::string source;    // file name or description for `relief info`
 };
 
+// One placement of an instanced (object-space) mesh.
+struct MeshInstance {
+  uint32_t mesh = 0;       // index into Scene::meshes; that mesh has instanced = true
+  Mat4 object_to_world;
+  Mat4 world_to_object;    // object_to_world.inverse()
+  bool mirrored = false;   // object_to_world.determinant3() < 0
+};
+
 struct Scene {
   std::string source;  // the file it came from, or "built-in demo"
   std::vector<Mesh> meshes;
+  std::vector<MeshInstance> instances;  // placements of the meshes with instanced = true
   std::vector<Material> materials;
   std::vector<Texture> textures;
   std::vector<PunctualLight> lights;

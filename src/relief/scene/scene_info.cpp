@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "relief/scene/scene_instances.h"
+
 namespace relief {
 
 namespace {
@@ -16,10 +18,15 @@ std::string vec_str(Vec3f v) {
 
 std::string describe_scene(const Scene& s) {
   std::ostringstream o;
-  size_t tris = 0;
-  for (const Mesh& m : s.meshes) tris += m.triangle_count();
   o << "scene: " << s.source << "\n";
-  o << "meshes: " << s.meshes.size() << ", triangles: " << tris << "\n";
+  o << "meshes: " << s.meshes.size() << ", triangles: " << unique_triangle_count(s) << "\n";
+  if (!s.instances.empty()) {
+    size_t instanced_meshes = 0;
+    for (const Mesh& m : s.meshes) instanced_meshes += m.instanced;
+    o << "instances: " << s.instances.size() << " of " << instanced_meshes
+      << " instanced mesh(es); triangles: " << unique_triangle_count(s) << " unique, " << drawn_triangle_count(s)
+      << " drawn\n";
+  }
   for (size_t i = 0; i < s.meshes.size(); ++i) {
     const Mesh& m = s.meshes[i];
     o << "  mesh " << i << " '" << m.name << "': " << m.triangle_count() << " triangles, " << m.positions.size()
@@ -27,7 +34,7 @@ std::string describe_scene(const Scene& s) {
       << ", tangents "
       << (m.tangents.empty() ? "none (UV-derivative tangents)" : m.tangents_generated ? "MikkTSpace (generated)" : "supplied")
       << ", uv sets "
-      << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << "\n";
+      << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << (m.instanced ? ", instanced" : "") << "\n";
   }
   o << "materials: " << s.materials.size() << "\n";
   for (size_t i = 0; i < s.materials.size(); ++i) {

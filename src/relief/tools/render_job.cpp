@@ -8,6 +8,7 @@
 #include "relief/render/camera_rays.h"
 #include "relief/sampling/sampler.h"
 #include "relief/scene/demo_scene.h"
+#include "relief/scene/scene_instances.h"
 #include "relief/scene/surfaces_demo.h"
 #include "relief/shading/shading_normal_mode.h"
 
@@ -83,7 +84,10 @@ RenderJob prepare_render_job(const RenderOptions& a) {
     throw Error("--demo: expected default or surfaces, got '" + a.demo + "'");
   const uint64_t displacement_budget = uint64_t(parse_integer_flag("--displacement-budget", a.displacement_budget));
   Scene& scene = job.scene;
-  scene = !a.scene.empty()       ? load_scene(a.scene, a.load)
+  s.bvh_quality = parse_bvh_quality(a.bvh_quality);
+  LoadOptions load = a.load;
+  load.keep_instances = true;  // meshes placed several times stay one mesh (render/accel_build.h)
+  scene = !a.scene.empty()       ? load_scene(a.scene, load)
           : a.demo == "surfaces" ? make_surfaces_demo_scene()
                                  : make_demo_scene();
   for (Material& m : scene.materials) {  // --bump-scale / --displacement-scale override every height map
@@ -108,6 +112,7 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   job.warnings = displaced.warnings;
   if (displaced.meshes > 0) job.displacement_summary = displaced.summary();
 
+  reserve_vertex_padding(scene);  // so Embree shares the vertex arrays (render/accel_build.h)
   job.settings_hash = render_settings_hash(scene, cam, s);
   return job;
 }

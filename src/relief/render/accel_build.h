@@ -1,0 +1,40 @@
+// The Embree scene of an Accel: which BVH build a scene gets, its triangle geometries (sharing
+// relief's vertex and index arrays where they carry Embree's padding) and, for instanced meshes,
+// one child scene per mesh placed by instance geometries. Private to render/ (accel.cpp calls it).
+#pragma once
+
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "relief/render/accel.h"
+#include "relief/scene/scene.h"
+
+namespace relief {
+
+struct BvhBuild {
+  RTCBuildQuality quality = RTC_BUILD_QUALITY_MEDIUM;
+  bool compact = false;  // RTC_SCENE_FLAG_COMPACT
+};
+
+// Auto: below kCompactTriangles unique triangles, MEDIUM without COMPACT (the default that the
+// renders and their timings were measured with); from there, MEDIUM with COMPACT; from
+// kLowQualityTriangles, LOW (Embree's Morton builder) with COMPACT, whose build holds less
+// temporary memory. Low/Medium/High: that quality, COMPACT from kCompactTriangles as for Auto.
+// (Figures: relief_bench --part scale.)
+inline constexpr uint64_t kCompactTriangles = uint64_t(1) << 20;
+inline constexpr uint64_t kLowQualityTriangles = uint64_t(1) << 23;
+BvhBuild choose_bvh_build(const Scene& scene, BvhQuality quality);
+
+// Attaches the scene's geometry to `top` and commits it (and every child scene, kept in
+// `children` for the caller to release). Returns the geometry ID of Scene::instances[0] in `top`.
+uint32_t build_embree_scene(RTCDevice device, RTCScene top, const Scene& scene, const BvhBuild& build,
+                            std::vector<RTCScene>& children);
+
+// Whether a mesh's positions can be handed to Embree without a copy: Embree reads each vertex
+// with a 16-byte load, so the array needs 4 readable bytes past its last vertex
+// (reserve_embree_padding leaves a whole zero vertex's worth in the vector's capacity).
+bool positions_shareable(const Mesh& m);
+
+}  // namespace relief
