@@ -147,6 +147,8 @@ file(GLOB RELIEF_BENCH CONFIGURE_DEPENDS bench/*.cpp)
 if(RELIEF_BENCH AND RELIEF_BUILD_BENCH)
   add_executable(relief_bench ${RELIEF_BENCH})
   target_link_libraries(relief_bench PRIVATE relief_lib benchmark::benchmark)
+  # --part scale runs bench/cycles_compare.py in Blender beside relief.
+  target_compile_definitions(relief_bench PRIVATE RELIEF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
 # libFuzzer targets (fuzz/README.md): configure with clang and -DRELIEF_FUZZ=ON, or run fuzz/run.

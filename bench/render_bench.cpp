@@ -18,7 +18,8 @@
 //   --seed N               seed of the renders and of the ray sets (default 0)
 //   --sampler S            independent or sobol (RenderSettings::sampler; default sobol)
 //   --embree-seconds S     how long each Embree pass set runs per repetition (default 0.5)
-//   --part P               render, efficiency, mikktspace or all (all = render + mikktspace; the
+//   --part P               render, efficiency, mikktspace, displacement, texture, scale (scale_bench.h)
+//                          or all (all = render + mikktspace + texture; the
 //                          efficiency part renders references and takes minutes, see
 //                          efficiency_bench.cpp for its own options)
 #include <tbb/blocked_range.h>
@@ -52,6 +53,7 @@
 #include "bench_common.h"
 #include "efficiency_bench.h"
 #include "displacement_bench.h"
+#include "scale_bench.h"
 #include "mikktspace_bench.h"
 #include "path_skeleton.h"
 #include "texture_bench.h"
@@ -127,8 +129,8 @@ Options parse_options(int argc, char** argv) {
       ->check(CLI::IsMember({"independent", "sobol"}))->envname("RELIEF_BENCH_SAMPLER")->capture_default_str();
   app.add_option("--embree-seconds", o.embree_seconds, "seconds of Embree passes per set and repetition")
       ->envname("RELIEF_BENCH_EMBREE_SECONDS")->capture_default_str();
-  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement, texture or all (render + mikktspace + texture)")
-      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "texture", "all"}))
+  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement, texture, scale or all (render + mikktspace + texture)")
+      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "texture", "scale", "all"}))
       ->envname("RELIEF_BENCH_PART")->capture_default_str();
   app.allow_extras();  // --mikk-*, --eff-*, --disp-*, --tex-* belong to those parts
   try {
@@ -221,6 +223,8 @@ int main(int argc, char** argv) {
   if (opt.part == "efficiency") return relief_bench::run_efficiency_bench(argc, argv);
   int rc = 0;
   if (opt.part == "displacement") return run_displacement_bench(argc, argv);
+  // The scale part forks a process per case (fresh peak RSS): before anything starts TBB threads.
+  if (opt.part == "scale") return run_scale_bench(argc, argv);
   // The texture part forks a process per scene case: it runs before anything starts TBB threads.
   if (opt.part == "texture" || opt.part == "all") {
     run_texture_bench(argc, argv);

@@ -20,6 +20,7 @@ inline LoadOptions options() {
   o.max_accessor_count = uint64_t(1) << 18;
   o.max_triangles = uint64_t(1) << 18;
   o.allow_external_paths = false;
+  o.keep_instances = true;  // the instancing path, as relief render loads
   return o;
 }
 

@@ -418,15 +418,41 @@ Gltf webp_textures() {
   return g;
 }
 
+// Instancing: the textured quad (without emission, which the loader flattens) placed by three
+// nodes, one mirrored, one with EXT_mesh_gpu_instancing (float translations and scales, rotations
+// as normalized shorts): the loader keeps one mesh with instances (LoadOptions::keep_instances).
+Gltf instancing() {
+  Gltf g = textured_quad();
+  g.doc["materials"][0].erase("emissiveTexture");
+  g.doc["materials"][0].erase("emissiveFactor");
+  const int t = g.accessor(std::vector<float>{0, 0, 0, 2, 0, 0}, kFloat, "VEC3", 3);
+  const int r = g.accessor(std::vector<int16_t>{0, 0, 0, 32767, 0, 23170, 0, 23170}, kShort, "VEC4", 4, true);
+  const int sc = g.accessor(std::vector<float>{1, 1, 1, -1, 2, 1}, kFloat, "VEC3", 3);
+  g.doc["nodes"].push_back({{"mesh", 0}, {"translation", {1, 0, -2}}});
+  g.doc["nodes"].push_back({{"mesh", 0},
+                            {"translation", {0, 1, -3}},
+                            {"extensions",
+                             {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", t}, {"ROTATION", r}, {"SCALE", sc}}}}}}}});
+  g.doc["extensionsUsed"].push_back("EXT_mesh_gpu_instancing");
+  g.doc["scenes"][0]["nodes"] = {0, 1, 2};
+  return g;
+}
+
 void check_scene(const std::string& name, const void* data, size_t size) {
-  relief::load_gltf_from_memory(static_cast<const unsigned char*>(data), size, "/nonexistent-relief-fuzz/" + name);
+  relief::LoadOptions o;
+  o.keep_instances = true;  // as relief render loads (and the fuzz targets: fuzz_common.h)
+  const relief::Scene s =
+      relief::load_gltf_from_memory(static_cast<const unsigned char*>(data), size, "/nonexistent-relief-fuzz/" + name, o);
+  if (name.rfind("instancing", 0) == 0 && s.instances.size() != 4)
+    throw std::runtime_error(name + ": expected 4 instances, got " + std::to_string(s.instances.size()));
 }
 
 void gltf_seeds() {
   for (auto& [name, g] : {std::pair{std::string("quad"), textured_quad()}, std::pair{std::string("topologies"), topologies()},
                           std::pair{std::string("extension_values"), extension_values()},
                           std::pair{std::string("quantized"), quantized()}, std::pair{std::string("meshopt"), meshopt()},
-                          std::pair{std::string("draco"), draco()}, std::pair{std::string("webp"), webp_textures()}}) {
+                          std::pair{std::string("draco"), draco()}, std::pair{std::string("webp"), webp_textures()},
+                          std::pair{std::string("instancing"), instancing()}}) {
     std::string text = g.gltf();
     check_scene(name + ".gltf", text.data(), text.size());
     put("gltf", "seed_" + name + ".gltf", text);

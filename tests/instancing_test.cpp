@@ -371,5 +371,25 @@ TEST(Instancing, MalformedGpuInstancingIsAOneLineError) {
   }
 }
 
+// The command line: `relief info` reports the instances and both triangle counts, `relief render`
+// logs the peak bytes per unique triangle, and a bad --bvh-quality is a one-line error.
+TEST(Instancing, InfoAndRenderLogReportInstances) {
+  test::TempDir dir;
+  const std::string file = dir.file("instances.gltf");
+  test::write_text_file(file, scene_json(Form::GpuInstancing));
+  const test::CommandResult info = test::run_cli("info " + file);
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("instances: 4 of 1 instanced mesh(es); triangles: 400 unique, 1600 drawn"), std::string::npos)
+      << info.output;
+  EXPECT_NE(info.output.find(", instanced"), std::string::npos) << info.output;
+  const test::CommandResult r =
+      test::run_cli("render " + file + " --width 16 --height 16 --spp 1 --bvh-quality high -o " + dir.file("i.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("relief: 400 triangles (1600 drawn, 4 instances)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bytes/triangle"), std::string::npos) << r.output;
+  test::expect_one_line_error(test::run_cli("render " + file + " --bvh-quality fast -o " + dir.file("j.png")),
+                              {"--bvh-quality", "expected auto, low, medium or high", "'fast'"});
+}
+
 }  // namespace
 }  // namespace relief

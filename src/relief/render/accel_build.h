@@ -20,11 +20,12 @@ struct BvhBuild {
 
 // Auto: below kCompactTriangles unique triangles, MEDIUM without COMPACT (the default that the
 // renders and their timings were measured with); from there, MEDIUM with COMPACT; from
-// kLowQualityTriangles, LOW (Embree's Morton builder) with COMPACT, whose build holds less
-// temporary memory. Low/Medium/High: that quality, COMPACT from kCompactTriangles as for Auto.
-// (Figures: relief_bench --part scale.)
+// kLowQualityTriangles, LOW (Embree's Morton builder) with COMPACT, which builds about 3× faster
+// but holds more (relief_bench --part scale, 16 M triangles: MEDIUM 59 bytes/triangle peak and an
+// 18 s build, LOW 81 bytes/triangle and 6 s; both within the 100 bytes/triangle goal, MEDIUM the
+// better BVH). Low/Medium/High: that quality, COMPACT from kCompactTriangles as for Auto.
 inline constexpr uint64_t kCompactTriangles = uint64_t(1) << 20;
-inline constexpr uint64_t kLowQualityTriangles = uint64_t(1) << 23;
+inline constexpr uint64_t kLowQualityTriangles = uint64_t(1) << 25;
 BvhBuild choose_bvh_build(const Scene& scene, BvhQuality quality);
 
 // Attaches the scene's geometry to `top` and commits it (and every child scene, kept in

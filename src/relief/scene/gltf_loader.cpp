@@ -1920,6 +1920,7 @@ class GltfLoader {
     for (const Placement& pl : placements_) uses[pl.primitive]++;
     left = uses;
     std::map<std::pair<int, int>, uint32_t> instanced_mesh;
+    std::map<uint32_t, std::vector<Vec3f>> box_corners;  // instanced mesh -> its object-space box corners
     for (const Placement& pl : placements_) {
       LocalPrimitive& lp = primitives_.at(pl.primitive);
       const bool last = --left[pl.primitive] == 0;
@@ -1940,7 +1941,9 @@ class GltfLoader {
       }
       MeshInstance inst = make_instance(it->second, pl.world);
       // Every vertex lies in the mesh's box, so finite transformed corners mean finite vertices.
-      for (const Vec3f& c : object_box_corners(scene_.meshes[it->second]))
+      std::vector<Vec3f>& corners = box_corners[it->second];
+      if (corners.empty()) corners = object_box_corners(scene_.meshes[it->second]);
+      for (const Vec3f& c : corners)
         if (!is_finite(inst.object_to_world.point(c)))
           fail("node " + std::to_string(pl.node) + " transforms " + scene_.meshes[it->second].name +
                " to non-finite positions");
