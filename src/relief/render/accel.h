@@ -35,8 +35,8 @@ struct RayHit {
   bool hit = false;
   float t = 0;
   uint32_t mesh = 0, triangle = 0;
-  uint32_t instance = kNoInstance;  // index into Scene::instances, or kNoInstance for a world-space mesh
   float b1 = 0, b2 = 0;  // barycentrics of vertices 1 and 2 (Embree's u, v)
+  uint32_t instance = kNoInstance;  // index into Scene::instances, or kNoInstance for a world-space mesh
 };
 
 class Accel {
