@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "relief/displacement/displacement.h"
 #include "relief/error.h"
 #include "relief/mesh/mesh_tangents.h"
 #include "relief/render/accel.h"
@@ -285,7 +286,8 @@ TEST(Instancing, GpuInstancingMatchesTheSameTransformsAsNodes) {
 // The rendered images: the same rays, the same random numbers; the hit points differ by float
 // rounding only (see expect_same_hits), which moves a path's later vertices by as little and can
 // flip a ray grazing a silhouette. Bound: the mean absolute difference is below 0.2 % of the mean
-// pixel, and fewer than 2 % of the pixels differ by more than 1 % (measured: see the failure text).
+// pixel, and fewer than 2 % of the pixel values differ by more than 1 % (measured on this
+// machine: 1.6e-4 of the mean, 13 of the 4800 values; the properties are in the test's XML/JSON).
 TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
   auto render_of = [](Form form, bool keep) {
     Scene s = load(form, keep);
@@ -311,6 +313,8 @@ TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
       diff += d;
       off += d > 0.01 * std::max(0.05, double(flat.pixels[i]));
     }
+    RecordProperty("relative_mean_abs_diff", std::to_string(diff / sum));
+    RecordProperty("pixels_off_by_1pct", off);
     EXPECT_LT(diff / sum, 0.002) << "mean abs diff / mean " << diff / sum << ", pixels off " << off;
     EXPECT_LT(off, int(flat.pixels.size()) / 50) << "mean abs diff / mean " << diff / sum;
   }
@@ -369,6 +373,27 @@ TEST(Instancing, MalformedGpuInstancingIsAOneLineError) {
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     for (const std::string& f : c.fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg << " lacks " << f;
   }
+}
+
+// A displaced mesh's micro-mesh is made per placement (the edge metric is the camera's): an
+// instanced mesh with a displacing material becomes its world-space copies first, each then
+// displaced; the copies are the loader's flattened meshes before displacement.
+TEST(Instancing, DisplacedInstancedMeshIsFlattenedAndDisplacedPerPlacement) {
+  Scene s = load(Form::Nodes, true);
+  Image height(8, 8, 1);
+  for (float& v : height.pixels) v = 0.75f;
+  s.textures.push_back(make_texture(height, TextureRole::Data, "height"));
+  s.materials[0].height_texture.texture = 0;
+  s.materials[0].height_mode = HeightMode::Displacement;
+  s.materials[0].displacement_scale = 0.1f;
+  DisplacementSettings ds;
+  ds.width = ds.height = 32;
+  const DisplacementStats stats = displace_scene(s, test_camera(), ds);
+  EXPECT_TRUE(s.instances.empty());
+  ASSERT_EQ(s.meshes.size(), 4u);
+  EXPECT_EQ(stats.meshes, 4u);
+  for (const Mesh& m : s.meshes) EXPECT_FALSE(m.instanced);
+  EXPECT_EQ(stats.base_triangles, unique_triangle_count(load(Form::Nodes, false)));
 }
 
 // The command line: `relief info` reports the instances and both triangle counts, `relief render`
