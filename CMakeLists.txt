@@ -87,6 +87,7 @@ endforeach()
 # Compressed glTF variants of the Khronos models, made at test time by gltfpack, draco_transcoder and cwebp.
 target_sources(gltf_decoders_test PRIVATE tests/gltf_variants.cpp)
 target_sources(khronos_render_test PRIVATE tests/gltf_variants.cpp)
+target_sources(instancing_test PRIVATE tests/gltf_variants.cpp)
 
 # numeric_flags_test reads README.md's flag table (its "valid values" must be the table's).
 target_compile_definitions(numeric_flags_test PRIVATE RELIEF_README="${CMAKE_SOURCE_DIR}/README.md")

@@ -19,6 +19,7 @@
 #include "relief/scene/load_scene.h"
 #include "relief/scene/scene_info.h"
 #include "relief/scene/scene_instances.h"
+#include "gltf_variants.h"
 #include "test_support.h"
 
 namespace relief {
@@ -288,9 +289,7 @@ TEST(Instancing, GpuInstancingMatchesTheSameTransformsAsNodes) {
 // flip a ray grazing a silhouette. Bound: the mean absolute difference is below 0.2 % of the mean
 // pixel, and fewer than 2 % of the pixel values differ by more than 1 % (measured on this
 // machine: 1.6e-4 of the mean, 13 of the 4800 values; the properties are in the test's XML/JSON).
-TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
-  auto render_of = [](Form form, bool keep) {
-    Scene s = load(form, keep);
+Image render_scene(Scene s) {
     s.materials[0].base_color = {0.7f, 0.6f, 0.5f};
     s.materials[0].metallic = 0;
     s.materials[0].roughness = 0.5f;
@@ -302,9 +301,10 @@ TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
     rs.spp = 8;
     rs.progress = false;
     return render(s, test_camera(), rs).radiance;
-  };
-  const Image flat = render_of(Form::Nodes, false);
-  for (const Image& other : {render_of(Form::Nodes, true), render_of(Form::GpuInstancing, true)}) {
+}
+
+void expect_same_image(const Image& flat, const Image& other) {
+  {
     double sum = 0, diff = 0;
     int off = 0;
     for (size_t i = 0; i < flat.pixels.size(); ++i) {
@@ -313,11 +313,46 @@ TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
       diff += d;
       off += d > 0.01 * std::max(0.05, double(flat.pixels[i]));
     }
-    RecordProperty("relative_mean_abs_diff", std::to_string(diff / sum));
-    RecordProperty("pixels_off_by_1pct", off);
+    ::testing::Test::RecordProperty("relative_mean_abs_diff", std::to_string(diff / sum));
+    ::testing::Test::RecordProperty("pixels_off_by_1pct", off);
     EXPECT_LT(diff / sum, 0.002) << "mean abs diff / mean " << diff / sum << ", pixels off " << off;
     EXPECT_LT(off, int(flat.pixels.size()) / 50) << "mean abs diff / mean " << diff / sum;
   }
+}
+
+TEST(Instancing, InstancedAndFlattenedScenesRenderTheSameImage) {
+  const Image flat = render_scene(load(Form::Nodes, false));
+  expect_same_image(flat, render_scene(load(Form::Nodes, true)));
+  expect_same_image(flat, render_scene(load(Form::GpuInstancing, true)));
+}
+
+// gltfpack -mi (Debian's meshoptimizer tools) turns the four nodes into one node's
+// EXT_mesh_gpu_instancing (the mirrored one as a negative scale). Its file, instanced, renders as
+// its own flattened load within the bound above. Against the original nodes it differs more:
+// gltfpack stores ROTATION as normalized shorts even with -noq (each component within 1/65534,
+// about 1e-4 rad), which turns the rotated copy and every path off it a little; that comparison
+// bounds the mean only, at 0.5 % (measured 0.24 %).
+TEST(Instancing, GltfpackInstancedFileRendersAsTheFlattenedNodes) {
+  test::TempDir dir;
+  const std::string in = dir.file("nodes.gltf");
+  test::write_text_file(in, scene_json(Form::Nodes));
+  const std::string out = test::gltfpack(in, dir.file("packed.gltf"), "-mi -noq");
+  ASSERT_FALSE(out.empty()) << "gltfpack failed";
+  ASSERT_NE(test::read_json(out).dump().find("EXT_mesh_gpu_instancing"), std::string::npos);
+  LoadOptions o;
+  o.keep_instances = true;
+  const Scene packed = load_scene(out, o);
+  ASSERT_EQ(packed.instances.size(), 4u);
+  int mirrored = 0;
+  for (const MeshInstance& i : packed.instances) mirrored += i.mirrored;
+  EXPECT_EQ(mirrored, 1);
+  o.keep_instances = false;
+  expect_same_image(render_scene(load_scene(out, o)), render_scene(packed));
+  const Image original = render_scene(load(Form::Nodes, false)), mine = render_scene(packed);
+  double sum = 0, diff = 0;
+  for (size_t i = 0; i < original.pixels.size(); ++i)
+    sum += original.pixels[i], diff += std::fabs(double(original.pixels[i]) - mine.pixels[i]);
+  EXPECT_LT(diff / sum, 0.005);
 }
 
 TEST(Instancing, TriangleCapCountsAnInstancedMeshOnce) {
