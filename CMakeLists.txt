@@ -87,6 +87,7 @@ endforeach()
 # Compressed glTF variants of the Khronos models, made at test time by gltfpack, draco_transcoder and cwebp.
 target_sources(gltf_decoders_test PRIVATE tests/gltf_variants.cpp)
 target_sources(khronos_render_test PRIVATE tests/gltf_variants.cpp)
+target_sources(instancing_test PRIVATE tests/gltf_variants.cpp)
 
 # numeric_flags_test reads README.md's flag table (its "valid values" must be the table's).
 target_compile_definitions(numeric_flags_test PRIVATE RELIEF_README="${CMAKE_SOURCE_DIR}/README.md")
@@ -147,6 +148,8 @@ file(GLOB RELIEF_BENCH CONFIGURE_DEPENDS bench/*.cpp)
 if(RELIEF_BENCH AND RELIEF_BUILD_BENCH)
   add_executable(relief_bench ${RELIEF_BENCH})
   target_link_libraries(relief_bench PRIVATE relief_lib benchmark::benchmark)
+  # --part scale runs bench/cycles_compare.py in Blender beside relief.
+  target_compile_definitions(relief_bench PRIVATE RELIEF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
 # libFuzzer targets (fuzz/README.md): configure with clang and -DRELIEF_FUZZ=ON, or run fuzz/run.
