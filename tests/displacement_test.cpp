@@ -1,6 +1,9 @@
 // Displacement (displacement/displacement.*): silhouettes, shadows, cracks, the memory budget,
-// attributes carried to micro-vertices, determinism.
+// attributes carried to micro-vertices, determinism. The tests of the displaced surface (silhouette,
+// shadow, cracks and seams, budget, mode Both, bad input) run for both --displacement-method
+// tessellate and direct (DisplacementMethods); those of the micro-mesh itself for tessellate only.
 #include "relief/displacement/displacement.h"
+#include "relief/error.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -47,9 +50,29 @@ Camera ortho_camera(Vec3f from, Vec3f at, Vec3f up, float half) {
 
 float deg(float a) { return a * kPi / 180.f; }
 
+// The message of the relief::Error f throws ("" if none).
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class DisplacementMethods : public ::testing::TestWithParam<DisplacementMethod> {};
+
+std::string method_name(const ::testing::TestParamInfo<DisplacementMethod>& info) {
+  return displacement_method_name(info.param);
+}
+
 }  // namespace
 
-TEST(Displacement, SphereSilhouetteMatchesTheDisplacedRadius) {
+INSTANTIATE_TEST_SUITE_P(Both, DisplacementMethods,
+                         ::testing::Values(DisplacementMethod::Tessellate, DisplacementMethod::Direct), method_name);
+
+TEST_P(DisplacementMethods, SphereSilhouetteMatchesTheDisplacedRadius) {
   // A unit sphere (pole axis +Y) displaced by s·h(u), h = 0.5 + 0.5 cos(8πu), midlevel 0: seen from
   // above (orthographic), the silhouette at azimuth φ = 2πu lies on the equator, at R + s·h(u).
   constexpr float R = 1, s = 0.2f, kHalf = 1.5f;
@@ -61,11 +84,17 @@ TEST(Displacement, SphereSilhouetteMatchesTheDisplacedRadius) {
   scene.materials.push_back(displacing(tex, s, 0));
   const Camera cam = ortho_camera({0, 5, 0}, {0, 0, 0}, {0, 0, -1}, kHalf);
   DisplacementSettings ds;
+  ds.method = GetParam();
   ds.width = ds.height = kPixels;
   ds.rate = 1;
   const DisplacementStats stats = displace_scene(scene, cam, ds);
   ASSERT_EQ(stats.meshes, 1u);
-  EXPECT_GT(stats.micro_triangles, 4 * stats.base_triangles);
+  if (GetParam() == DisplacementMethod::Tessellate) {
+    EXPECT_GT(stats.micro_triangles, 4 * stats.base_triangles);
+  } else {
+    EXPECT_EQ(stats.direct_meshes, 1u);
+    EXPECT_EQ(stats.micro_triangles, 0u);
+  }
   Accel accel(scene);
   auto covered = [&](float phi, float rho) {
     return accel.intersect({{rho * std::cos(phi), 5.f, -rho * std::sin(phi)}, {0, -1, 0}}).hit;
@@ -90,7 +119,7 @@ namespace {
 
 // A 2×2 plane in z = 0 facing +Z with a ridge along y at x = 0 (u = 0.5), lit by a sun 15° above
 // the horizon travelling toward +x, seen from above. Direct light only (max_depth 1, no sky).
-Film ridge_render(HeightMode mode) {
+Film ridge_render(HeightMode mode, DisplacementMethod method = DisplacementMethod::Tessellate) {
   Scene scene;
   scene.meshes.push_back(make_parametric_mesh([](float u, float v) { return Vec3f(2 * u - 1, 1 - 2 * v, 0.f); }, 8, 8));
   const int tex = add_height(scene, 256, 4, [](float u, float) { return std::exp(-std::pow((u - 0.5f) / 0.03f, 2.f)); });
@@ -110,6 +139,7 @@ Film ridge_render(HeightMode mode) {
   rs.path.max_depth = 1;
   if (mode != HeightMode::Bump) {
     DisplacementSettings ds;
+    ds.method = method;
     ds.width = ds.height = 64;
     displace_scene(scene, cam, ds);
   }
@@ -127,11 +157,11 @@ float mean(const Film& f, int x0, int x1) {
 
 }  // namespace
 
-TEST(Displacement, RidgeCastsAShadowWithDisplacementAndNoneWithBump) {
+TEST_P(DisplacementMethods, RidgeCastsAShadowWithDisplacementAndNoneWithBump) {
   // The ridge (0.3 high) shadows the plane behind it (x > 0) out to 0.3 / tan 15° = 1.1, the whole
   // right half; x in [0.25, 0.75] is pixels [40, 56). In front of it (x in [-0.75, -0.25], pixels
   // [8, 24)) the plane is flat and lit either way: E cos 75° · 0.8/π = 0.198.
-  const Film bump = ridge_render(HeightMode::Bump), disp = ridge_render(HeightMode::Displacement);
+  const Film bump = ridge_render(HeightMode::Bump), disp = ridge_render(HeightMode::Displacement, GetParam());
   const float lit = 3 * std::cos(deg(75)) * 0.8f / kPi;
   EXPECT_NEAR(mean(bump, 8, 24), lit, 0.02f * lit);
   EXPECT_NEAR(mean(disp, 8, 24), lit, 0.02f * lit);
@@ -197,10 +227,11 @@ int crossing_misses(const Scene& scene, int count) {
 
 }  // namespace
 
-TEST(Displacement, DifferentlyTessellatedNeighboursLeaveNoCracks) {
+TEST_P(DisplacementMethods, DifferentlyTessellatedNeighboursLeaveNoCracks) {
   Scene scene = two_triangles(false);
   const Camera cam = ortho_camera({0, 0, 10}, {0, 0, 0}, {0, 1, 0}, 6);
   DisplacementSettings ds;
+  ds.method = GetParam();
   ds.width = ds.height = 400;
   ds.rate = 4;
   // The premise: the shared edge's level is below the long triangle's interior level.
@@ -217,25 +248,34 @@ TEST(Displacement, DifferentlyTessellatedNeighboursLeaveNoCracks) {
   Scene seam = two_triangles(false, true);
   displace_scene(seam, cam, ds);
   EXPECT_EQ(crossing_misses(seam, 20000), 0);
+  // And with the two triangles in two meshes (each side on its own).
+  Scene apart = two_triangles(true);
+  displace_scene(apart, cam, ds);
+  if (GetParam() == DisplacementMethod::Direct) EXPECT_EQ(crossing_misses(apart, 20000), 0);
+}
 
-  // Negative control: the same two triangles as two meshes at different rates give the shared edge
-  // two different levels (T-junctions), and rays do pass through the cracks.
+TEST(Displacement, NeighboursTessellatedAtDifferentEdgeLevelsCrack) {
+  // Negative control of the crack test: the same two triangles as two meshes at different rates
+  // give the shared edge two different levels (T-junctions), and rays do pass through the cracks.
+  const Camera cam = ortho_camera({0, 0, 10}, {0, 0, 0}, {0, 1, 0}, 6);
+  const EdgeMetric metric(cam, 400, 400, 0.15f);
   Scene cracked = two_triangles(true);
-  DisplacementSettings coarse = ds;
-  coarse.rate = 13;
-  Scene left_only = cracked, right_only = cracked;
-  Mesh a = displace_mesh(cracked.meshes[0], cracked.materials[0], cracked.textures[0], metric, ds.rate, ds.max_level);
-  Mesh b = displace_mesh(cracked.meshes[1], cracked.materials[0], cracked.textures[0], metric, coarse.rate, ds.max_level);
+  Mesh a = displace_mesh(cracked.meshes[0], cracked.materials[0], cracked.textures[0], metric, 4, 1024);
+  Mesh b = displace_mesh(cracked.meshes[1], cracked.materials[0], cracked.textures[0], metric, 13, 1024);
   cracked.meshes = {a, b};
   EXPECT_GT(crossing_misses(cracked, 20000), 0);
 }
 
-TEST(Displacement, OverTheBudgetTheRateIsCoarsenedWithAWarning) {
+TEST_P(DisplacementMethods, OverTheBudgetTheRateIsCoarsenedWithAWarning) {
+  // tessellate: coarsened to fit, with a warning. direct: its memory (pyramid + base triangles) is
+  // far below the same budget, so nothing is coarsened and no warning; under a budget below even
+  // that, the warning says so. auto (here with the tessellate budget): the mesh goes direct.
   Scene scene;
   scene.meshes.push_back(make_uv_sphere({0, 0, 0}, 1, 32, 16));
   scene.materials.push_back(displacing(add_height(scene, 8, 8, [](float u, float v) { return u * v; }), 0.1f, 0));
   const Camera cam = ortho_camera({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 1.5f);
   DisplacementSettings ds;
+  ds.method = DisplacementMethod::Tessellate;
   ds.width = ds.height = 400;
   ds.rate = 0.5f;
   Scene roomy = scene;
@@ -243,14 +283,51 @@ TEST(Displacement, OverTheBudgetTheRateIsCoarsenedWithAWarning) {
   EXPECT_TRUE(full.warnings.empty());
   EXPECT_FLOAT_EQ(full.rate, 0.5f);
   ds.budget_bytes = full.bytes / 10;
+  ds.method = GetParam();
+  Scene auto_scene = scene;
   const DisplacementStats tight = displace_scene(scene, cam, ds);
-  ASSERT_EQ(tight.warnings.size(), 1u);
-  EXPECT_CONTAINS(tight.warnings[0], "exceeds --displacement-budget");
-  EXPECT_CONTAINS(tight.warnings[0], "coarsened");
-  EXPECT_GT(tight.rate, 0.5f);
-  EXPECT_LE(tight.bytes, ds.budget_bytes);
-  EXPECT_LT(tight.micro_triangles, full.micro_triangles / 5);
-  EXPECT_EQ(tight.micro_triangles, scene.meshes[0].triangle_count());
+  if (GetParam() == DisplacementMethod::Tessellate) {
+    ASSERT_EQ(tight.warnings.size(), 1u);
+    EXPECT_CONTAINS(tight.warnings[0], "exceeds --displacement-budget");
+    EXPECT_CONTAINS(tight.warnings[0], "coarsened");
+    EXPECT_GT(tight.rate, 0.5f);
+    EXPECT_LE(tight.bytes, ds.budget_bytes);
+    EXPECT_LT(tight.micro_triangles, full.micro_triangles / 5);
+    EXPECT_EQ(tight.micro_triangles, scene.meshes[0].triangle_count());
+  } else {
+    EXPECT_TRUE(tight.warnings.empty());
+    EXPECT_EQ(tight.direct_meshes, 1u);
+    EXPECT_LE(tight.bytes, ds.budget_bytes);
+    EXPECT_EQ(tight.bytes, tight.direct_bytes);
+    Scene starved = auto_scene;
+    DisplacementSettings tiny = ds;
+    tiny.budget_bytes = tight.direct_bytes - 1;
+    const DisplacementStats over = displace_scene(starved, cam, tiny);
+    ASSERT_EQ(over.warnings.size(), 1u);
+    EXPECT_CONTAINS(over.warnings[0], "over --displacement-budget");
+  }
+  ds.method = DisplacementMethod::Auto;
+  const DisplacementStats automatic = displace_scene(auto_scene, cam, ds);
+  EXPECT_EQ(automatic.direct_meshes, 1u);
+  ASSERT_EQ(automatic.warnings.size(), 1u);
+  EXPECT_CONTAINS(automatic.warnings[0], "displaced directly (--displacement-method auto)");
+}
+
+TEST(Displacement, AutoTessellatesWhatFitsTheBudget) {
+  Scene scene;
+  scene.meshes.push_back(make_uv_sphere({0, 0, 0}, 1, 32, 16));
+  scene.materials.push_back(displacing(add_height(scene, 8, 8, [](float u, float v) { return u * v; }), 0.1f, 0));
+  const Camera cam = ortho_camera({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 1.5f);
+  DisplacementSettings ds;
+  ds.width = ds.height = 400;
+  ds.rate = 0.5f;
+  EXPECT_EQ(ds.method, DisplacementMethod::Auto);  // the default
+  const DisplacementStats stats = displace_scene(scene, cam, ds);
+  EXPECT_EQ(stats.direct_meshes, 0u);
+  EXPECT_GT(stats.micro_triangles, 0u);
+  EXPECT_TRUE(stats.warnings.empty());
+  EXPECT_EQ(parse_displacement_method("direct"), DisplacementMethod::Direct);
+  EXPECT_THROW(parse_displacement_method("micro"), Error);
 }
 
 TEST(Displacement, CountsArePredictedExactly) {
@@ -316,7 +393,7 @@ TEST(Displacement, AttributesAreCarriedToMicroVertices) {
   EXPECT_FALSE(scene.materials[m.material].height_texture.valid());
 }
 
-TEST(Displacement, ModeBothKeepsThePerPixelBumpOnTheDisplacedSurface) {
+TEST_P(DisplacementMethods, ModeBothKeepsThePerPixelBumpOnTheDisplacedSurface) {
   Scene scene;
   scene.meshes.push_back(make_parametric_mesh([](float u, float v) { return Vec3f(u, -v, 0.f); }, 2, 2));
   const int tex = add_height(scene, 64, 64, [](float u, float) { return u; });
@@ -325,6 +402,7 @@ TEST(Displacement, ModeBothKeepsThePerPixelBumpOnTheDisplacedSurface) {
   scene.materials[0].bump_scale = 7;  // mode Both bumps with the displacement scale, not this
   const Camera cam = ortho_camera({0.5f, -0.5f, 5}, {0.5f, -0.5f, 0}, {0, 1, 0}, 0.6f);
   DisplacementSettings ds;
+  ds.method = GetParam();
   ds.width = ds.height = 100;
   ds.rate = 4;
   displace_scene(scene, cam, ds);
@@ -407,4 +485,45 @@ TEST(Displacement, MicroEdgesAreAboutTheRateLongOnScreen) {
   const float median = lengths[lengths.size() / 2];
   EXPECT_GT(median, 0.5f * kRate);
   EXPECT_LE(median, kRate);
+}
+
+TEST_P(DisplacementMethods, BadHeightMapsGetTheSameErrors) {
+  // Non-finite texels and a scale that displaces by a non-finite distance are errors (one line,
+  // naming the texture or material) in both methods; an empty map displaces nothing and a one-texel
+  // map moves the whole surface by one distance, in both.
+  auto plane_with = [](const Image& img, float scale) {
+    Scene scene;
+    scene.meshes.push_back(make_parametric_mesh([](float u, float v) { return Vec3f(u, -v, 0.f); }, 2, 2));
+    scene.textures.push_back(make_texture(img, TextureRole::Data, "bad.png"));
+    Material m = displacing(0, scale, 0.5f);
+    m.name = "stone";
+    scene.materials.push_back(m);
+    return scene;
+  };
+  const Camera cam = ortho_camera({0.5f, -0.5f, 5}, {0.5f, -0.5f, 0}, {0, 1, 0}, 0.6f);
+  DisplacementSettings ds;
+  ds.method = GetParam();
+  ds.width = ds.height = 64;
+  Image nan_map(4, 4, 1);
+  for (float& v : nan_map.pixels) v = 0.5f;
+  nan_map.at(2, 1, 0) = NAN;
+  Scene s1 = plane_with(nan_map, 0.1f);
+  EXPECT_EQ(error_of([&] { displace_scene(s1, cam, ds); }),
+            "displacement: height texture 'bad.png' has a non-finite texel at (2, 1)");
+  Image ones(4, 4, 1);
+  for (float& v : ones.pixels) v = 1;
+  for (float& v : ones.pixels) v = 1e30f;
+  Scene s2 = plane_with(ones, 1e10f);
+  EXPECT_EQ(error_of([&] { displace_scene(s2, cam, ds); }),
+            "displacement: material 'stone': displacement scale 1e+10 moves the surface by a non-finite distance");
+  Scene s3 = plane_with(Image(0, 0, 1), 0.1f);
+  EXPECT_EQ(displace_scene(s3, cam, ds).meshes, 0u);
+  Image one(1, 1, 1);
+  one.at(0, 0, 0) = 0.9f;
+  Scene s4 = plane_with(one, 0.5f);
+  EXPECT_EQ(displace_scene(s4, cam, ds).meshes, 1u);
+  Accel accel(s4);
+  const RayHit rh = accel.intersect({{0.3f, -0.6f, 3}, {0, 0, -1}});
+  ASSERT_TRUE(rh.hit);
+  EXPECT_NEAR(rh.t, 3 - 0.4f * 0.5f, 1e-5f);
 }

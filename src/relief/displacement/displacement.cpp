@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <map>
 
+#include "relief/displacement/direct_displacement.h"
+#include "relief/error.h"
 #include "relief/mesh/uv_derivative_tangent.h"
 #include "relief/shading/bump_map.h"
 
@@ -144,15 +146,28 @@ BaseVertex bary3(const BaseVertex v[3], float w0, float w1, float w2) {
           v[0].uv1 * w0 + v[1].uv1 * w1 + v[2].uv1 * w2};
 }
 
+// The largest displacement distance of a material's height map; throws on the bad input that both
+// methods reject (non-finite texels, a non-finite distance).
 float max_abs_displacement(const Material& mat, const Texture& tex) {
   float lo = INFINITY, hi = -INFINITY;
   for (int y = 0; y < tex.height(); ++y)
     for (int x = 0; x < tex.width(); ++x) {
       const float h = tex.texel(x, y).x;
+      if (!std::isfinite(h))
+        throw Error("displacement: height texture '" + tex.name + "' has a non-finite texel at (" + std::to_string(x) +
+                    ", " + std::to_string(y) + ")");
       lo = std::min(lo, h), hi = std::max(hi, h);
     }
   if (!(lo <= hi)) return 0;
-  return std::abs(mat.displacement_scale) * std::max(std::abs(lo - mat.height_midlevel), std::abs(hi - mat.height_midlevel));
+  const float d = std::abs(mat.displacement_scale) * std::max(std::abs(lo - mat.height_midlevel), std::abs(hi - mat.height_midlevel));
+  if (!std::isfinite(d))
+  {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", mat.displacement_scale);
+    throw Error("displacement: material '" + mat.name + "': displacement scale " + buf +
+                " moves the surface by a non-finite distance");
+  }
+  return d;
 }
 
 bool displaces(const Scene& scene, const Mesh& m) {
@@ -206,6 +221,12 @@ int EdgeMetric::level(Vec3f a, Vec3f b, float rate, int max_level) const {
   const float n = std::ceil(pixels(a, b) / rate);
   if (!(n >= 1)) return 1;  // also NaN
   return int(std::min(n, float(max_level)));
+}
+
+Vec3f displaced_surface_normal(const Texture& tex, const TextureRef& ref, Vec2f uv, Vec3f n, Vec3f tangent, float sign,
+                               Vec2f lengths, float scale) {
+  const TangentFrame f = make_tangent_frame(n, tangent, sign);
+  return apply_tangent_space_normal(f, bump_tangent_space_normal(height_gradient(tex, ref, uv), lengths, scale));
 }
 
 // ---- Meshes -----------------------------------------------------------------------------------
@@ -382,11 +403,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
         const float h = sample_height(tex, ref, uv);
         const size_t o = size_t(slot[k]);
         out.positions[o] = bv.p + nrm * ((h - mid) * scale);
-        Vec3f shading = nrm;
-        if (normal_of_displaced) {
-          const TangentFrame f = make_tangent_frame(nrm, bv.t, sign);
-          shading = apply_tangent_space_normal(f, bump_tangent_space_normal(height_gradient(tex, ref, uv), lengths, scale));
-        }
+        const Vec3f shading = normal_of_displaced ? displaced_surface_normal(tex, ref, uv, nrm, bv.t, sign, lengths, scale) : nrm;
         out.normals[o] = shading;
         out.tangents[o] = {bv.t, sign};
         if (has_uv0) out.uv0[o] = bv.uv0;
@@ -404,14 +421,40 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
 }
 
 std::string DisplacementStats::summary() const {
-  char buf[256];
+  char buf[512];
+  if (direct_meshes == meshes) {
+    std::snprintf(buf, sizeof buf,
+                  "displacement: %zu mesh(es), %llu triangles displaced directly, %.2f MiB (min-max pyramids + base "
+                  "triangles)",
+                  meshes, (unsigned long long)base_triangles, direct_bytes / 1048576.0);
+    return buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "displacement: %zu mesh(es), %llu triangles -> %llu micro-triangles, %llu micro-vertices, %.1f MiB "
                 "(%.1f MiB meshes + Embree estimate), rate %.3g px",
-                meshes, (unsigned long long)base_triangles, (unsigned long long)micro_triangles,
-                (unsigned long long)micro_vertices, bytes / 1048576.0, mesh_bytes / 1048576.0, rate);
-  return buf;
+                meshes - direct_meshes, (unsigned long long)base_triangles, (unsigned long long)micro_triangles,
+                (unsigned long long)micro_vertices, (bytes - direct_bytes) / 1048576.0, mesh_bytes / 1048576.0, rate);
+  std::string out = buf;
+  if (direct_meshes > 0) {
+    std::snprintf(buf, sizeof buf, "; %zu mesh(es) displaced directly, %.2f MiB (min-max pyramids + base triangles)",
+                  direct_meshes, direct_bytes / 1048576.0);
+    out += buf;
+  }
+  return out;
 }
+
+DisplacementMethod parse_displacement_method(const std::string& text) {
+  if (text == "tessellate") return DisplacementMethod::Tessellate;
+  if (text == "direct") return DisplacementMethod::Direct;
+  if (text == "auto") return DisplacementMethod::Auto;
+  throw Error("--displacement-method: expected tessellate, direct or auto, got '" + text + "'");
+}
+
+const char* displacement_method_name(DisplacementMethod m) {
+  return m == DisplacementMethod::Tessellate ? "tessellate" : m == DisplacementMethod::Direct ? "direct" : "auto";
+}
+
+uint64_t direct_triangle_bytes(const Mesh& m) { return m.triangle_count() * sizeof(DirectDisplacedMesh::Triangle); }
 
 DisplacementStats displace_scene(Scene& scene, const Camera& camera, const DisplacementSettings& s) {
   DisplacementStats stats;
@@ -434,29 +477,69 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
   if (todo.empty()) return stats;
   const EdgeMetric metric(camera, s.width, s.height, pad);
 
-  // Predicted bytes at a rate: the exact counts, times the bytes per vertex and per triangle.
+  // Predicted bytes of one mesh's micro-mesh at a rate: the exact counts, times the bytes per vertex
+  // and per triangle.
+  auto predict_mesh = [&](size_t i, float rate, uint64_t& t, uint64_t& v) {
+    const Mesh& m = scene.meshes[i];
+    t = v = 0;
+    count_displaced(m, metric, rate, s.max_level, t, v);
+    const uint64_t per_vertex = 2 * sizeof(Vec3f) + sizeof(Vec4f) + (m.uv0.empty() ? 0 : 8) + (m.uv1.empty() ? 0 : 8);
+    return v * per_vertex + t * (3 * sizeof(uint32_t) + kEmbreeBytesPerTriangle);
+  };
+  // Which meshes go direct (see DisplacementMethod).
+  std::vector<size_t> tess, direct;
+  if (s.method == DisplacementMethod::Direct) direct = todo;
+  else tess = todo;
+  if (s.method == DisplacementMethod::Auto) {
+    struct Sized {
+      uint64_t bytes, vertices;
+      size_t mesh;
+    };
+    std::vector<Sized> sized;
+    uint64_t total = 0, total_vertices = 0;
+    for (size_t i : todo) {
+      uint64_t t = 0, v = 0;
+      sized.push_back({predict_mesh(i, std::max(s.rate, 1e-3f), t, v), v, i});
+      total += sized.back().bytes, total_vertices += v;
+    }
+    auto fits = [&] { return total <= s.budget_bytes && total_vertices < (uint64_t(1) << 32); };
+    if (!fits()) {
+      std::stable_sort(sized.begin(), sized.end(), [](const Sized& x, const Sized& y) { return x.bytes > y.bytes; });
+      for (const Sized& z : sized) {
+        if (fits()) break;
+        direct.push_back(z.mesh);
+        total -= z.bytes, total_vertices -= z.vertices;
+      }
+      tess.clear();
+      for (size_t i : todo)
+        if (std::find(direct.begin(), direct.end(), i) == direct.end()) tess.push_back(i);
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "displacement: tessellation at --displacement-rate %.3g px exceeds --displacement-budget %.1f MiB; "
+                    "%zu of %zu mesh(es) displaced directly (--displacement-method auto)",
+                    s.rate, s.budget_bytes / 1048576.0, direct.size(), todo.size());
+      stats.warnings.push_back(buf);
+    }
+  }
   auto predict = [&](float rate, uint64_t& tris, uint64_t& verts) {
     tris = verts = 0;
     uint64_t bytes = 0;
-    for (size_t i : todo) {
-      const Mesh& m = scene.meshes[i];
+    for (size_t i : tess) {
       uint64_t t = 0, v = 0;
-      count_displaced(m, metric, rate, s.max_level, t, v);
-      const uint64_t per_vertex = 2 * sizeof(Vec3f) + sizeof(Vec4f) + (m.uv0.empty() ? 0 : 8) + (m.uv1.empty() ? 0 : 8);
-      bytes += v * per_vertex + t * (3 * sizeof(uint32_t) + kEmbreeBytesPerTriangle);
+      bytes += predict_mesh(i, rate, t, v);
       tris += t, verts += v;
     }
     return bytes;
   };
   uint64_t tris = 0, verts = 0;
   float rate = std::max(s.rate, 1e-3f);
-  uint64_t bytes = predict(rate, tris, verts);
+  uint64_t bytes = tess.empty() ? 0 : predict(rate, tris, verts);
   // 32-bit vertex indices: a mesh of 2^32 or more micro-vertices counts as over any budget.
   auto over = [&] { return bytes > s.budget_bytes || verts >= (uint64_t(1) << 32); };
-  if (over()) {
+  if (!tess.empty() && over()) {
     const uint64_t wanted = bytes;
     uint64_t base_triangles = 0;
-    for (size_t i : todo) base_triangles += scene.meshes[i].triangle_count();
+    for (size_t i : tess) base_triangles += scene.meshes[i].triangle_count();
     for (int iter = 0; iter < 40 && over() && tris > base_triangles; ++iter) {
       // Triangles go with 1/rate²: step by the square root of the excess, at least 10%.
       rate *= std::max(1.1f, float(std::sqrt(double(bytes) / double(s.budget_bytes))));
@@ -481,7 +564,7 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
   // Materials for the micro-meshes: Displacement without bump, Both with the per-pixel bump at
   // the displacement scale (see the file comment).
   std::map<int, int> displaced_material;
-  for (size_t i : todo) {
+  for (size_t i : tess) {
     Mesh& m = scene.meshes[i];
     const Material& mat = scene.materials[m.material];
     Mesh micro = displace_mesh(m, mat, scene.textures[mat.height_texture.texture], metric, rate, s.max_level);
@@ -507,6 +590,47 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
     m = std::move(micro);
   }
   stats.bytes = stats.mesh_bytes + stats.micro_triangles * kEmbreeBytesPerTriangle;
+
+  // Direct: the mesh stays; its material copy carries the height map for the Accel (mode
+  // Displacement: no bump; Both: the bump at the displacement scale, as above).
+  std::map<int, int> direct_material;
+  std::map<int, bool> pyramid_counted;
+  for (size_t i : direct) {
+    Mesh& m = scene.meshes[i];
+    const Material& mat = scene.materials[m.material];
+    auto it = direct_material.find(m.material);
+    if (it == direct_material.end()) {
+      Material copy = mat;
+      copy.direct_displacement = {mat.height_texture, mat.displacement_scale, mat.height_midlevel,
+                                  mat.height_mode == HeightMode::Displacement};
+      if (copy.height_mode == HeightMode::Displacement) {
+        copy.height_texture = TextureRef{};
+      } else {
+        copy.height_mode = HeightMode::Bump;
+        copy.bump_scale = copy.displacement_scale;
+      }
+      copy.name = mat.name + " (displaced directly)";
+      scene.materials.push_back(copy);
+      it = direct_material.emplace(m.material, int(scene.materials.size()) - 1).first;
+    }
+    const int tex = mat.height_texture.texture;
+    if (!pyramid_counted[tex]) {
+      stats.direct_bytes += HeightMinMaxPyramid::bytes_for(scene.textures[tex].width(), scene.textures[tex].height());
+      pyramid_counted[tex] = true;
+    }
+    stats.direct_bytes += direct_triangle_bytes(m);
+    m.material = it->second;
+    stats.meshes++;
+    stats.direct_meshes++;
+    stats.base_triangles += m.triangle_count();
+  }
+  stats.bytes += stats.direct_bytes;
+  if (!direct.empty() && stats.direct_bytes > s.budget_bytes) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "displacement: direct needs %.1f MiB (min-max pyramids + base triangles), over --displacement-budget %.1f MiB",
+                  stats.direct_bytes / 1048576.0, s.budget_bytes / 1048576.0);
+    stats.warnings.push_back(buf);
+  }
   return stats;
 }
 

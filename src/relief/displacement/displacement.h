@@ -57,7 +57,18 @@
 
 namespace relief {
 
+// --displacement-method: tessellate (the micro-meshes above), direct (the base mesh ray traced with
+// its height field, displacement/direct_displacement.h: memory of the order of the texture, slower
+// rays), or auto: tessellate every mesh, except that when the micro-meshes would exceed the budget
+// the meshes with the largest tessellations go direct (largest first) until the rest fits — so a
+// scene that fits renders exactly as with tessellate, and one that does not keeps its detail
+// instead of being coarsened. auto is the default for that reason.
+enum class DisplacementMethod { Tessellate, Direct, Auto };
+DisplacementMethod parse_displacement_method(const std::string& text);  // throws Error naming the flag
+const char* displacement_method_name(DisplacementMethod m);
+
 struct DisplacementSettings {
+  DisplacementMethod method = DisplacementMethod::Auto;  // --displacement-method
   float rate = 1;                       // target micro-edge length on screen, pixels (--displacement-rate)
   uint64_t budget_bytes = 2ull << 30;   // --displacement-budget
   int width = 640, height = 480;        // image size
@@ -77,6 +88,8 @@ struct DisplacementStats {
   uint64_t mesh_bytes = 0;           // relief's arrays of the displaced meshes
   uint64_t bytes = 0;                // mesh_bytes + the Embree estimate
   float rate = 0;                    // the rate used, after any coarsening
+  size_t direct_meshes = 0;          // of `meshes`, those displaced at ray time (direct)
+  uint64_t direct_bytes = 0;         // their min-max pyramids and per-triangle data
   std::vector<std::string> warnings;
   std::string summary() const;       // one line for the render log
 };
@@ -107,11 +120,24 @@ Mesh displace_mesh(const Mesh& mesh, const Material& material, const Texture& he
 void count_displaced(const Mesh& mesh, const EdgeMetric& metric, float rate, int max_level, uint64_t& triangles,
                      uint64_t& vertices);
 
+// The shading normal of the displaced surface at mesh UV `uv` (mode Displacement; see the file
+// comment): n the unit interpolated normal, tangent and sign the tangent frame's, lengths those of
+// uv_lengths. Tessellate's micro-vertices and direct hits (render/displaced_surface_hit.*) use it.
+Vec3f displaced_surface_normal(const Texture& tex, const TextureRef& ref, Vec2f uv, Vec3f n, Vec3f tangent, float sign,
+                               Vec2f lengths, float scale);
+
 // Bytes of a Mesh's arrays.
 uint64_t mesh_bytes(const Mesh& m);
 
+// Bytes that `direct` needs for a mesh: its per-triangle data (the pyramid is counted per texture).
+uint64_t direct_triangle_bytes(const Mesh& m);
+
 // Replaces every mesh whose material displaces (height texture, mode Displacement or Both, nonzero
-// displacement_scale, UVs for the height's texcoord set) by its micro-mesh, under the budget.
+// displacement_scale, UVs for the height's texcoord set) by its micro-mesh, under the budget; or,
+// method direct (or auto over the budget), gives it a material copy whose direct_displacement the
+// render's Accel ray traces (render/accel_displaced.*). Both methods reject the same bad input: a
+// height texture with non-finite texels, or a scale that displaces by a non-finite distance
+// (relief::Error, one line naming the texture or material).
 DisplacementStats displace_scene(Scene& scene, const Camera& camera, const DisplacementSettings& settings);
 
 }  // namespace relief

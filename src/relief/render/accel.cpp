@@ -5,6 +5,7 @@
 #include <string>
 
 #include "relief/error.h"
+#include "relief/render/accel_displaced.h"
 
 namespace relief {
 
@@ -34,8 +35,10 @@ Accel::Accel(const Scene& scene) {
   // instructions, 255 M → 34 M and 275 M → 41 M, while traversal grew by 0.09 % and 0.03 %. The
   // build is in every render's time (and a whole render of a small image).
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
+  displaced_ = std::make_unique<DisplacedGeometries>(scene);
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const Mesh& m = scene.meshes[i];
+    if (displaced_->attach(device_, scene_, unsigned(i))) continue;
     RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree reads 16 bytes per vertex (SSE loads), so the buffer gets one float of padding.
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -56,6 +59,7 @@ Accel::Accel(const Scene& scene) {
 Accel::~Accel() {
   if (scene_) rtcReleaseScene(scene_);
   if (device_) rtcReleaseDevice(device_);
+  displaced_.reset();  // after the scene that calls into it
 }
 
 RayHit Accel::intersect(const Ray& ray) const {

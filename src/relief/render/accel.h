@@ -1,16 +1,20 @@
 // Accel: the Embree 3 scene built from relief's meshes; every ray query goes through it.
-// One triangle geometry per mesh, geometry ID = mesh index.
+// One triangle geometry per mesh, geometry ID = mesh index; a mesh displaced at ray time is user
+// geometry instead (render/accel_displaced.*), its RayHit's b1, b2 the base triangle's barycentrics.
 #pragma once
 
 #include <embree3/rtcore.h>
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 
 #include "relief/math/vec.h"
 #include "relief/scene/scene.h"
 
 namespace relief {
+
+class DisplacedGeometries;  // render/accel_displaced.h
 
 struct Ray {
   Vec3f origin;
@@ -44,6 +48,7 @@ class Accel {
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
+  std::unique_ptr<DisplacedGeometries> displaced_;  // meshes displaced at ray time (may be empty)
 };
 
 }  // namespace relief

@@ -1,6 +1,7 @@
 #include "relief/render/surface_hit.h"
 
 #include "relief/math/vec3_lanes.h"
+#include "relief/render/displaced_surface_hit.h"
 
 namespace relief {
 
@@ -10,10 +11,27 @@ const std::vector<Vec2f>& uv_array(const Mesh& m, int set) { return set == 1 ? m
 
 }  // namespace
 
+namespace {
+
+// A hit on a plain triangle mesh.
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
+
+}  // namespace
+
+SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+  const Mesh& m = scene.meshes[hit.mesh];
+  if (m.material >= 0 && size_t(m.material) < scene.materials.size() &&
+      scene.materials[m.material].direct_displacement.valid())
+    return make_displaced_surface_hit(scene, ray, hit);
+  return make_triangle_surface_hit(scene, ray, hit);
+}
+
+namespace {
+
 #if defined(__SSE2__)
 // (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
 // scalar version below, operation for operation.)
-SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   using namespace lanes;
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
@@ -59,7 +77,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   return s;
 }
 #else
-SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
   s.mesh = &m;
@@ -96,5 +114,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
 }
 
 #endif
+
+}  // namespace
 
 }  // namespace relief

@@ -39,6 +39,17 @@ struct Mesh {
 // (render/displacement.*); Both displaces and keeps the detail finer than the tessellation as bump.
 enum class HeightMode { Bump, Displacement, Both };
 
+// A height map that moves a material's meshes at ray time (--displacement-method direct,
+// displacement/direct_displacement.h), set by the displacement step on the copy of the material it
+// gives those meshes; the copy's own height_texture is then only the bump that mode Both keeps, as
+// for a tessellated mesh. texture.valid() false: the mesh is not displaced at ray time.
+struct DirectDisplacement {
+  TextureRef texture;
+  float scale = 0, midlevel = 0.5f;
+  bool displaced_normals = true;  // mode Displacement: shading normal of the displaced surface
+  bool valid() const { return texture.valid(); }
+};
+
 // glTF pbrMetallicRoughness plus the extensions relief supports. Factors multiply textures.
 struct Material {
   std::string name;
@@ -67,6 +78,7 @@ struct Material {
   float specular = 1;                     // KHR_materials_specular specularFactor
   Vec3f specular_color{1, 1, 1};          // KHR_materials_specular specularColorFactor
   bool double_sided = false;
+  DirectDisplacement direct_displacement;
   bool emits() const { return max_component(emissive) > 0; }
 };
 
