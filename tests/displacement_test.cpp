@@ -40,13 +40,7 @@ Material displacing(int texture, float scale, float midlevel, HeightMode mode = 
   return m;
 }
 
-Camera ortho_camera(Vec3f from, Vec3f at, Vec3f up, float half) {
-  Camera c;
-  c.type = Camera::Type::Orthographic;
-  c.camera_to_world = Mat4::look_at(from, at, up);
-  c.xmag = c.ymag = half;
-  return c;
-}
+using test::ortho_camera;
 
 float deg(float a) { return a * kPi / 180.f; }
 

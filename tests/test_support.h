@@ -35,6 +35,15 @@ double integrate_hemisphere(F f, int n_theta, int n_phi) {
   return sum * dt * dp;
 }
 
+// An orthographic camera at `from` looking at `at`, half-height `half` (xmag = ymag).
+inline Camera ortho_camera(Vec3f from, Vec3f at, Vec3f up, float half) {
+  Camera c;
+  c.type = Camera::Type::Orthographic;
+  c.camera_to_world = Mat4::look_at(from, at, up);
+  c.xmag = c.ymag = half;
+  return c;
+}
+
 // A pure Lambertian material (KHR_materials_specular 0, not metallic): radiance = albedo/π · E.
 inline Material diffuse_material(Vec3f albedo) {
   Material m;
