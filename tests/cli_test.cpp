@@ -244,15 +244,37 @@ TEST(Cli, HeightScaleOverrides) {
 
 TEST(Cli, DisplacementBudgetCoarsensWithAWarning) {
   TempDir dir;
-  auto r = run_cli("render --demo surfaces -q --width 320 --height 240 --spp 1 --displacement-budget 8M -o " + dir.file("s.png"));
+  auto r = run_cli("render --demo surfaces -q --width 320 --height 240 --spp 1 --displacement-budget 8M "
+                   "--displacement-method tessellate -o " + dir.file("s.png"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(line_count(r.output), 1) << r.output;
   EXPECT_NE(r.output.find("relief: warning: displacement:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("coarsened"), std::string::npos) << r.output;
+  // auto (the default): over the budget the mesh is displaced directly instead.
+  r = run_cli("render --demo surfaces -q --width 320 --height 240 --spp 1 --displacement-budget 8M -o " + dir.file("a.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(line_count(r.output), 1) << r.output;
+  EXPECT_NE(r.output.find("displaced directly (--displacement-method auto)"), std::string::npos) << r.output;
+}
+
+TEST(Cli, DisplacementMethodDirectLogsItsMemory) {
+  // The log line of a direct render names the method and its memory; the image differs from the
+  // undisplaced one and is close to the tessellated one (same surface up to the micro-triangles).
+  TempDir dir;
+  const std::string size = " --width 96 --height 72 --spp 2 ";
+  auto r = run_cli("render --demo surfaces" + size + "--displacement-method direct -o " + dir.file("d.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("displaced directly"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("MiB (min-max pyramids + base triangles)"), std::string::npos) << r.output;
+  r = run_cli("render --demo surfaces -q" + size + "--displacement-scale 0 -o " + dir.file("flat.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_file(dir.file("d.png")), read_file(dir.file("flat.png")));
 }
 
 TEST(CliErrors, DisplacementOptions) {
   expect_one_line_error(run_cli("render --displacement-budget lots -o /dev/null"), {"--displacement-budget", "lots"});
   expect_one_line_error(run_cli("render --displacement-rate 0 -o /dev/null"), {"--displacement-rate"});
   expect_one_line_error(run_cli("render --demo nope -o /dev/null"), {"--demo", "nope"});
+  expect_one_line_error(run_cli("render --displacement-method micro -o /dev/null"),
+                        {"--displacement-method: expected tessellate, direct or auto, got 'micro'"});
 }

@@ -204,6 +204,10 @@ TEST(ViewState, CommandLineNamesTheStateAndQuotesForTheShell) {
   EXPECT_NE(c.find("--env 0.2,0.2,0.2"), std::string::npos) << c;
   EXPECT_EQ(c.find("--normal-map-convention"), std::string::npos) << c;
   EXPECT_EQ(c.find("--aov"), std::string::npos) << c;
+  // The command line's displacement method carries over (the default is left out).
+  EXPECT_EQ(c.find("--displacement-method"), std::string::npos) << c;
+  base.displacement_method = "direct";
+  EXPECT_NE(view_render_command(base, s).find(" --displacement-method direct "), std::string::npos);
 }
 
 // The session's image at its target spp is the image of the command it prints: PNG bytes and EXR

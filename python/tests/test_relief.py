@@ -136,6 +136,8 @@ def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path)
     assert str(e.value) == "--spp: expected an integer from 1 to 2147483647, got '0'"
     with pytest.raises(relief.Error, match=r"^--sampler: "):
         relief.render(sampler="halton", width=8, height=8, spp=1)
+    with pytest.raises(relief.Error, match=r"^--displacement-method: expected tessellate, direct or auto"):
+        relief.render(displacement_method="micro", width=8, height=8, spp=1)
     with pytest.raises(relief.Error, match=r"^--aov: unknown AOV 'colour'"):
         relief.render(aov=["normal", "colour"], width=8, height=8, spp=1)
     missing = tmp_path / "missing.gltf"

@@ -112,6 +112,10 @@ void add_render_options(CLI::App* app, relief::RenderOptions& o) {
   add_number(app, "--displacement-scale", o.displacement_scale, "override every material's displacement scale (world units per unit of height)");
   add_number(app, "--displacement-rate", o.displacement_rate, "target micro-edge length on screen, pixels");
   add_number(app, "--displacement-budget", o.displacement_budget, "most bytes for displaced geometry (K/M/G suffixes); over it the rate is coarsened");
+  app->add_option("--displacement-method", o.displacement_method,
+                  "tessellate|direct|auto: micro-meshes before the render, the height field ray traced on the base mesh, "
+                  "or tessellate what fits the budget and trace the rest directly")
+      ->capture_default_str();
   add_number(app, "--width", o.width, "image width in pixels");
   add_number(app, "--height", o.height, "image height in pixels");
   add_number(app, "--spp", o.spp, "samples per pixel");

@@ -82,6 +82,7 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   if (!a.demo.empty() && a.demo != "default" && a.demo != "surfaces")
     throw Error("--demo: expected default or surfaces, got '" + a.demo + "'");
   const uint64_t displacement_budget = uint64_t(parse_integer_flag("--displacement-budget", a.displacement_budget));
+  const DisplacementMethod displacement_method = parse_displacement_method(a.displacement_method);
   Scene& scene = job.scene;
   scene = !a.scene.empty()       ? load_scene(a.scene, a.load)
           : a.demo == "surfaces" ? make_surfaces_demo_scene()
@@ -98,8 +99,10 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   Camera& cam = job.camera;
   cam = job_camera(scene, a);
 
-  // Displacement: tessellated for this camera and image size (displacement/displacement.h).
+  // Displacement: tessellated for this camera and image size, or ray traced on the base mesh
+  // (--displacement-method; displacement/displacement.h).
   DisplacementSettings ds;
+  ds.method = displacement_method;
   ds.rate = a.displacement_rate;
   ds.budget_bytes = displacement_budget;
   ds.width = a.width;

@@ -29,6 +29,7 @@ struct RenderOptions {
   float fov = 0;
   float bump_scale = NAN, displacement_scale = NAN, displacement_rate = 1;
   std::string displacement_budget = "2G";
+  std::string displacement_method = "auto";  // tessellate|direct|auto (displacement/displacement.h)
   // Output (PNG display transform); not part of the image's sums.
   float exposure = 0;
   std::string tonemap = "clamp";

@@ -283,6 +283,7 @@ std::string view_render_command(const RenderOptions& base, const ViewState& stat
   if (!std::isnan(o.displacement_scale)) arg("--displacement-scale", real_text(o.displacement_scale));
   if (o.displacement_rate != d.displacement_rate) arg("--displacement-rate", real_text(o.displacement_rate));
   if (o.displacement_budget != d.displacement_budget) arg("--displacement-budget", o.displacement_budget);
+  if (o.displacement_method != d.displacement_method) arg("--displacement-method", o.displacement_method);
   const LoadOptions& l = o.load;
   const LoadOptions& ld = d.load;
   if (l.max_image_dimension != ld.max_image_dimension) arg("--max-image-dimension", std::to_string(l.max_image_dimension));
