@@ -1,5 +1,6 @@
 // Displacement benchmark: a displaced plane and a displaced sphere tessellated at --displacement-rate
-// 4, 2, 1 and 0.5 px for a square image; for each: micro-triangles, tessellation time, Embree BVH
+// 4, 1, 0.5 and 0.25 px for a square image, and the same displaced directly (--displacement-method
+// direct, which does not depend on the rate: one row per scene); for each: micro-triangles, tessellation time, Embree BVH
 // build time, bytes (relief's mesh arrays and Embree's own allocations, counted exactly by an Embree
 // memory monitor on a device built like relief::Accel's), bytes per micro-triangle against a plain
 // triangle mesh (a regular grid) of the same triangle count, the process's peak RSS (VmHWM: it only
@@ -7,6 +8,13 @@
 // depth 3) at the image size through relief::render(), whose time includes building its Accel: the
 // build is timed on its own just before ("accel s") and subtracted, so that samples/s is the
 // tracing rate. (Only the public render() API is used, so the benchmark follows the renderer.)
+// Direct rows: the bytes are the min-max pyramid + per-triangle data (the render log's figure) +
+// Embree's allocations for the user geometry's BVH; "tess s" is displace_scene's time (the material
+// copy), "accel s" the Accel build (pyramid + BVH over the base triangles).
+// Then, at 0.25 px, images of both methods (--disp-compare-size, --disp-compare-spp): the RMSE of
+// direct against tessellate next to each method's own noise (the RMSE between two seeds / √2), and
+// for the sphere the largest difference of the silhouette's radius (px) over 64 directions, found
+// by bisecting camera-ray coverage along lines from the sphere's centre in the image.
 #include "displacement_bench.h"
 
 #include <embree3/rtcore.h>
@@ -24,6 +32,7 @@
 
 #include "relief/displacement/displacement.h"
 #include "relief/render/accel.h"
+#include "relief/render/accel_displaced.h"
 #include "relief/render/renderer.h"
 #include "relief/scene/mesh_shapes.h"
 #include "relief/scene/surfaces_demo.h"
@@ -87,6 +96,25 @@ EmbreeCost embree_cost(const Mesh& m) {
   return c;
 }
 
+// Bytes Embree holds for the user geometry of a directly displaced mesh, and the build time.
+EmbreeCost embree_cost_direct(const Scene& s) {
+  RTCDevice device = rtcNewDevice(nullptr);
+  rtcSetDeviceMemoryMonitorFunction(device, count_bytes, nullptr);
+  const DisplacedGeometries geoms(s);
+  g_embree_bytes = 0;
+  const auto t0 = Clock::now();
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);  // as relief::Accel
+  for (unsigned i = 0; i < s.meshes.size(); ++i) geoms.attach(device, scene, i);
+  rtcCommitScene(scene);
+  EmbreeCost c;
+  c.seconds = seconds_since(t0);
+  c.bytes = g_embree_bytes.load();
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+  return c;
+}
+
 // A plain triangle mesh with about `triangles` triangles: a regular grid with normals, tangents, UVs.
 Mesh plain_grid(uint64_t triangles) {
   const int n = std::max(1, int(std::lround(std::sqrt(double(triangles) / 2))));
@@ -141,6 +169,54 @@ double samples_per_second(const Scene& scene, const Camera& cam, int size, int s
   return double(stats.samples) / std::max(1e-3 * stats.seconds, stats.seconds - accel_seconds);
 }
 
+Scene displaced(bool sphere, DisplacementMethod method, float rate, int size, DisplacementStats* stats = nullptr,
+                double* seconds = nullptr) {
+  Scene scene = bench_scene(sphere);
+  DisplacementSettings ds;
+  ds.method = method;
+  ds.rate = rate;
+  ds.width = ds.height = size;
+  ds.budget_bytes = ~uint64_t(0);
+  const auto t0 = Clock::now();
+  const DisplacementStats st = displace_scene(scene, scene.cameras[0], ds);
+  if (seconds) *seconds = seconds_since(t0);
+  if (stats) *stats = st;
+  return scene;
+}
+
+double rmse(const Image& a, const Image& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) sum += double(a.pixels[i] - b.pixels[i]) * double(a.pixels[i] - b.pixels[i]);
+  return std::sqrt(sum / double(a.pixels.size()));
+}
+
+Image render_image(const Scene& scene, int size, int spp, uint64_t seed) {
+  RenderSettings rs;
+  rs.width = rs.height = size;
+  rs.spp = spp;
+  rs.seed = seed;
+  rs.progress = false;
+  rs.path.max_depth = 3;
+  return render(scene, scene.cameras[0], rs).radiance;
+}
+
+// The silhouette radius (px from the projected centre) of a scene's object along image direction
+// phi, for a size × size image of its camera: bisection of camera-ray coverage.
+float silhouette_px(const Accel& accel, const Camera& cam, int size, float phi) {
+  const float tan_y = std::tan(0.5f * cam.yfov), focal = 0.5f * float(size) / tan_y;
+  const Vec3f origin = cam.camera_to_world.point(Vec3f(0.f));
+  const Vec3f centre = cam.camera_to_world.inverse().point(Vec3f(0.f));  // the sphere's centre (0, 0, 0)
+  const float cx = focal * centre.x / -centre.z, cy = focal * centre.y / -centre.z;
+  auto covered = [&](float r) {
+    const float x = cx + r * std::cos(phi), y = cy + r * std::sin(phi);
+    const Vec3f d = normalize(cam.camera_to_world.vector({x / focal, y / focal, -1}));
+    return accel.intersect({origin, d}).hit;
+  };
+  float lo = 0, hi = float(size);
+  for (int i = 0; i < 30; ++i) (covered(0.5f * (lo + hi)) ? lo : hi) = 0.5f * (lo + hi);
+  return lo;
+}
+
 }  // namespace
 
 int run_displacement_bench(int argc, char** argv) {
@@ -168,7 +244,7 @@ int run_displacement_bench(int argc, char** argv) {
                   scene.meshes[0].triangle_count(), "-", accel_seconds, "-", "-", "-", "-", peak_rss_mib(),
                   samples_per_second(scene, scene.cameras[0], size, spp, accel_seconds) * 1e-6);
     }
-    for (float rate : {4.f, 2.f, 1.f, 0.5f}) {
+    for (float rate : {4.f, 1.f, 0.5f, 0.25f}) {
       Scene scene = bench_scene(sphere);
       const Camera cam = scene.cameras[0];
       DisplacementSettings ds;
@@ -196,6 +272,46 @@ int run_displacement_bench(int argc, char** argv) {
                   peak_rss_mib(), rate_samples * 1e-6);
       std::fflush(stdout);
     }
+    {
+      DisplacementStats stats;
+      double tess = 0;
+      const Scene scene = displaced(sphere, DisplacementMethod::Direct, 1, size, &stats, &tess);
+      const EmbreeCost ec = embree_cost_direct(scene);
+      const double bytes = double(stats.direct_bytes) + double(ec.bytes);
+      const auto t_accel = Clock::now();
+      { const Accel accel(scene); }
+      const double accel_seconds = seconds_since(t_accel);
+      std::printf("%-16s %5s %10s %8.3f %8.3f %8.2f %8s %8s %8s %9.0f %8.3f\n", (scene.source + " direct").c_str(), "any",
+                  "-", tess, accel_seconds, bytes / 1048576.0, "-", "-", "-", peak_rss_mib(),
+                  samples_per_second(scene, scene.cameras[0], size, spp, accel_seconds) * 1e-6);
+      std::fflush(stdout);
+    }
+  }
+
+  // Images at 0.25 px.
+  const int csize = int(std::max(16L, option(argc, argv, "--disp-compare-size", "RELIEF_DISP_COMPARE_SIZE", 128)));
+  const int cspp = int(std::max(1L, option(argc, argv, "--disp-compare-spp", "RELIEF_DISP_COMPARE_SPP", 1024)));
+  std::printf("\nimages at 0.25 px, %dx%d, %d spp (depth 3): RMSE of direct vs tessellate, and each one's noise "
+              "(RMSE of seeds 0 and 1 / sqrt 2)\n", csize, csize, cspp);
+  for (bool sphere : {false, true}) {
+    const Scene tess = displaced(sphere, DisplacementMethod::Tessellate, 0.25f, csize);
+    const Scene direct = displaced(sphere, DisplacementMethod::Direct, 0.25f, csize);
+    const Image t0 = render_image(tess, csize, cspp, 0), t1 = render_image(tess, csize, cspp, 1);
+    const Image d0 = render_image(direct, csize, cspp, 0), d1 = render_image(direct, csize, cspp, 1);
+    std::printf("%-16s RMSE direct-tessellate %.5f, noise tessellate %.5f, noise direct %.5f\n", tess.source.c_str(),
+                rmse(d0, t0), rmse(t0, t1) / std::sqrt(2.0), rmse(d0, d1) / std::sqrt(2.0));
+    if (sphere) {
+      const Accel at(tess), ad(direct);
+      float worst = 0, mean = 0;
+      for (int k = 0; k < 64; ++k) {
+        const float phi = 2 * kPi * (k + 0.5f) / 64;
+        const float diff = std::abs(silhouette_px(at, tess.cameras[0], csize, phi) - silhouette_px(ad, direct.cameras[0], csize, phi));
+        worst = std::max(worst, diff), mean += diff / 64;
+      }
+      std::printf("%-16s silhouette radius difference: max %.3f px, mean %.3f px (64 directions)\n", tess.source.c_str(),
+                  worst, mean);
+    }
+    std::fflush(stdout);
   }
   std::printf("(relief's budget estimate uses %llu B/tri for Embree; the 'B/tri' column is the measured total)\n",
               (unsigned long long)kEmbreeBytesPerTriangle);

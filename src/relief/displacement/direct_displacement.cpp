@@ -1,6 +1,7 @@
 #include "relief/displacement/direct_displacement.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "relief/shading/bump_map.h"
@@ -198,6 +199,13 @@ DirectDisplacedMesh::Triangle DirectDisplacedMesh::setup(const Mesh& mesh, uint3
       y0 = std::min(y0, T.xy[c].y), y1 = std::max(y1, T.xy[c].y);
     }
     T.ci0 = int(std::floor(x0)), T.ci1 = int(std::floor(x1)), T.cj0 = int(std::floor(y0)), T.cj1 = int(std::floor(y1));
+    for (int e = 0; e < 3; ++e) {
+      const Vec2f a = T.xy[e], b = T.xy[(e + 1) % 3];
+      const float len = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y));
+      const float k = len > 0 ? T.orient / len : 0.f;
+      T.line[e][0] = -(b.y - a.y) * k, T.line[e][1] = (b.x - a.x) * k;
+      T.line[e][2] = -(T.line[e][0] * a.x + T.line[e][1] * a.y);
+    }
   }
   return T;
 }
@@ -336,18 +344,17 @@ namespace {
 bool node_box(const Tri& T, const HeightMinMaxPyramid& pyr, float scale, float mid, int ci0, int ci1, int cj0, int cj1,
               Bounds3f& box) {
   // The rectangle clipped to the base triangle (plain Sutherland–Hodgman in floats, a little
-  // generous: a point within 1e-4 texel of an edge counts as inside).
+  // generous: a point within 1e-3 texel of an edge counts as inside).
   Vec2f poly[8], tmp[8];
   int n = 4;
   poly[0] = {float(ci0), float(cj0)}, poly[1] = {float(ci1 + 1), float(cj0)};
   poly[2] = {float(ci1 + 1), float(cj1 + 1)}, poly[3] = {float(ci0), float(cj1 + 1)};
   for (int e = 0; e < 3 && n > 0; ++e) {
-    const Vec2f a = T.xy[e], b = T.xy[(e + 1) % 3];
-    const double len = std::sqrt((double(b.x) - a.x) * (double(b.x) - a.x) + (double(b.y) - a.y) * (double(b.y) - a.y));
-    double s[8];
+    const float* L = T.line[e];
+    float s[8];
     bool all = true;
     for (int k = 0; k < n; ++k) {
-      s[k] = orient2d(a, b, poly[k]) * T.orient + 1e-4 * len;
+      s[k] = L[0] * poly[k].x + L[1] * poly[k].y + L[2] + 1e-3f;
       all = all && s[k] >= 0;
     }
     if (all) continue;
@@ -356,7 +363,7 @@ bool node_box(const Tri& T, const HeightMinMaxPyramid& pyr, float scale, float m
       const int k1 = (k + 1) % n;
       if (s[k] >= 0) tmp[m++] = poly[k];
       if ((s[k] >= 0) != (s[k1] >= 0) && m < 8) {
-        const float t = float(s[k] / (s[k] - s[k1]));
+        const float t = s[k] / (s[k] - s[k1]);
         tmp[m++] = poly[k] + (poly[k1] - poly[k]) * t;
       }
     }
@@ -384,7 +391,7 @@ bool node_box(const Tri& T, const HeightMinMaxPyramid& pyr, float scale, float m
       uhi[a] = std::min(1.f, hi[a] / (hi[a] > 0 ? m : M));
     }
   }
-  const HeightRange hr = pyr.range(ci0, ci1 + 1, cj0, cj1 + 1);
+  const HeightRange hr = pyr.cell_range(ci0, ci1, cj0, cj1);
   const float d1 = (hr.lo - mid) * scale, d2 = (hr.hi - mid) * scale;
   const float dlo = std::min(d1, d2), dhi = std::max(d1, d2);
   float blo[3], bhi[3];
@@ -452,6 +459,50 @@ DirectHit hit_of(const MicroTriangle& m, float t, Vec3f w) {
 
 }  // namespace
 
+namespace {
+
+// The micro-triangles of up to 2×2 cells, tested by `test` (true: stop). Cells wholly inside the
+// base triangle (the common case) share their lattice points' displaced positions; cells on its
+// edges are clipped (cell_polygon).
+template <typename F>
+bool leaf(const Tri& T, const Evaluator& ev, int ci0, int ci1, int cj0, int cj1, F&& test) {
+  const int w = ci1 - ci0 + 2, h = cj1 - cj0 + 2;  // lattice points: at most 3 × 3
+  bool inside_all = true;
+  PolyVertex lv[9];
+  for (int j = 0; j < h && inside_all; ++j)
+    for (int i = 0; i < w && inside_all; ++i) {
+      lv[j * w + i] = lattice(ci0 + i, cj0 + j);
+      for (int e = 0; e < 3 && inside_all; ++e) inside_all = inside(T, e, lv[j * w + i]);
+    }
+  if (inside_all) {
+    Vec3f q[9];
+    Vec2f b[9];
+    for (int k = 0; k < w * h; ++k) q[k] = ev.displaced(lv[k], b[k]);
+    for (int j = 0; j + 1 < h; ++j)
+      for (int i = 0; i + 1 < w; ++i) {
+        const int a = j * w + i, r = a + 1, d = a + w + 1, u = a + w;  // (i,j) (i+1,j) (i+1,j+1) (i,j+1)
+        const int tris[2][3] = {{a, r, d}, {a, d, u}};
+        for (const auto& t3 : tris) {
+          const int i1 = T.orient < 0 ? t3[2] : t3[1], i2 = T.orient < 0 ? t3[1] : t3[2];
+          const MicroTriangle m{{q[t3[0]], q[i1], q[i2]}, {b[t3[0]], b[i1], b[i2]}, {lv[t3[0]].xy, lv[i1].xy, lv[i2].xy}};
+          if (test(m)) return true;
+        }
+      }
+    return false;
+  }
+  for (int j = cj0; j <= cj1; ++j)
+    for (int i = ci0; i <= ci1; ++i)
+      for (int upper = 0; upper < 2; ++upper) {
+        const Polygon P = cell_polygon(T, i, j, upper == 1);
+        bool stop = false;
+        if (P.n >= 3) ev.fan(P, [&](const MicroTriangle& m) { return stop = test(m); });
+        if (stop) return true;
+      }
+  return false;
+}
+
+}  // namespace
+
 bool DirectDisplacedMesh::intersect(uint32_t tri, Vec3f o, Vec3f d, float tnear, float tfar, DirectHit& hit,
                                     bool any) const {
   const Tri& T = tris_[tri];
@@ -484,22 +535,20 @@ bool DirectDisplacedMesh::intersect(uint32_t tri, Vec3f o, Vec3f d, float tnear,
   while (top > 0) {
     const Node nd = stack[--top];
     if (nd.entry >= best) continue;
-    if (nd.ci0 == nd.ci1 && nd.cj0 == nd.cj1) {
-      for (int upper = 0; upper < 2; ++upper) {
-        const Polygon P = cell_polygon(T, nd.ci0, nd.cj0, upper == 1);
-        bool stop = false;
-        if (P.n >= 3) ev.fan(P, [&](const MicroTriangle& m) { return stop = test(m); });
-        if (stop) return true;
-      }
+    if (nd.ci1 - nd.ci0 <= 1 && nd.cj1 - nd.cj0 <= 1) {  // a leaf: up to 2×2 cells
+      if (leaf(T, ev, nd.ci0, nd.ci1, nd.cj0, nd.cj1, test)) return true;
       continue;
     }
+    // Split at the coarsest power-of-two boundary inside the range (the axis with the larger
+    // one), so that nodes are the pyramid's aligned blocks and each reads one pyramid node.
+    const int ki = std::bit_width(unsigned(nd.ci0 ^ nd.ci1)) - 1, kj = std::bit_width(unsigned(nd.cj0 ^ nd.cj1)) - 1;
     Node c[2];
-    if (nd.ci1 - nd.ci0 >= nd.cj1 - nd.cj0) {
-      const int mid = (nd.ci0 + nd.ci1) >> 1;
-      c[0] = {nd.ci0, mid, nd.cj0, nd.cj1, 0}, c[1] = {mid + 1, nd.ci1, nd.cj0, nd.cj1, 0};
+    if (ki >= kj) {
+      const int cut = int(unsigned(nd.ci1) >> ki << ki);  // (two's complement: also across 0)
+      c[0] = {nd.ci0, cut - 1, nd.cj0, nd.cj1, 0}, c[1] = {cut, nd.ci1, nd.cj0, nd.cj1, 0};
     } else {
-      const int mid = (nd.cj0 + nd.cj1) >> 1;
-      c[0] = {nd.ci0, nd.ci1, nd.cj0, mid, 0}, c[1] = {nd.ci0, nd.ci1, mid + 1, nd.cj1, 0};
+      const int cut = int(unsigned(nd.cj1) >> kj << kj);
+      c[0] = {nd.ci0, nd.ci1, nd.cj0, cut - 1, 0}, c[1] = {nd.ci0, nd.ci1, cut, nd.cj1, 0};
     }
     bool ok[2];
     for (int k = 0; k < 2; ++k) {

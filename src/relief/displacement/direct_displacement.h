@@ -33,8 +33,9 @@
 // box of p plus that box times the displacement interval; the flat micro-triangles lie in the convex
 // hull of their vertices, hence in it. A small pad covers the rounding of the crossings.
 //
-// Traversal (§4.2): from the cell rectangle around the base triangle, halves along the longer axis,
-// nearer child first (by the entry distance of its box), pruned by the closest hit so far; a single
+// Traversal (§4.2): from the cell rectangle around the base triangle, halves at power-of-two
+// boundaries (so that nodes are the pyramid's aligned blocks, each bounded by one node), nearer
+// child first (by the entry distance of its box), pruned by the closest hit so far; a single
 // cell intersects its micro-triangles exactly (double precision Möller–Trumbore, edges inclusive).
 #pragma once
 
@@ -103,6 +104,7 @@ struct DirectDisplacedMesh::Triangle {
   bool forward[3];   // edge e (corner e to e + 1) is in canonical order
   float orient;      // +1 or -1: the sign of the corners' winding in texel space; 0: no UV area
   float inv[4];      // (b1, b2) = inv · (xy - xy[0])
+  float line[3][3];  // edge e's line a·x + b·y + c, >= 0 inside, in texels (for the node bounds)
   int ci0, ci1, cj0, cj1;  // the cells around the triangle
 };
 

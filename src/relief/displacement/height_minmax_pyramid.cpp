@@ -23,11 +23,30 @@ int wrap_index(int64_t i, int n, Wrap mode) {
   return int(m);
 }
 
-// The pieces of [a, b] (unbounded indices) in [0, n) under a wrap mode: at most two intervals
+// Cell i of an unbounded row (texels i and i + 1, wrapped) as a cell of [0, n) whose texels hold
+// the same values or a superset: Repeat has period n (cell n - 1 pairs texels n - 1 and 0); the
+// cells of a mirrored period are the first period's reversed (cell n - 1 is texel n - 1 alone, a
+// subset of cell n - 2's; the last cell of the period is texel 0 alone, cell 0's); ClampToEdge
+// cells beyond the edges are single edge texels, subsets of the edge cells.
+int wrap_cell(int64_t i, int n, Wrap mode) {
+  if (mode == Wrap::ClampToEdge) return int(std::clamp<int64_t>(i, 0, n - 1));
+  if (mode == Wrap::MirroredRepeat) {
+    const int64_t period = 2 * int64_t(n);
+    int64_t m = i % period;
+    if (m < 0) m += period;
+    if (m < n) return int(m);
+    return int(std::max<int64_t>(0, period - 2 - m));
+  }
+  int64_t m = i % n;
+  if (m < 0) m += n;
+  return int(m);
+}
+
+// The pieces of cells [a, b] (unbounded indices) in [0, n) under a wrap mode: at most two intervals
 // (a range shorter than n crosses at most one multiple of n, and each side maps monotonically).
 int wrapped_pieces(int64_t a, int64_t b, int n, Wrap mode, int out[2][2]) {
   if (mode == Wrap::ClampToEdge) {
-    out[0][0] = wrap_index(a, n, mode), out[0][1] = wrap_index(b, n, mode);
+    out[0][0] = wrap_cell(a, n, mode), out[0][1] = wrap_cell(b, n, mode);
     return 1;
   }
   if (b - a + 1 >= n) {
@@ -40,7 +59,7 @@ int wrapped_pieces(int64_t a, int64_t b, int n, Wrap mode, int out[2][2]) {
   const int64_t cut = (q + 1) * n;
   int count = 0;
   auto piece = [&](int64_t s, int64_t e) {
-    const int p = wrap_index(s, n, mode), r = wrap_index(e, n, mode);
+    const int p = wrap_cell(s, n, mode), r = wrap_cell(e, n, mode);
     out[count][0] = std::min(p, r), out[count][1] = std::max(p, r);
     ++count;
   };
@@ -67,8 +86,10 @@ HeightMinMaxPyramid::HeightMinMaxPyramid(const Texture& height)
     for (int by = r.begin(); by != r.end(); ++by)
       for (int bx = 0; bx < w; ++bx) {
         HeightRange hr;
-        for (int y = by << kFirstLevel; y < std::min(height_, (by + 1) << kFirstLevel); ++y)
-          for (int x = bx << kFirstLevel; x < std::min(width_, (bx + 1) << kFirstLevel); ++x) hr.add(height.texel(x, y).x);
+        // The block's cells: their texels and the texel row and column after them (wrapped).
+        for (int y = by << kFirstLevel; y <= std::min(height_ - 1, ((by + 1) << kFirstLevel) - 1) + 1; ++y)
+          for (int x = bx << kFirstLevel; x <= std::min(width_ - 1, ((bx + 1) << kFirstLevel) - 1) + 1; ++x)
+            hr.add(height.texel(wrap_index(x, width_, wrap_s_), wrap_index(y, height_, wrap_t_)).x);
         first.lo_hi[2 * (size_t(by) * w + bx)] = hr.lo;
         first.lo_hi[2 * (size_t(by) * w + bx) + 1] = hr.hi;
       }
@@ -98,31 +119,32 @@ float HeightMinMaxPyramid::texel(int x, int y) const {
   return tex_->texel(wrap_index(x, width_, wrap_s_), wrap_index(y, height_, wrap_t_)).x;
 }
 
-HeightRange HeightMinMaxPyramid::range_in_image(int x0, int x1, int y0, int y1) const {
+HeightRange HeightMinMaxPyramid::cells_in_image(int c0, int c1, int d0, int d1) const {
   HeightRange hr;
-  const int extent = std::max(x1 - x0, y1 - y0) + 1;
-  if (extent <= (1 << kFirstLevel)) {  // at most 4×4 texels: read them
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) hr.add(tex_->texel(x, y).x);
+  if (c1 - c0 <= 1 && d1 - d0 <= 1) {  // up to 2×2 cells (a traversal leaf's): their texels, exact
+    for (int y = d0; y <= d1 + 1; ++y)
+      for (int x = c0; x <= c1 + 1; ++x) hr.add(texel(x, y));
     return hr;
   }
-  // The level whose nodes are at least as large as the rectangle: it spans at most 2×2 of them.
+  // The first level at which the rectangle spans at most 2×2 nodes (one for an aligned block).
   int level = kFirstLevel;
-  while ((1 << level) < extent && level - kFirstLevel + 1 < int(levels_.size())) ++level;
+  while (((c1 >> level) - (c0 >> level) > 1 || (d1 >> level) - (d0 >> level) > 1) &&
+         level - kFirstLevel + 1 < int(levels_.size()))
+    ++level;
   const Level& L = levels_[size_t(level - kFirstLevel)];
-  for (int ny = y0 >> level; ny <= (y1 >> level); ++ny)
-    for (int nx = x0 >> level; nx <= (x1 >> level); ++nx)
+  for (int ny = d0 >> level; ny <= std::min(d1 >> level, L.height - 1); ++ny)
+    for (int nx = c0 >> level; nx <= std::min(c1 >> level, L.width - 1); ++nx)
       hr.add(HeightRange{L.lo_hi[2 * (size_t(ny) * L.width + nx)], L.lo_hi[2 * (size_t(ny) * L.width + nx) + 1]});
   return hr;
 }
 
-HeightRange HeightMinMaxPyramid::range(int x0, int x1, int y0, int y1) const {
+HeightRange HeightMinMaxPyramid::cell_range(int c0, int c1, int d0, int d1) const {
   HeightRange hr;
   if (levels_.empty()) return hr;
   int px[2][2], py[2][2];
-  const int nx = wrapped_pieces(x0, x1, width_, wrap_s_, px), ny = wrapped_pieces(y0, y1, height_, wrap_t_, py);
+  const int nx = wrapped_pieces(c0, c1, width_, wrap_s_, px), ny = wrapped_pieces(d0, d1, height_, wrap_t_, py);
   for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) hr.add(range_in_image(px[i][0], px[i][1], py[j][0], py[j][1]));
+    for (int i = 0; i < nx; ++i) hr.add(cells_in_image(px[i][0], px[i][1], py[j][0], py[j][1]));
   return hr;
 }
 

@@ -1,12 +1,13 @@
-// A min-max mip pyramid of a height texture: per block of texels the smallest and largest texel
-// value, at every power-of-two block size, so that the height range over any rectangle of texels
+// A min-max mip pyramid of a height texture: per block of cells (the squares between four texel
+// centres, over which the micro-surface is linear) the smallest and largest texel value at its
+// corners, at every power-of-two block size, so that the height range over any rectangle of texels
 // costs at most four node reads plus the wrap (Thonat et al. 2021, "Tessellation-Free Displacement
 // Mapping for Ray Tracing", ACM TOG 40(6), §4.1: the min-max mipmap that bounds the displaced
 // surface over a part of the UV domain).
 //
 // Memory: the finest stored level has one node (two floats) per 4×4 texels, so the whole pyramid is
 // 8 / 16 · 4/3 = 0.67 bytes per texel — at most the height texture's own size for every stored
-// format (8-bit: 1 byte per texel). Rectangles smaller than a level-2 node read the texels
+// format (8-bit: 1 byte per texel). Up to 2×2 cells (a traversal leaf's) read their 3×3 texels
 // themselves (Texture::texel). Built once per texture (render/accel_displaced.* shares it between
 // the meshes that use the texture).
 #pragma once
@@ -34,9 +35,17 @@ class HeightMinMaxPyramid {
   explicit HeightMinMaxPyramid(const Texture& height);  // channel 0 of level 0
 
   // Range of channel 0 over texels [x0, x1] × [y0, y1] (inclusive, unwrapped integer texel
-  // indices; the texture's wrap modes map them into the image). Conservative: a stored node
-  // covers a superset of the rectangle at most twice its size per axis.
-  HeightRange range(int x0, int x1, int y0, int y1) const;
+  // indices; the texture's wrap modes map them into the image). Conservative: it is the range over
+  // the cells [x0, x1 - 1] × [y0, y1 - 1] (see below), a superset.
+  HeightRange range(int x0, int x1, int y0, int y1) const {
+    return cell_range(x0, std::max(x0, x1 - 1), y0, std::max(y0, y1 - 1));
+  }
+  // Range over the cells [c0, c1] × [d0, d1], cell (i, j) being the square between texel centres
+  // (i, j) and (i + 1, j + 1), i.e. over texels [c0, c1 + 1] × [d0, d1 + 1]. A node of level l
+  // stores one 2^l-aligned block of cells, so a block query (the traversal's nodes) reads one node
+  // and is exact; other rectangles read at most 2×2 nodes of the first level whose nodes are as
+  // large; up to 2×2 cells read their texels.
+  HeightRange cell_range(int c0, int c1, int d0, int d1) const;
   // The value of one texel (unwrapped indices), as range() reads it.
   float texel(int x, int y) const;
 
@@ -55,7 +64,7 @@ class HeightMinMaxPyramid {
     int width = 0, height = 0;
     std::vector<float> lo_hi;  // 2 floats per node, rows top to bottom
   };
-  HeightRange range_in_image(int x0, int x1, int y0, int y1) const;  // 0 <= x0 <= x1 < width_, same for y
+  HeightRange cells_in_image(int c0, int c1, int d0, int d1) const;  // 0 <= c0 <= c1 < width_, same for d
   const Texture* tex_ = nullptr;
   int width_ = 0, height_ = 0;
   Wrap wrap_s_ = Wrap::Repeat, wrap_t_ = Wrap::Repeat;
