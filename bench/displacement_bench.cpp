@@ -70,23 +70,17 @@ struct EmbreeCost {
   int64_t bytes = 0;
   double seconds = 0;
 };
-EmbreeCost embree_cost(const Mesh& m) {
+// Builds an Embree scene on a device with a memory monitor, as relief::Accel builds it; `add`
+// attaches the geometry.
+template <typename F>
+EmbreeCost embree_build(F&& add) {
   RTCDevice device = rtcNewDevice(nullptr);
   rtcSetDeviceMemoryMonitorFunction(device, count_bytes, nullptr);
   g_embree_bytes = 0;
   const auto t0 = Clock::now();
   RTCScene scene = rtcNewScene(device);
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);  // as relief::Accel
-  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), m.positions.size() + 1));
-  std::memcpy(v, m.positions.data(), m.positions.size() * sizeof(Vec3f));
-  auto* idx = static_cast<uint32_t*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangle_count()));
-  std::memcpy(idx, m.indices.data(), m.indices.size() * sizeof(uint32_t));
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(scene, geom);
-  rtcReleaseGeometry(geom);
+  add(device, scene);
   rtcCommitScene(scene);
   EmbreeCost c;
   c.seconds = seconds_since(t0);
@@ -96,23 +90,28 @@ EmbreeCost embree_cost(const Mesh& m) {
   return c;
 }
 
-// Bytes Embree holds for the user geometry of a directly displaced mesh, and the build time.
+EmbreeCost embree_cost(const Mesh& m) {
+  return embree_build([&](RTCDevice device, RTCScene scene) {
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), m.positions.size() + 1));
+    std::memcpy(v, m.positions.data(), m.positions.size() * sizeof(Vec3f));
+    auto* idx = static_cast<uint32_t*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), m.triangle_count()));
+    std::memcpy(idx, m.indices.data(), m.indices.size() * sizeof(uint32_t));
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene, geom);
+    rtcReleaseGeometry(geom);
+  });
+}
+
+// Bytes Embree holds for the user geometry of a directly displaced scene (its BVH over base
+// triangles), and the build time.
 EmbreeCost embree_cost_direct(const Scene& s) {
-  RTCDevice device = rtcNewDevice(nullptr);
-  rtcSetDeviceMemoryMonitorFunction(device, count_bytes, nullptr);
   const DisplacedGeometries geoms(s);
-  g_embree_bytes = 0;
-  const auto t0 = Clock::now();
-  RTCScene scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);  // as relief::Accel
-  for (unsigned i = 0; i < s.meshes.size(); ++i) geoms.attach(device, scene, i);
-  rtcCommitScene(scene);
-  EmbreeCost c;
-  c.seconds = seconds_since(t0);
-  c.bytes = g_embree_bytes.load();
-  rtcReleaseScene(scene);
-  rtcReleaseDevice(device);
-  return c;
+  return embree_build([&](RTCDevice device, RTCScene scene) {
+    for (unsigned i = 0; i < s.meshes.size(); ++i) geoms.attach(device, scene, i);
+  });
 }
 
 // A plain triangle mesh with about `triangles` triangles: a regular grid with normals, tangents, UVs.

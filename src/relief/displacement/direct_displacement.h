@@ -2,7 +2,7 @@
 // triangle is intersected at ray time, following Thonat, Beaune, Sun, Carr, Boubekeur 2021,
 // "Tessellation-Free Displacement Mapping for Ray Tracing" (ACM TOG 40(6)).
 //
-// The micro-surface (§3, "the displaced surface as a micro-mesh over the texel grid"). In texel
+// The micro-surface (the paper's displaced surface, sampled at the height map's texels). In texel
 // space (x = s·W - 0.5, y = t·H - 0.5, s, t the height map's coordinates after KHR_texture_transform,
 // so texel centres are the integer lattice) every cell [i, i+1] × [j, j+1] is split by its diagonal
 // x - y = i - j into two triangles, and the height H is linear on each (the texel values at the
@@ -22,7 +22,7 @@
 // Inside/outside tests of a lattice point against a base edge use the canonical orientation too,
 // so exactly one side (or both, on the edge) takes it.
 //
-// Bounds (§4, the shell between the lowest and highest displacement over a part of the domain; the
+// Bounds (the paper's bounding of the displaced shell over a part of the UV domain; the
 // paper bounds it with affine arithmetic, this is a simpler conservative bound): a node of the
 // traversal is a rectangle of cells. Its micro-vertices have barycentrics in the rectangle ∩ base
 // triangle (a convex polygon: the box of p over it is the box of p at its vertices, p being affine),
@@ -33,10 +33,16 @@
 // box of p plus that box times the displacement interval; the flat micro-triangles lie in the convex
 // hull of their vertices, hence in it. A small pad covers the rounding of the crossings.
 //
-// Traversal (§4.2): from the cell rectangle around the base triangle, halves at power-of-two
+// Traversal (the paper's descent of the min-max hierarchy): from the cell rectangle around the base triangle, halves at power-of-two
 // boundaries (so that nodes are the pyramid's aligned blocks, each bounded by one node), nearer
-// child first (by the entry distance of its box), pruned by the closest hit so far; a single
-// cell intersects its micro-triangles exactly (double precision Möller–Trumbore, edges inclusive).
+// child first (by the entry distance of its box), pruned by the closest hit so far; a leaf of up
+// to 2×2 cells intersects its micro-triangles exactly (double precision Möller–Trumbore, edges
+// inclusive).
+//
+// Limits: a base triangle without UV area (or with texel coordinates beyond 2^24) is displaced at
+// its three corners only, one flat micro-triangle (tessellate subdivides it; the two then differ,
+// and its neighbours' edges are not matched). Near a base edge the shading normal uses this
+// triangle's UV lengths where tessellate interpolates toward its owning neighbour's.
 #pragma once
 
 #include <cstdint>

@@ -2,7 +2,7 @@
 // centres, over which the micro-surface is linear) the smallest and largest texel value at its
 // corners, at every power-of-two block size, so that the height range over any rectangle of texels
 // costs at most four node reads plus the wrap (Thonat et al. 2021, "Tessellation-Free Displacement
-// Mapping for Ray Tracing", ACM TOG 40(6), §4.1: the min-max mipmap that bounds the displaced
+// Mapping for Ray Tracing", ACM TOG 40(6), its min-max mipmap of the displacement that bounds the displaced
 // surface over a part of the UV domain).
 //
 // Memory: the finest stored level has one node (two floats) per 4×4 texels, so the whole pyramid is

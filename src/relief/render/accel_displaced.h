@@ -1,7 +1,8 @@
 // Meshes displaced at ray time (--displacement-method direct) as Embree user geometry: one
 // primitive per base triangle, bounded by the shell of its displaced heights and intersected by
 // displacement/direct_displacement.* (Thonat et al. 2021, "Tessellation-Free Displacement Mapping
-// for Ray Tracing", ACM TOG 40(6), §5: the base mesh in the BVH, the height field per primitive).
+// for Ray Tracing", ACM TOG 40(6): the base mesh in the top-level BVH, the displacement-specific
+// structure mapped on each base triangle).
 // A min-max pyramid is built once per height texture and shared by the meshes that use it.
 #pragma once
 
