@@ -6,6 +6,7 @@
 
 #include "relief/error.h"
 #include "relief/render/accel_build.h"
+#include "relief/render/accel_displaced.h"
 
 namespace relief {
 
@@ -34,7 +35,8 @@ Accel::Accel(const Scene& scene, BvhQuality quality) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw Error("embree: cannot create device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   scene_ = rtcNewScene(device_);
-  instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), children_);
+  displaced_ = std::make_unique<DisplacedGeometries>(scene);
+  instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), displaced_.get(), children_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw Error("embree: scene build failed");
 }
 
@@ -42,6 +44,7 @@ Accel::~Accel() {
   if (scene_) rtcReleaseScene(scene_);
   for (RTCScene child : children_) rtcReleaseScene(child);
   if (device_) rtcReleaseDevice(device_);
+  displaced_.reset();  // after the scene that calls into it
 }
 
 RayHit Accel::intersect(const Ray& ray) const {

@@ -1,13 +1,16 @@
 // Accel: the Embree 3 scene built from relief's meshes; every ray query goes through it.
 // One triangle geometry per mesh placed in world space, geometry ID = mesh index; an instanced
 // mesh (Mesh::instanced) is one triangle geometry in a child scene of its own, placed by one
-// Embree instance geometry per Scene::instances entry (render/accel_build.*).
+// Embree instance geometry per Scene::instances entry (render/accel_build.*). A mesh displaced at
+// ray time is user geometry instead (render/accel_displaced.*), its RayHit's b1, b2 the base
+// triangle's barycentrics.
 #pragma once
 
 #include <embree3/rtcore.h>
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,8 @@
 #include "relief/scene/scene.h"
 
 namespace relief {
+
+class DisplacedGeometries;  // render/accel_displaced.h
 
 struct Ray {
   Vec3f origin;
@@ -60,6 +65,7 @@ class Accel {
   RTCScene scene_ = nullptr;
   std::vector<RTCScene> children_;  // one per instanced mesh
   uint32_t instance_base_ = 0;      // geometry ID of Scene::instances[0] in scene_
+  std::unique_ptr<DisplacedGeometries> displaced_;  // meshes displaced at ray time (may be empty)
 };
 
 }  // namespace relief

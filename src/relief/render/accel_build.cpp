@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "relief/error.h"
+#include "relief/render/accel_displaced.h"
 #include "relief/scene/scene_instances.h"
 
 namespace relief {
@@ -67,13 +68,13 @@ BvhQuality parse_bvh_quality(const std::string& text) {
 bool positions_shareable(const Mesh& m) { return m.positions.capacity() > m.positions.size(); }
 
 uint32_t build_embree_scene(RTCDevice device, RTCScene top, const Scene& scene, const BvhBuild& build,
-                            std::vector<RTCScene>& children) {
+                            const DisplacedGeometries* displaced, std::vector<RTCScene>& children) {
   apply_build(top, build);
   std::vector<RTCScene> child_of(scene.meshes.size(), nullptr);
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const Mesh& m = scene.meshes[i];
     if (!m.instanced) {
-      attach_triangles(device, top, m, unsigned(i), build);
+      if (!(displaced && displaced->attach(device, top, unsigned(i)))) attach_triangles(device, top, m, unsigned(i), build);
       continue;
     }
     // The child holds the mesh under its own index, so a hit's geomID names the mesh either way.

@@ -28,10 +28,15 @@ inline constexpr uint64_t kCompactTriangles = uint64_t(1) << 20;
 inline constexpr uint64_t kLowQualityTriangles = uint64_t(1) << 25;
 BvhBuild choose_bvh_build(const Scene& scene, BvhQuality quality);
 
+class DisplacedGeometries;
+
 // Attaches the scene's geometry to `top` and commits it (and every child scene, kept in
-// `children` for the caller to release). Returns the geometry ID of Scene::instances[0] in `top`.
+// `children` for the caller to release). A mesh that `displaced` attaches (displaced at ray time,
+// render/accel_displaced.h) is its user geometry instead of triangles; such meshes are never
+// instanced (displace_scene flattens instanced displaced meshes first). Returns the geometry ID of
+// Scene::instances[0] in `top`.
 uint32_t build_embree_scene(RTCDevice device, RTCScene top, const Scene& scene, const BvhBuild& build,
-                            std::vector<RTCScene>& children);
+                            const DisplacedGeometries* displaced, std::vector<RTCScene>& children);
 
 // Whether a mesh's positions can be handed to Embree without a copy: Embree reads each vertex
 // with a 16-byte load, so the array needs 4 readable bytes past its last vertex

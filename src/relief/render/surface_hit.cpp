@@ -4,6 +4,7 @@
 
 #include "relief/math/vec3_lanes.h"
 #include "relief/mesh/uv_derivative_tangent.h"
+#include "relief/render/displaced_surface_hit.h"
 
 namespace relief {
 
@@ -68,10 +69,27 @@ void hit_corners(const SurfaceHit& hit, Vec3f out[3]) {
   }
 }
 
+namespace {
+
+// A hit on a plain triangle mesh.
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
+
+}  // namespace
+
+SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+  const Mesh& m = scene.meshes[hit.mesh];
+  if (m.material >= 0 && size_t(m.material) < scene.materials.size() &&
+      scene.materials[m.material].direct_displacement.valid())
+    return make_displaced_surface_hit(scene, ray, hit);
+  return make_triangle_surface_hit(scene, ray, hit);
+}
+
+namespace {
+
 #if defined(__SSE2__)
 // (The vertex arrays are read once each and the per-hit vectors built in SSE registers; this is the
 // scalar version below, operation for operation.)
-SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   using namespace lanes;
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
@@ -118,7 +136,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
   return s;
 }
 #else
-SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
+SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit) {
   SurfaceHit s;
   const Mesh& m = scene.meshes[hit.mesh];
   s.mesh = &m;
@@ -156,5 +174,7 @@ SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hi
 }
 
 #endif
+
+}  // namespace
 
 }  // namespace relief

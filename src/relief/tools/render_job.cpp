@@ -87,6 +87,7 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   if (!a.demo.empty() && a.demo != "default" && a.demo != "surfaces")
     throw Error("--demo: expected default or surfaces, got '" + a.demo + "'");
   const uint64_t displacement_budget = uint64_t(parse_integer_flag("--displacement-budget", a.displacement_budget));
+  const DisplacementMethod displacement_method = parse_displacement_method(a.displacement_method);
   Scene& scene = job.scene;
   s.bvh_quality = parse_bvh_quality(a.bvh_quality);
   LoadOptions load = a.load;
@@ -106,8 +107,10 @@ RenderJob prepare_render_job(const RenderOptions& a) {
   Camera& cam = job.camera;
   cam = job_camera(scene, a);
 
-  // Displacement: tessellated for this camera and image size (displacement/displacement.h).
+  // Displacement: tessellated for this camera and image size, or ray traced on the base mesh
+  // (--displacement-method; displacement/displacement.h).
   DisplacementSettings ds;
+  ds.method = displacement_method;
   ds.rate = a.displacement_rate;
   ds.budget_bytes = displacement_budget;
   ds.width = a.width;

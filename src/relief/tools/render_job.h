@@ -32,6 +32,7 @@ struct RenderOptions {
   float bump_scale = NAN, displacement_scale = NAN, displacement_rate = 1;
   std::string displacement_budget = "2G";
   std::string bvh_quality = "auto";  // --bvh-quality (render/accel.h BvhQuality)
+  std::string displacement_method = "auto";  // tessellate|direct|auto (displacement/displacement.h)
   // Output (PNG display transform); not part of the image's sums.
   float exposure = 0;
   std::string tonemap = "clamp";
