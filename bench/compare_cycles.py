@@ -397,6 +397,14 @@ def check_relief_flags(a, binary):
                              "with --adaptive off" % (binary, flag))
 
 
+def relief_default_mode(binary):
+    """The shading-normal mode a relief build uses when none is given (its --help default): the
+    reference's cache name carries it, so a build with another default renders its own."""
+    text, _ = run([binary, "render", "--help"])
+    m = re.search(r"--shading-normals TEXT=(\w+)", text)
+    return m.group(1) if m else "unknown"
+
+
 def rmse(a, x, y):
     text, _ = run(blender_cmd(a, "rmse", x, y))
     return float(re.search(r"rmse ([0-9.eE+-]+)", text).group(1))
@@ -515,7 +523,7 @@ def main():
         print("%s: %s (env %s)" % (name, scene, env), flush=True)
         # References (never adaptive): a seed no measured render uses, so their noise is
         # independent of the renders'. relief's depends on its shading-normal mode.
-        sn = "_" + a.shading_normals if a.shading_normals else ""
+        sn = "_" + (a.shading_normals or relief_default_mode(a.relief))
         ref_r = os.path.join(folder, "ref_relief_%s%s_%dspp.exr" % (tag, sn, a.ref_spp))
         ref_c = os.path.join(folder, "ref_cycles_%s_%dspp.exr" % (tag, a.ref_spp))
         cached(ref_r, a.refresh, lambda out: relief_render(a, scene, env, out, a.ref_spp, seed=7919))
