@@ -147,6 +147,7 @@ const std::map<std::string, Setter<RenderOptions>>& render_setters() {
       {"displacement_rate", real(&RenderOptions::displacement_rate)},
       {"displacement_budget", text(&RenderOptions::displacement_budget)},
       {"displacement_method", text(&RenderOptions::displacement_method)},
+      {"bvh_quality", text(&RenderOptions::bvh_quality)},
       {"exposure", real(&RenderOptions::exposure)},
       {"tonemap", text(&RenderOptions::tonemap)},
       {"quiet", flag(&RenderOptions::quiet)},

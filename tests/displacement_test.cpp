@@ -324,6 +324,27 @@ TEST(Displacement, AutoTessellatesWhatFitsTheBudget) {
   EXPECT_THROW(parse_displacement_method("micro"), Error);
 }
 
+TEST(Displacement, AnEmittingMeshIsTessellatedEvenUnderDirect) {
+  // Light sampling picks points on a mesh's triangles: a directly displaced emitter would be
+  // sampled on its base triangles, off the surface that rays hit.
+  Scene scene;
+  scene.meshes.push_back(make_uv_sphere({0, 0, 0}, 1, 32, 16));
+  scene.meshes.back().name = "lamp";
+  Material lamp = displacing(add_height(scene, 8, 8, [](float u, float v) { return u * v; }), 0.1f, 0);
+  lamp.emissive = {1, 1, 1};
+  scene.materials.push_back(lamp);
+  const Camera cam = ortho_camera({0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 1.5f);
+  DisplacementSettings ds;
+  ds.width = ds.height = 100;
+  ds.method = DisplacementMethod::Direct;
+  const DisplacementStats stats = displace_scene(scene, cam, ds);
+  EXPECT_EQ(stats.direct_meshes, 0u);
+  EXPECT_GT(stats.micro_triangles, 0u);
+  ASSERT_EQ(stats.warnings.size(), 1u);
+  EXPECT_NE(stats.warnings[0].find("mesh 'lamp' emits light"), std::string::npos) << stats.warnings[0];
+  EXPECT_FALSE(scene.materials[scene.meshes[0].material].direct_displacement.valid());
+}
+
 TEST(Displacement, CountsArePredictedExactly) {
   Scene scene = two_triangles(false);
   const Camera cam = ortho_camera({0, 0, 10}, {0, 0, 0}, {0, 1, 0}, 6);

@@ -152,6 +152,8 @@ def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path)
         relief.render(sampler="halton", width=8, height=8, spp=1)
     with pytest.raises(relief.Error, match=r"^--displacement-method: expected tessellate, direct or auto"):
         relief.render(displacement_method="micro", width=8, height=8, spp=1)
+    with pytest.raises(relief.Error, match=r"^--bvh-quality: expected auto, low, medium or high, got 'best'"):
+        relief.render(bvh_quality="best", width=8, height=8, spp=1)
     with pytest.raises(relief.Error, match=r"^--aov: unknown AOV 'colour'"):
         relief.render(aov=["normal", "colour"], width=8, height=8, spp=1)
     missing = tmp_path / "missing.gltf"
@@ -354,3 +356,9 @@ def test_read_image_gives_the_stored_codes_of_a_file_and_of_its_bytes(tmp_path):
         relief.read_image(b"not an image")
     with pytest.raises(relief.Error, match="missing.png"):
         relief.read_image(tmp_path / "missing.png")
+
+
+def test_bvh_quality_changes_the_build_not_the_image():
+    # The same hits from any BVH (README: not part of the image), so the radiance is bit-identical.
+    images = [relief.render(demo="surfaces", width=24, height=16, spp=2, bvh_quality=q).radiance for q in ("low", "high")]
+    assert np.array_equal(bits(images[0]), bits(images[1]))

@@ -528,6 +528,21 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
       stats.warnings.push_back(buf);
     }
   }
+  // An emitting mesh stays tessellated: the light set samples a mesh's triangles, and a directly
+  // displaced mesh has only its base triangles, which are not the surface the rays hit.
+  for (auto it = direct.begin(); it != direct.end();) {
+    const Mesh& m = scene.meshes[*it];
+    if (m.material >= 0 && size_t(m.material) < scene.materials.size() && scene.materials[m.material].emits()) {
+      stats.warnings.push_back("displacement: mesh '" + m.name +
+                               "' emits light, so it is tessellated (light sampling needs its displaced triangles), "
+                               "not displaced directly");
+      tess.push_back(*it);
+      it = direct.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  std::sort(tess.begin(), tess.end());
   auto predict = [&](float rate, uint64_t& tris, uint64_t& verts) {
     tris = verts = 0;
     uint64_t bytes = 0;
