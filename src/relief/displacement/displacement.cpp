@@ -619,7 +619,8 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
   std::map<int, bool> pyramid_counted;
   for (size_t i : direct) {
     Mesh& m = scene.meshes[i];
-    const Material& mat = scene.materials[m.material];
+    // (A copy, not a reference: the push_back below may move the materials.)
+    const Material mat = scene.materials[m.material];
     auto it = direct_material.find(m.material);
     if (it == direct_material.end()) {
       Material copy = mat;

@@ -2064,7 +2064,18 @@ class GltfLoader {
     scene_.lights.push_back(std::move(l));
   }
 
+  // The recursion itself keeps a small frame (a chain of kMaxNodeDepth nodes must fit the stack,
+  // also under AddressSanitizer, whose frames give every temporary string a slot): the checks and
+  // the node's contents are in enter_node, which is not inlined into it.
   void visit(int node_index, const Mat4& parent, std::vector<char>& on_path, int depth) {
+    const Mat4 world = enter_node(node_index, parent, on_path, depth);
+    for (int child : model_.nodes[node_index].children) visit(child, world, on_path, depth + 1);
+    on_path[node_index] = 0;
+  }
+
+  // Checks a node met at `depth` below a root, marks it on the path, records its mesh placements,
+  // camera and light; returns its global transform.
+  [[gnu::noinline]] Mat4 enter_node(int node_index, const Mat4& parent, std::vector<char>& on_path, int depth) {
     if (depth > kMaxNodeDepth) fail("the node hierarchy is deeper than " + std::to_string(kMaxNodeDepth) + " levels");
     // §3.5.2 forbids a node with two parents; a DAG of them would expand exponentially.
     if (++node_instances_ > kMaxNodeInstances)
@@ -2096,8 +2107,7 @@ class GltfLoader {
     }
     if (node.camera >= 0) add_camera(node, node_index, world);
     add_light(node, node_index, world);
-    for (int child : node.children) visit(child, world, on_path, depth + 1);
-    on_path[node_index] = 0;
+    return world;
   }
 
   void flatten_default_scene() {
