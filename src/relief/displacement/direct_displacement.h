@@ -76,7 +76,7 @@ class DirectDisplacedMesh {
   DirectDisplacedMesh(const Mesh& mesh, const DirectDisplacement& params, const Texture& height,
                       const HeightMinMaxPyramid* pyramid);
 
-  size_t triangle_count() const { return tris_.size(); }
+  size_t triangle_count() const;  // (defined below, where Triangle is complete: clang needs it)
   Bounds3f bounds(uint32_t tri) const;
   // Closest hit with t in [tnear, tfar); true and `hit` set when one is found (then t < tfar).
   // any: stop at the first hit (shadow rays).
@@ -113,6 +113,8 @@ struct DirectDisplacedMesh::Triangle {
   float line[3][3];  // edge e's line a·x + b·y + c, >= 0 inside, in texels (for the node bounds)
   int ci0, ci1, cj0, cj1;  // the cells around the triangle
 };
+
+inline size_t DirectDisplacedMesh::triangle_count() const { return tris_.size(); }
 
 // Micro-triangles of a whole mesh as a plain Mesh (positions and indices; the brute-force
 // tessellation of the same micro-surface that tests and the bench compare `direct` against).
