@@ -239,6 +239,20 @@ uint64_t mesh_bytes(const Mesh& m) {
 
 namespace {
 
+// The material of a displaced mesh, whichever the method: mode Displacement keeps no bump (the
+// geometry carries the height), mode Both keeps the per-pixel bump at the displacement scale.
+Material material_after_displacement(const Material& mat, const char* name_suffix) {
+  Material copy = mat;
+  if (copy.height_mode == HeightMode::Displacement) {
+    copy.height_texture = TextureRef{};
+  } else {
+    copy.height_mode = HeightMode::Bump;
+    copy.bump_scale = copy.displacement_scale;
+  }
+  copy.name = mat.name + name_suffix;
+  return copy;
+}
+
 // Micro-vertices a triangle adds: the inner points of the edges it owns, and its interior.
 uint64_t owned_vertices(const Topology& topo, size_t t, const Levels& L) {
   uint64_t v = uint64_t(L.N - 1) * uint64_t(std::max(L.N - 2, 0)) / 2;
@@ -592,15 +606,7 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
     Mesh micro = displace_mesh(m, mat, scene.textures[mat.height_texture.texture], metric, rate, s.max_level);
     auto it = displaced_material.find(m.material);
     if (it == displaced_material.end()) {
-      Material copy = mat;
-      if (copy.height_mode == HeightMode::Displacement) {
-        copy.height_texture = TextureRef{};
-      } else {
-        copy.height_mode = HeightMode::Bump;
-        copy.bump_scale = copy.displacement_scale;
-      }
-      copy.name = mat.name + " (displaced)";
-      scene.materials.push_back(copy);
+      scene.materials.push_back(material_after_displacement(mat, " (displaced)"));
       it = displaced_material.emplace(m.material, int(scene.materials.size()) - 1).first;
     }
     micro.material = it->second;
@@ -623,16 +629,9 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
     const Material mat = scene.materials[m.material];
     auto it = direct_material.find(m.material);
     if (it == direct_material.end()) {
-      Material copy = mat;
+      Material copy = material_after_displacement(mat, " (displaced directly)");
       copy.direct_displacement = {mat.height_texture, mat.displacement_scale, mat.height_midlevel,
                                   mat.height_mode == HeightMode::Displacement};
-      if (copy.height_mode == HeightMode::Displacement) {
-        copy.height_texture = TextureRef{};
-      } else {
-        copy.height_mode = HeightMode::Bump;
-        copy.bump_scale = copy.displacement_scale;
-      }
-      copy.name = mat.name + " (displaced directly)";
       scene.materials.push_back(copy);
       it = direct_material.emplace(m.material, int(scene.materials.size()) - 1).first;
     }
