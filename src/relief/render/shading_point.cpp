@@ -92,6 +92,9 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.roughness = std::clamp(roughness, 0.f, 1.f);
   sp.bsdf.specular = mat.specular;
   sp.bsdf.specular_color = mat.specular_color;
+  sp.bsdf.ior = mat.ior;
+  // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
+  // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)

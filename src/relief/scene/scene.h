@@ -10,6 +10,7 @@
 
 #include "relief/math/transform.h"
 #include "relief/math/vec.h"
+#include "relief/scene/material_extensions.h"
 #include "relief/texture/texture.h"
 
 namespace relief {
@@ -22,6 +23,7 @@ struct Mesh {
   std::vector<Vec4f> tangents;   // xyz unit, w = bitangent sign ±1 (glTF TANGENT); empty = derive from UVs
   bool tangents_generated = false;  // tangents came from MikkTSpace, not from the file
   std::vector<Vec2f> uv0, uv1;   // TEXCOORD_0 / TEXCOORD_1
+  std::vector<Vec4f> colors;     // COLOR_0 as linear RGBA (RGB files get alpha 1); empty = white
   std::vector<uint32_t> indices; // 3 per triangle, counter-clockwise = front (after any mirroring fix)
   // Face sizes as the file gave them (OBJ quads stay quads for tangent generation): a face of 4
   // corners (a,b,c,d) is stored in `indices` as the two triangles (a,b,c), (a,c,d). Empty = all triangles.
@@ -84,6 +86,21 @@ struct Material {
   float specular = 1;                     // KHR_materials_specular specularFactor
   Vec3f specular_color{1, 1, 1};          // KHR_materials_specular specularColorFactor
   bool double_sided = false;
+  // glTF 2.0 §3.9.4 alpha coverage (alpha above is baseColorFactor.a).
+  AlphaMode alpha_mode = AlphaMode::Opaque;
+  float alpha_cutoff = 0.5f;
+  // KHR_materials_* (material_extensions.h); each absent by default.
+  float ior = 1.5f;                        // KHR_materials_ior
+  TextureRef specular_texture;             // KHR_materials_specular specularTexture (A)
+  TextureRef specular_color_texture;       // specularColorTexture (RGB, sRGB)
+  ClearcoatMaterial clearcoat;
+  SheenMaterial sheen;
+  TransmissionMaterial transmission;
+  VolumeMaterial volume;
+  AnisotropyMaterial anisotropy;
+  IridescenceMaterial iridescence;
+  DiffuseTransmissionMaterial diffuse_transmission;
+  std::vector<MaterialExtensionUse> extensions_used;  // for `relief info`, in the file's order
   DirectDisplacement direct_displacement;
   bool emits() const { return max_component(emissive) > 0; }
 };
@@ -136,6 +153,10 @@ struct Scene {
   std::vector<PunctualLight> lights;
   std::vector<Camera> cameras;
   Environment environment;
+  // KHR_materials_variants: the file's variant names (`relief info`), and the one chosen with
+  // --variant (-1 = the default materials), which the loader has already applied to the meshes.
+  std::vector<std::string> variants;
+  int active_variant = -1;
 
   Bounds3f bounds() const;
   bool has_emitters() const;

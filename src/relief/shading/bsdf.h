@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "relief/math/vec.h"
+#include "relief/shading/bsdf_layers.h"
 
 namespace relief {
 
@@ -21,6 +22,8 @@ struct BsdfParams {
   float roughness = 1;         // perceptual roughness; GGX alpha = roughness^2
   float specular = 1;          // KHR_materials_specular specularFactor (0 = pure diffuse dielectric)
   Vec3f specular_color{1, 1, 1};
+  float ior = 1.5f;            // KHR_materials_ior (the dielectric's F0 = ((ior - 1) / (ior + 1))², 0.04 at 1.5)
+  BsdfLayers layers;           // clearcoat, sheen, transmission, ... (bsdf_layers.h); none = the plain BSDF
 };
 
 struct BsdfSample {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "relief/shading/layered_bsdf.h"
 #include "relief/shading/matte_normal_mapping.h"
 #include "relief/shading/shadow_terminator.h"
 
@@ -32,7 +33,7 @@ SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel&
   return {&p, &m, MicrofacetView(p, s, wo)};
 }
 
-Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
+Vec3f base_surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
@@ -46,7 +47,7 @@ Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
   return Vec3f(0.f);
 }
 
-std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
+std::optional<BsdfSample> base_surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
@@ -68,12 +69,23 @@ std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u,
   return std::nullopt;
 }
 
+Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
+  if (b.p->layers.any()) return layered_bsdf_eval_pdf(b, wi, pdf);
+  return base_surface_bsdf_eval_pdf(b, wi, pdf);
+}
+
+std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk, float u_layer) {
+  if (b.p->layers.any()) return layered_bsdf_sample(b, u, u_walk, u_layer);
+  return base_surface_bsdf_sample(b, u, u_walk);
+}
+
 Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {
   return surface_bsdf_eval_pdf(surface_bsdf_view(p, m, wo), wi, pdf);
 }
 
-std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk) {
-  return surface_bsdf_sample(surface_bsdf_view(p, m, wo), u, u_walk);
+std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk,
+                                              float u_layer) {
+  return surface_bsdf_sample(surface_bsdf_view(p, m, wo), u, u_walk, u_layer);
 }
 
 }  // namespace relief

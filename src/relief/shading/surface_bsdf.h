@@ -24,8 +24,10 @@ struct ShadingNormalModel {
 // f(wo, wi) (no cosine) and the solid-angle density with which surface_bsdf_sample draws wi's
 // continuous part.
 Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf);
-// u: lobe + direction numbers; u_walk: the microfacet walk's two numbers (unused by other modes).
-std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk);
+// u: lobe + direction numbers; u_walk: the microfacet walk's two numbers (unused by other modes);
+// u_layer: the layer choice of a layered material (layered_bsdf.h; unused without layers).
+std::optional<BsdfSample> surface_bsdf_sample(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f u, Vec2f u_walk,
+                                              float u_layer = 0.f);
 
 // The surface BSDF seen from one wo: what the two calls above compute from (p, m, wo) alone (the
 // material's lobes, wo's view, the microfacet walk's branches), made once for a vertex where the
@@ -38,6 +40,6 @@ struct SurfaceBsdfView {
 };
 SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo);
 Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf);
-std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk);
+std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk, float u_layer = 0.f);
 
 }  // namespace relief
