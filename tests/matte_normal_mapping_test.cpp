@@ -75,16 +75,21 @@ TEST(MatteNormalMapping, LobeNormIsClosedForm) {
 }
 
 // An albedo-1 Lambertian on the microsurface reflects everything, now with no mirror lobe:
-// ∫ f <ωi,ωg> dωi = 1 for every ωo (the furnace). For other materials, the matte lobe adds
-// exactly A m(ωo) to the walk's continuous albedo: the mirror's energy, coloured by A. Quadrature
-// as in microfacet_normal_mapping_test, on 768 × 768 cells (error below 1e-3); tolerance 3e-3,
-// while dropping the lobe loses m(ωo), 5-60% at these directions.
+// ∫ f <ωi,ωg> dωi = 1 for every ωo (the furnace) where the lobe's cap C does not bind. For other
+// materials, the matte lobe adds A m(ωo) to the walk's continuous albedo (the mirror's energy,
+// coloured by A) less what the cap removes, A ∫ max(0, m(ωo) m(ωi) / M - C/π) <ωi,ωg> dωi, which is
+// integrated here from microfacet_mirror_weight and matte_lobe_norm alone. Quadrature as in
+// microfacet_normal_mapping_test, on 768 × 768 cells (error below 1e-3); tolerance 3e-3, while
+// dropping the lobe loses m(ωo), 5-60% at these directions. The cap binds for grazing view only: it
+// must remove nothing for θo ≤ 0.8 (46°); at θo 1.3-1.5 on a 30° tilt it removes up to a third of
+// the mirror's energy (printed; the furnace's central region keeps p5 0.996, as without the cap).
 TEST(MatteNormalMapping, AlbedoIsTheWalksPlusTheMirrorsEnergy) {
-  double worst = 0;
+  double worst = 0, worst_loss = 0;
   for (const BsdfParams& p : {lambert(1.f), plastic(0.4f), conductor(0.3f)}) {
     const Vec3f a = matte_lobe_color(p);
     for (double tilt : {0.52, 1.05, 1.40}) {
       const MicrofacetSurface s = make_microfacet_surface(spherical(tilt, 0.3));
+      const double norm = matte_lobe_norm(s);
       for (double t : {0.0, 0.8, 1.3, 1.5}) {
         for (double phi : {0.3, 0.3 + kPiD, 2.0}) {
           const Vec3f wo = spherical(t, phi);
@@ -92,15 +97,21 @@ TEST(MatteNormalMapping, AlbedoIsTheWalksPlusTheMirrorsEnergy) {
           const double matte = integrate_hemisphere([&](Vec3f wi) { float q; return double(matte_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 768, 768);
           const double walk = integrate_hemisphere([&](Vec3f wi) { float q; return double(microfacet_eval_pdf(p, s, v, wi, &q).y) * wi.z; }, 768, 768);
           const double m = microfacet_mirror_weight(s, wo);
-          const double expected = walk + a.y * m;
+          const double cut = m > 0 ? integrate_hemisphere([&](Vec3f wi) {
+            return std::max(0.0, m * microfacet_mirror_weight(s, wi) / norm - kMatteLobeCap / kPiD) * wi.z;
+          }, 768, 768) : 0.0;
+          const double expected = walk + a.y * (m - cut);
           worst = std::max(worst, std::fabs(matte - expected));
+          if (m > 0) worst_loss = std::max(worst_loss, cut / m);
+          if (t <= 0.8) EXPECT_LT(cut, 1e-6) << "tilt " << tilt << " wo " << t << "," << phi;
           EXPECT_NEAR(matte, expected, 3e-3) << "tilt " << tilt << " wo " << t << "," << phi;
-          if (p.base_color.y == 1.f && p.metallic == 0) EXPECT_NEAR(matte, 1.0, 3e-3) << "tilt " << tilt << " wo " << t;
+          if (p.base_color.y == 1.f && p.metallic == 0) EXPECT_NEAR(matte, 1.0 - cut, 3e-3) << "tilt " << tilt << " wo " << t;
         }
       }
     }
   }
-  std::printf("matte albedo: worst |albedo - (walk + A m)| = %.2e\n", worst);
+  std::printf("matte albedo: worst |albedo - (walk + A (m - cut))| = %.2e, the cap's worst loss %.2f%% of m\n", worst,
+              100 * worst_loss);
 }
 
 // Reciprocity, f(ωo, ωi) = f(ωi, ωo), on random pairs and perturbed normals (float arithmetic:

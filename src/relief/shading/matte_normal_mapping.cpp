@@ -38,6 +38,8 @@ Vec2f try_numbers(Vec2f u, int k) {
 
 }  // namespace
 
+float matte_lobe_shape(float m_o, float m_i, float norm) { return std::min(m_o * m_i / norm, kMatteLobeCap / kPi); }
+
 float matte_lobe_norm(const MicrofacetSurface& s) { return s.flat ? 0.f : kPi * s.at * s.at / (1.f + s.ap); }
 
 Vec3f matte_lobe_color(const BsdfParams& p) { return microfacet_reflectance_estimate(p, 1.f / 21.f); }
@@ -57,7 +59,7 @@ Vec3f eval_with(const BsdfParams& p, const MicrofacetSurface& s, const Microface
   const float m_o = std::max(0.f, 1.f - v.kp - v.kt);
   if (m_o > 0 && m_i > 0) {
     const float norm = matte_lobe_norm(s);
-    f += matte_lobe_color(p) * (m_o * m_i / norm);
+    f += matte_lobe_color(p) * matte_lobe_shape(m_o, m_i, norm);
     *pdf += m_o * accept_within_tries(s) * m_i * wi.z / norm;
   }
   return f;

@@ -13,12 +13,24 @@
 // steep-bump Lambert sphere under a small quad light, brightest pixel 64 against 1.48). Here that
 // energy leaves by a smooth lobe instead, as it would if the tangent facet were a rough diffuser:
 //
-//   f(ωo, ωi) = f_walk(ωo, ωi) + A m(ωo) m(ωi) / M,      M = ∫_H m(ω) <ω,ωg> dω
+//   f(ωo, ωi) = f_walk(ωo, ωi) + A min(m(ωo) m(ωi) / M, C / π),      M = ∫_H m(ω) <ω,ωg> dω
 //
 // f_walk: the four continuous terms of Schüssler's walk (microfacet_eval_pdf), unchanged.
 //   Energy: ∫ A m(ωo) m(ωi) <ωi,ωg> / M dωi = A m(ωo), exactly the mirror's energy m(ωo) times A,
-//   so with A = 1 the albedo of every ωo is Schüssler's (1 for an albedo-1 BSDF: the white furnace).
-//   Reciprocity: the new term is symmetric in (ωo, ωi), and f_walk is reciprocal.
+//   so with A = 1 the albedo of every ωo is Schüssler's (1 for an albedo-1 BSDF: the white furnace),
+//   less what the cap C removes (below).
+//   Reciprocity: the new term is symmetric in (ωo, ωi) (the cap too), and f_walk is reciprocal.
+// The cap C = kMatteLobeCap = 4: the lobe is never brighter than C times a Lambertian of albedo A.
+//   At small tilts m(ω) is non-zero only in a thin band of grazing directions and M ≈ π θp²/2 is
+//   small, so m(ωo) m(ωi) / M reaches tens of times 1/π for grazing view and grazing light: a rim
+//   light at silhouettes (bumpsphere's brightest pixel was 2.75x flip's, which the goal puts
+//   at 2x). No reciprocal, non-negative lobe that returns exactly m(ωo) for every ωo avoids it (a
+//   direction with m = 0 can neither send nor receive, so the band's energy stays in the band);
+//   the cap trades that sliver of energy for the rim. Measured (relief furnace --spp 256, matte):
+//   mean 1.0001, p5 0.9962, min 0.9792 with and without the cap (it binds on too few paths to
+//   show); relief_bench --part efficiency, bumpsphere: brightest 3.33 → 2.26 (flip 1.21), noise
+//   1.27x → 0.96x flip's; textured: noise 1.21x → 1.07x flip's, mean -0.4%. C = 3 gave the same
+//   brightest pixel with the furnace's min at 0.957, C = 2.5 its min at 0.88.
 //   No Dirac lobe, no black fringes (the energy stays), no leaks (zero below the horizon: m = 0).
 // M in closed form: under a uniform sky of radiance 1, per unit geometric area, the flux that meets
 //   the microsurface is π; the flux that meets ωp is π Ap (every direction of ωp's hemisphere sees
@@ -52,12 +64,6 @@
 // Tries after the first take their numbers from a hash of (u.y, u.z, try): deterministic per
 // sample, so images stay the same for any thread count.
 //
-// Limit (measured in relief_bench --part efficiency, bumpsphere): the brightest pixel is 2.75x
-// flip's. At small tilts m(ω) is non-zero only in a thin band of grazing directions, and any
-// lobe that is reciprocal, non-negative and returns exactly m(ωo) for every ωo must keep that
-// band's energy in the band (a direction with m = 0 can neither send nor receive), so values of
-// order A / M appear for grazing view and grazing light: a rim light at silhouettes, not a Dirac
-// glint. Removing it needs a different walk (a tangent facet that is itself matte).
 #pragma once
 
 #include <optional>
@@ -67,6 +73,10 @@
 namespace relief {
 
 inline constexpr int kMatteTries = 8;
+inline constexpr float kMatteLobeCap = 4.f;
+
+// The matte lobe's shape min(m(ωo) m(ωi) / M, C / π) (A times it is the lobe), for norm = M.
+float matte_lobe_shape(float m_o, float m_i, float norm);
 
 // M = ∫_H m(ω) <ω,ωg> dω = π (1 - Ap) for the surface (0 when flat).
 float matte_lobe_norm(const MicrofacetSurface& s);
