@@ -9,8 +9,10 @@
 
 For each scene it writes a glTF file (plain JSON + a binary buffer, made here: the same file goes
 to both renderers), renders a converged reference with each renderer (--ref-spp, cached), renders
-with Cycles at --spp measuring its render time, renders relief with the sample count that takes
-about as long, and prints
+with Cycles at --spp measuring its render time, renders relief with the power-of-two sample count
+whose time is nearest (--matched-spp pow2, the default: relief's Sobol' points are balanced at
+powers of two, as Cycles' are at its 64; --matched-spp exact takes the count that matches the time),
+and prints
 
   scene | relief samples/s / Cycles' | RMSE at Cycles' 64-spp time: relief | Cycles
 
@@ -423,6 +425,18 @@ def cached(path, refresh, make):
         print("  rendered %s (%.0f s)" % (os.path.basename(path), time.time() - t0), flush=True)
 
 
+def matched_spp(a, spp):
+    """relief's sample count for a time that fits `spp` samples: that count (--matched-spp exact), or
+    the power of two nearest to it in log scale (pow2, the default). relief's Owen-scrambled Sobol'
+    points are balanced at powers of two (as Cycles' are at its 64): at 41 spp the bump scene's RMSE
+    was 0.00101 against 0.00057 at 64, far more than the 1.25x that t^-1/2 gives, so a count between
+    powers measures the sequence's imbalance rather than the renderer. The power's time then differs
+    from Cycles' by at most sqrt(2) either way, and the RMSE is moved to Cycles' time by t^-1/2."""
+    if a.matched_spp == "exact":
+        return max(1, int(round(spp)))
+    return 2 ** max(0, int(round(math.log2(max(spp, 1.0)))))
+
+
 def measure(a, name, folder, scene, env, tag, ref_r, ref_c, adaptive):
     """One scene in one mode: Cycles at --spp timed, relief matched to its time. Returns the row."""
     mode = "adaptive" if adaptive else "fixed"
@@ -439,7 +453,7 @@ def measure(a, name, folder, scene, env, tag, ref_r, ref_c, adaptive):
     # relief: calibrate its rate at 16 spp (with adaptivity: a cap of 16), then match Cycles' CPU time.
     out_r = os.path.join(folder, "relief_%s_%s_calibrate.exr" % (tag, mode))
     _, t16 = relief_render(a, scene, env, out_r, 16, adaptive=adaptive)
-    spp_r = max(1, int(round(16 * t_c / t16)))
+    spp_r = matched_spp(a, 16 * t_c / t16)
     out_r = os.path.join(folder, "relief_%s_%s_matched.exr" % (tag, mode))
     out_b = os.path.join(folder, "baseline_%s_%s_matched.exr" % (tag, mode))
     times_c, walls_c = [t_c], [w_c]
@@ -461,9 +475,9 @@ def measure(a, name, folder, scene, env, tag, ref_r, ref_c, adaptive):
             print("  CPU seconds per repetition: cycles %s, relief %s at %d spp%s (medians used)"
                   % (" ".join("%.2f" % t for t in times_c), " ".join("%.2f" % t for t in times_r), spp_r,
                      ", baseline relief %s" % " ".join("%.2f" % t for t in times_b) if times_b else ""), flush=True)
-        if abs(t_r / t_c - 1) <= 0.03 or attempt == 1:
+        if abs(t_r / t_c - 1) <= 0.03 or attempt == 1 or a.matched_spp == "pow2":
             break
-        spp_r = max(1, int(round(spp_r * t_c / t_r)))
+        spp_r = matched_spp(a, spp_r * t_c / t_r)
     e_r_measured = rmse(a, out_r, ref_r)
     adjusted = abs(t_r / t_c - 1) > 0.03
     e_r = e_r_measured * math.sqrt(t_r / t_c) if adjusted else e_r_measured
@@ -497,6 +511,9 @@ def main():
     p.add_argument("--reps", type=int, default=3, help="timed repetitions of each renderer, alternated (medians used)")
     p.add_argument("--cache", default=os.environ.get("RELIEF_BENCH_CACHE_CYCLES", os.path.join(HERE, ".cache", "cycles")))
     p.add_argument("--refresh", action="store_true", help="re-render the references")
+    p.add_argument("--matched-spp", choices=["pow2", "exact"], default="pow2",
+                   help="relief's count at Cycles' time: the nearest power of two, its RMSE moved to Cycles' time by "
+                        "t^-1/2 (default), or the exact count that matches the time")
     p.add_argument("--adaptive", default="off", choices=["off", "on", "both"],
                    help="adaptive sampling in the measured renders: off, on, or both (each scene twice)")
     p.add_argument("--noise-threshold", type=float, default=0.01, help="adaptive threshold, both renderers (Cycles' default 0.01)")
