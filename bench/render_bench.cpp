@@ -36,6 +36,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,7 @@
 #include "relief/render/surface_hit.h"
 #include "relief/scene/demo_scene.h"
 #include "relief/scene/mesh_shapes.h"
+#include "relief/tools/material_furnace.h"
 #include "bench_common.h"
 #include "efficiency_bench.h"
 #include "displacement_bench.h"
@@ -129,8 +131,8 @@ Options parse_options(int argc, char** argv) {
       ->check(CLI::IsMember({"independent", "sobol"}))->envname("RELIEF_BENCH_SAMPLER")->capture_default_str();
   app.add_option("--embree-seconds", o.embree_seconds, "seconds of Embree passes per set and repetition")
       ->envname("RELIEF_BENCH_EMBREE_SECONDS")->capture_default_str();
-  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement, texture, scale or all (render + mikktspace + texture)")
-      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "texture", "scale", "all"}))
+  app.add_option("--part", o.part, "render, efficiency, mikktspace, displacement, texture, scale, material-furnace or all (render + mikktspace + texture)")
+      ->check(CLI::IsMember({"render", "efficiency", "mikktspace", "displacement", "texture", "scale", "material-furnace", "all"}))
       ->envname("RELIEF_BENCH_PART")->capture_default_str();
   app.allow_extras();  // --mikk-*, --eff-*, --disp-*, --tex-* belong to those parts
   try {
@@ -223,6 +225,11 @@ int main(int argc, char** argv) {
   if (opt.part == "efficiency") return relief_bench::run_efficiency_bench(argc, argv);
   int rc = 0;
   if (opt.part == "displacement") return run_displacement_bench(argc, argv);
+  // The furnace per material extension (tools/material_furnace.h): BSDF-level, no scene.
+  if (opt.part == "material-furnace") {
+    relief::print_material_furnace(relief::MaterialFurnaceOptions{}, std::cout);
+    return 0;
+  }
   // The scale part forks a process per case (fresh peak RSS): before anything starts TBB threads.
   if (opt.part == "scale") return run_scale_bench(argc, argv);
   // The texture part forks a process per scene case: it runs before anything starts TBB threads.

@@ -67,6 +67,51 @@ struct FootprintLookup {
   }
 };
 
+// KHR_materials_sheen into the BSDF's sheen layer: sheenColorFactor × sheenColorTexture.rgb (an sRGB
+// colour texture, decoded by its role), sheenRoughnessFactor × sheenRoughnessTexture.a.
+SheenParams sheen_params(const Material& mat, FootprintLookup& tex_at) {
+  const SheenMaterial& m = mat.sheen;
+  SheenParams s;
+  if (!m.present()) return s;
+  s.color = m.color;
+  if (m.color_texture.valid()) s.color *= tex_at(m.color_texture).xyz();
+  s.roughness = m.roughness;
+  if (m.roughness_texture.valid()) s.roughness *= tex_at(m.roughness_texture).w;
+  s.color = vmin(vmax(s.color, Vec3f(0.f)), Vec3f(1.f));
+  s.roughness = std::clamp(s.roughness, 0.f, 1.f);
+  return s;
+}
+
+// KHR_materials_clearcoat into the BSDF's coat: clearcoatFactor × clearcoatTexture.r,
+// clearcoatRoughnessFactor × clearcoatRoughnessTexture.g, and the coat normal in `frame`'s local
+// coordinates: clearcoatNormalTexture decoded (with its own scale) in the SAME tangent frame as the
+// base normal map (tbn, after sidedness), or, without that texture, the interpolated normal tbn.n
+// ("If clearcoatNormalTexture is not given, no normal mapping is applied to the clear coat layer").
+// A coat normal at or below the local horizon is lifted to kMinPerturbedZ, as the microsurface's facet.
+ClearcoatParams clearcoat_params(const Scene& scene, const Material& mat, FootprintLookup& tex_at, const TangentFrame& tbn,
+                                 const Frame& frame, const ShadingOptions& options) {
+  const ClearcoatMaterial& m = mat.clearcoat;
+  ClearcoatParams c;
+  if (!m.present()) return c;
+  c.weight = m.factor;
+  if (m.texture.valid()) c.weight *= tex_at(m.texture).x;
+  c.roughness = m.roughness;
+  if (m.roughness_texture.valid()) c.roughness *= tex_at(m.roughness_texture).y;
+  c.weight = std::clamp(c.weight, 0.f, 1.f);
+  c.roughness = std::clamp(c.roughness, 0.f, 1.f);
+  Vec3f n = tbn.n;
+  if (options.normal_maps && m.normal_texture.valid()) {
+    const Texture& tex = scene.textures[m.normal_texture.texture];
+    const Vec3f decoded = decode_normal_texel(tex_at(m.normal_texture), tex.channels(), m.normal_scale, mat.normal_map_y_down);
+    n = apply_tangent_space_normal(transform_tangent_frame(tbn, m.normal_texture.transform), decoded);
+  }
+  Vec3f local = frame.to_local(n);
+  if (!(local.z >= kMinPerturbedZ)) local = Vec3f(local.x, local.y, kMinPerturbedZ);
+  c.normal = normalize(local);
+  if (!(c.normal.z > 0) || !std::isfinite(c.normal.x + c.normal.y + c.normal.z)) c.normal = Vec3f(0.f, 0.f, 1.f);
+  return c;
+}
+
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
@@ -95,6 +140,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
+  sp.bsdf.layers.sheen = sheen_params(mat, tex_at);
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)
@@ -174,6 +220,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       const bool unrepaired = nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z;
       sp.normals.micro = make_microfacet_surface((unrepaired ? sp.frame : shading_frame_from(tbn.n, tbn.t)).to_local(ns));
     }
+    sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
     if (trace) {
       trace->shading_normal = ns;
       trace->repaired = !(nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z);
@@ -188,6 +235,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     trace->repaired = !(ns.x == ns_unrepaired.x && ns.y == ns_unrepaired.y && ns.z == ns_unrepaired.z);
   }
   sp.normals.ng = sp.frame.to_local(ng);
+  sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
   return sp;
 }
 
