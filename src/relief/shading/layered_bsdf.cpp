@@ -128,7 +128,7 @@ float coat_mix(const Layers& L) { return L.coat ? L.coat_weight * L.fresnel_o : 
 float sheen_scale(const Layers& L, Vec3f wi) {
   if (!L.sheen) return 1.f;
   const float e_i = sheen_albedo(std::fabs(dot(wi, L.ns)), L.sheen_roughness);
-  return std::min(1.f - L.sheen_max * L.albedo_o, 1.f - L.sheen_max * e_i);
+  return std::max(0.f, std::min(1.f - L.sheen_max * L.albedo_o, 1.f - L.sheen_max * e_i));
 }
 
 // The coat and the sheen lie on their own normals n (nc; ns, which in the microsurface modes is the

@@ -37,13 +37,18 @@ float charlie_brdf(Vec3f wo, Vec3f wi, float alpha, float lambda_o, float lambda
   return charlie_d(sin_h, alpha) * g / (4.f * wo.z * wi.z);
 }
 
+// The roughness axis: from the clamp's roughness sqrt(kSheenMinAlpha) (below it α is the same) to 1.
+float min_roughness() { return std::sqrt(kSheenMinAlpha); }
+
 struct AlbedoTable {
-  std::array<float, kSheenTableSize * kSheenTableSize> e{};  // [roughness][μ]
+  std::array<float, kSheenTableMu * kSheenTableRoughness> e{};  // [roughness][μ]
   AlbedoTable() {
-    for (int r = 0; r < kSheenTableSize; ++r)
-      for (int m = 0; m < kSheenTableSize; ++m)
-        e[r * kSheenTableSize + m] = sheen_albedo_quadrature(float(m) / (kSheenTableSize - 1), float(r) / (kSheenTableSize - 1),
-                                                              kSheenTableQuadrature, kSheenTableQuadrature);
+    const float r0 = min_roughness();
+    for (int r = 0; r < kSheenTableRoughness; ++r)
+      for (int m = 0; m < kSheenTableMu; ++m)
+        e[r * kSheenTableMu + m] = sheen_albedo_quadrature(float(m) / (kSheenTableMu - 1),
+                                                           r0 + (1.f - r0) * float(r) / (kSheenTableRoughness - 1),
+                                                           kSheenTableQuadrature, kSheenTableQuadrature);
   }
 };
 
@@ -119,11 +124,13 @@ float sheen_albedo_quadrature(float mu, float roughness, int n_cos, int n_phi) {
 
 float sheen_albedo(float mu, float roughness) {
   const AlbedoTable& t = albedo_table();
-  const float x = clamp01(mu) * (kSheenTableSize - 1), y = clamp01(roughness) * (kSheenTableSize - 1);
-  const int x0 = std::min(int(x), kSheenTableSize - 2), y0 = std::min(int(y), kSheenTableSize - 2);
+  const float r0 = min_roughness();
+  const float x = clamp01(mu) * (kSheenTableMu - 1);
+  const float y = clamp01((std::max(roughness, r0) - r0) / (1.f - r0)) * (kSheenTableRoughness - 1);
+  const int x0 = std::min(int(x), kSheenTableMu - 2), y0 = std::min(int(y), kSheenTableRoughness - 2);
   const float fx = x - x0, fy = y - y0;
-  const float* row0 = &t.e[y0 * kSheenTableSize];
-  const float* row1 = row0 + kSheenTableSize;
+  const float* row0 = &t.e[y0 * kSheenTableMu];
+  const float* row1 = row0 + kSheenTableMu;
   const float a = row0[x0] + (row0[x0 + 1] - row0[x0]) * fx;
   const float b = row1[x0] + (row1[x0 + 1] - row1[x0]) * fx;
   return a + (b - a) * fy;

@@ -11,8 +11,9 @@
 //
 // The extension's albedo scaling of the layers beneath needs the lobe's directional albedo
 //   E(μ, roughness) = ∫ D G / (4 μ |ns·wi|) |ns·wi| dwi   (sheenColor = 1)
-// which is TABULATED here: computed once, on first use, by deterministic midpoint quadrature over
-// (cos θi, φ) on a 32 × 32 grid of (μ, roughness), and looked up bilinearly (sheen_albedo).
+// which is TABULATED here: computed once, on first use (about 0.2 s), by deterministic midpoint
+// quadrature over (cos θi, φ) on a grid of 32 μ × 16 roughness nodes (roughness from the clamp's
+// sqrt(kSheenMinAlpha) to 1), and looked up bilinearly (sheen_albedo).
 //
 // Sampling: uniform over the hemisphere of ns (the paper's recommendation for this broad lobe),
 // pdf 1 / (2π); directions below the local frame's horizon are refused (no value, no density), the
@@ -27,9 +28,12 @@
 
 namespace relief {
 
-// α of the Charlie distribution from perceptual roughness: roughness², clamped to [kSheenMinAlpha, 1]
-// (sin^(1/α) with a tiny α is a spike at the horizon that neither the table nor sampling resolve).
-inline constexpr float kSheenMinAlpha = 1e-2f;
+// α of the Charlie distribution from perceptual roughness: roughness², clamped to [kSheenMinAlpha, 1].
+// Why 0.07: below it the lobe reflects MORE than it receives at grazing views (its directional
+// albedo, by quadrature at cos θo = 0.005: 2.10 at α = 0.01, 1.19 at 0.04, 1.04 at 0.06, 0.988 at
+// 0.07), and the extension's albedo scaling 1 - max(sheenColor) E would turn negative. Sheen
+// roughness below 0.265 therefore renders as 0.265.
+inline constexpr float kSheenMinAlpha = 0.07f;
 float sheen_alpha(float roughness);
 
 // The Charlie distribution D for sin θm = sin_m, and the paper's Λ fit at μ = cos θ (exposed for tests).
@@ -57,7 +61,7 @@ float sheen_albedo(float mu, float roughness);
 // The same integral by midpoint quadrature on n_cos × n_phi cells of (cos θi, φ): what the table
 // holds at its nodes (with kSheenTableQuadrature cells); exposed for tests.
 float sheen_albedo_quadrature(float mu, float roughness, int n_cos, int n_phi);
-inline constexpr int kSheenTableSize = 32;
-inline constexpr int kSheenTableQuadrature = 128;
+inline constexpr int kSheenTableMu = 32, kSheenTableRoughness = 16;
+inline constexpr int kSheenTableQuadrature = 64;
 
 }  // namespace relief
