@@ -48,11 +48,11 @@ Image constant_rgba(Vec4f v) {
   return img;
 }
 
-// The shading point at the centre of a plane facing +z, seen from above at a slant.
-ShadingPoint centre_point(Scene scene, ShadingNormalMode mode) {
+// The shading point near the centre of a plane facing +z, seen at a slant from above (or below).
+ShadingPoint centre_point(Scene scene, ShadingNormalMode mode, bool from_below = false) {
   prepare_tangents(scene, TangentSource::File);
   Accel accel(scene);
-  const Vec3f from{0.3f, 0.2f, 2.f};
+  const Vec3f from{0.3f, 0.2f, from_below ? -2.f : 2.f};
   const Ray r{from, normalize(Vec3f(0.11f, 0.07f, 0) - from), INFINITY};  // off the quad's diagonal
   const RayHit rh = accel.intersect(r);
   EXPECT_TRUE(rh.hit);
@@ -87,31 +87,35 @@ TEST(LayeredMaterial, ShadingPointLayersAndCoatNormalFrame) {
   m.sheen.color_texture.texture = 1;  // RGB = (0.5, 0.25, 1)
   m.sheen.roughness = 0.9f;
   m.sheen.roughness_texture.texture = 1;  // A = 0.5
-  for (ShadingNormalMode mode : {ShadingNormalMode::Flip, ShadingNormalMode::Matte}) {
-    for (bool coat_map : {true, false}) {
-      Scene scene = plane_scene(m);
-      scene.textures.push_back(make_texture(tilted_map(tilt), TextureRole::Normal, "tilted"));
-      scene.textures.push_back(make_texture(constant_rgba({0.5f, 0.25f, 1.f, 0.5f}), TextureRole::Data, "factors"));
-      if (coat_map) scene.materials[0].clearcoat.normal_texture.texture = 0;
-      const ShadingPoint sp = centre_point(scene, mode);
-      const BsdfLayers& l = sp.bsdf.layers;
-      EXPECT_NEAR(l.clearcoat.weight, 0.4f, 1e-5f);
-      EXPECT_NEAR(l.clearcoat.roughness, 0.15f, 1e-5f);
-      EXPECT_NEAR(l.sheen.color.x, 0.5f, 1e-5f);
-      EXPECT_NEAR(l.sheen.color.y, 0.125f, 1e-5f);
-      EXPECT_NEAR(l.sheen.color.z, 0.25f, 1e-5f);
-      EXPECT_NEAR(l.sheen.roughness, 0.45f, 1e-5f);
-      const Vec3f base_normal = uses_microsurface(mode) ? sp.normals.micro.wp : Vec3f(0, 0, 1);
-      // The interpolated normal in the local frame: the plane's normal.
-      const Vec3f interpolated = sp.frame.to_local(Vec3f(0, 0, 1));
-      const Vec3f expect = coat_map ? base_normal : interpolated;
-      EXPECT_NEAR(l.clearcoat.normal.x, expect.x, 1e-4f) << shading_normal_mode_name(mode) << " map " << coat_map;
-      EXPECT_NEAR(l.clearcoat.normal.y, expect.y, 1e-4f);
-      EXPECT_NEAR(l.clearcoat.normal.z, expect.z, 1e-4f);
-      // And the map really tilts it: the coat normal is tilted by `tilt` from the interpolated one.
-      EXPECT_NEAR(std::acos(std::min(1.f, dot(l.clearcoat.normal, interpolated))), coat_map ? tilt : 0.f, 2e-3f);
-    }
-  }
+  m.double_sided = true;
+  for (ShadingNormalMode mode : {ShadingNormalMode::Flip, ShadingNormalMode::Matte})
+    for (bool below : {false, true})
+      for (bool coat_map : {true, false}) {
+        Scene scene = plane_scene(m);
+        scene.textures.push_back(make_texture(tilted_map(tilt), TextureRole::Normal, "tilted"));
+        scene.textures.push_back(make_texture(constant_rgba({0.5f, 0.25f, 1.f, 0.5f}), TextureRole::Data, "factors"));
+        if (coat_map) scene.materials[0].clearcoat.normal_texture.texture = 0;
+        // From below (the back face of a double-sided material) the whole frame is reversed, the
+        // coat's with it: the coat normal stays on the viewer's side.
+        const ShadingPoint sp = centre_point(scene, mode, below);
+        const BsdfLayers& l = sp.bsdf.layers;
+        EXPECT_NEAR(l.clearcoat.weight, 0.4f, 1e-5f);
+        EXPECT_NEAR(l.clearcoat.roughness, 0.15f, 1e-5f);
+        EXPECT_NEAR(l.sheen.color.x, 0.5f, 1e-5f);
+        EXPECT_NEAR(l.sheen.color.y, 0.125f, 1e-5f);
+        EXPECT_NEAR(l.sheen.color.z, 0.25f, 1e-5f);
+        EXPECT_NEAR(l.sheen.roughness, 0.45f, 1e-5f);
+        const Vec3f base_normal = uses_microsurface(mode) ? sp.normals.micro.wp : Vec3f(0, 0, 1);
+        // The interpolated normal in the local frame: the plane's normal, turned to the viewer.
+        const Vec3f interpolated = sp.frame.to_local(Vec3f(0, 0, below ? -1.f : 1.f));
+        const Vec3f expect = coat_map ? base_normal : interpolated;
+        EXPECT_NEAR(l.clearcoat.normal.x, expect.x, 1e-4f) << shading_normal_mode_name(mode) << " map " << coat_map << " below " << below;
+        EXPECT_NEAR(l.clearcoat.normal.y, expect.y, 1e-4f);
+        EXPECT_NEAR(l.clearcoat.normal.z, expect.z, 1e-4f);
+        // And the map really tilts it: the coat normal is tilted by `tilt` from the interpolated one.
+        EXPECT_NEAR(std::acos(std::min(1.f, dot(l.clearcoat.normal, interpolated))), coat_map ? tilt : 0.f, 2e-3f);
+        EXPECT_GT(l.clearcoat.normal.z, 0.5f);
+      }
   // A material without layers: nothing set, the plain path.
   Scene plain = plane_scene(test::diffuse_material(Vec3f(0.5f)));
   EXPECT_FALSE(centre_point(plain, ShadingNormalMode::Matte).bsdf.layers.any());
