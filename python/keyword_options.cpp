@@ -113,6 +113,7 @@ const std::map<std::string, Setter<LoadOptions>>& load_setters() {
       {"max_accessor_count", integer(&LoadOptions::max_accessor_count)},
       {"max_triangles", integer(&LoadOptions::max_triangles)},
       {"allow_external_paths", flag(&LoadOptions::allow_external_paths)},
+      {"variant", text(&LoadOptions::variant)},
   };
   return table;
 }

@@ -1034,16 +1034,7 @@ TEST(GltfHeight, UnknownRequiredExtensionStillFails) {
 // What the loaders printed on std::cerr (their warnings) while `f` ran.
 template <typename F>
 std::string warnings_of(F f) {
-  std::ostringstream captured;
-  std::streambuf* old = std::cerr.rdbuf(captured.rdbuf());
-  try {
-    f();
-  } catch (...) {
-    std::cerr.rdbuf(old);
-    throw;
-  }
-  std::cerr.rdbuf(old);
-  return captured.str();
+  return test::stderr_of(f);
 }
 
 size_t occurrences(const std::string& haystack, const std::string& needle) {
@@ -1353,37 +1344,16 @@ TEST(GltfExtensionValues, IdsBeyondThirtyTwoBitsAreOutOfRange) {
 TEST(GltfExtensionWarnings, UnimplementedUsedExtensionGetsOneWarningLine) {
   TempDir dir;
   Gltf g;
-  g.doc["extensionsUsed"] = {"KHR_materials_clearcoat", "KHR_lights_punctual", "KHR_materials_clearcoat"};
+  g.doc["extensionsUsed"] = {"EXT_lights_image_based", "KHR_lights_punctual", "EXT_lights_image_based"};
   g.scene({g.node({{"mesh", g.mesh(triangle(g))}})});
-  const std::string path = g.write(dir, "clearcoat.gltf");
+  const std::string path = g.write(dir, "ibl.gltf");
   const std::string line =
-      "warning: " + path + ": ignoring KHR_materials_clearcoat: the image will differ from viewers that support it\n";
+      "warning: " + path + ": ignoring EXT_lights_image_based: the image will differ from viewers that support it\n";
   EXPECT_EQ(warnings_of([&] { load_scene(path); }), line);
   const test::CommandResult r = test::run_cli("info " + path);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(occurrences(r.output, line), 1u) << r.output;
   EXPECT_EQ(occurrences(r.output, "warning:"), 1u) << r.output;
-}
-
-TEST(GltfExtensionWarnings, SpecularTexturesSayWhichPartIsIgnored) {
-  TempDir dir;
-  Gltf g;
-  g.doc["extensionsUsed"] = {"KHR_materials_specular"};
-  g.doc["materials"] = {
-      {{"name", "A"}, {"extensions", {{"KHR_materials_specular", {{"specularTexture", {{"index", 0}}}}}}}},
-      {{"name", "B"},
-       {"extensions",
-        {{"KHR_materials_specular", {{"specularTexture", {{"index", 0}}}, {"specularColorTexture", {{"index", 0}}}}}}}},
-      {{"name", "C"}, {"extensions", {{"KHR_materials_specular", {{"specularFactor", 0.5}}}}}}};
-  json prim = triangle(g);
-  prim["material"] = 2;
-  g.scene({g.node({{"mesh", g.mesh(prim)}})});
-  const std::string path = g.write(dir, "spec.gltf");
-  const std::string tail = "relief reads its factors only; the image will differ from viewers that support it\n";
-  EXPECT_EQ(warnings_of([&] { load_scene(path); }),
-            "warning: " + path + ": ignoring KHR_materials_specular specularColorTexture (material 1 (B)): " + tail +
-                "warning: " + path + ": ignoring KHR_materials_specular specularTexture (material 0 (A) and 1 more): " +
-                tail);
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 #include <random>
 
 #include "relief/error.h"
@@ -70,6 +72,19 @@ void expect_one_line_error(const CommandResult& r, std::initializer_list<std::st
 void write_text_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
+}
+
+std::string stderr_of(const std::function<void()>& f) {
+  std::ostringstream captured;
+  std::streambuf* old = std::cerr.rdbuf(captured.rdbuf());
+  try {
+    f();
+  } catch (...) {
+    std::cerr.rdbuf(old);
+    throw;
+  }
+  std::cerr.rdbuf(old);
+  return captured.str();
 }
 
 std::string load_error(const std::string& path) {

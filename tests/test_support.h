@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <random>
 #include <string>
@@ -115,6 +116,9 @@ std::string base64(const std::vector<unsigned char>& bytes);
 // The relief::Error message of load_scene(path) (a test failure if it loads, or if the message is
 // not one line). RELIEF_TEST_SHOW_ERRORS=1 prints each message.
 std::string load_error(const std::string& path);
+
+// What `f` printed on std::cerr (the loaders' warnings) while it ran; an exception passes through.
+std::string stderr_of(const std::function<void()>& f);
 
 // --- Chi-square goodness of fit (the sampling tests of BSDFs, distributions, normal mapping) ---
 

@@ -152,6 +152,7 @@ void add_render_options(CLI::App* app, relief::RenderOptions& o) {
   app->add_option("--tonemap", o.tonemap, "clamp|aces|reinhard (PNG)")->capture_default_str();
   app->add_flag("-q,--quiet", o.quiet, "no progress or summary on stderr");
   add_load_options(app, o.load);
+  app->add_option("--variant", o.load.variant, "KHR_materials_variants: the variant whose materials to use (relief info lists them)");
 }
 
 struct RenderArgs {
@@ -312,6 +313,7 @@ int main(int argc, char** argv) {
   info->add_option("scene", info_scene, "scene file (.gltf, .glb, .obj)")->required();
   info->add_option("--normal-map-convention", info_convention, "opengl|directx: as for render");
   add_load_options(info, info_load);
+  info->add_option("--variant", info_load.variant, "KHR_materials_variants: show the materials of this variant");
 
   relief::TangentToolOptions tt;
   CLI::App* tangents = app.add_subcommand("tangents", "MikkTSpace tangents of an asset: write, dump or check them");

@@ -67,6 +67,16 @@ struct FootprintLookup {
   }
 };
 
+// KHR_materials_specular: specular = specularFactor × specularTexture.a, specular colour =
+// specularColorFactor × specularColorTexture.rgb (sRGB, decoded on fetch).
+template <typename Lookup>
+void specular_from_textures(const Material& mat, Lookup& tex_at, BsdfParams& bsdf) {
+  bsdf.specular = mat.specular;
+  bsdf.specular_color = mat.specular_color;
+  if (mat.specular_texture.valid()) bsdf.specular *= tex_at(mat.specular_texture).w;
+  if (mat.specular_color_texture.valid()) bsdf.specular_color *= tex_at(mat.specular_color_texture).xyz();
+}
+
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
@@ -90,8 +100,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.base_color = base;
   sp.bsdf.metallic = std::clamp(metallic, 0.f, 1.f);
   sp.bsdf.roughness = std::clamp(roughness, 0.f, 1.f);
-  sp.bsdf.specular = mat.specular;
-  sp.bsdf.specular_color = mat.specular_color;
+  specular_from_textures(mat, tex_at, sp.bsdf);
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---

@@ -33,6 +33,8 @@
 #include "relief/image/webp_decode.h"
 #include "relief/scene/gltf_draco.h"
 #include "relief/scene/gltf_instancing.h"
+#include "relief/scene/gltf_json_members.h"
+#include "relief/scene/gltf_material_extensions.h"
 #include "relief/scene/gltf_meshopt.h"
 #include "relief/scene/gltf_textures.h"
 #include "relief/scene/input_limits.h"
@@ -47,7 +49,9 @@ bool gltf_extension_supported(const std::string& name) {
          name == "KHR_materials_specular" || name == "KHR_texture_transform" || name == "RELIEF_materials_height" ||
          name == "MSFT_texture_dds" || name == "KHR_mesh_quantization" || name == "KHR_draco_mesh_compression" ||
          name == "EXT_meshopt_compression" || name == "EXT_texture_webp" ||
-         name == "EXT_mesh_gpu_instancing";
+         name == "EXT_mesh_gpu_instancing" || name == "KHR_materials_variants" ||
+         std::any_of(scene_detail::material_extension_members().begin(), scene_detail::material_extension_members().end(),
+                     [&](const scene_detail::MaterialExtensionMembers& e) { return name == e.name; });
 }
 
 namespace {
@@ -308,54 +312,16 @@ Vec3f vec3_or(const std::vector<double>& v, Vec3f fallback) {
   return v.size() >= 3 ? Vec3f(float(v[0]), float(v[1]), float(v[2])) : fallback;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Member types of the extensions relief implements, checked on the JSON itself: tinygltf's
-// generic values drop nulls and empty arrays or objects and cut integers to 32 bits, so there a
-// wrong value can look absent or like another one. Each returns "KEY is VALUE, not WHAT" when
-// object[key] is present and wrong, else "".
-
+// Member types of the extensions relief implements: gltf_json_members.h.
 using nlohmann::json;
-
-// A JSON value in a message: as written, shortened.
-std::string json_shown(const json& v) {
-  std::string text = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  return text.size() <= 40 ? text : text.substr(0, 37) + "...";
-}
-
-bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
-
-// glTF ids and set indices: JSON integers (not 1.0, which tinygltf reads as absent) >= 0.
-bool unsigned_integer(const json& v) { return v.is_number_unsigned() || (v.is_number_integer() && v.get<int64_t>() >= 0); }
-
-template <typename Ok>
-std::string member_problem(const json& object, const char* key, const std::string& what, Ok ok) {
-  auto it = object.find(key);
-  if (it == object.end() || ok(*it)) return {};
-  return std::string(key) + " is " + json_shown(*it) + ", not " + what;
-}
-
-std::string wrong_number(const json& o, const char* key) { return member_problem(o, key, "a finite number", finite_number); }
-std::string wrong_index(const json& o, const char* key) {
-  return member_problem(o, key, "a non-negative integer", unsigned_integer);
-}
-std::string wrong_string(const json& o, const char* key) {
-  return member_problem(o, key, "a string", [](const json& v) { return v.is_string(); });
-}
-std::string wrong_object(const json& o, const char* key) {
-  return member_problem(o, key, "an object", [](const json& v) { return v.is_object(); });
-}
-std::string wrong_numbers(const json& o, const char* key, size_t n) {
-  static const char* const count[] = {"zero", "one", "two", "three", "four"};
-  return member_problem(o, key, std::string(count[n]) + " finite numbers", [n](const json& v) {
-    return v.is_array() && v.size() == n && std::all_of(v.begin(), v.end(), finite_number);
-  });
-}
-
-std::string first_problem(std::initializer_list<std::string> problems) {
-  for (const std::string& p : problems)
-    if (!p.empty()) return p;
-  return {};
-}
+using scene_detail::first_problem;
+using scene_detail::json_shown;
+using scene_detail::unsigned_integer;
+using scene_detail::wrong_index;
+using scene_detail::wrong_number;
+using scene_detail::wrong_numbers;
+using scene_detail::wrong_object;
+using scene_detail::wrong_string;
 
 // ---------------------------------------------------------------------------------------------
 // Accessor decoding (§3.6.2).
@@ -600,6 +566,9 @@ class GltfLoader {
     warn_ignored_extensions();
     scene_.source = path_;
     load_materials();
+    // KHR_materials_variants: the file's names, and the one asked for (primitive_material applies it).
+    scene_.variants = scene_detail::read_variant_names(extension(model_.extensions, "KHR_materials_variants", ""));
+    scene_.active_variant = scene_detail::choose_variant(scene_.variants, options_.variant, path_);
     build_textures();
     flatten_default_scene();
     free_parsed_buffers();
@@ -632,11 +601,6 @@ class GltfLoader {
   std::set<std::string> required_;                // extensionsRequired
   std::set<std::string> ignored_;                 // JSON pointers of the extension values ignored
   std::vector<std::string> extension_warnings_;   // given once the file is known to be loadable
-  struct PartUse {
-    std::string first;  // the first material that uses the part
-    int count = 0;
-  };
-  std::map<std::string, PartUse> ignored_parts_;  // "KHR_materials_specular specularTexture" -> use
   uint64_t triangles_ = 0;       // in scene_.meshes so far
   size_t node_instances_ = 0;    // nodes visited so far
   // Compressed and quantized data.
@@ -997,18 +961,17 @@ class GltfLoader {
   }
 
   // §3.12: extensionsUsed names every extension the file uses. One that relief does not implement
-  // is ignored (a required one was refused above), and so are the parts of KHR_materials_specular
-  // relief does not read: the picture then differs from a viewer that has them, so say so.
+  // is ignored (a required one was refused above): the picture then differs from a viewer that
+  // has it, so say so (and why, where there is more to say: KHR_materials_dispersion).
   void warn_ignored_extensions() const {
     std::set<std::string> seen;
     // (KHR_texture_basisu is reported per texture, by texture_for.)
     for (const std::string& name : model_.extensionsUsed)
-      if (!gltf_extension_supported(name) && name != "KHR_texture_basisu" && seen.insert(name).second)
-        warn(path_ + ": ignoring " + name + ": the image will differ from viewers that support it");
-    for (const auto& [part, use] : ignored_parts_)
-      warn(path_ + ": ignoring " + part + " (" + use.first +
-           (use.count > 1 ? " and " + std::to_string(use.count - 1) + " more" : "") +
-           "): relief reads its factors only; the image will differ from viewers that support it");
+      if (!gltf_extension_supported(name) && name != "KHR_texture_basisu" && seen.insert(name).second) {
+        const std::string why = scene_detail::gltf_extension_ignored_reason(name);
+        warn(path_ + ": ignoring " + name + ": " + (why.empty() ? "" : why + "; ") +
+             "the image will differ from viewers that support it");
+      }
   }
 
   // --- Extension values (§3.12) ---------------------------------------------------------------
@@ -1091,16 +1054,11 @@ class GltfLoader {
     // KHR_materials_emissive_strength: emissiveStrength, a number.
     checked_extension(m, "KHR_materials_emissive_strength", place, pointer,
                       [](const json& x) { return wrong_number(x, "emissiveStrength"); });
-    // KHR_materials_specular: specularFactor a number, specularColorFactor three; its two textures
-    // are not read (warn_ignored_extensions says so).
-    if (const json* sp = checked_extension(m, "KHR_materials_specular", place, pointer, [](const json& x) {
-          return first_problem({wrong_number(x, "specularFactor"), wrong_numbers(x, "specularColorFactor", 3)});
-        }))
-      for (const char* part : {"specularTexture", "specularColorTexture"})
-        if (sp->contains(part)) {
-          PartUse& use = ignored_parts_[std::string("KHR_materials_specular ") + part];
-          if (use.count++ == 0) use.first = place;
-        }
+    // KHR_materials_specular, _clearcoat, _sheen, ... (gltf_material_extensions.h): member types,
+    // refused values, then their textureInfos as above.
+    for (const scene_detail::MaterialExtensionMembers& e : scene_detail::material_extension_members())
+      if (const json* x = checked_extension(m, e.name, place, pointer, e.problem))
+        for (const char* t : e.textures) info(*x, t, pointer + "/extensions/" + e.name);
     // RELIEF_materials_height (README): heightTexture a textureInfo, scale and midlevel numbers,
     // mode a string. A missing heightTexture or index and a mode of no known name stay errors
     // (load_height), as do ids out of range.
@@ -1207,7 +1165,14 @@ class GltfLoader {
       for (size_t i = 0; i < meshes->size(); ++i) {
         const json& mesh = (*meshes)[i];
         if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
-        for (size_t j = 0; j < mesh["primitives"].size(); ++j) check_draco_extension(mesh["primitives"][j], i, j);
+        for (size_t j = 0; j < mesh["primitives"].size(); ++j) {
+          check_draco_extension(mesh["primitives"][j], i, j);
+          // KHR_materials_variants mappings (gltf_material_extensions.h).
+          const std::string place = "mesh " + std::to_string(i) + " primitive " + std::to_string(j);
+          checked_extension(mesh["primitives"][j], "KHR_materials_variants", place,
+                            "/meshes/" + std::to_string(i) + "/primitives/" + std::to_string(j),
+                            scene_detail::variants_mapping_problem);
+        }
       }
     if (const json* nodes = array("nodes"))
       for (size_t i = 0; i < nodes->size(); ++i) {
@@ -1223,6 +1188,7 @@ class GltfLoader {
         if (light) check_id_range(*light, "light", place + " KHR_lights_punctual");
       }
     check_lights(doc);
+    checked_extension(doc, "KHR_materials_variants", "root", "", scene_detail::variants_root_problem);
   }
 
   // --- Materials and textures (§3.9, §3.8) ----------------------------------------------------
@@ -1318,9 +1284,9 @@ class GltfLoader {
   // textureInfo.texCoord (§5.33): "A mesh primitive MUST have the corresponding texture coordinate
   // attributes for the material to be applicable to it." Checked for every primitive relief reads,
   // for each texture of its material.
-  void check_texcoords(const tinygltf::Primitive& p, int mesh_index, int prim_index) {
+  void check_texcoords(int material, const tinygltf::Primitive& p, int mesh_index, int prim_index) {
     const tinygltf::Mesh& gm = model_.meshes[mesh_index];
-    for (TexcoordUse& use : material_texcoords_[p.material]) {
+    for (TexcoordUse& use : material_texcoords_[material]) {
       const std::string set = "TEXCOORD_" + std::to_string(use.set);
       if (!p.attributes.count(set))
         fail(use.where + " uses " + set + (use.from_transform ? " (its KHR_texture_transform texCoord)" : "") +
@@ -1365,15 +1331,16 @@ class GltfLoader {
       // KHR_materials_emissive_strength: emissiveStrength scales emissiveFactor.
       if (const tinygltf::Value* es = extension(g.extensions, "KHR_materials_emissive_strength", pointer))
         m.emissive *= float(number_or(*es, "emissiveStrength", 1.0));
-      // KHR_materials_specular: specularFactor and specularColorFactor. Its specularTexture (A) and
-      // specularColorTexture (RGB, sRGB) are not supported and ignored: only the factors are used.
-      if (const tinygltf::Value* sp = extension(g.extensions, "KHR_materials_specular", pointer)) {
-        m.specular = float(number_or(*sp, "specularFactor", 1.0));
-        double c[3];
-        if (numbers(*sp, "specularColorFactor", 3, c)) m.specular_color = {float(c[0]), float(c[1]), float(c[2])};
-      }
       if (const tinygltf::Value* hx = extension(g.extensions, "RELIEF_materials_height", pointer))
         load_height(*hx, where, pointer + "/extensions/RELIEF_materials_height", i, m);
+      // KHR_materials_specular, _clearcoat, _sheen, ... and `relief info`'s line per extension.
+      scene_detail::read_material_extensions(
+          g,
+          {path_, where, pointer,
+           [&](const char* name) { return extension(g.extensions, name, pointer); },
+           [&](const scene_detail::ExtensionTextureInfo& info, TextureRole role, const std::string& at,
+               const std::string& at_pointer) { return texture_ref(info, role, at, at_pointer, i); }},
+          m);
       // §3.9.5 double sided.
       m.double_sided = g.doubleSided;
       scene_.materials.push_back(std::move(m));
@@ -1841,12 +1808,16 @@ class GltfLoader {
       }
     }
 
-    if (p.material >= 0) {
-      if (size_t(p.material) >= model_.materials.size())
-        fail(where + " uses material " + std::to_string(p.material) + " but the file has only " +
+    const int material = scene_detail::variant_material(
+        extension(p.extensions, "KHR_materials_variants",
+                  "/meshes/" + std::to_string(mesh_index) + "/primitives/" + std::to_string(prim_index)),
+        scene_.active_variant, p.material, scene_.variants.size(), model_.materials.size(), where, path_);
+    if (material >= 0) {
+      if (size_t(material) >= model_.materials.size())
+        fail(where + " uses material " + std::to_string(material) + " but the file has only " +
              std::to_string(model_.materials.size()));
-      lp.material = p.material;
-      check_texcoords(p, mesh_index, prim_index);
+      lp.material = material;
+      check_texcoords(material, p, mesh_index, prim_index);
     } else {
       lp.material = default_material();
     }

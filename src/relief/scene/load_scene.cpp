@@ -13,7 +13,11 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".gltf" || ext == ".glb") return load_gltf(path, options);
-  if (ext == ".obj") return load_obj(path, options);
+  if (ext == ".obj") {
+    if (!options.variant.empty())
+      throw file_error(path, "variant '" + options.variant + "' asked for, but an OBJ file has no KHR_materials_variants");
+    return load_obj(path, options);
+  }
   throw file_error(path, "unknown scene format '" + ext + "' (expected .gltf, .glb or .obj)");
 }
 

@@ -27,6 +27,9 @@ struct LoadOptions {
   // once); false flattens every placement to its own world-space copy. Emissive meshes are always
   // flattened (the light set samples world-space triangles).
   bool keep_instances = false;
+  // KHR_materials_variants: the variant whose materials the meshes take ("" = the file's defaults).
+  // A name the file lacks, or any name for a file without variants (OBJ too), is an error.
+  std::string variant;
 
   ImageLimits image_limits() const { return {max_image_dimension, max_image_pixels, max_buffer_bytes}; }
 };

@@ -63,7 +63,15 @@ std::string describe_scene(const Scene& s) {
         << ", bump scale " << m.bump_scale << ", displacement scale " << m.displacement_scale << ", midlevel "
         << m.height_midlevel << ", uv set " << m.height_texture.texcoord;
     }
+    // Every extension of the material, and what relief does with it (scene/material_extensions.h).
+    for (const MaterialExtensionUse& e : m.extensions_used) o << "\n    " << e.extension << ": " << e.what;
     o << "\n";
+  }
+  // KHR_materials_variants: the file's variants, the one --variant chose marked.
+  if (!s.variants.empty()) {
+    o << "variants: " << s.variants.size() << "\n";
+    for (size_t i = 0; i < s.variants.size(); ++i)
+      o << "  variant " << i << " '" << s.variants[i] << "'" << (int(i) == s.active_variant ? " (active)" : "") << "\n";
   }
   o << "textures: " << s.textures.size() << ", " << texture_memory_bytes(s.textures) << " bytes in memory\n";
   for (size_t i = 0; i < s.textures.size(); ++i) {
