@@ -4,6 +4,7 @@
 #       --width 256 --height 256 --spp 64 --depth 5 [--env R,G,B] [--threads 2] [--seed 0]
 #       [--noise-threshold 0.01 --min-spp 16]
 #   blender -b --factory-startup --python bench/cycles_compare.py -- rmse A.exr B.exr
+#   blender -b --factory-startup --python bench/cycles_compare.py -- diff A.exr B.exr OUT.png [--range 0.5]
 #
 # render: imports the glTF file, renders it with Cycles on the CPU with the settings that make it
 # comparable with relief (fixed thread count, 1-pixel box filter, no denoising, no adaptive
@@ -19,6 +20,9 @@
 # gets max_bounces = D - 1.
 #
 # rmse: prints "rmse X" over the R, G, B channels of two EXR files of equal size.
+# diff: prints "mean_rgb A_R A_G A_B B_R B_G B_B" and writes OUT.png, a false-colour image of the
+# per-pixel relative difference (A - B) / max(B, 0.02) of the mean of R, G, B: blue where A is
+# darker, white where equal, red where brighter, saturated at +-range (bench/compare_cycles_materials.py).
 import json
 import os
 import sys
@@ -55,6 +59,25 @@ def rmse(a, b):
         raise SystemExit("rmse: %s and %s differ in size" % (a, b))
     print("rmse %.9g" % float(numpy.sqrt(numpy.mean((pa - pb) ** 2))))
     print("mean %.9g %.9g" % (float(pa.mean()), float(pb.mean())))
+
+
+def diff(a, b, out, limit):
+    pa, pb = load_pixels(a), load_pixels(b)
+    if pa.shape != pb.shape:
+        raise SystemExit("diff: %s and %s differ in size" % (a, b))
+    print("mean_rgb " + " ".join("%.9g" % v for v in list(pa.mean(axis=(0, 1))) + list(pb.mean(axis=(0, 1)))))
+    ya, yb = pa.mean(axis=2), pb.mean(axis=2)
+    t = numpy.clip((ya - yb) / numpy.maximum(yb, 0.02) / limit, -1.0, 1.0)
+    h, w = t.shape
+    rgba = numpy.ones((h, w, 4))
+    rgba[:, :, 0] = numpy.where(t < 0, 1 + t, 1)  # t = -1: blue (0, 0, 1); 0: white; +1: red (1, 0, 0)
+    rgba[:, :, 1] = 1 - numpy.abs(t)
+    rgba[:, :, 2] = numpy.where(t > 0, 1 - t, 1)
+    img = bpy.data.images.new("diff", w, h, alpha=True)
+    img.pixels = rgba.reshape(-1).tolist()  # bottom row first, as load_pixels read them
+    img.filepath_raw = out
+    img.file_format = "PNG"
+    img.save()
 
 
 def fix_up_materials(gltf_path):
@@ -165,6 +188,8 @@ def main():
         render(args)
     elif args[0] == "rmse":
         rmse(args[1], args[2])
+    elif args[0] == "diff":
+        diff(args[1], args[2], os.path.abspath(args[3]), float(option(args, "--range", 0.5)))
     else:
         raise SystemExit("cycles_compare: unknown mode %r" % args[0])
 
