@@ -1,6 +1,8 @@
 """Tests of the Python module `relief` (python/*.cpp), run by ctest (python_tests) with PYTHONPATH
 at build/python, RELIEF_CLI at the relief executable and RELIEF_TEST_DATA at tests/data."""
+import json
 import os
+import shutil
 import signal
 import subprocess
 import threading
@@ -170,6 +172,31 @@ def test_bad_options_and_files_raise_relief_error_with_the_cli_message(tmp_path)
     assert str(e.value) == f"{missing}: no such file"
     with pytest.raises(relief.Error, match=r"no such file"):
         relief.read_exr(tmp_path / "missing.exr")
+
+
+def test_variant_keyword_picks_the_variants_materials(tmp_path):
+    # KHR_materials_variants: variant= is --variant (a mapping on the model's one primitive).
+    folder = tmp_path / "model"
+    shutil.copytree(GLTF.parent, folder)
+    path = folder / GLTF.name
+    doc = json.loads(path.read_text())
+    doc["materials"].append({"name": "Flat red", "pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}})
+    doc["extensionsUsed"] = doc.get("extensionsUsed", []) + ["KHR_materials_variants"]
+    doc.setdefault("extensions", {})["KHR_materials_variants"] = {"variants": [{"name": "red"}]}
+    doc["meshes"][0]["primitives"][0]["extensions"] = {
+        "KHR_materials_variants": {"mappings": [{"material": len(doc["materials"]) - 1, "variants": [0]}]}}
+    path.write_text(json.dumps(doc))
+    flags = {"width": 16, "height": 12, "spp": 1, "seed": 2, "threads": 2}
+    plain = relief.render(path, **flags).radiance
+    red = relief.render(path, variant="red", **flags).radiance
+    assert not np.array_equal(bits(plain), bits(red))
+    cli_exr = tmp_path / "cli.exr"
+    subprocess.run([CLI, "render", str(path), "-q", "--variant", "red", "--width", "16", "--height", "12", "--spp", "1",
+                    "--seed", "2", "-o", str(cli_exr)], check=True, timeout=60)
+    assert np.array_equal(bits(relief.read_exr(cli_exr)[""]), bits(red))
+    with pytest.raises(relief.Error) as e:
+        relief.render(path, variant="blue", **flags)
+    assert str(e.value) == f"{path}: variant 'blue' is not one of the file's variants: 'red'"
 
 
 # One bad value per numeric keyword, and the message the CLI gives for its flag (the same table,
