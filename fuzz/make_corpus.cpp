@@ -237,6 +237,56 @@ Gltf extension_values() {
   return g;
 }
 
+// The KHR_materials_* extensions relief reads, every member set (textures on TEXCOORD_1, one with
+// a transform, the coat's normal map with a scale; the unit tests cover every member), in two seeds of under 3 KB: the layers
+// (clearcoat with a factor out of range, sheen, transmission, volume, ior 0, and
+// KHR_materials_dispersion, reported as not rendered) and the rest (specular, anisotropy,
+// iridescence, diffuse transmission) with a KHR_materials_variants variant mapping a second material.
+Gltf material_extensions(bool layers) {
+  Gltf g = textured_quad();
+  json& prim = g.doc["meshes"][0]["primitives"][0];
+  prim["attributes"]["TEXCOORD_1"] = prim["attributes"]["TEXCOORD_0"];
+  const json t = {{"index", 0}, {"texCoord", 1}};
+  json& m = g.doc["materials"][0];
+  m["name"] = "layers";
+  if (layers) {
+    m["extensions"] = {
+        {"KHR_materials_clearcoat",
+         {{"clearcoatFactor", 1.5},
+          {"clearcoatTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"rotation", 0.5}}}}}}},
+          {"clearcoatRoughnessFactor", 0.2}, {"clearcoatRoughnessTexture", t},
+          {"clearcoatNormalTexture", {{"index", 0}, {"scale", 0.5}}}}},
+        {"KHR_materials_sheen",
+         {{"sheenColorFactor", {1, 0.5, 0.2}}, {"sheenColorTexture", t}, {"sheenRoughnessFactor", 0.4}, {"sheenRoughnessTexture", t}}},
+        {"KHR_materials_transmission", {{"transmissionFactor", 0.8}, {"transmissionTexture", t}}},
+        {"KHR_materials_volume",
+         {{"thicknessFactor", 0.5}, {"thicknessTexture", t}, {"attenuationDistance", 2}, {"attenuationColor", {0.9, 0.5, 0.3}}}},
+        {"KHR_materials_ior", {{"ior", 0}}},
+        {"KHR_materials_dispersion", {{"dispersion", 0.1}}}};
+  } else {
+    m["extensions"] = {
+        {"KHR_materials_specular",
+         {{"specularFactor", 0.7}, {"specularTexture", t}, {"specularColorTexture", t}}},
+        {"KHR_materials_anisotropy", {{"anisotropyStrength", 0.6}, {"anisotropyTexture", t}}},
+        {"KHR_materials_iridescence",
+         {{"iridescenceFactor", 1}, {"iridescenceTexture", t}, {"iridescenceIor", 1.4},
+          {"iridescenceThicknessMaximum", 500}, {"iridescenceThicknessTexture", t}}},
+        {"KHR_materials_diffuse_transmission",
+         {{"diffuseTransmissionFactor", 0.3}, {"diffuseTransmissionTexture", t},
+          {"diffuseTransmissionColorTexture", t}}}};
+    g.doc["extensions"]["KHR_materials_variants"]["variants"] = {{{"name", "a"}}, {{"name", "b"}}};
+    prim["extensions"]["KHR_materials_variants"]["mappings"] = {{{"material", 1}, {"variants", {1}}}};
+  }
+  json used = {"KHR_texture_transform"};
+  for (auto it = m["extensions"].begin(); it != m["extensions"].end(); ++it) used.push_back(it.key());
+  g.doc["extensionsUsed"] = used;
+  if (!layers) {  // (after the last use of m, which the push_back may move)
+    g.doc["extensionsUsed"].push_back("KHR_materials_variants");
+    g.doc["materials"].push_back({{"name", "b"}});
+  }
+  return g;
+}
+
 // A quad whose attributes use KHR_mesh_quantization's types: normalized short positions under a
 // dequantizing node, normalized byte normals and tangents, unnormalized unsigned byte and unsigned
 // short texture coordinates; a second primitive with unsigned short positions and normalized byte
@@ -452,7 +502,9 @@ void gltf_seeds() {
                           std::pair{std::string("extension_values"), extension_values()},
                           std::pair{std::string("quantized"), quantized()}, std::pair{std::string("meshopt"), meshopt()},
                           std::pair{std::string("draco"), draco()}, std::pair{std::string("webp"), webp_textures()},
-                          std::pair{std::string("instancing"), instancing()}}) {
+                          std::pair{std::string("instancing"), instancing()},
+                          std::pair{std::string("material_layers"), material_extensions(true)},
+                          std::pair{std::string("material_variants"), material_extensions(false)}}) {
     std::string text = g.gltf();
     check_scene(name + ".gltf", text.data(), text.size());
     put("gltf", "seed_" + name + ".gltf", text);
