@@ -4,7 +4,9 @@
 
 #include "relief/sampling/independent_sampler.h"
 #include "relief/render/ray_offset.h"
+#include "relief/render/transmission_path.h"
 #include "relief/sampling/zsobol_sampler.h"
+#include "relief/shading/dielectric_btdf.h"
 #include "relief/shading/terminator_offset.h"
 #include "relief/texture/ray_footprint.h"
 
@@ -57,6 +59,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
   Vec3f prev_ng;             // its oriented geometric normal (the light tree's receiver normal)
   bool prev_bsdf_exact = true;  // its BSDF was sampled nearly exactly (LightSet::sample's bsdf_exact)
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
+  PathMedium medium;         // inside a closed transmissive volume (render/transmission_path.h)
 
   for (int bounce = 0;; ++bounce) {
     const RayHit rh = bounce == 0 ? camera_hit : accel_.intersect(ray);
@@ -71,6 +74,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
       }
       break;
     }
+    if (medium.inside) beta *= medium_transmittance(medium, rh.t);  // Beer–Lambert along the segment
     const SurfaceHit hit = make_surface_hit(scene_, ray, rh);
     const Vec3f wo = -ray.dir;
     const float footprint = cone.width_at(rh.t);
@@ -118,8 +122,14 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     const bool smooth = settings_.terminator_offset && !hit.mesh->normals.empty();
     const Vec3f n_smooth = hit.front_face ? hit.n : -hit.n;
     const Vec3f lit_below = smooth ? n_smooth : Vec3f(0.f);
-    if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact, &lit_below) && !is_black(ls.radiance)) {
-      if (dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0)) {
+    // A transmitting material is lit from both sides: its light set sees no receiver normal.
+    const bool transmits = bsdf_transmits(sp.bsdf);
+    const Vec3f receiver_n = transmits ? Vec3f(0.f) : sp.ng;
+    if (lights_.sample(sp.p, receiver_n, u_light, &ls, bsdf_exact, &lit_below) && !is_black(ls.radiance)) {
+      const bool lit_above = dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0);
+      // Through the surface: light below the geometric surface, where the BSDF transmits.
+      const bool through = !lit_above && transmits && dot(ls.wi, sp.ng) < 0;
+      if (lit_above || through) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
         Vec3f f = surface_bsdf_eval_pdf(bsdf, wi_local, &f_pdf);
@@ -132,8 +142,9 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
                                                                                 rh.b1, rh.b2, sp.p, hit.front_face),
                                          sp.p_error, sp.ng)
                      : origin_front;
-          const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
-                                    : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
+          const Ray shadow = through  ? shadow_ray_to_light(offset_ray_origin(sp.p, sp.p_error, -sp.ng), sp.p, ls)
+                             : smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
+                                      : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
           if (!accel_.occluded(shadow)) {
             float cos_i = std::fabs(wi_local.z);
@@ -143,9 +154,14 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
             // frame is the mapped normal's, whose cosine can be large in that sliver, and weight 1
             // on a light pdf that is small there made fireflies (flip: noise RMSE x1.9); the
             // weight < 1 loses a sliver's worth of light (0.05 % on nmsphere), as it always did.
-            const bool bsdf_reaches = dot(ls.wi, sp.ng) > 0;
+            const bool bsdf_reaches = dot(ls.wi, sp.ng) > 0 || through;
             float w = ls.delta || (bsdf_exact && !bsdf_reaches) ? 1.f : power_heuristic(ls.pdf, f_pdf);
             Vec3f contrib = beta * f * ls.radiance * (cos_i * w / ls.pdf);
+            // The shadow segment's absorption, in the medium on the light's side.
+            if (medium.inside || through) {
+              const PathMedium seg = through ? medium_after_crossing(medium, scene_.materials[m.material], hit.front_face) : medium;
+              if (seg.inside) contrib *= medium_transmittance(seg, ls.distance);
+            }
             if (finite_nonneg(contrib)) L += contrib;
           }
         }
@@ -165,15 +181,23 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     std::optional<BsdfSample> bs = surface_bsdf_sample(bsdf, u_bsdf, u_walk, u_layer);
     if (!bs || !(bs->delta || bs->pdf > 0)) break;
     Vec3f wi = sp.frame.to_world(bs->wi);
-    if (dot(wi, sp.ng) <= 0) break;  // below the geometric surface: the path carries nothing
+    // Below the geometric surface for a reflection, above it for a transmission: the path carries
+    // nothing (the crossing rule, render/transmission_path.h).
+    if (!sample_on_lobe_side(bs->transmitted, dot(wi, sp.ng))) break;
     beta *= bs->value;
     if (!finite_nonneg(beta) || is_black(beta)) break;
     prev_bsdf_pdf = bs->pdf;
     prev_was_camera = bs->delta;  // after a Dirac event, as after the camera, no MIS: weight 1
     prev_p = sp.p;
-    prev_ng = sp.ng;
+    prev_ng = receiver_n;
     prev_bsdf_exact = bsdf_exact;
-    ray = Ray{origin_front, normalize(wi), INFINITY};
+    if (bs->transmitted) {
+      // Through the surface: leave from its far side, into the medium behind it.
+      medium = medium_after_crossing(medium, scene_.materials[hit.mesh->material], hit.front_face);
+      ray = Ray{offset_ray_origin(sp.p, sp.p_error, -sp.ng), normalize(wi), INFINITY};
+    } else {
+      ray = Ray{origin_front, normalize(wi), INFINITY};
+    }
     cone = RayCone{footprint, cone.spread + ggx_alpha(sp.bsdf.roughness)};  // rough lobes spread the path
 
     // Russian roulette (after 3 bounces): survive with probability max(β), at most 0.95.

@@ -67,6 +67,36 @@ struct FootprintLookup {
   }
 };
 
+// KHR_materials_transmission (factor × texture R) and KHR_materials_volume (thickness 0 or absent:
+// thin-walled; otherwise the mesh bounds a volume, entered through its front faces, so a back-face
+// hit sees the surface from inside). Filled before the frame: the lobes act on whatever shading
+// normal the mode settles on (dielectric_btdf.h), and the path tracer applies the geometric
+// crossing rule to what they sample.
+TransmissionParams transmission_params(const Material& mat, FootprintLookup& tex_at, bool front_face) {
+  TransmissionParams t;
+  if (!mat.transmission.present()) return t;
+  float w = mat.transmission.factor;
+  if (mat.transmission.texture.valid()) w *= tex_at(mat.transmission.texture).x;
+  t.weight = std::clamp(w, 0.f, 1.f);
+  t.thin_walled = !mat.volume.present();
+  t.from_inside = !t.thin_walled && !front_face;
+  return t;
+}
+
+// KHR_materials_diffuse_transmission: factor × texture A, colour × texture RGB (an sRGB texture,
+// decoded on fetch by its role).
+DiffuseTransmissionParams diffuse_transmission_params(const Material& mat, FootprintLookup& tex_at) {
+  DiffuseTransmissionParams d;
+  const DiffuseTransmissionMaterial& m = mat.diffuse_transmission;
+  if (!m.present()) return d;
+  float w = m.factor;
+  if (m.texture.valid()) w *= tex_at(m.texture).w;
+  d.weight = std::clamp(w, 0.f, 1.f);
+  d.color = m.color;
+  if (m.color_texture.valid()) d.color *= tex_at(m.color_texture).xyz();
+  return d;
+}
+
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
@@ -95,6 +125,12 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
+  if (mat.transmission.present() || mat.diffuse_transmission.present()) {  // D: transmission lobes
+    sp.bsdf.layers.transmission = transmission_params(mat, tex_at, hit.front_face);
+    sp.bsdf.layers.diffuse_transmission = diffuse_transmission_params(mat, tex_at);
+    // glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t): what is left to the diffuse.
+    sp.bsdf.diffuse_weight = (1.f - sp.bsdf.layers.transmission.weight) * (1.f - sp.bsdf.layers.diffuse_transmission.weight);
+  }
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)

@@ -28,8 +28,6 @@ namespace relief {
 
 namespace {
 
-// Dielectric F0 for ior 1.5: ((1.5 - 1) / (1.5 + 1))^2.
-constexpr float kDielectricF0 = 0.04f;
 
 float clamp01(float x) { return std::min(std::max(x, 0.f), 1.f); }
 
@@ -174,9 +172,10 @@ namespace {
     // Dielectric: Lambertian base scaled by 1 - max(F), plus the Fresnel-weighted specular layer.
     // With specular == 0, F == 0 and this is exactly base_color / π.
     const Vec3f fr = fresnel_schlick(l.f0, l.f90, v_dot_h);
-    const Vec3f dielectric = p.base_color * kInvPi * (1.f - max_component(fr)) + fr * spec;
+    // (diffuse_weight: the share the transmission lobes leave to the diffuse, 1 without them.)
+    const Vec3f dielectric = p.base_color * kInvPi * p.diffuse_weight * (1.f - max_component(fr)) + fr * spec;
     f = l.metallic > 0.f ? dielectric * (1.f - l.metallic) : dielectric;
-    if (diffuse) *diffuse = p.base_color * kInvPi * (1.f - max_component(fr)) * (1.f - l.metallic);
+    if (diffuse) *diffuse = p.base_color * kInvPi * p.diffuse_weight * (1.f - max_component(fr)) * (1.f - l.metallic);
   } else if (diffuse) {
     *diffuse = Vec3f(0.f);
   }
@@ -215,11 +214,11 @@ BsdfLobes bsdf_lobes(const BsdfParams& p) {
   BsdfLobes l;
   l.metallic = clamp01(p.metallic);
   l.specular = clamp01(p.specular);  // specularFactor is defined on [0, 1]
-  l.f0 = vmin(p.specular_color * kDielectricF0, Vec3f(1.f)) * l.specular;
+  l.f0 = vmin(p.specular_color * dielectric_f0(p.ior), Vec3f(1.f)) * l.specular;
   l.f90 = Vec3f(l.specular);
   l.alpha = ggx_alpha(p.roughness);
   l.alpha2 = l.alpha * l.alpha;
-  l.base_max = std::max(max_component(p.base_color), 0.f);
+  l.base_max = std::max(max_component(p.base_color), 0.f) * p.diffuse_weight;
   return l;
 }
 

@@ -24,6 +24,11 @@ struct BsdfParams {
   Vec3f specular_color{1, 1, 1};
   float ior = 1.5f;            // KHR_materials_ior (the dielectric's F0 = ((ior - 1) / (ior + 1))², 0.04 at 1.5)
   BsdfLayers layers;           // clearcoat, sheen, transmission, ... (bsdf_layers.h); none = the plain BSDF
+  // The share of the dielectric's Fresnel-weighted base that stays Lambertian reflection: glTF's
+  // mix(mix(diffuse, diffuse_transmission, dt), btdf, transmission) gives (1 - t)(1 - dt) to the
+  // diffuse (render/shading_point.cpp sets it; the transmission lobes are dielectric_btdf.h and
+  // diffuse_transmission_lobe.h). 1 = all of it: multiplying by 1 is exact, so images are as before.
+  float diffuse_weight = 1;
 };
 
 struct BsdfSample {
@@ -31,6 +36,9 @@ struct BsdfSample {
   Vec3f value;  // f(wo, wi) * |cos θi| / pdf: the path throughput factor
   float pdf = 0;
   bool delta = false;  // a specular (Dirac) event: `pdf` is meaningless, `value` is the weight
+  // wi crosses the surface (a refraction or a diffuse transmission, dielectric_btdf.h): the path
+  // tracer then wants wi below the geometric surface, where it wants a reflection's above it.
+  bool transmitted = false;
 };
 
 // f(wo, wi), without the cosine. Zero when wo or wi is below the shading hemisphere (z <= 0).
@@ -89,6 +97,15 @@ std::optional<Vec3f> bsdf_sample_direction(const BsdfLobes& l, const BsdfView& o
 inline float schlick_weight(float c) {
   const float x = 1.f - c, x2 = x * x;
   return x2 * x2 * x;
+}
+
+// KHR_materials_ior: the dielectric's F0 = ((ior - 1) / (ior + 1))², before KHR_materials_specular
+// scales it; the literal 0.04 at the default 1.5, so that materials without the extension keep
+// their bits (the formula rounds to 0.04000001 in float).
+inline float dielectric_f0(float ior) {
+  if (ior == 1.5f) return 0.04f;
+  const float r = (ior - 1.f) / (ior + 1.f);
+  return r * r;
 }
 
 // GGX alpha = roughness², clamped to [1e-3, 1] (inline: the path tracer and bsdf_lobes call it per vertex).

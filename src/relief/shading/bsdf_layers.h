@@ -23,6 +23,9 @@ struct SheenParams {
 struct TransmissionParams {
   float weight = 0;          // transmission factor × texture: the dielectric base's share that refracts
   bool thin_walled = true;   // KHR_materials_volume thickness 0 (or absent)
+  // The viewer is inside the volume (a back-face hit of a volumetric material): the relative IOR
+  // across the surface is 1 / ior instead of ior (render/shading_point.cpp sets it).
+  bool from_inside = false;
 };
 
 struct DiffuseTransmissionParams {

@@ -157,9 +157,10 @@ MicrofacetSurface make_microfacet_surface(Vec3f wp) {
 
 Vec3f microfacet_reflectance_estimate(const BsdfParams& p, float t) {
   const float m = std::clamp(p.metallic, 0.f, 1.f), sp = std::clamp(p.specular, 0.f, 1.f);
-  const Vec3f f0d = vmin(p.specular_color * 0.04f, Vec3f(1.f)) * sp;
+  const Vec3f f0d = vmin(p.specular_color * dielectric_f0(p.ior), Vec3f(1.f)) * sp;
   const Vec3f fd = f0d + (Vec3f(sp) - f0d) * t;
-  const Vec3f dielectric = p.base_color * (1.f - max_component(fd)) + fd;
+  // (diffuse_weight: what the transmission lobes leave to the diffuse; 1, exactly, without them.)
+  const Vec3f dielectric = p.base_color * p.diffuse_weight * (1.f - max_component(fd)) + fd;
   const Vec3f fm = p.base_color + (Vec3f(1.f) - p.base_color) * t;
   return vmin(vmax(dielectric * (1.f - m) + fm * m, Vec3f(0.f)), Vec3f(1.f));
 }
