@@ -26,8 +26,14 @@ namespace {
 // integrated pdf (midpoint rule inside each cell; more θ points in the two pole rows, where smooth
 // lobes are narrower than a cell), plus one cell for failed samples. Pearson's chi-square at
 // significance 1e-3 (a correct sampler fails one configuration in a thousand).
-template <typename Pdf, typename Sample>
-ChiSquare sphere_chi_square(Pdf pdf, Sample sample, int n_samples, unsigned seed) {
+// eval_pdf(wi, float* pdf) gives the density (its f is not used); sample(u) draws.
+template <typename EvalPdf, typename Sample>
+ChiSquare sphere_chi_square(EvalPdf eval_pdf, Sample sample, int n_samples, unsigned seed) {
+  auto pdf = [&](Vec3f wi) {
+    float p = 0;
+    eval_pdf(wi, &p);
+    return double(p);
+  };
   const int n_cos = 20, n_phi = 20, sub_t_pole = 256, sub_t = 24, sub_p = 16;
   std::vector<double> expected(n_cos * n_phi + 1, 0.0), observed(n_cos * n_phi + 1, 0.0);
   double total = 0;
@@ -136,13 +142,8 @@ TEST(DielectricBtdf, SamplesMatchPdfChiSquare) {
         for (double t : {0.2, 0.9, 1.35}) {
           const DielectricBtdf d = btdf(r, eta, thin);
           const Vec3f wo = spherical(t, 0.3);
-          ChiSquare cs = sphere_chi_square(
-              [&](Vec3f wi) {
-                float pdf = 0;
-                dielectric_btdf_eval_pdf(d, wo, wi, &pdf);
-                return double(pdf);
-              },
-              [&](Vec2f u) { return dielectric_btdf_sample(d, wo, u); }, 200000, 7);
+          ChiSquare cs = sphere_chi_square([&](Vec3f wi, float* pdf) { return dielectric_btdf_eval_pdf(d, wo, wi, pdf); },
+                                           [&](Vec2f u) { return dielectric_btdf_sample(d, wo, u); }, 200000, 7);
           std::printf("btdf r %.1f eta %.3f thin %d theta %.2f: chi2 %.1f dof %d critical %.1f\n", r, eta, thin, t,
                       cs.statistic, cs.dof, cs.critical);
           EXPECT_FALSE(cs.sample_where_pdf_is_zero) << r << " " << eta << " " << thin << " " << t;
@@ -214,13 +215,8 @@ TEST(DiffuseTransmission, SamplesMatchPdfChiSquare) {
   const Vec3f color{0.8f, 0.5f, 0.2f};
   for (double t : {0.3, 1.2}) {
     const Vec3f wo = spherical(t, 0.7);
-    ChiSquare cs = sphere_chi_square(
-        [&](Vec3f wi) {
-          float pdf = 0;
-          diffuse_transmission_eval_pdf(color, wo, wi, &pdf);
-          return double(pdf);
-        },
-        [&](Vec2f u) { return diffuse_transmission_sample(color, wo, u); }, 100000, 9);
+    ChiSquare cs = sphere_chi_square([&](Vec3f wi, float* pdf) { return diffuse_transmission_eval_pdf(color, wo, wi, pdf); },
+                                     [&](Vec2f u) { return diffuse_transmission_sample(color, wo, u); }, 100000, 9);
     EXPECT_FALSE(cs.sample_where_pdf_is_zero);
     EXPECT_LT(cs.statistic, cs.critical) << t;
   }
