@@ -10,6 +10,7 @@
 
 #include "relief/shading/dielectric_btdf.h"
 #include "relief/shading/diffuse_transmission_lobe.h"
+#include "relief/shading/microfacet_normal_mapping.h"
 #include "relief/shading/surface_bsdf.h"
 #include "test_support.h"
 
@@ -267,4 +268,66 @@ TEST(DielectricBase, WithoutTransmissionTheBaseIsUnchanged) {
   float pp = 0, pq = 0;
   const Vec3f fp = bsdf_eval_pdf(p, wo, wi, &pp), fq = bsdf_eval_pdf(q, wo, wi, &pq);
   EXPECT_LT(fq.x, fp.x);  // the weight acts on the diffuse
+}
+
+namespace {
+
+// The matte mode (the default) on a facet tilted by `tilt` radians: the lobes act on the facet.
+ShadingNormalModel tilted_matte(float tilt) {
+  ShadingNormalModel m;
+  m.mode = ShadingNormalMode::Matte;
+  m.micro = make_microfacet_surface(Vec3f(std::sin(tilt), 0.f, std::cos(tilt)));
+  return m;
+}
+
+}  // namespace
+
+TEST(DielectricBase, SamplesMatchMixturePdfChiSquare) {
+  // The dielectric base's one-sample MIS over {base, btdf, diffuse transmission}: the directions it
+  // draws have exactly the mixture density it reports, in the flip mode and in the matte mode on
+  // a tilted facet (where the lobes act on the facet and the base is the microsurface walk).
+  struct Case {
+    BsdfParams p;
+    ShadingNormalModel m;
+    const char* name;
+  };
+  std::vector<Case> cases = {
+      {glass(0.4f, 1.5f, false, false), flat_model(), "glass flip"},
+      {glass(0.4f, 1.5f, false, true), flat_model(), "glass from inside flip"},
+      {glass(0.5f, 1.5f, false, false, 0.5f, 0.5f), flat_model(), "half glass, diffuse transmission flip"},
+      {glass(0.4f, 1.5f, true, false), tilted_matte(0.3f), "thin glass matte"},
+      {glass(0.5f, 1.5f, false, false, 0.3f, 0.6f), tilted_matte(0.4f), "mixed matte"},
+  };
+  for (const Case& c : cases) {
+    for (double t : {0.4, 1.1}) {
+      const Vec3f wo = spherical(t, 0.3);
+      const SurfaceBsdfView v = surface_bsdf_view(c.p, c.m, wo);
+      UniformRng lobe_rng(17);
+      ChiSquare cs = sphere_chi_square([&](Vec3f wi, float* pdf) { return surface_bsdf_eval_pdf(v, wi, pdf); },
+                                       [&](Vec2f u) {
+                                         const Vec2f uw = lobe_rng.next2();
+                                         return surface_bsdf_sample(v, Vec3f(0.f, u.x, u.y), uw, lobe_rng.next());
+                                       },
+                                       200000, 13);
+      std::printf("%s theta %.1f: chi2 %.1f dof %d critical %.1f\n", c.name, t, cs.statistic, cs.dof, cs.critical);
+      EXPECT_FALSE(cs.sample_where_pdf_is_zero) << c.name << " " << t;
+      EXPECT_LT(cs.statistic, cs.critical) << c.name << " " << t;
+    }
+  }
+}
+
+TEST(DielectricBase, EnergyBoundsInTheMatteMode) {
+  // On a tilted facet of the default mode, reflection + transmission still conserve energy (flux,
+  // as in EnergyBoundsOfReflectionPlusTransmission: ≤ 1 within 4 standard errors).
+  for (float tilt : {0.2f, 0.6f}) {
+    for (bool thin : {false, true}) {
+      for (double t : {0.2, 0.8, 1.3}) {
+        double mean = 0, se = 0;
+        directional_albedo(glass(0.3f, 1.5f, thin, false, 0.8f, 0.5f), tilted_matte(tilt), spherical(t, 2.0), 40000, 23, &mean,
+                           &se);
+        EXPECT_LE(mean, 1.0 + 4 * se + 1e-6) << tilt << " " << thin << " " << t;
+        EXPECT_GT(mean, 0.3) << tilt << " " << thin << " " << t;
+      }
+    }
+  }
 }

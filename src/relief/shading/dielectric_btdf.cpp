@@ -22,6 +22,7 @@
 #include "relief/math/distribution.h"
 #include "relief/shading/diffuse_transmission_lobe.h"
 #include "relief/shading/layered_bsdf.h"
+#include "relief/shading/microfacet_normal_mapping.h"
 
 namespace relief {
 
@@ -170,8 +171,12 @@ TransmissionLobes transmission_lobes(const SurfaceBsdfView& b) {
   t.btdf.thin_walled = p.layers.transmission.thin_walled;
   const float dielectric = 1.f - l.metallic;
   const float tw = clamp01(p.layers.transmission.weight), dtw = clamp01(p.layers.diffuse_transmission.weight);
-  t.w_t = dielectric * tw;
-  t.w_dt = dielectric * (1.f - tw) * dtw;
+  // On a tilted facet, only the light that reaches ωp (1 - m(ωo), matte_normal_mapping.h) meets the
+  // transmitting facet; the tangent facet's share m stays with the walk's reflection, so reflection
+  // and transmission together stay ≤ 1: (1 - m)(R_p + T_p) + m A.
+  const float reach = t.in_local ? 1.f : 1.f - microfacet_mirror_weight(m.micro, b.v.wo);
+  t.w_t = dielectric * tw * reach;
+  t.w_dt = dielectric * (1.f - tw) * dtw * reach;
   t.dt_color = vmax(p.layers.diffuse_transmission.color, Vec3f(0.f));
   if (!(t.wo.z > 0)) return t;  // no transmission seen from below the lobes' horizon
   // Selection by each part's albedo estimate at wo (any positive probabilities are unbiased; the
@@ -197,9 +202,11 @@ Vec3f lobes_eval_pdf(const TransmissionLobes& t, Vec3f wi, float* pdf_t, float* 
   if (t.w_t > 0) f += dielectric_btdf_eval_pdf(t.btdf, t.wo, w, pdf_t) * t.w_t;
   if (t.w_dt > 0) {
     // (1 - F) at the half vector of wo and wi's mirror image: symmetric in (wo, wi), so the lobe
-    // stays reciprocal.
+    // stays reciprocal. Into (or out of) a volume it carries the same 1/η² radiance scaling as the
+    // BTDF: otherwise light entering diffusely and leaving by refraction would gain η².
     const Vec3f h = normalize(t.wo + flip_z(w));
-    f += diffuse_transmission_eval_pdf(t.dt_color, t.wo, w, pdf_dt) * (t.w_dt * (1.f - fresnel_max(t.btdf, dot(t.wo, h))));
+    const float scale = t.btdf.thin_walled ? 1.f : 1.f / (t.btdf.eta * t.btdf.eta);
+    f += diffuse_transmission_eval_pdf(t.dt_color, t.wo, w, pdf_dt) * (t.w_dt * scale * (1.f - fresnel_max(t.btdf, dot(t.wo, h))));
   }
   // The lobes' energy is in their own frame (∫ f |w.z| dω); the path tracer multiplies by the
   // local frame's cosine |wi.z|, so f is rescaled by |w.z| / |wi.z| where the frames differ.

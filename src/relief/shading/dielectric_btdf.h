@@ -9,7 +9,7 @@
 // The Fresnel-weighted specular reflection and the (1 - t)(1 - dt) diffuse are the base BSDF's own
 // (bsdf.h, BsdfParams::diffuse_weight); this file adds the two lobes below the surface:
 //   t (1 - F) tint btdf                          (the transmitted share; tint = base colour)
-//   (1 - t) dt (1 - F) diffuse_transmission      (diffuse_transmission_lobe.h)
+//   (1 - t) dt (1 - F) diffuse_transmission      (diffuse_transmission_lobe.h; / η² into a volume)
 // each times (1 - metallic) (glTF: mix(dielectric, metal, metallic)).
 //
 // Directions are in a local frame with z = the normal the lobes act on and wo above (wo.z > 0),
