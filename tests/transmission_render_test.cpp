@@ -259,3 +259,29 @@ TEST(TransmissionRender, GlassSphereOnAFloor) {
     write_png(std::string(dir) + "/glass_sphere.png", out);
   }
 }
+
+TEST(TransmissionPath, InsideOutsideAndTheCrossingRule) {
+  // Entering a volume through a front face puts the path inside with the volume's σ; leaving
+  // through a back face puts it outside; a thin-walled surface changes nothing.
+  Material vol = glass_material(0.1f, 1.5f, true);
+  vol.volume.attenuation_color = Vec3f(0.5f);
+  vol.volume.attenuation_distance = 1.f;
+  const Material thin = glass_material(0.1f, 1.5f, false);
+  const PathMedium outside;
+  const PathMedium in = medium_after_crossing(outside, vol, true);
+  EXPECT_TRUE(in.inside);
+  EXPECT_NEAR(in.sigma.x, std::log(2.f), 1e-6f);
+  EXPECT_NEAR(medium_transmittance(in, 2.f).y, 0.25f, 1e-6f);
+  EXPECT_FALSE(medium_after_crossing(in, vol, false).inside);
+  EXPECT_TRUE(medium_after_crossing(in, thin, true).inside);
+  EXPECT_FALSE(medium_after_crossing(outside, thin, false).inside);
+  EXPECT_EQ(medium_transmittance(outside, INFINITY), Vec3f(1.f));  // clear: no 0·∞
+  // Reflections stay above the geometric surface, transmissions go below it; the plane itself is
+  // neither.
+  EXPECT_TRUE(sample_on_lobe_side(false, 0.1f));
+  EXPECT_FALSE(sample_on_lobe_side(false, -0.1f));
+  EXPECT_TRUE(sample_on_lobe_side(true, -0.1f));
+  EXPECT_FALSE(sample_on_lobe_side(true, 0.1f));
+  EXPECT_FALSE(sample_on_lobe_side(true, 0.f));
+  EXPECT_FALSE(sample_on_lobe_side(false, 0.f));
+}
