@@ -44,6 +44,7 @@
 #include <cmath>
 
 #include "relief/shading/clearcoat_lobe.h"
+#include "relief/shading/dielectric_btdf.h"
 #include "relief/shading/sheen_lobe.h"
 
 namespace relief {
@@ -62,10 +63,16 @@ constexpr float kMinBaseShare = 0.05f;
 // diffuse share is split into diffuse / diffuse transmission / specular transmission HERE, in these
 // two functions and nowhere else; the layers above only see f_base, its density and its samples
 // (wi may then lie below the horizon: the layers use |cos| for their attenuations and the sample
-// value uses |wi.z|). Without those layers they are the plain base. ---
-Vec3f base_stack_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) { return base_surface_bsdf_eval_pdf(b, wi, pdf); }
+// value uses |wi.z|). Without those layers they are the plain base. The transmission lobes and
+// their one-sample choice among base, btdf and diffuse transmission are dielectric_btdf.h's
+// dielectric_base_*; u_base is the layer number rescaled to the base's share. ---
+Vec3f base_stack_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
+  if (bsdf_transmits(*b.p)) return dielectric_base_eval_pdf(b, wi, pdf);
+  return base_surface_bsdf_eval_pdf(b, wi, pdf);
+}
 
-std::optional<BsdfSample> base_stack_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
+std::optional<BsdfSample> base_stack_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk, float u_base) {
+  if (bsdf_transmits(*b.p)) return dielectric_base_sample(b, u, u_walk, u_base);
   return base_surface_bsdf_sample(b, u, u_walk);
 }
 
@@ -177,7 +184,8 @@ std::optional<BsdfSample> layered_bsdf_sample(const SurfaceBsdfView& b, Vec3f u,
   } else if (uc < L.q_coat + L.q_sheen) {
     wi = sheen_sample(L.s, Vec2f(u.y, u.z));
   } else {
-    std::optional<BsdfSample> s = base_stack_sample(b, u, u_walk);
+    const float u_base = L.q_base > 0 ? std::min((uc - L.q_coat - L.q_sheen) / L.q_base, 0.99999994f) : 0.f;
+    std::optional<BsdfSample> s = base_stack_sample(b, u, u_walk, std::max(u_base, 0.f));
     if (!s) return s;
     if (s->delta) {
       // A Dirac event of the base: only the base carries it, attenuated by the layers above,
@@ -194,6 +202,7 @@ std::optional<BsdfSample> layered_bsdf_sample(const SurfaceBsdfView& b, Vec3f u,
   if (!(pdf > 0) || !std::isfinite(pdf)) return std::nullopt;
   BsdfSample s;
   s.wi = *wi;
+  s.transmitted = wi->z < 0;  // only the base stack samples below the horizon (its transmission lobes)
   s.pdf = pdf;
   s.value = f * (std::fabs(wi->z) / pdf);
   return s;
