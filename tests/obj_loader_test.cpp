@@ -132,6 +132,8 @@ TEST(ObjLoader, MaterialsTexturesAndOneMeshPerShapeMaterial) {
 
   expect_near(lamp.emissive, {2, 3, 4});
   EXPECT_FLOAT_EQ(lamp.alpha, 0.5f);
+  EXPECT_EQ(lamp.alpha_mode, AlphaMode::Blend);  // d 0.5: BLEND's stochastic coverage
+  EXPECT_EQ(red.alpha_mode, AlphaMode::Opaque);
   EXPECT_FLOAT_EQ(lamp.roughness, 1.f);  // Ns 0 -> sqrt(2/2)
   ASSERT_TRUE(lamp.emissive_texture.valid());
   EXPECT_TRUE(scene.textures[lamp.emissive_texture.texture].srgb_source);

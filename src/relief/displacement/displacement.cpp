@@ -134,17 +134,24 @@ struct Topology {
 struct BaseVertex {
   Vec3f p, n, t;
   Vec2f uv0, uv1;
+  Vec4f color;  // COLOR_0 (linear, interpolated like the other attributes)
 };
+
+// w0·a + w1·b + w2·c per component (vec.h has no Vec4f arithmetic).
+Vec4f weighted4(Vec4f a, float w0, Vec4f b, float w1, Vec4f c = {}, float w2 = 0) {
+  return {a.x * w0 + b.x * w1 + c.x * w2, a.y * w0 + b.y * w1 + c.y * w2, a.z * w0 + b.z * w1 + c.z * w2,
+          a.w * w0 + b.w * w1 + c.w * w2};
+}
 
 BaseVertex lerp2(const BaseVertex& a, const BaseVertex& b, float s) {
   return {a.p * (1 - s) + b.p * s, a.n * (1 - s) + b.n * s, a.t * (1 - s) + b.t * s, a.uv0 * (1 - s) + b.uv0 * s,
-          a.uv1 * (1 - s) + b.uv1 * s};
+          a.uv1 * (1 - s) + b.uv1 * s, weighted4(a.color, 1 - s, b.color, s)};
 }
 
 BaseVertex bary3(const BaseVertex v[3], float w0, float w1, float w2) {
   return {v[0].p * w0 + v[1].p * w1 + v[2].p * w2, v[0].n * w0 + v[1].n * w1 + v[2].n * w2,
           v[0].t * w0 + v[1].t * w1 + v[2].t * w2, v[0].uv0 * w0 + v[1].uv0 * w1 + v[2].uv0 * w2,
-          v[0].uv1 * w0 + v[1].uv1 * w1 + v[2].uv1 * w2};
+          v[0].uv1 * w0 + v[1].uv1 * w1 + v[2].uv1 * w2, weighted4(v[0].color, w0, v[1].color, w1, v[2].color, w2)};
 }
 
 // The largest displacement distance of a material's height map; throws on the bad input that both
@@ -234,7 +241,8 @@ Vec3f displaced_surface_normal(const Texture& tex, const TextureRef& ref, Vec2f 
 
 uint64_t mesh_bytes(const Mesh& m) {
   return m.positions.size() * sizeof(Vec3f) + m.normals.size() * sizeof(Vec3f) + m.tangents.size() * sizeof(Vec4f) +
-         (m.uv0.size() + m.uv1.size()) * sizeof(Vec2f) + m.indices.size() * sizeof(uint32_t) + m.face_sizes.size();
+         (m.uv0.size() + m.uv1.size()) * sizeof(Vec2f) + m.colors.size() * sizeof(Vec4f) +
+         m.indices.size() * sizeof(uint32_t) + m.face_sizes.size();
 }
 
 namespace {
@@ -285,7 +293,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
   const size_t n = m.triangle_count();
   const TextureRef& ref = mat.height_texture;
   const int set = ref.texcoord == 1 ? 1 : 0;
-  const bool has_uv0 = !m.uv0.empty(), has_uv1 = !m.uv1.empty();
+  const bool has_uv0 = !m.uv0.empty(), has_uv1 = !m.uv1.empty(), has_colors = !m.colors.empty();
   const bool normal_of_displaced = mat.height_mode == HeightMode::Displacement;
   const float scale = mat.displacement_scale, mid = mat.height_midlevel;
 
@@ -325,6 +333,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
   out.tangents.resize(nv);
   if (has_uv0) out.uv0.resize(nv);
   if (has_uv1) out.uv1.resize(nv);
+  if (has_colors) out.colors.resize(nv);
   out.indices.resize(3 * tri_at[n]);
   // Input vertices no triangle uses keep their undisplaced data (nothing refers to them).
   for (size_t v = 0; v < m.positions.size(); ++v)
@@ -333,6 +342,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
       out.normals[v] = m.normals.empty() ? Vec3f(0, 0, 1) : m.normals[v];
       if (has_uv0) out.uv0[v] = m.uv0[v];
       if (has_uv1) out.uv1[v] = m.uv1[v];
+      if (has_colors) out.colors[v] = m.colors[v];
     }
 
   // Pass 2: the micro-vertices and micro-triangles of each input triangle.
@@ -358,6 +368,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
         }
         if (has_uv0) corner[c].uv0 = m.uv0[i];
         if (has_uv1) corner[c].uv1 = m.uv1[i];
+        if (has_colors) corner[c].color = m.colors[i];
       }
       // Lengths of ∂p/∂u, ∂p/∂v of the undisplaced triangle, for the displaced surface's normal.
       const Vec3f pos[3] = {corner[0].p, corner[1].p, corner[2].p};
@@ -423,6 +434,7 @@ Mesh displace_mesh(const Mesh& m, const Material& mat, const Texture& tex, const
         out.tangents[o] = {bv.t, sign};
         if (has_uv0) out.uv0[o] = bv.uv0;
         if (has_uv1) out.uv1[o] = bv.uv1;
+        if (has_colors) out.colors[o] = bv.color;
       }
       uint32_t* tri_out = &out.indices[3 * tri_at[t]];
       ids.for_each_triangle([&](int a, int b, int c) {
@@ -504,7 +516,8 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
     const Mesh& m = scene.meshes[i];
     t = v = 0;
     count_displaced(m, metric, rate, s.max_level, t, v);
-    const uint64_t per_vertex = 2 * sizeof(Vec3f) + sizeof(Vec4f) + (m.uv0.empty() ? 0 : 8) + (m.uv1.empty() ? 0 : 8);
+    const uint64_t per_vertex = 2 * sizeof(Vec3f) + sizeof(Vec4f) + (m.uv0.empty() ? 0 : 8) + (m.uv1.empty() ? 0 : 8) +
+                                (m.colors.empty() ? 0 : sizeof(Vec4f));
     return v * per_vertex + t * (3 * sizeof(uint32_t) + kEmbreeBytesPerTriangle);
   };
   // Which meshes go direct (see DisplacementMethod).
@@ -634,6 +647,11 @@ DisplacementStats displace_scene(Scene& scene, const Camera& camera, const Displ
                                   mat.height_mode == HeightMode::Displacement};
       scene.materials.push_back(copy);
       it = direct_material.emplace(m.material, int(scene.materials.size()) - 1).first;
+      // The alpha coverage filters (render/alpha_coverage.*) act on triangle geometry only.
+      if (mat.alpha_mode != AlphaMode::Opaque)
+        stats.warnings.push_back("displacement: material '" + mat.name + "' is " +
+                                 (mat.alpha_mode == AlphaMode::Mask ? "MASK" : "BLEND") +
+                                 "; displaced at ray time (direct), its meshes are drawn opaque (alpha ignored)");
     }
     const int tex = mat.height_texture.texture;
     if (!pyramid_counted[tex]) {

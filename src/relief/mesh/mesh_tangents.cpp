@@ -116,6 +116,7 @@ bool add_mikktspace_tangents(Mesh& mesh, int uv_set) {
   gather(mesh.normals);
   gather(mesh.uv0);
   gather(mesh.uv1);
+  gather(mesh.colors);
   mesh.tangents = std::move(split.tangents);
   mesh.indices = std::move(indices);
   return true;

@@ -7,6 +7,7 @@
 #include "relief/error.h"
 #include "relief/render/accel_build.h"
 #include "relief/render/accel_displaced.h"
+#include "relief/render/alpha_coverage.h"
 
 namespace relief {
 
@@ -36,7 +37,10 @@ Accel::Accel(const Scene& scene, BvhQuality quality) {
   if (!device_) throw Error("embree: cannot create device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   scene_ = rtcNewScene(device_);
   displaced_ = std::make_unique<DisplacedGeometries>(scene);
-  instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), displaced_.get(), children_);
+  coverage_ = std::make_unique<AlphaCoverage>(scene);
+  stochastic_coverage_ = coverage_->stochastic();
+  instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), displaced_.get(),
+                                      coverage_.get(), children_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw Error("embree: scene build failed");
 }
 
@@ -45,11 +49,13 @@ Accel::~Accel() {
   for (RTCScene child : children_) rtcReleaseScene(child);
   if (device_) rtcReleaseDevice(device_);
   displaced_.reset();  // after the scene that calls into it
+  coverage_.reset();
 }
 
-RayHit Accel::intersect(const Ray& ray) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+RayHit Accel::intersect(const Ray& ray, uint32_t coverage_key) const {
+  CoverageContext ctx;
+  rtcInitIntersectContext(&ctx.embree);
+  ctx.keys[0] = coverage_key;
   RTCRayHit rh;
   rh.ray.org_x = ray.origin.x;
   rh.ray.org_y = ray.origin.y;
@@ -62,16 +68,19 @@ RayHit Accel::intersect(const Ray& ray) const {
   rh.ray.mask = 0xFFFFFFFFu;
   rh.ray.time = 0;
   rh.ray.flags = 0;
+  rh.ray.id = 0;  // the index of its coverage key
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &ctx, &rh);
+  rtcIntersect1(scene_, &ctx.embree, &rh);
   return ray_hit_from(rh.hit.geomID, rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, instance_base_);
 }
 
-void Accel::intersect_packet(const Ray* rays, int count, RayHit* out) const {
+void Accel::intersect_packet(const Ray* rays, int count, RayHit* out, const uint32_t* coverage_keys) const {
   static_assert(kPacketSize == 8, "intersect_packet fills an RTCRayHit8");
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+  CoverageContext ctx;
+  rtcInitIntersectContext(&ctx.embree);
+  if (coverage_keys)
+    for (int k = 0; k < count; ++k) ctx.keys[k] = coverage_keys[k];
   // Embree wants the packet and its valid mask aligned to the packet's width (32 bytes for 8).
   alignas(32) int valid[kPacketSize];
   alignas(32) RTCRayHit8 rh;
@@ -92,19 +101,20 @@ void Accel::intersect_packet(const Ray* rays, int count, RayHit* out) const {
     rh.ray.mask[k] = 0xFFFFFFFFu;
     rh.ray.time[k] = 0;
     rh.ray.flags[k] = 0;
-    rh.ray.id[k] = unsigned(k);
+    rh.ray.id[k] = unsigned(k);  // also the index of its coverage key
     rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
-  rtcIntersect8(valid, scene_, &ctx, &rh);
+  rtcIntersect8(valid, scene_, &ctx.embree, &rh);
   for (int k = 0; k < count; ++k)
     out[k] = ray_hit_from(rh.hit.geomID[k], rh.hit.instID[0][k], rh.hit.primID[k], rh.ray.tfar[k], rh.hit.u[k],
                           rh.hit.v[k], instance_base_);
 }
 
-bool Accel::occluded(const Ray& ray) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+bool Accel::occluded(const Ray& ray, uint32_t coverage_key) const {
+  CoverageContext ctx;
+  rtcInitIntersectContext(&ctx.embree);
+  ctx.keys[0] = coverage_key;
   RTCRay r;
   r.org_x = ray.origin.x;
   r.org_y = ray.origin.y;
@@ -117,7 +127,8 @@ bool Accel::occluded(const Ray& ray) const {
   r.mask = 0xFFFFFFFFu;
   r.time = 0;
   r.flags = 0;
-  rtcOccluded1(scene_, &ctx, &r);
+  r.id = 0;
+  rtcOccluded1(scene_, &ctx.embree, &r);
   return r.tfar < 0;  // Embree sets tfar to -inf on a hit
 }
 

@@ -3,7 +3,9 @@
 // mesh (Mesh::instanced) is one triangle geometry in a child scene of its own, placed by one
 // Embree instance geometry per Scene::instances entry (render/accel_build.*). A mesh displaced at
 // ray time is user geometry instead (render/accel_displaced.*), its RayHit's b1, b2 the base
-// triangle's barycentrics.
+// triangle's barycentrics. Meshes of MASK and BLEND materials carry Embree filter functions that
+// let rays through where the surface is absent (render/alpha_coverage.*); every query takes the
+// ray's coverage key, which only BLEND surfaces read.
 #pragma once
 
 #include <embree3/rtcore.h>
@@ -20,6 +22,7 @@
 namespace relief {
 
 class DisplacedGeometries;  // render/accel_displaced.h
+class AlphaCoverage;        // render/alpha_coverage.h
 
 struct Ray {
   Vec3f origin;
@@ -51,14 +54,19 @@ class Accel {
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
 
-  RayHit intersect(const Ray& ray) const;
+  // coverage_key: which sample the ray belongs to, for BLEND surfaces (draw_coverage_key,
+  // render/alpha_coverage.h); any value where stochastic_coverage() is false.
+  RayHit intersect(const Ray& ray, uint32_t coverage_key = 0) const;
   // The closest hits of up to kPacketSize rays at once (out[k] for rays[k], k < count; 1 <= count
   // <= kPacketSize), through Embree's 8-wide packet traversal: one walk of the BVH for the whole
   // packet, which is cheaper than `count` single-ray walks when the rays are coherent (neighbouring
-  // camera rays). Each out[k] is what intersect(rays[k]) returns (tests/accel_packet_test.cpp).
+  // camera rays). Each out[k] is what intersect(rays[k], coverage_keys[k]) returns
+  // (tests/accel_packet_test.cpp); coverage_keys null: all 0.
   static constexpr int kPacketSize = 8;
-  void intersect_packet(const Ray* rays, int count, RayHit* out) const;
-  bool occluded(const Ray& ray) const;  // any hit in (0, tmax)
+  void intersect_packet(const Ray* rays, int count, RayHit* out, const uint32_t* coverage_keys = nullptr) const;
+  bool occluded(const Ray& ray, uint32_t coverage_key = 0) const;  // any hit in (0, tmax)
+  // Whether some surface is BLEND, so that the coverage keys decide hits (and are worth drawing).
+  bool stochastic_coverage() const { return stochastic_coverage_; }
 
  private:
   RTCDevice device_ = nullptr;
@@ -66,6 +74,8 @@ class Accel {
   std::vector<RTCScene> children_;  // one per instanced mesh
   uint32_t instance_base_ = 0;      // geometry ID of Scene::instances[0] in scene_
   std::unique_ptr<DisplacedGeometries> displaced_;  // meshes displaced at ray time (may be empty)
+  std::unique_ptr<AlphaCoverage> coverage_;         // the MASK / BLEND filters' data
+  bool stochastic_coverage_ = false;
 };
 
 }  // namespace relief

@@ -4,6 +4,7 @@
 
 #include "relief/error.h"
 #include "relief/render/accel_displaced.h"
+#include "relief/render/alpha_coverage.h"
 #include "relief/scene/scene_instances.h"
 
 namespace relief {
@@ -16,7 +17,8 @@ void apply_build(RTCScene s, const BvhBuild& build) {
 }
 
 // One triangle geometry over mesh m, attached to `target` under ID `id`.
-void attach_triangles(RTCDevice device, RTCScene target, const Mesh& m, unsigned id, const BvhBuild& build) {
+void attach_triangles(RTCDevice device, RTCScene target, const Mesh& m, unsigned id, const BvhBuild& build,
+                      const AlphaCoverage* coverage) {
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   rtcSetGeometryBuildQuality(geom, build.quality);
   if (positions_shareable(m)) {
@@ -32,6 +34,7 @@ void attach_triangles(RTCDevice device, RTCScene target, const Mesh& m, unsigned
   }
   rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.indices.data(), 0,
                              3 * sizeof(uint32_t), m.triangle_count());
+  if (coverage) coverage->attach(geom, id);
   rtcCommitGeometry(geom);
   rtcAttachGeometryByID(target, geom, id);
   rtcReleaseGeometry(geom);
@@ -68,19 +71,21 @@ BvhQuality parse_bvh_quality(const std::string& text) {
 bool positions_shareable(const Mesh& m) { return m.positions.capacity() > m.positions.size(); }
 
 uint32_t build_embree_scene(RTCDevice device, RTCScene top, const Scene& scene, const BvhBuild& build,
-                            const DisplacedGeometries* displaced, std::vector<RTCScene>& children) {
+                            const DisplacedGeometries* displaced, const AlphaCoverage* coverage,
+                            std::vector<RTCScene>& children) {
   apply_build(top, build);
   std::vector<RTCScene> child_of(scene.meshes.size(), nullptr);
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const Mesh& m = scene.meshes[i];
     if (!m.instanced) {
-      if (!(displaced && displaced->attach(device, top, unsigned(i)))) attach_triangles(device, top, m, unsigned(i), build);
+      if (!(displaced && displaced->attach(device, top, unsigned(i))))
+        attach_triangles(device, top, m, unsigned(i), build, coverage);
       continue;
     }
     // The child holds the mesh under its own index, so a hit's geomID names the mesh either way.
     RTCScene child = rtcNewScene(device);
     apply_build(child, build);
-    attach_triangles(device, child, m, unsigned(i), build);
+    attach_triangles(device, child, m, unsigned(i), build, coverage);
     rtcCommitScene(child);
     children.push_back(child);
     child_of[i] = child;

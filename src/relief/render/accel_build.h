@@ -29,14 +29,18 @@ inline constexpr uint64_t kLowQualityTriangles = uint64_t(1) << 25;
 BvhBuild choose_bvh_build(const Scene& scene, BvhQuality quality);
 
 class DisplacedGeometries;
+class AlphaCoverage;
 
 // Attaches the scene's geometry to `top` and commits it (and every child scene, kept in
 // `children` for the caller to release). A mesh that `displaced` attaches (displaced at ray time,
 // render/accel_displaced.h) is its user geometry instead of triangles; such meshes are never
-// instanced (displace_scene flattens instanced displaced meshes first). Returns the geometry ID of
+// instanced (displace_scene flattens instanced displaced meshes first). Every triangle geometry,
+// in the top scene or an instanced mesh's child, gets the alpha coverage filters `coverage` gives
+// its mesh (render/alpha_coverage.h; none for opaque materials). Returns the geometry ID of
 // Scene::instances[0] in `top`.
 uint32_t build_embree_scene(RTCDevice device, RTCScene top, const Scene& scene, const BvhBuild& build,
-                            const DisplacedGeometries* displaced, std::vector<RTCScene>& children);
+                            const DisplacedGeometries* displaced, const AlphaCoverage* coverage,
+                            std::vector<RTCScene>& children);
 
 // Whether a mesh's positions can be handed to Embree without a copy: Embree reads each vertex
 // with a 16-byte load, so the array needs 4 readable bytes past its last vertex

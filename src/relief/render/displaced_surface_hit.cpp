@@ -37,6 +37,7 @@ SurfaceHit make_displaced_surface_hit(const Scene& scene, const Ray& ray, const 
     const auto& uv = set == 1 ? m.uv1 : m.uv0;
     if (!uv.empty()) s.uv[set] = uv[i0] * b0 + uv[i1] * b1 + uv[i2] * b2;
   }
+  if (!m.colors.empty()) s.color = vertex_color_at(m, hit.triangle, b1, b2);
   const int set = d.texture.texcoord == 1 ? 1 : 0;
   if (!m.tangents.empty()) {
     const Vec4f t0 = m.tangents[i0], t1 = m.tangents[i1], t2 = m.tangents[i2];

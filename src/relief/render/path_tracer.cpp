@@ -59,7 +59,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
   RayCone cone{settings_.camera_footprint_width, settings_.camera_footprint_spread};
 
   for (int bounce = 0;; ++bounce) {
-    const RayHit rh = bounce == 0 ? camera_hit : accel_.intersect(ray);
+    const RayHit rh =
+        bounce == 0 ? camera_hit : accel_.intersect(ray, draw_coverage_key(accel_, sampler, sample_dim::coverage(bounce)));
     ++*rays;
     if (!rh.hit) {
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
@@ -135,7 +136,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
           const Ray shadow = smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
                                     : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
-          if (!accel_.occluded(shadow)) {
+          if (!accel_.occluded(shadow, draw_coverage_key(accel_, sampler, sample_dim::shadow_coverage(bounce)))) {
             float cos_i = std::fabs(wi_local.z);
             // A direction below the geometric surface (lit through the terminator offset) is one
             // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1 where

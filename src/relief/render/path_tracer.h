@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "relief/render/accel.h"
+#include "relief/render/alpha_coverage.h"
 #include "relief/lights/light_set.h"
 #include "relief/sampling/sampler.h"
 #include "relief/render/shading_point.h"
@@ -42,11 +43,14 @@ class PathTracer {
   // fixed dimension layout of sampling/sampler.h. Instantiated for IndependentSampler and ZSobolSampler.
   template <PixelSampler S>
   Vec3f radiance(const Ray& camera_ray, S& sampler, FirstHit* first, uint64_t* rays) const {
-    return radiance(camera_ray, accel_.intersect(camera_ray), sampler, first, rays);
+    return radiance(camera_ray, accel_.intersect(camera_ray, draw_coverage_key(accel_, sampler, sample_dim::coverage(0))),
+                    sampler, first, rays);
   }
   // The same, with the camera ray's closest hit already found (the renderer traces camera rays in
   // packets, Accel::intersect_packet): the path goes on from `camera_hit` exactly as it would from
-  // Accel::intersect(camera_ray), and the camera ray still counts in `rays`.
+  // Accel::intersect(camera_ray), and the camera ray still counts in `rays`. (In a scene with BLEND
+  // surfaces the caller draws the camera ray's coverage key, sample_dim::coverage(0), right after
+  // the pixel position, as the overload above does.)
   template <PixelSampler S>
   Vec3f radiance(const Ray& camera_ray, const RayHit& camera_hit, S& sampler, FirstHit* first, uint64_t* rays) const;
 

@@ -132,6 +132,7 @@ void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const
   std::vector<Sampler>& path_sampler = kept.path;
   Ray camera_ray[kPacket];
   RayHit camera_hit[kPacket];
+  uint32_t coverage_key[kPacket] = {};
   int lane_x[kPacket];
   const bool adaptive = acc.adaptive();
   for (uint32_t i = first; i < last; ++i)
@@ -146,8 +147,9 @@ void render_tile_with(const Sampler& sampler, TileSamplers<Sampler>& kept, const
           // Box filter: a uniform position inside the pixel.
           const Vec2f u = path_sampler[k].get_2d(sample_dim::kPixel);
           camera_ray[k] = camera_rays.generate(float(lane_x[k]) + u.x, float(y) + u.y);
+          coverage_key[k] = draw_coverage_key(accel, path_sampler[k], sample_dim::coverage(0));
         }
-        accel.intersect_packet(camera_ray, count, camera_hit);
+        accel.intersect_packet(camera_ray, count, camera_hit, coverage_key);
         for (int k = 0; k < count; ++k) {
           const uint64_t pixel = uint64_t(y) * s.width + uint64_t(lane_x[k]);
           FirstHit hit;

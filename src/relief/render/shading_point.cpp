@@ -27,6 +27,11 @@ Vec3f bumped_normal(const Scene& scene, const Material& mat, const SurfaceHit& h
   const Vec2f grad = height_gradient(tex, ref, hit.uv[ref.texcoord == 1 ? 1 : 0]);
   return apply_bump(tbn, ns, bump_tangent_space_normal(grad, uv_lengths(p, uv, hit.n), mat.bump_scale), sign);
 }
+// COLOR_0 multiplies the base colour (glTF 2.0 §3.9.2); a mesh without colours keeps it as it is.
+Vec3f with_vertex_color(Vec3f base, const SurfaceHit& hit) {
+  return hit.mesh->colors.empty() ? base : base * hit.color.xyz();
+}
+
 // Texture lookups at one hit with its footprint: UV differentials per UV set, computed once.
 struct FootprintLookup {
   const Scene& scene;
@@ -87,7 +92,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     roughness *= mr.y;  // green: roughness
     metallic *= mr.z;   // blue: metalness
   }
-  sp.bsdf.base_color = base;
+  sp.bsdf.base_color = with_vertex_color(base, hit);
   sp.bsdf.metallic = std::clamp(metallic, 0.f, 1.f);
   sp.bsdf.roughness = std::clamp(roughness, 0.f, 1.f);
   sp.bsdf.specular = mat.specular;

@@ -69,6 +69,15 @@ void hit_corners(const SurfaceHit& hit, Vec3f out[3]) {
   }
 }
 
+Vec4f vertex_color_at(const Mesh& m, uint32_t triangle, float b1, float b2) {
+  if (m.colors.empty()) return {1, 1, 1, 1};
+  const uint32_t* idx = &m.indices[3 * size_t(triangle)];
+  const Vec4f c0 = m.colors[idx[0]], c1 = m.colors[idx[1]], c2 = m.colors[idx[2]];
+  const float b0 = 1 - b1 - b2;
+  return {c0.x * b0 + c1.x * b1 + c2.x * b2, c0.y * b0 + c1.y * b1 + c2.y * b2, c0.z * b0 + c1.z * b1 + c2.z * b2,
+          c0.w * b0 + c1.w * b1 + c2.w * b2};
+}
+
 namespace {
 
 // A hit on a plain triangle mesh.
@@ -132,6 +141,7 @@ SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const R
     const auto& uv = uv_array(m, set);
     if (!uv.empty()) _mm_storel_pi(reinterpret_cast<__m64*>(&s.uv[set].x), interpolate(load2(uv[i0]), w0, load2(uv[i1]), w1, load2(uv[i2]), w2));
   }
+  if (!m.colors.empty()) s.color = vertex_color_at(m, hit.triangle, hit.b1, hit.b2);
   if (hit.instance != kNoInstance) place_in_world(s, scene.instances[hit.instance], ray);
   return s;
 }
@@ -169,6 +179,7 @@ SurfaceHit make_triangle_surface_hit(const Scene& scene, const Ray& ray, const R
     const auto& uv = uv_array(m, set);
     if (!uv.empty()) s.uv[set] = uv[i0] * b0 + uv[i1] * b1 + uv[i2] * b2;
   }
+  if (!m.colors.empty()) s.color = vertex_color_at(m, hit.triangle, hit.b1, hit.b2);
   if (hit.instance != kNoInstance) place_in_world(s, scene.instances[hit.instance], ray);
   return s;
 }

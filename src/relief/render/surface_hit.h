@@ -21,11 +21,17 @@ struct SurfaceHit {
   Vec3f n;             // unit interpolated vertex normal (= ng for meshes without normals)
   Vec4f tangent;       // interpolated vertex tangent (unnormalised) and sign; xyz zero if none
   Vec2f uv[2];         // TEXCOORD_0 and TEXCOORD_1 (zero if absent)
+  Vec4f color{1, 1, 1, 1};  // COLOR_0 (linear RGBA), white if the mesh has none
   float t = 0;         // ray distance
   bool front_face = true;  // the ray arrived from the side ng points to
 };
 
 SurfaceHit make_surface_hit(const Scene& scene, const Ray& ray, const RayHit& hit);
+
+// COLOR_0 of a triangle at barycentrics (b1, b2) of its vertices 1 and 2, interpolated linearly
+// (glTF 2.0 §3.7.2.1: vertex attributes are interpolated across the primitive); white for a mesh
+// without colours. The SurfaceHit's colour, and the alpha coverage test's (render/alpha_coverage.*).
+Vec4f vertex_color_at(const Mesh& m, uint32_t triangle, float b1, float b2);
 
 // The world-space positions of the hit triangle's corners, as wound in hit.mesh->indices. For a
 // mirroring instance that winding is clockwise in world space (the flattened copy swaps two

@@ -65,6 +65,13 @@ constexpr uint32_t roulette(int bounce) { return bounce_base(bounce) + 6; }     
 // BSDF direction, only in that mode and only where the surface is normal-mapped.
 inline constexpr uint32_t kShadingWalkBase = 0x40000000u;
 constexpr uint32_t shading_walk(int bounce) { return kShadingWalkBase + 2 * uint32_t(bounce); }  // 2D
+// Alpha coverage keys (render/alpha_coverage.h): one per ray, for BLEND surfaces' stochastic test.
+// coverage(b): the closest-hit ray that finds bounce b's vertex (b = 0: the camera ray, drawn
+// after the pixel position); shadow_coverage(b): the shadow ray of bounce b's light sample. Outside
+// the per-bounce blocks, and requested only in scenes with BLEND surfaces.
+inline constexpr uint32_t kCoverageBase = 0x50000000u;
+constexpr uint32_t coverage(int bounce) { return kCoverageBase + 2 * uint32_t(bounce); }             // 1D
+constexpr uint32_t shadow_coverage(int bounce) { return kCoverageBase + 2 * uint32_t(bounce) + 1; }  // 1D
 }  // namespace sample_dim
 
 // What PathTracer::radiance and the renderer need of a sampler.

@@ -460,7 +460,7 @@ uint32_t read_index(const unsigned char* p, int component_type) {
 
 // The row of the attribute table an accessor is read by (§3.7.2.1 "Meshes"; KHR_mesh_quantization,
 // "Extending Mesh Attributes").
-enum class AccessorUse : uint8_t { Position, Normal, Tangent, Texcoord, Indices, Tool };
+enum class AccessorUse : uint8_t { Position, Normal, Tangent, Texcoord, Color, Indices, Tool };
 
 struct AttributeFormat {
   int components;          // 1 (indices), 2, 3, 4; 0 = whatever the accessor has
@@ -472,7 +472,8 @@ struct AttributeFormat {
 // TEXCOORD_n float, normalized unsigned byte or normalized unsigned short. KHR_mesh_quantization
 // adds: POSITION byte, unsigned byte, short, unsigned short, each normalized or not; NORMAL and
 // TANGENT normalized byte or normalized short; TEXCOORD_n byte, unsigned byte, short, unsigned
-// short, each normalized or not. (Indices: unsigned byte, short or int.)
+// short, each normalized or not. COLOR_n float, normalized unsigned byte or normalized unsigned short
+// (§3.7.2.1; KHR_mesh_quantization adds nothing). (Indices: unsigned byte, short or int.)
 bool component_allowed(AccessorUse use, int type, bool normalized, bool quantization) {
   const bool small_int = type == TINYGLTF_COMPONENT_TYPE_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                          type == TINYGLTF_COMPONENT_TYPE_SHORT || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
@@ -485,6 +486,9 @@ bool component_allowed(AccessorUse use, int type, bool normalized, bool quantiza
                           (type == TINYGLTF_COMPONENT_TYPE_BYTE || type == TINYGLTF_COMPONENT_TYPE_SHORT));
     case AccessorUse::Texcoord:
       return is_float || (quantization && small_int) ||
+             (normalized && (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
+    case AccessorUse::Color:
+      return is_float ||
              (normalized && (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
     case AccessorUse::Indices:
       return type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
@@ -507,6 +511,7 @@ std::string allowed_components(AccessorUse use, bool quantization) {
     case AccessorUse::Texcoord:
       return quantization ? "float, or byte/unsigned byte/short/unsigned short, normalized or not"
                           : "float or normalized unsigned byte/short" + q + "byte/unsigned byte/short/unsigned short)";
+    case AccessorUse::Color: return "float or normalized unsigned byte/short";
     case AccessorUse::Indices: return "unsigned byte/short/int";
     case AccessorUse::Tool: return "any";
   }
@@ -528,6 +533,7 @@ struct LocalPrimitive {
   std::vector<Vec3f> positions, normals;
   std::vector<Vec4f> tangents;
   std::vector<Vec2f> uv0, uv1;
+  std::vector<Vec4f> colors;      // COLOR_0, linear RGBA
   std::vector<uint32_t> indices;  // triangle list
   int material = -1;              // index into Scene::materials (after the default one is resolved)
 };
@@ -1088,6 +1094,9 @@ class GltfLoader {
     }
     info(m, "normalTexture", pointer);
     info(m, "emissiveTexture", pointer);
+    // §3.9.4 alpha coverage: alphaMode a string, alphaCutoff a number (its value: load_alpha_coverage).
+    if (std::string p = first_problem({wrong_string(m, "alphaMode"), wrong_number(m, "alphaCutoff")}); !p.empty())
+      fail(place + " " + p);
     // KHR_materials_emissive_strength: emissiveStrength, a number.
     checked_extension(m, "KHR_materials_emissive_strength", place, pointer,
                       [](const json& x) { return wrong_number(x, "emissiveStrength"); });
@@ -1374,10 +1383,23 @@ class GltfLoader {
       }
       if (const tinygltf::Value* hx = extension(g.extensions, "RELIEF_materials_height", pointer))
         load_height(*hx, where, pointer + "/extensions/RELIEF_materials_height", i, m);
+      load_alpha_coverage(g, where, m);
       // §3.9.5 double sided.
       m.double_sided = g.doubleSided;
       scene_.materials.push_back(std::move(m));
     }
+  }
+
+  // §3.9.4 "Alpha Coverage": alphaMode OPAQUE (the default), MASK or BLEND, and MASK's
+  // alphaCutoff, "a number greater than or equal to zero" (the schema's minimum, default 0.5);
+  // the JSON types were checked by check_material.
+  void load_alpha_coverage(const tinygltf::Material& g, const std::string& where, Material& m) const {
+    if (g.alphaMode == "OPAQUE") m.alpha_mode = AlphaMode::Opaque;
+    else if (g.alphaMode == "MASK") m.alpha_mode = AlphaMode::Mask;
+    else if (g.alphaMode == "BLEND") m.alpha_mode = AlphaMode::Blend;
+    else fail(where + " alphaMode '" + g.alphaMode + "' is not OPAQUE, MASK or BLEND");
+    if (!(g.alphaCutoff >= 0)) fail(where + " alphaCutoff " + json(g.alphaCutoff).dump() + " is negative; it must be >= 0");
+    m.alpha_cutoff = float(g.alphaCutoff);
   }
 
   // RELIEF_materials_height (README "RELIEF_materials_height"): heightTexture (a textureInfo, with
@@ -1648,7 +1670,7 @@ class GltfLoader {
     const DracoExtension& ext = found->second;
     const std::string prefix = where + ": KHR_draco_mesh_compression: ";
     // The attributes relief reads are decoded; every other id the extension lists is only checked.
-    static const std::set<std::string> kRead = {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0", "TEXCOORD_1"};
+    static const std::set<std::string> kRead = {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0", "TEXCOORD_1", "COLOR_0"};
     scene_detail::DracoRequest request;
     request.max_bytes = options_.max_buffer_bytes;
     bool fallback = std::find(model_.extensionsRequired.begin(), model_.extensionsRequired.end(),
@@ -1725,6 +1747,20 @@ class GltfLoader {
     return primitives_.emplace(key, std::move(lp)).first->second;
   }
 
+  // COLOR_0 (§3.7.2.1: VEC3 or VEC4, a linear RGB or RGBA multiplier; §3.9.2: it multiplies the
+  // base colour, its alpha the alpha): RGBA, RGB getting alpha 1. Its component types were
+  // checked by read_accessor (AccessorUse::Color).
+  std::vector<Vec4f> vertex_colors(const AccessorValues& v, int accessor, int mesh_index) const {
+    if (v.components != 3 && v.components != 4)
+      fail("accessor " + std::to_string(accessor) + " (COLOR_0 of mesh " + std::to_string(mesh_index) + ") is " +
+           type_name(v.components) + "; COLOR_0 must be VEC3 or VEC4");
+    const size_t c = size_t(v.components);
+    std::vector<Vec4f> out(v.count);
+    for (size_t i = 0; i < v.count; ++i)
+      out[i] = {v.floats[c * i], v.floats[c * i + 1], v.floats[c * i + 2], c == 4 ? v.floats[c * i + 3] : 1.f};
+    return out;
+  }
+
   LocalPrimitive decode_primitive(int mesh_index, int prim_index) {
     const tinygltf::Mesh& gm = model_.meshes[mesh_index];
     const tinygltf::Primitive& p = gm.primitives[prim_index];
@@ -1796,6 +1832,11 @@ class GltfLoader {
       auto& uv = set == 0 ? lp.uv0 : lp.uv1;
       uv.resize(n);
       for (size_t i = 0; i < n; ++i) uv[i] = {v.floats[2 * i], v.floats[2 * i + 1]};
+    }
+    if (const int color_acc = attr("COLOR_0"); color_acc >= 0) {
+      AccessorValues v = read_accessor(color_acc, {0, AccessorUse::Color}, "COLOR_0", mesh_index, draco.attribute("COLOR_0"));
+      check_count(v, color_acc, "COLOR_0");
+      lp.colors = vertex_colors(v, color_acc, mesh_index);
     }
 
     // Indices, or 0..n-1 for non-indexed geometry (§3.7.2.1).
@@ -1870,6 +1911,7 @@ class GltfLoader {
       m.tangents = lp.tangents;
       m.uv0 = lp.uv0;
       m.uv1 = lp.uv1;
+      m.colors = lp.colors;
       m.indices = lp.indices;
     }
     const size_t bad = transform_mesh_to_world(m, world);
@@ -1889,6 +1931,7 @@ class GltfLoader {
     m.tangents = std::move(lp.tangents);
     m.uv0 = std::move(lp.uv0);
     m.uv1 = std::move(lp.uv1);
+    m.colors = std::move(lp.colors);
     m.indices = std::move(lp.indices);
     lp.usable = false;
     return m;

@@ -480,6 +480,9 @@ class ObjLoader {
       m.name = o.name.empty() ? "material " + std::to_string(i) : o.name;
       m.base_color = {float(o.diffuse[0]), float(o.diffuse[1]), float(o.diffuse[2])};
       m.alpha = std::clamp(float(o.dissolve), 0.f, 1.f);
+      // MTL `d` (dissolve) or `Tr` (1 - d) below 1: a partly transparent surface, BLEND's stochastic
+      // coverage (render/alpha_coverage.h). map_d is not read.
+      if (m.alpha < 1) m.alpha_mode = AlphaMode::Blend;
       // OBJ is not a metal/roughness format: metallic is 0 unless the PBR extension's Pm says
       // otherwise. Roughness comes from Pr when given, else from the Phong exponent Ns by the
       // usual Beckmann/Blinn-Phong correspondence alpha^2 = 2 / (Ns + 2), taken directly as

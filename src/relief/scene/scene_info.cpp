@@ -34,7 +34,8 @@ std::string describe_scene(const Scene& s) {
       << ", tangents "
       << (m.tangents.empty() ? "none (UV-derivative tangents)" : m.tangents_generated ? "MikkTSpace (generated)" : "supplied")
       << ", uv sets "
-      << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << (m.instanced ? ", instanced" : "") << "\n";
+      << (m.uv0.empty() ? 0 : 1) + (m.uv1.empty() ? 0 : 1) << (m.colors.empty() ? "" : ", COLOR_0")
+      << (m.instanced ? ", instanced" : "") << "\n";
   }
   o << "materials: " << s.materials.size() << "\n";
   for (size_t i = 0; i < s.materials.size(); ++i) {
@@ -44,6 +45,8 @@ std::string describe_scene(const Scene& s) {
     if (m.specular != 1) o << ", specular " << m.specular;
     if (m.emits()) o << ", emissive " << vec_str(m.emissive);
     if (m.double_sided) o << ", double-sided";
+    if (m.alpha_mode == AlphaMode::Mask) o << ", alpha MASK (cut out where alpha < " << m.alpha_cutoff << ")";
+    if (m.alpha_mode == AlphaMode::Blend) o << ", alpha BLEND (stochastic: rays pass with probability 1 - alpha)";
     if (m.normal_texture.valid()) {
       const Texture& t = s.textures[m.normal_texture.texture];
       o << "\n    normal map '" << t.name << "': " << t.width() << "x" << t.height() << ", " << t.source_channels
