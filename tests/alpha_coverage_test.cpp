@@ -13,6 +13,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "relief/displacement/displacement.h"
@@ -237,6 +238,48 @@ TEST(AlphaCoverage, BlendIsDeterministicForAnyThreadCountAndSampler) {
     other.seed = 8;  // another seed, other decisions
     EXPECT_NE(mean_radiance(render(s, kCamera, other)), m);
   }
+}
+
+// An emitter with coverage lights a receiver as much as its covered part: next-event estimation
+// weights its light samples by the coverage (light_sample_coverage) as the filters weight the rays
+// that reach it. The receiver (white, z = 0) is seen from below the emitter (z = 1, facing down).
+Scene lit_by(const Material& lamp) {
+  Scene s;
+  s.materials = {test::diffuse_material({1, 1, 1}), lamp};
+  s.meshes.push_back(quad({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, 0));
+  s.meshes.push_back(quad({-2, -2, 1}, {0, 4, 0}, {4, 0, 0}, 1));
+  return s;
+}
+
+// The image mean and the standard deviation of that mean, from the spread of the pixels (each an
+// independent estimate; their differing expectations only widen the spread, so it bounds the error).
+std::pair<double, double> mean_and_error(const Film& f) {
+  const size_t n = f.radiance.pixels.size() / 3;
+  double sum = 0, sq = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double v = f.radiance.pixels[3 * i];
+    sum += v, sq += v * v;
+  }
+  const double mean = sum / double(n);
+  return {mean, std::sqrt(std::max(0.0, sq / double(n) - mean * mean) / double(n))};
+}
+
+TEST(AlphaCoverage, EmittersLightOnlyWhereTheyAreCovered) {
+  const Camera below = ortho_camera({0, 0, 0.5f}, {0, 0, 0}, {0, 1, 0}, 1);
+  Material lamp = cutout(AlphaMode::Mask, 1, 0.5f);
+  lamp.emissive = {1, 1, 1};
+  Scene cut = lit_by(lamp);
+  EXPECT_GT(mean_radiance(render(cut, below, settings(16, 4))), 0.1);  // present: it lights
+  cut.meshes[1].colors.assign(4, Vec4f(1, 1, 1, 0.2f));               // cut out everywhere
+  EXPECT_EQ(mean_radiance(render(cut, below, settings(16, 4))), 0.0);
+
+  Material half = cutout(AlphaMode::Blend, 0.5f);
+  half.emissive = {2, 2, 2};
+  Material opaque = test::emitter_material({1, 1, 1});
+  const auto [a, ea] = mean_and_error(render(lit_by(half), below, settings(32, 16)));
+  const auto [b, eb] = mean_and_error(render(lit_by(opaque), below, settings(32, 16)));
+  EXPECT_GT(b, 0.1);
+  EXPECT_NEAR(a, b, 4 * std::sqrt(ea * ea + eb * eb));
 }
 
 // The renderer traces camera rays in packets: each lane, with its key, must decide as the same ray

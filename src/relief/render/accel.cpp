@@ -39,6 +39,7 @@ Accel::Accel(const Scene& scene, BvhQuality quality) {
   displaced_ = std::make_unique<DisplacedGeometries>(scene);
   coverage_ = std::make_unique<AlphaCoverage>(scene);
   stochastic_coverage_ = coverage_->stochastic();
+  has_coverage_ = coverage_->any();
   instance_base_ = build_embree_scene(device_, scene_, scene, choose_bvh_build(scene, quality), displaced_.get(),
                                       coverage_.get(), children_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw Error("embree: scene build failed");

@@ -67,6 +67,7 @@ class Accel {
   bool occluded(const Ray& ray, uint32_t coverage_key = 0) const;  // any hit in (0, tmax)
   // Whether some surface is BLEND, so that the coverage keys decide hits (and are worth drawing).
   bool stochastic_coverage() const { return stochastic_coverage_; }
+  bool has_coverage() const { return has_coverage_; }  // some mesh has alpha coverage filters
 
  private:
   RTCDevice device_ = nullptr;
@@ -75,7 +76,7 @@ class Accel {
   uint32_t instance_base_ = 0;      // geometry ID of Scene::instances[0] in scene_
   std::unique_ptr<DisplacedGeometries> displaced_;  // meshes displaced at ray time (may be empty)
   std::unique_ptr<AlphaCoverage> coverage_;         // the MASK / BLEND filters' data
-  bool stochastic_coverage_ = false;
+  bool stochastic_coverage_ = false, has_coverage_ = false;
 };
 
 }  // namespace relief

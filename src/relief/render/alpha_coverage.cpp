@@ -1,6 +1,7 @@
 #include "relief/render/alpha_coverage.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "relief/math/rng.h"
 #include "relief/render/surface_hit.h"
@@ -68,6 +69,25 @@ bool needs_coverage_filter(const Scene& scene, const Mesh& m, const Material& ma
   for (const Vec4f& c : m.colors) least = std::min(least, mat.alpha * c.w);
   if (mat.base_color_texture.valid() && texture_has_alpha(scene.textures[mat.base_color_texture.texture])) least = 0;
   return mat.alpha_mode == AlphaMode::Mask ? !(least >= mat.alpha_cutoff) : !(least >= 1);
+}
+
+float light_sample_coverage(const Scene& scene, const LightSample& ls, Vec3f p) {
+  if (ls.mesh < 0 || std::isinf(ls.distance)) return 1;
+  const Mesh& m = scene.meshes[size_t(ls.mesh)];
+  const Material& mat = scene.materials[size_t(m.material)];
+  if (m.instanced || !needs_coverage_filter(scene, m, mat)) return 1;
+  // The light point's barycentrics in its (world-space) triangle, by the normal equations of
+  // q - p0 = b1 (p1 - p0) + b2 (p2 - p0).
+  const Vec3f p0 = m.vertex(ls.triangle, 0), e1 = m.vertex(ls.triangle, 1) - p0, e2 = m.vertex(ls.triangle, 2) - p0;
+  const Vec3f q = p + ls.wi * ls.distance - p0;
+  const float d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2), det = d11 * d22 - d12 * d12;
+  if (!(det > 0)) return 1;
+  const float q1 = dot(q, e1), q2 = dot(q, e2);
+  const float b1 = std::clamp((d22 * q1 - d12 * q2) / det, 0.f, 1.f);
+  const float b2 = std::clamp((d11 * q2 - d12 * q1) / det, 0.f, 1.f - b1);
+  const float alpha = surface_alpha(scene, m, mat, ls.triangle, b1, b2);
+  if (mat.alpha_mode == AlphaMode::Mask) return alpha >= mat.alpha_cutoff ? 1.f : 0.f;
+  return std::clamp(alpha, 0.f, 1.f);
 }
 
 float blend_coverage_number(uint32_t key, unsigned geom, unsigned inst, unsigned prim, float u, float v) {

@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "relief/lights/light_set.h"
 #include "relief/render/accel.h"
 #include "relief/sampling/sampler.h"
 #include "relief/scene/scene.h"
@@ -47,6 +48,13 @@ float surface_alpha(const Scene& scene, const Mesh& m, const Material& mat, uint
 // Whether a mesh needs the coverage filter: MASK or BLEND, and an alpha that can make the surface
 // absent somewhere (a constant alpha at or above the cutoff, MASK, or of 1, BLEND, cannot).
 bool needs_coverage_filter(const Scene& scene, const Mesh& m, const Material& mat);
+
+// The coverage of the point a light sample chose on an emissive triangle (ls.mesh >= 0), seen from
+// shading point p: MASK 0 or 1, BLEND its alpha in [0, 1], otherwise 1. The light set samples
+// emitters without regard to coverage, while rays that reach them are filtered; next-event
+// estimation weights its sample by this so that both estimate the same covered emission (BLEND:
+// in expectation, the filter's pass probability being 1 − alpha).
+float light_sample_coverage(const Scene& scene, const LightSample& ls, Vec3f p);
 
 // BLEND's uniform number in [0, 1) for one hit of one ray.
 float blend_coverage_number(uint32_t key, unsigned geom, unsigned inst, unsigned prim, float u, float v);
@@ -65,7 +73,7 @@ class AlphaCoverage {
   explicit AlphaCoverage(const Scene& scene);
   // Installs the filters on mesh `index`'s triangle geometry when it needs them (before commit).
   void attach(RTCGeometry geom, unsigned index) const;
-  bool any() const { return any_; }
+  bool any() const { return any_; }  // some mesh is filtered
   bool stochastic() const { return stochastic_; }  // some filtered surface is BLEND: keys matter
 
   struct Surface {

@@ -120,6 +120,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     const Vec3f n_smooth = hit.front_face ? hit.n : -hit.n;
     const Vec3f lit_below = smooth ? n_smooth : Vec3f(0.f);
     if (lights_.sample(sp.p, sp.ng, u_light, &ls, bsdf_exact, &lit_below) && !is_black(ls.radiance)) {
+      if (ls.mesh >= 0 && accel_.has_coverage()) ls.radiance *= light_sample_coverage(scene_, ls, sp.p);
       if (dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0)) {
         Vec3f wi_local = sp.frame.to_local(ls.wi);
         float f_pdf = 0;  // bsdf_pdf(wo, wi), computed with f (bit-identical, shares the work)
