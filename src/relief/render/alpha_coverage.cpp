@@ -75,7 +75,9 @@ float light_sample_coverage(const Scene& scene, const LightSample& ls, Vec3f p) 
   if (ls.mesh < 0 || std::isinf(ls.distance)) return 1;
   const Mesh& m = scene.meshes[size_t(ls.mesh)];
   const Material& mat = scene.materials[size_t(m.material)];
-  if (m.instanced || !needs_coverage_filter(scene, m, mat)) return 1;
+  // (Not needs_coverage_filter, which scans the vertex colours: per light sample only what is cheap;
+  // an alpha that cannot cut out comes out as coverage 1 below anyway.)
+  if (m.instanced || mat.alpha_mode == AlphaMode::Opaque || mat.direct_displacement.valid()) return 1;
   // The light point's barycentrics in its (world-space) triangle, by the normal equations of
   // q - p0 = b1 (p1 - p0) + b2 (p2 - p0).
   const Vec3f p0 = m.vertex(ls.triangle, 0), e1 = m.vertex(ls.triangle, 1) - p0, e2 = m.vertex(ls.triangle, 2) - p0;
