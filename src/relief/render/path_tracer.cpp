@@ -62,7 +62,8 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
   PathMedium medium;         // inside a closed transmissive volume (render/transmission_path.h)
 
   for (int bounce = 0;; ++bounce) {
-    const RayHit rh = bounce == 0 ? camera_hit : accel_.intersect(ray);
+    const RayHit rh =
+        bounce == 0 ? camera_hit : accel_.intersect(ray, draw_coverage_key(accel_, sampler, sample_dim::coverage(bounce)));
     ++*rays;
     if (!rh.hit) {
       // Environment seen by the camera or reached by a BSDF sample (weighted against light sampling).
@@ -126,6 +127,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
     const bool transmits = bsdf_transmits(sp.bsdf);
     const Vec3f receiver_n = transmits ? Vec3f(0.f) : sp.ng;
     if (lights_.sample(sp.p, receiver_n, u_light, &ls, bsdf_exact, &lit_below) && !is_black(ls.radiance)) {
+      if (ls.mesh >= 0 && accel_.has_coverage()) ls.radiance *= light_sample_coverage(scene_, ls, sp.p);
       const bool lit_above = dot(ls.wi, sp.ng) > 0 || (smooth && dot(ls.wi, n_smooth) > 0);
       // Through the surface: light below the geometric surface, where the BSDF transmits.
       const bool through = !lit_above && transmits && dot(ls.wi, sp.ng) < 0;
@@ -146,7 +148,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
                              : smooth ? shadow_ray_to_light(origin_shadow, sp.p, ls)
                                       : Ray{origin_shadow, ls.wi, std::isinf(ls.distance) ? INFINITY : ls.distance * (1.f - 1e-4f)};
           ++*rays;
-          if (!accel_.occluded(shadow)) {
+          if (!accel_.occluded(shadow, draw_coverage_key(accel_, sampler, sample_dim::shadow_coverage(bounce)))) {
             float cos_i = std::fabs(wi_local.z);
             // A direction below the geometric surface (lit through the terminator offset) is one
             // BSDF sampling never produces (such BSDF samples end the path): MIS weight 1 where
