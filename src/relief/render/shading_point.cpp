@@ -67,6 +67,51 @@ struct FootprintLookup {
   }
 };
 
+// KHR_materials_iridescence: factor × texture R, thickness = mix(min, max, thickness texture G)
+// (the maximum without a texture), the film's IOR (shading/thin_film_iridescence.h).
+IridescenceParams iridescence_params(const Material& mat, FootprintLookup& tex_at) {
+  IridescenceParams out;
+  const IridescenceMaterial& m = mat.iridescence;
+  if (!m.present()) return out;
+  out.weight = std::clamp(m.factor, 0.f, 1.f);
+  if (m.texture.valid()) out.weight *= std::clamp(tex_at(m.texture).x, 0.f, 1.f);
+  out.ior = m.ior;
+  out.thickness_nm = m.thickness_max;
+  if (m.thickness_texture.valid()) {
+    const float g = std::clamp(tex_at(m.thickness_texture).y, 0.f, 1.f);
+    out.thickness_nm = m.thickness_min + (m.thickness_max - m.thickness_min) * g;
+  }
+  return out;
+}
+
+// KHR_materials_anisotropy: strength × texture B; the direction (1, 0) or the texture's RG mapped
+// from [0, 1] to [-1, 1], rotated counter-clockwise by anisotropyRotation, in the tangent frame
+// (T, B), then re-orthogonalised against the shading frame's normal and written in that frame's
+// xy plane (shading/bsdf_layers.h). In the microsurface modes the frame's normal is the unperturbed
+// one and the microfacet walk projects the direction onto the mapped normal's facet
+// (anisotropy_direction_on_facet); in the others it is the mapped normal itself. `tbn` is the frame
+// after the sidedness flip (a reversed frame reverses the direction, which a lobe symmetric under
+// d → -d does not see).
+void set_anisotropy(ShadingPoint& sp, const Material& mat, FootprintLookup& tex_at, const TangentFrame& tbn) {
+  const AnisotropyMaterial& m = mat.anisotropy;
+  if (!m.present()) return;
+  float strength = std::clamp(m.strength, 0.f, 1.f);
+  Vec2f d(1.f, 0.f);
+  if (m.texture.valid()) {
+    const Vec4f t = tex_at(m.texture);
+    strength *= std::clamp(t.z, 0.f, 1.f);
+    const Vec2f rg(2.f * t.x - 1.f, 2.f * t.y - 1.f);
+    const float len = std::sqrt(rg.x * rg.x + rg.y * rg.y);
+    if (len > 1e-6f) d = Vec2f(rg.x / len, rg.y / len);
+  }
+  const float c = std::cos(m.rotation), s = std::sin(m.rotation);
+  const Vec2f r(c * d.x - s * d.y, s * d.x + c * d.y);
+  const Vec3f local = sp.frame.to_local(tbn.t * r.x + tbn.b * r.y);  // its z: the part along the normal, dropped
+  const float len = std::sqrt(local.x * local.x + local.y * local.y);
+  sp.bsdf.layers.anisotropy.strength = strength;
+  sp.bsdf.layers.anisotropy.direction = len > 1e-6f ? Vec2f(local.x / len, local.y / len) : Vec2f(1.f, 0.f);
+}
+
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
@@ -95,6 +140,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
+  sp.bsdf.layers.iridescence = iridescence_params(mat, tex_at);
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)
@@ -178,6 +224,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       trace->shading_normal = ns;
       trace->repaired = !(nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z);
     }
+    set_anisotropy(sp, mat, tex_at, tbn);
     return sp;
   }
   const Vec3f ns_unrepaired = ns;
@@ -188,6 +235,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     trace->repaired = !(ns.x == ns_unrepaired.x && ns.y == ns_unrepaired.y && ns.z == ns_unrepaired.z);
   }
   sp.normals.ng = sp.frame.to_local(ng);
+  set_anisotropy(sp, mat, tex_at, tbn);
   return sp;
 }
 

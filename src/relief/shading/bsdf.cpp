@@ -23,6 +23,7 @@
 #include <cmath>
 
 #include "relief/math/distribution.h"
+#include "relief/shading/thin_film_iridescence.h"
 
 namespace relief {
 
@@ -105,8 +106,11 @@ inline float lobe_density(const BsdfView& o, float wi_z, float v_dot_h, float d)
   return density;
 }
 
+float extended_pdf(const BsdfLobes& l, const BsdfView& o, Vec3f wi);
+
 // bsdf_pdf for wo, wi above the horizon.
 float pdf_above(const BsdfLobes& l, const BsdfView& o, Vec3f wi) {
+  if (l.extended) [[unlikely]] return extended_pdf(l, o, wi);
   const Vec3f h = normalize(o.w + wi);
   return lobe_density(o, wi.z, dot(o.w, h), ggx_d_of(h, l.alpha));
 }
@@ -134,12 +138,14 @@ float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha) {
   return ggx_g1(wo, alpha) * o_dot_m * ggx_d(m, alpha) / wo.z;
 }
 
-Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2) {
+namespace {
+
+[[gnu::always_inline]] inline Vec3f sample_vndf(Vec3f wo, float alpha_x, float alpha_y, float u1, float u2) {
   // Heitz 2018, section 3: (1) stretch wo into the configuration where the GGX microsurface is the
   // hemisphere (alpha = 1); (2) sample the visible, projected hemisphere: a uniform disk point in an
   // orthonormal basis around the stretched view, with the part of the disk hidden by the horizon
   // folded away by warping t2; (3) lift onto the hemisphere and unstretch the normal.
-  const Vec3f vh = normalize(Vec3f(alpha * wo.x, alpha * wo.y, wo.z));
+  const Vec3f vh = normalize(Vec3f(alpha_x * wo.x, alpha_y * wo.y, wo.z));
   const float len2 = vh.x * vh.x + vh.y * vh.y;
   const Vec3f t1 = len2 > 0 ? Vec3f(-vh.y, vh.x, 0.f) / std::sqrt(len2) : Vec3f(1.f, 0.f, 0.f);
   const Vec3f t2 = cross(vh, t1);
@@ -150,7 +156,15 @@ Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2) {
   const float s = 0.5f * (1.f + vh.z);
   p2 = (1.f - s) * std::sqrt(std::max(0.f, 1.f - p1 * p1)) + s * p2;
   const Vec3f nh = t1 * p1 + t2 * p2 + vh * std::sqrt(std::max(0.f, 1.f - p1 * p1 - p2 * p2));
-  return normalize(Vec3f(alpha * nh.x, alpha * nh.y, std::max(0.f, nh.z)));
+  return normalize(Vec3f(alpha_x * nh.x, alpha_y * nh.y, std::max(0.f, nh.z)));
+}
+
+}  // namespace
+
+Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2) { return sample_vndf(wo, alpha, alpha, u1, u2); }
+
+Vec3f ggx_sample_vndf(Vec3f wo, float alpha_x, float alpha_y, float u1, float u2) {
+  return sample_vndf(wo, alpha_x, alpha_y, u1, u2);
 }
 
 namespace {
@@ -160,20 +174,18 @@ namespace {
 // are computed once and shared. Every value is the same expression, in the same order, as the
 // separate functions compute it, so the results are bit-identical to calling bsdf_eval and bsdf_pdf
 // (performance only).
-[[gnu::always_inline]] inline Vec3f eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o,
-                                                 const BsdfDir& i, float* pdf, Vec3f* diffuse = nullptr) {
-  const Vec3f wo = o.w, wi = i.w;
-  const Vec3f h = normalize(wo + wi);
-  const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
-  const float d = ggx_d_of(h, l.alpha);
-  // Microfacet specular_brdf without Fresnel: D G2 / (4 |wo.z| |wi.z|).
-  const float spec = d * smith_visibility(o, i);
-
+//
+// The glTF mix of the lobes (glTF 2.0 Appendix B) from the specular term without Fresnel, `spec`,
+// and the two Fresnel terms, computed only where used (fresnel_d: the dielectric's, fresnel_m: the
+// metal's; functions of nothing but the pair's v·h).
+template <class FresnelD, class FresnelM>
+[[gnu::always_inline]] inline Vec3f mix_lobes(const BsdfParams& p, const BsdfLobes& l, float spec, FresnelD fresnel_d,
+                                              FresnelM fresnel_m, Vec3f* diffuse) {
   Vec3f f(0.f);
   if (l.metallic < 1.f) {
     // Dielectric: Lambertian base scaled by 1 - max(F), plus the Fresnel-weighted specular layer.
     // With specular == 0, F == 0 and this is exactly base_color / π.
-    const Vec3f fr = fresnel_schlick(l.f0, l.f90, v_dot_h);
+    const Vec3f fr = fresnel_d();
     const Vec3f dielectric = p.base_color * kInvPi * (1.f - max_component(fr)) + fr * spec;
     f = l.metallic > 0.f ? dielectric * (1.f - l.metallic) : dielectric;
     if (diffuse) *diffuse = p.base_color * kInvPi * (1.f - max_component(fr)) * (1.f - l.metallic);
@@ -181,10 +193,78 @@ namespace {
     *diffuse = Vec3f(0.f);
   }
   if (l.metallic > 0.f) {
-    const Vec3f metal = fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h) * spec;
+    const Vec3f metal = fresnel_m() * spec;
     f += metal * l.metallic;
   }
+  return f;
+}
+
+Vec3f extended_eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f wi, float* pdf,
+                            Vec3f* diffuse);
+
+[[gnu::always_inline]] inline Vec3f eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o,
+                                                 const BsdfDir& i, float* pdf, Vec3f* diffuse = nullptr) {
+  if (l.extended) [[unlikely]] return extended_eval_and_pdf(p, l, o, i.w, pdf, diffuse);
+  const Vec3f wo = o.w, wi = i.w;
+  const Vec3f h = normalize(wo + wi);
+  const float v_dot_h = dot(wo, h);  // == dot(wi, h): reciprocal
+  const float d = ggx_d_of(h, l.alpha);
+  // Microfacet specular_brdf without Fresnel: D G2 / (4 |wo.z| |wi.z|).
+  const float spec = d * smith_visibility(o, i);
+  const Vec3f f = mix_lobes(
+      p, l, spec, [&] { return fresnel_schlick(l.f0, l.f90, v_dot_h); },
+      [&] { return fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h); }, diffuse);
   if (pdf) *pdf = lobe_density(o, wi.z, v_dot_h, d);
+  return f;
+}
+
+// --- The extended path: KHR_materials_anisotropy's lobe (anisotropic_ggx.h) and
+// KHR_materials_iridescence's Fresnel (thin_film_iridescence.h), for lobes with l.extended only.
+// The same structure as eval_and_pdf / pdf_above with D, the Smith roots and G1(wo) of the
+// anisotropic lobe where l.anisotropic, and F = mix(F_schlick, F_film, weight) where iridescent. ---
+
+// D(h) and the specular lobe's BsdfView with G1(wo) of the lobe in use.
+struct ExtendedLobe {
+  float d = 0;
+  BsdfView o;
+};
+ExtendedLobe extended_lobe(const BsdfLobes& l, const BsdfView& o, Vec3f h) {
+  ExtendedLobe e{0.f, o};
+  if (!l.anisotropic) {
+    e.d = ggx_d_of(h, l.alpha);
+    return e;
+  }
+  e.d = anisotropic_ggx_d(l.aniso, h);
+  e.o.smith = anisotropic_ggx_smith_root(l.aniso, o.w);
+  e.o.g1 = o.w.z > 0 ? g1_of(o.w.z, e.o.smith) : 0.f;
+  return e;
+}
+
+float extended_pdf(const BsdfLobes& l, const BsdfView& o, Vec3f wi) {
+  const Vec3f h = normalize(o.w + wi);
+  const ExtendedLobe e = extended_lobe(l, o, h);
+  return lobe_density(e.o, wi.z, dot(o.w, h), e.d);
+}
+
+Vec3f extended_eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfView& o, Vec3f wi, float* pdf,
+                            Vec3f* diffuse) {
+  const Vec3f h = normalize(o.w + wi);
+  const float v_dot_h = dot(o.w, h);
+  const ExtendedLobe e = extended_lobe(l, o, h);
+  const BsdfDir i{wi, l.anisotropic ? anisotropic_ggx_smith_root(l.aniso, wi) : ggx_smith_root(wi, l.alpha2)};
+  const float spec = e.d * smith_visibility(e.o, i);
+  const IridescenceParams& film = p.layers.iridescence;
+  const float w = std::min(film.weight, 1.f);
+  // KHR_materials_iridescence: F = mix(F_base, F_film, weight), for the dielectric (base IOR
+  // BsdfParams::ior) and for the metal (η3 from F0, thin_film_iridescence.h).
+  auto with_film = [&](Vec3f f_base, Vec3f base_ior) {
+    if (!(w > 0)) return f_base;
+    return f_base + (thin_film_fresnel(v_dot_h, film.ior, film.thickness_nm, base_ior) - f_base) * w;
+  };
+  const Vec3f f = mix_lobes(
+      p, l, spec, [&] { return with_film(fresnel_schlick(l.f0, l.f90, v_dot_h), Vec3f(p.ior)); },
+      [&] { return with_film(fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h), l.metal_ior); }, diffuse);
+  if (pdf) *pdf = lobe_density(e.o, wi.z, v_dot_h, e.d);
   return f;
 }
 
@@ -198,7 +278,8 @@ std::optional<Vec3f> draw_direction(const BsdfLobes& l, const BsdfView& o, Vec3f
   const float uc = sample_number(u.y);
   Vec3f wi;
   if (uc < ps) {
-    const Vec3f m = ggx_sample_vndf(o.w, l.alpha, std::min(uc / ps, kOneMinusEpsilon), u.z);
+    const float u1 = std::min(uc / ps, kOneMinusEpsilon);
+    const Vec3f m = l.anisotropic ? anisotropic_ggx_sample_vndf(l.aniso, o.w, u1, u.z) : ggx_sample_vndf(o.w, l.alpha, u1, u.z);
     wi = normalize(reflect(o.w, m));
   } else {
     wi = sample_cosine_hemisphere(clamp_below_one((uc - ps) / (1.f - ps)), u.z);
@@ -220,6 +301,13 @@ BsdfLobes bsdf_lobes(const BsdfParams& p) {
   l.alpha = ggx_alpha(p.roughness);
   l.alpha2 = l.alpha * l.alpha;
   l.base_max = std::max(max_component(p.base_color), 0.f);
+  const BsdfLayers& layers = p.layers;
+  if (layers.anisotropy.strength > 0 || layers.iridescence.weight > 0) [[unlikely]] {
+    l.extended = true;
+    l.anisotropic = layers.anisotropy.strength > 0;
+    l.aniso = anisotropic_ggx(l.alpha, layers.anisotropy);
+    l.metal_ior = ior_from_f0(p.base_color);
+  }
   return l;
 }
 

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "relief/math/vec.h"
+#include "relief/shading/anisotropic_ggx.h"
 #include "relief/shading/bsdf_layers.h"
 
 namespace relief {
@@ -57,6 +58,13 @@ struct BsdfLobes {
   float metallic = 0, specular = 0;  // clamped to [0, 1]
   float alpha = 1, alpha2 = 1;       // GGX alpha (ggx_alpha) and its square
   float base_max = 0;                // max(max_component(base_color), 0): the diffuse lobe's weight
+  // KHR_materials_anisotropy / KHR_materials_iridescence (BsdfParams::layers): `extended` sends
+  // eval, pdf and sampling to bsdf.cpp's separate extended path; false (every material without
+  // these layers) leaves the lobes above exactly as they were.
+  bool extended = false;
+  bool anisotropic = false;          // the specular lobe is anisotropic_ggx.h's, with `aniso`
+  AnisotropicGgx aniso;
+  Vec3f metal_ior{1, 1, 1};          // iridescence over the metal: η3 from F0 = base colour (thin_film_iridescence.h)
 };
 BsdfLobes bsdf_lobes(const BsdfParams& p);
 
@@ -103,5 +111,8 @@ float ggx_d(Vec3f m, float alpha);                     // normal distribution D(
 float ggx_g1(Vec3f w, float alpha);                    // Smith masking for one direction
 float ggx_vndf_pdf(Vec3f wo, Vec3f m, float alpha);    // D_wo(m) = G1(wo) max(0, wo·m) D(m) / wo.z
 Vec3f ggx_sample_vndf(Vec3f wo, float alpha, float u1, float u2);
+// Heitz 2018's routine with α_x along the frame's x axis and α_y along y (anisotropic_ggx.h);
+// with α_x = α_y = α it is ggx_sample_vndf bit for bit.
+Vec3f ggx_sample_vndf(Vec3f wo, float alpha_x, float alpha_y, float u1, float u2);
 
 }  // namespace relief

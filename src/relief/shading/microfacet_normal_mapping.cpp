@@ -94,11 +94,43 @@ const BsdfView& wo_view(const FacetBsdf& fb, const MicrofacetView& v) {
 //   E(ωo, ωi) (kp g_direct + kt g_via_t) + E(ωo, ωi') (kp g_via_t + kt g_direct),
 // E(a, b) = f(a, b) <b,ωp> (and the pdf likewise). Exact in real arithmetic; in floats it differs
 // from the four evaluations by rounding only.
+// --- KHR_materials_anisotropy (an anisotropic lobe on ωp, anisotropic_ggx.h) ---
+// The mirror symmetry that merges the four branches into two holds for BSDFs isotropic about ωp
+// only; an anisotropic lobe's direction is mirrored too. So the four terms of the header, each
+// with its own evaluation: kp [E(ωo,ωi) g_direct + E(ωo,ωi') g_via_t] + kt [E(ωo',ωi) g_direct +
+// E(ωo',ωi') g_via_t]. Only lobes with BsdfLobes::anisotropic come here.
+Vec3f eval_walk_anisotropic(const FacetBsdf& fb, const MicrofacetView& v, Vec3f wi, Vec3f wi_t, float g_direct,
+                            float g_via_t, float* pdf) {
+  Vec3f sum(0.f);
+  float density = 0.f;
+  auto add = [&](float k, float g, const BsdfView& in, Vec3f w_out) {
+    if (!(k > 0 && g > 0)) return;
+    float q = 0;
+    const Vec3f fc = fb.eval(in, fb.dir(w_out), &q);
+    sum += fc * (k * g);
+    density += k * g * q;
+  };
+  if (v.kp > 0) {
+    const BsdfView& in = wo_view(fb, v);
+    add(v.kp, g_direct, in, wi);
+    add(v.kp, g_via_t, in, wi_t);
+  }
+  if (v.kt > 0) {
+    const BsdfView in_t = fb.view(v.wo_t);
+    add(v.kt, g_direct, in_t, wi);
+    add(v.kt, g_via_t, in_t, wi_t);
+  }
+  *pdf = density;
+  return sum / wi.z;
+}
+// --- end KHR_materials_anisotropy ---
+
 Vec3f eval_walk(const FacetBsdf& fb, const MicrofacetView& v, Vec3f wi, float* pdf, float g1_wi = -1.f) {
   const MicrofacetSurface& s = fb.s;
   const Vec3f wi_t = mirror_t(s, wi);
   const float g_direct = dot(wi, s.wp) > 0 ? (g1_wi >= 0 ? g1_wi : g1_of(s, wi)) : 0.f;  // leaves ωp toward ωi
   const float g_via_t = dot(wi_t, s.wp) > 0 ? 1.f - g1_of(s, wi_t) : 0.f;  // meets ωt, then ωi
+  if (fb.l.anisotropic) [[unlikely]] return eval_walk_anisotropic(fb, v, wi, wi_t, g_direct, g_via_t, pdf);
   // A branch's weight k g; one with k or g not positive adds nothing.
   auto weight = [](float k, float g) { return k > 0 && g > 0 ? k * g : 0.f; };
   const float w_same = weight(v.kp, g_direct) + weight(v.kt, g_via_t);   // E(ωo, ωi) = E(ωo', ωi')
@@ -180,6 +212,8 @@ float microfacet_mirror_weight(const MicrofacetSurface& s, Vec3f wo) {
 
 MicrofacetView::MicrofacetView(const BsdfParams& p, const MicrofacetSurface& s, Vec3f w)
     : wo(w), l(bsdf_lobes(p)), o(s.flat ? bsdf_view(p, l, w) : BsdfView{}), o_ready(s.flat) {
+  // KHR_materials_anisotropy: the lobe on ωp sees the direction projected onto ωp's plane.
+  if (l.anisotropic && !s.flat) [[unlikely]] l.aniso.dir = anisotropy_direction_on_facet(l.aniso.dir, s.fp);
   if (s.flat || !(w.z > 0)) return;  // (ωo below the horizon: no walk, eval and sample return nothing)
   const Branches b = branch_weights(s, w);
   kp = b.kp;
