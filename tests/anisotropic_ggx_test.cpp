@@ -19,6 +19,7 @@
 #include "relief/scene/mesh_shapes.h"
 #include "relief/shading/bsdf.h"
 #include "relief/shading/microfacet_normal_mapping.h"
+#include "relief/texture/texture.h"
 #include "test_support.h"
 
 namespace relief {
@@ -253,7 +254,23 @@ struct Highlight {
   double elongation = 0;  // √(λ_max / λ_min)
 };
 
-Highlight render_highlight(float rotation, Vec3f tangent, const char* png) {
+// Optional: an anisotropyTexture of one texel (RG direction, B strength), and a normal map of one
+// texel tilting the normal by `tilt_y` radians toward the bitangent (the matte default mode then
+// evaluates the lobe on the tilted facet, the direction projected onto it).
+struct HighlightCase {
+  float rotation = 0;
+  Vec3f tangent{1, 0, 0};
+  double expected = 0;          // the long axis's angle, degrees
+  const char* png = nullptr;
+  bool texture = false;
+  Vec3f texel{0.5f, 1.f, 1.f};  // RG = (0, 1) after [0,1] → [-1,1]: the bitangent
+  float tilt_y = 0;
+};
+
+Highlight render_highlight(const HighlightCase& c) {
+  const float rotation = c.rotation;
+  const Vec3f tangent = c.tangent;
+  const char* png = c.png;
   Scene scene;
   Material metal;
   metal.base_color = Vec3f(0.95f);
@@ -261,6 +278,16 @@ Highlight render_highlight(float rotation, Vec3f tangent, const char* png) {
   metal.roughness = 0.35f;
   metal.anisotropy.strength = 0.9f;
   metal.anisotropy.rotation = rotation;
+  auto one_texel = [&](Vec3f v, TextureRole role) {
+    Image img(1, 1, 3);
+    for (int k = 0; k < 3; ++k) img.at(0, 0, k) = v[k];
+    scene.textures.push_back(make_texture(img, role, "texel"));
+    return int(scene.textures.size()) - 1;
+  };
+  if (c.texture) metal.anisotropy.texture.texture = one_texel(c.texel, TextureRole::Data);
+  if (c.tilt_y != 0)
+    metal.normal_texture.texture =
+        one_texel({0.5f, 0.5f + 0.5f * std::sin(c.tilt_y), 0.5f + 0.5f * std::cos(c.tilt_y)}, TextureRole::Normal);
   scene.materials.push_back(metal);
   Mesh plane = make_quad({0, 0, 0}, {0, 0, 1}, 6.f);
   plane.tangents.assign(plane.positions.size(), Vec4f(tangent, 1.f));
@@ -320,27 +347,31 @@ double axis_difference(double a, double b) {
   return std::min(d, 180.0 - d);
 }
 
-// The axis turns with anisotropyRotation (0, 90°, 45°) and with the tangents (rotated 90° and 30°,
-// rotation 0). Tolerance 6°: the 64² image's pixel grid and the 16 spp noise move the moments'
-// angle by a degree or two for a streak this elongated (≥ 2:1 asserted too).
+// The axis turns with anisotropyRotation (0, 90°, 45°), with the tangents (rotated 90° and 30°,
+// rotation 0), with anisotropyTexture's direction (the bitangent: 90°, and rotated by a further
+// 90°: 180° ≡ 0°), and stays along the tangent over a normal map that tilts the facet 8° toward
+// the bitangent (the matte mode's walk, the direction projected onto the facet). Tolerance 6°:
+// the 64² image's pixel grid and the 16 spp noise move the moments' angle by a degree or two for
+// a streak this elongated (at least 1.5:1 asserted too: 2.6:1 and more on the flat plane, 1.7:1
+// over the normal map, whose streak lies off the image centre, cut shorter by the image's edges).
 TEST(AnisotropicGgx, HighlightLongAxisTurnsWithRotationAndTangents) {
   const Vec3f tx(1, 0, 0), ty(0, 1, 0), t30(std::cos(0.5236f), std::sin(0.5236f), 0);
-  const struct {
-    float rotation;
-    Vec3f tangent;
-    double expected;
-    const char* png;
-  } cases[] = {{0.f, tx, 0.0, "/tmp/m20e_aniso_rot0.png"},
-               {0.5f * kPi, tx, 90.0, "/tmp/m20e_aniso_rot90.png"},
-               {0.25f * kPi, tx, 45.0, nullptr},
-               {0.f, ty, 90.0, "/tmp/m20e_aniso_tangent_y.png"},
-               {0.f, t30, 30.0, nullptr}};
-  for (const auto& c : cases) {
-    const Highlight h = render_highlight(c.rotation, c.tangent, c.png);
-    std::printf("rotation %.3f tangent (%.2f, %.2f): long axis %.2f° (expected %.0f°), elongation %.2f\n", c.rotation,
-                c.tangent.x, c.tangent.y, h.angle_deg, c.expected, h.elongation);
+  std::vector<HighlightCase> cases(8);
+  cases[0].png = "/tmp/m20e_aniso_rot0.png";
+  cases[1].rotation = 0.5f * kPi, cases[1].expected = 90, cases[1].png = "/tmp/m20e_aniso_rot90.png";
+  cases[2].rotation = 0.25f * kPi, cases[2].expected = 45;
+  cases[3].tangent = ty, cases[3].expected = 90, cases[3].png = "/tmp/m20e_aniso_tangent_y.png";
+  cases[4].tangent = t30, cases[4].expected = 30;
+  cases[5].texture = true, cases[5].expected = 90;
+  cases[6].texture = true, cases[6].rotation = 0.5f * kPi, cases[6].expected = 0;
+  cases[7].tilt_y = 8.f * kPi / 180.f, cases[7].expected = 0, cases[7].png = "/tmp/m20e_aniso_normal_map.png";
+  for (const HighlightCase& c : cases) {
+    const Highlight h = render_highlight(c);
+    std::printf("rotation %.3f tangent (%.2f, %.2f) texture %d tilt %.2f: long axis %.2f° (expected %.0f°), "
+                "elongation %.2f\n", c.rotation, c.tangent.x, c.tangent.y, int(c.texture), c.tilt_y, h.angle_deg,
+                c.expected, h.elongation);
     EXPECT_LT(axis_difference(h.angle_deg, c.expected), 6.0);
-    EXPECT_GT(h.elongation, 2.0);
+    EXPECT_GT(h.elongation, 1.5);
   }
 }
 
