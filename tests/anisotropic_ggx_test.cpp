@@ -93,8 +93,8 @@ TEST(AnisotropicGgx, RoughnessesFollowTheExtension) {
   const AnisotropicGgx g = anisotropic_ggx(0.25f, a);
   EXPECT_FLOAT_EQ(g.alpha_b, 0.25f);
   EXPECT_FLOAT_EQ(g.alpha_t, 0.25f + 0.75f * 0.36f);  // mix(α, 1, strength²)
-  EXPECT_FLOAT_EQ(g.dir.x, 0.f);
-  EXPECT_FLOAT_EQ(g.dir.y, 1.f);
+  EXPECT_FLOAT_EQ(g.dir_x, 0.f);
+  EXPECT_FLOAT_EQ(g.dir_y, 1.f);
   a.strength = 1.f;
   EXPECT_FLOAT_EQ(anisotropic_ggx(0.25f, a).alpha_t, 1.f);
 }
@@ -106,7 +106,8 @@ TEST(AnisotropicGgx, EqualRoughnessesAreTheIsotropicLobe) {
     for (float angle : {0.f, 0.7f, 2.5f}) {
       AnisotropicGgx g;
       g.alpha_t = g.alpha_b = alpha;
-      g.dir = {std::cos(angle), std::sin(angle)};
+      g.dir_x = std::cos(angle);
+      g.dir_y = std::sin(angle);
       for (int k = 0; k < 200; ++k) {
         const Vec3f wo = spherical(std::acos(std::max(rng.next(), 0.02f)), 2 * kPiD * rng.next());
         const Vec3f m = spherical(std::acos(std::max(rng.next(), 0.02f)), 2 * kPiD * rng.next());

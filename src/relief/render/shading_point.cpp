@@ -69,10 +69,10 @@ struct FootprintLookup {
 
 // KHR_materials_iridescence: factor × texture R, thickness = mix(min, max, thickness texture G)
 // (the maximum without a texture), the film's IOR (shading/thin_film_iridescence.h).
-IridescenceParams iridescence_params(const Material& mat, FootprintLookup& tex_at) {
-  IridescenceParams out;
+void set_iridescence(ShadingPoint& sp, const Material& mat, FootprintLookup& tex_at) {
   const IridescenceMaterial& m = mat.iridescence;
-  if (!m.present()) return out;
+  if (!m.present()) return;  // (sp's defaults: no film)
+  IridescenceParams& out = sp.bsdf.layers.iridescence;
   out.weight = std::clamp(m.factor, 0.f, 1.f);
   if (m.texture.valid()) out.weight *= std::clamp(tex_at(m.texture).x, 0.f, 1.f);
   out.ior = m.ior;
@@ -81,7 +81,6 @@ IridescenceParams iridescence_params(const Material& mat, FootprintLookup& tex_a
     const float g = std::clamp(tex_at(m.thickness_texture).y, 0.f, 1.f);
     out.thickness_nm = m.thickness_min + (m.thickness_max - m.thickness_min) * g;
   }
-  return out;
 }
 
 // KHR_materials_anisotropy: strength × texture B; the direction (1, 0) or the texture's RG mapped
@@ -140,7 +139,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
-  sp.bsdf.layers.iridescence = iridescence_params(mat, tex_at);
+  set_iridescence(sp, mat, tex_at);
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)

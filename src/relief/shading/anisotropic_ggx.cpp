@@ -10,12 +10,14 @@
 namespace relief {
 
 AnisotropicGgx anisotropic_ggx(float alpha, const AnisotropyParams& a) {
-  AnisotropicGgx g;
+  AnisotropicGgx g{};
   const float s = std::clamp(a.strength, 0.f, 1.f);
   g.alpha_b = alpha;
   g.alpha_t = alpha + (1.f - alpha) * (s * s);  // mix(α, 1, strength²)
   const float len = std::sqrt(a.direction.x * a.direction.x + a.direction.y * a.direction.y);
-  g.dir = len > 0 && std::isfinite(len) ? Vec2f(a.direction.x / len, a.direction.y / len) : Vec2f(1.f, 0.f);
+  const bool usable = len > 0 && std::isfinite(len);
+  g.dir_x = usable ? a.direction.x / len : 1.f;
+  g.dir_y = usable ? a.direction.y / len : 0.f;
   return g;
 }
 

@@ -25,10 +25,12 @@
 
 namespace relief {
 
-// The lobe's parameters: the two roughnesses and the direction (unit, local xy plane).
+// The lobe's parameters: the two roughnesses and the direction (dir_x, dir_y: unit, local xy
+// plane). No default member initialisers: BsdfLobes holds one for every material and sets it only
+// where the lobe is anisotropic, so that other materials pay no stores for it.
 struct AnisotropicGgx {
-  float alpha_t = 1, alpha_b = 1;
-  Vec2f dir{1, 0};
+  float alpha_t, alpha_b;
+  float dir_x, dir_y;
 };
 
 // α_t = mix(α, 1, strength²), α_b = α (KHR_materials_anisotropy); α = ggx_alpha(roughness).
@@ -36,10 +38,10 @@ AnisotropicGgx anisotropic_ggx(float alpha, const AnisotropyParams& a);
 
 // ω in the anisotropy frame (x along d, y along z × d, z unchanged).
 inline Vec3f to_anisotropy_frame(const AnisotropicGgx& g, Vec3f w) {
-  return {w.x * g.dir.x + w.y * g.dir.y, w.y * g.dir.x - w.x * g.dir.y, w.z};
+  return {w.x * g.dir_x + w.y * g.dir_y, w.y * g.dir_x - w.x * g.dir_y, w.z};
 }
 inline Vec3f from_anisotropy_frame(const AnisotropicGgx& g, Vec3f w) {
-  return {w.x * g.dir.x - w.y * g.dir.y, w.x * g.dir.y + w.y * g.dir.x, w.z};
+  return {w.x * g.dir_x - w.y * g.dir_y, w.x * g.dir_y + w.y * g.dir_x, w.z};
 }
 
 // sqrt(α_t² x² + α_b² y² + z²) (x, y in the anisotropy frame): Λ(ω) = (root / |z| - 1) / 2.

@@ -263,7 +263,7 @@ Vec3f extended_eval_and_pdf(const BsdfParams& p, const BsdfLobes& l, const BsdfV
   };
   const Vec3f f = mix_lobes(
       p, l, spec, [&] { return with_film(fresnel_schlick(l.f0, l.f90, v_dot_h), Vec3f(p.ior)); },
-      [&] { return with_film(fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h), l.metal_ior); }, diffuse);
+      [&] { return with_film(fresnel_schlick(p.base_color, Vec3f(1.f), v_dot_h), ior_from_f0(p.base_color)); }, diffuse);
   if (pdf) *pdf = lobe_density(e.o, wi.z, v_dot_h, e.d);
   return f;
 }
@@ -305,8 +305,7 @@ BsdfLobes bsdf_lobes(const BsdfParams& p) {
   if (layers.anisotropy.strength > 0 || layers.iridescence.weight > 0) [[unlikely]] {
     l.extended = true;
     l.anisotropic = layers.anisotropy.strength > 0;
-    l.aniso = anisotropic_ggx(l.alpha, layers.anisotropy);
-    l.metal_ior = ior_from_f0(p.base_color);
+    if (l.anisotropic) l.aniso = anisotropic_ggx(l.alpha, layers.anisotropy);
   }
   return l;
 }

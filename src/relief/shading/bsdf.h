@@ -63,8 +63,7 @@ struct BsdfLobes {
   // these layers) leaves the lobes above exactly as they were.
   bool extended = false;
   bool anisotropic = false;          // the specular lobe is anisotropic_ggx.h's, with `aniso`
-  AnisotropicGgx aniso;
-  Vec3f metal_ior{1, 1, 1};          // iridescence over the metal: η3 from F0 = base colour (thin_film_iridescence.h)
+  AnisotropicGgx aniso;              // set only where anisotropic (uninitialised otherwise: no cost)
 };
 BsdfLobes bsdf_lobes(const BsdfParams& p);
 

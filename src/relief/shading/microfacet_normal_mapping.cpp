@@ -213,7 +213,11 @@ float microfacet_mirror_weight(const MicrofacetSurface& s, Vec3f wo) {
 MicrofacetView::MicrofacetView(const BsdfParams& p, const MicrofacetSurface& s, Vec3f w)
     : wo(w), l(bsdf_lobes(p)), o(s.flat ? bsdf_view(p, l, w) : BsdfView{}), o_ready(s.flat) {
   // KHR_materials_anisotropy: the lobe on ωp sees the direction projected onto ωp's plane.
-  if (l.anisotropic && !s.flat) [[unlikely]] l.aniso.dir = anisotropy_direction_on_facet(l.aniso.dir, s.fp);
+  if (l.anisotropic && !s.flat) [[unlikely]] {
+    const Vec2f d = anisotropy_direction_on_facet({l.aniso.dir_x, l.aniso.dir_y}, s.fp);
+    l.aniso.dir_x = d.x;
+    l.aniso.dir_y = d.y;
+  }
   if (s.flat || !(w.z > 0)) return;  // (ωo below the horizon: no walk, eval and sample return nothing)
   const Branches b = branch_weights(s, w);
   kp = b.kp;
