@@ -157,6 +157,50 @@ DiffuseTransmissionParams diffuse_transmission_params(const Material& mat, Footp
   return d;
 }
 
+// KHR_materials_iridescence: factor × texture R, thickness = mix(min, max, thickness texture G)
+// (the maximum without a texture), the film's IOR (shading/thin_film_iridescence.h).
+void set_iridescence(ShadingPoint& sp, const Material& mat, FootprintLookup& tex_at) {
+  const IridescenceMaterial& m = mat.iridescence;
+  if (!m.present()) return;  // (sp's defaults: no film)
+  IridescenceParams& out = sp.bsdf.layers.iridescence;
+  out.weight = std::clamp(m.factor, 0.f, 1.f);
+  if (m.texture.valid()) out.weight *= std::clamp(tex_at(m.texture).x, 0.f, 1.f);
+  out.ior = m.ior;
+  out.thickness_nm = m.thickness_max;
+  if (m.thickness_texture.valid()) {
+    const float g = std::clamp(tex_at(m.thickness_texture).y, 0.f, 1.f);
+    out.thickness_nm = m.thickness_min + (m.thickness_max - m.thickness_min) * g;
+  }
+}
+
+// KHR_materials_anisotropy: strength × texture B; the direction (1, 0) or the texture's RG mapped
+// from [0, 1] to [-1, 1], rotated counter-clockwise by anisotropyRotation, in the tangent frame
+// (T, B), then re-orthogonalised against the shading frame's normal and written in that frame's
+// xy plane (shading/bsdf_layers.h). In the microsurface modes the frame's normal is the unperturbed
+// one and the microfacet walk projects the direction onto the mapped normal's facet
+// (anisotropy_direction_on_facet); in the others it is the mapped normal itself. `tbn` is the frame
+// after the sidedness flip (a reversed frame reverses the direction, which a lobe symmetric under
+// d → -d does not see).
+void set_anisotropy(ShadingPoint& sp, const Material& mat, FootprintLookup& tex_at, const TangentFrame& tbn) {
+  const AnisotropyMaterial& m = mat.anisotropy;
+  if (!m.present()) return;
+  float strength = std::clamp(m.strength, 0.f, 1.f);
+  Vec2f d(1.f, 0.f);
+  if (m.texture.valid()) {
+    const Vec4f t = tex_at(m.texture);
+    strength *= std::clamp(t.z, 0.f, 1.f);
+    const Vec2f rg(2.f * t.x - 1.f, 2.f * t.y - 1.f);
+    const float len = std::sqrt(rg.x * rg.x + rg.y * rg.y);
+    if (len > 1e-6f) d = Vec2f(rg.x / len, rg.y / len);
+  }
+  const float c = std::cos(m.rotation), s = std::sin(m.rotation);
+  const Vec2f r(c * d.x - s * d.y, s * d.x + c * d.y);
+  const Vec3f local = sp.frame.to_local(tbn.t * r.x + tbn.b * r.y);  // its z: the part along the normal, dropped
+  const float len = std::sqrt(local.x * local.x + local.y * local.y);
+  sp.bsdf.layers.anisotropy.strength = strength;
+  sp.bsdf.layers.anisotropy.direction = len > 1e-6f ? Vec2f(local.x / len, local.y / len) : Vec2f(1.f, 0.f);
+}
+
 }  // namespace
 
 ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f wo, const ShadingOptions& options,
@@ -191,6 +235,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     // glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t): what is left to the diffuse.
     sp.bsdf.diffuse_weight = (1.f - sp.bsdf.layers.transmission.weight) * (1.f - sp.bsdf.layers.diffuse_transmission.weight);
   }
+  set_iridescence(sp, mat, tex_at);
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)
@@ -275,6 +320,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       trace->shading_normal = ns;
       trace->repaired = !(nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z);
     }
+    set_anisotropy(sp, mat, tex_at, tbn);
     return sp;
   }
   const Vec3f ns_unrepaired = ns;
@@ -286,6 +332,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   }
   sp.normals.ng = sp.frame.to_local(ng);
   sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
+  set_anisotropy(sp, mat, tex_at, tbn);
   return sp;
 }
 
