@@ -5,6 +5,7 @@
 #include "relief/mesh/uv_derivative_tangent.h"
 #include "relief/scene/material_lookup.h"
 #include "relief/shading/bump_map.h"
+#include "relief/shading/dielectric_btdf.h"
 #include "relief/shading/shading_frame.h"
 #include "relief/texture/ray_footprint.h"
 
@@ -233,7 +234,7 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     sp.bsdf.layers.transmission = transmission_params(mat, tex_at, hit.front_face);
     sp.bsdf.layers.diffuse_transmission = diffuse_transmission_params(mat, tex_at);
     // glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t): what is left to the diffuse.
-    sp.bsdf.diffuse_weight = (1.f - sp.bsdf.layers.transmission.weight) * (1.f - sp.bsdf.layers.diffuse_transmission.weight);
+    sp.bsdf.diffuse_weight = transmission_diffuse_weight(sp.bsdf.layers);
   }
   set_iridescence(sp, mat, tex_at);
 

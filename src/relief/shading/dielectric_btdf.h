@@ -60,6 +60,12 @@ inline bool bsdf_transmits(const BsdfParams& p) {
   return p.layers.transmission.weight > 0 || p.layers.diffuse_transmission.weight > 0;
 }
 
+// What glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t) leaves to the base's diffuse
+// lobe: BsdfParams::diffuse_weight for a point with these layers (1 without transmission).
+inline float transmission_diffuse_weight(const BsdfLayers& l) {
+  return (1.f - l.transmission.weight) * (1.f - l.diffuse_transmission.weight);
+}
+
 // The base (base_surface_bsdf_*: the plain BSDF through the shading-normal mode, its diffuse
 // already scaled by diffuse_weight) plus the transmission lobes of the header comment. The lobes
 // act on the shading normal: the mapped normal (the microsurface's facet ωp in the matte and

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "relief/shading/dielectric_btdf.h"
 #include "relief/shading/surface_bsdf.h"
 
 namespace relief {
@@ -73,12 +74,14 @@ std::vector<MaterialFurnaceConfig> material_furnace_configs() {
     p.ior = 1.f;
     p.layers.transmission.weight = 1.f;
     p.layers.transmission.thin_walled = true;
-    rows.push_back({"transmission 1 IOR 1 thin smooth", p, true});
+    p.diffuse_weight = transmission_diffuse_weight(p.layers);
+    rows.push_back({"transmission 1 IOR 1 thin (Dirac; quadrature: reflection only)", p, true});
   }
   {
     BsdfParams p = white_lambert();
     p.layers.diffuse_transmission.weight = 1.f;
     p.layers.diffuse_transmission.color = Vec3f(1.f);
+    p.diffuse_weight = transmission_diffuse_weight(p.layers);
     rows.push_back({"diffuse transmission 1 white", p, true});
   }
   {
