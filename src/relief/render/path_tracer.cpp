@@ -179,7 +179,7 @@ Vec3f PathTracer::radiance(const Ray& camera_ray, const RayHit& camera_hit, S& s
                              ? sampler.get_2d(sample_dim::shading_walk(bounce))
                              : Vec2f(0.f, 0.f);
     // The layer choice is drawn only where the material has layers (the default layout is unchanged).
-    const float u_layer = sp.bsdf.layers.any() ? sampler.get_1d(sample_dim::bsdf_lobe(bounce)) : 0.f;
+    const float u_layer = bsdf.layered ? sampler.get_1d(sample_dim::bsdf_lobe(bounce)) : 0.f;
     std::optional<BsdfSample> bs = surface_bsdf_sample(bsdf, u_bsdf, u_walk, u_layer);
     if (!bs || !(bs->delta || bs->pdf > 0)) break;
     Vec3f wi = sp.frame.to_world(bs->wi);

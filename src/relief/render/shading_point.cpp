@@ -229,14 +229,17 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
   sp.bsdf.ior = mat.ior;
   // --- KHR_materials_* layers into sp.bsdf.layers (bsdf_layers.h); the ones that need the shading
   // frame (the clearcoat normal, the anisotropy direction) are set once it is built, below ---
-  sp.bsdf.layers.sheen = sheen_params(mat, tex_at);
-  if (mat.transmission.present() || mat.diffuse_transmission.present()) {  // D: transmission lobes
-    sp.bsdf.layers.transmission = transmission_params(mat, tex_at, hit.front_face);
-    sp.bsdf.layers.diffuse_transmission = diffuse_transmission_params(mat, tex_at);
-    // glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t): what is left to the diffuse.
-    sp.bsdf.diffuse_weight = transmission_diffuse_weight(sp.bsdf.layers);
+  const bool layered = mat.has_layers();  // (most materials: none, and no calls below)
+  if (layered) {
+    sp.bsdf.layers.sheen = sheen_params(mat, tex_at);
+    if (mat.transmission.present() || mat.diffuse_transmission.present()) {  // D: transmission lobes
+      sp.bsdf.layers.transmission = transmission_params(mat, tex_at, hit.front_face);
+      sp.bsdf.layers.diffuse_transmission = diffuse_transmission_params(mat, tex_at);
+      // glTF's mix(mix(diffuse, diffuse_transmission, dt), btdf, t): what is left to the diffuse.
+      sp.bsdf.diffuse_weight = transmission_diffuse_weight(sp.bsdf.layers);
+    }
+    set_iridescence(sp, mat, tex_at);
   }
-  set_iridescence(sp, mat, tex_at);
 
   // glTF emission leaves the front face; double-sided materials emit from both faces.
   // (material_emission of a black factor is black: most materials skip the call.)
@@ -316,12 +319,12 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
       const bool unrepaired = nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z;
       sp.normals.micro = make_microfacet_surface((unrepaired ? sp.frame : shading_frame_from(tbn.n, tbn.t)).to_local(ns));
     }
-    sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
+    if (layered) sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
     if (trace) {
       trace->shading_normal = ns;
       trace->repaired = !(nb.x == tbn.n.x && nb.y == tbn.n.y && nb.z == tbn.n.z);
     }
-    set_anisotropy(sp, mat, tex_at, tbn);
+    if (layered) set_anisotropy(sp, mat, tex_at, tbn);
     return sp;
   }
   const Vec3f ns_unrepaired = ns;
@@ -332,8 +335,10 @@ ShadingPoint make_shading_point(const Scene& scene, const SurfaceHit& hit, Vec3f
     trace->repaired = !(ns.x == ns_unrepaired.x && ns.y == ns_unrepaired.y && ns.z == ns_unrepaired.z);
   }
   sp.normals.ng = sp.frame.to_local(ng);
-  sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
-  set_anisotropy(sp, mat, tex_at, tbn);
+  if (layered) {
+    sp.bsdf.layers.clearcoat = clearcoat_params(scene, mat, tex_at, tbn, sp.frame, options);
+    set_anisotropy(sp, mat, tex_at, tbn);
+  }
   return sp;
 }
 

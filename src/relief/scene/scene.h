@@ -103,6 +103,11 @@ struct Material {
   std::vector<MaterialExtensionUse> extensions_used;  // for `relief info`, in the file's order
   DirectDisplacement direct_displacement;
   bool emits() const { return max_component(emissive) > 0; }
+  // Any KHR_materials_* layer beyond metallic-roughness (the shading point then fills BsdfLayers).
+  bool has_layers() const {
+    return clearcoat.present() || sheen.present() || transmission.present() || diffuse_transmission.present() ||
+           anisotropy.present() || iridescence.present();
+  }
 };
 
 // KHR_lights_punctual. Position/direction in world space; direction is where the light travels.

@@ -30,10 +30,14 @@ const MicrofacetSurface kFlatSurface{};  // flip: the plain BSDF, as on a flat m
 SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo) {
   // Flip is the plain BSDF, as for a flat microsurface; chiang and estevez use wo only.
   const MicrofacetSurface& s = uses_microsurface(m.mode) ? m.micro : kFlatSurface;
-  return {&p, &m, MicrofacetView(p, s, wo)};
+  return {&p, &m, MicrofacetView(p, s, wo), p.layers.any()};
 }
 
-Vec3f base_surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
+namespace {
+
+// The base through the mode, inlined into both its callers (the plain path below and the layered
+// BSDF's base_surface_bsdf_*), so that materials without layers pay no extra call.
+[[gnu::always_inline]] inline Vec3f base_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
@@ -47,7 +51,7 @@ Vec3f base_surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf)
   return Vec3f(0.f);
 }
 
-std::optional<BsdfSample> base_surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
+[[gnu::always_inline]] inline std::optional<BsdfSample> base_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
   const BsdfParams& p = *b.p;
   const ShadingNormalModel& m = *b.m;
   switch (m.mode) {
@@ -69,14 +73,22 @@ std::optional<BsdfSample> base_surface_bsdf_sample(const SurfaceBsdfView& b, Vec
   return std::nullopt;
 }
 
+}  // namespace
+
+Vec3f base_surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) { return base_eval_pdf(b, wi, pdf); }
+
+std::optional<BsdfSample> base_surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk) {
+  return base_sample(b, u, u_walk);
+}
+
 Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf) {
-  if (b.p->layers.any()) return layered_bsdf_eval_pdf(b, wi, pdf);
-  return base_surface_bsdf_eval_pdf(b, wi, pdf);
+  if (b.layered) [[unlikely]] return layered_bsdf_eval_pdf(b, wi, pdf);
+  return base_eval_pdf(b, wi, pdf);
 }
 
 std::optional<BsdfSample> surface_bsdf_sample(const SurfaceBsdfView& b, Vec3f u, Vec2f u_walk, float u_layer) {
-  if (b.p->layers.any()) return layered_bsdf_sample(b, u, u_walk, u_layer);
-  return base_surface_bsdf_sample(b, u, u_walk);
+  if (b.layered) [[unlikely]] return layered_bsdf_sample(b, u, u_walk, u_layer);
+  return base_sample(b, u, u_walk);
 }
 
 Vec3f surface_bsdf_eval_pdf(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo, Vec3f wi, float* pdf) {

@@ -37,6 +37,7 @@ struct SurfaceBsdfView {
   const BsdfParams* p;
   const ShadingNormalModel* m;
   MicrofacetView v;  // matte, schussler and flip (flip: as for a flat microsurface, the plain BSDF)
+  bool layered = false;  // p->layers.any(), decided once per view (layered_bsdf.h)
 };
 SurfaceBsdfView surface_bsdf_view(const BsdfParams& p, const ShadingNormalModel& m, Vec3f wo);
 Vec3f surface_bsdf_eval_pdf(const SurfaceBsdfView& b, Vec3f wi, float* pdf);
