@@ -287,6 +287,28 @@ Gltf material_extensions(bool layers) {
   return g;
 }
 
+// Alpha coverage and vertex colours: the textured quad as MASK (alphaCutoff) with COLOR_0 as
+// normalized unsigned short RGBA, and a second primitive as BLEND with COLOR_0 as normalized
+// unsigned byte RGB, sharing the positions.
+Gltf alpha_colors() {
+  Gltf g = textured_quad();
+  json& prim = g.doc["meshes"][0]["primitives"][0];
+  prim["attributes"]["COLOR_0"] =
+      g.accessor(std::vector<uint16_t>{65535, 0, 0, 65535, 0, 65535, 0, 32768, 0, 0, 65535, 0, 65535, 65535, 65535, 65535}, kUShort,
+                 "VEC4", 4, true);
+  json second = prim;
+  second["attributes"]["COLOR_0"] =
+      g.accessor(std::vector<uint8_t>{255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255}, kUByte, "VEC3", 3, true);
+  second["material"] = 1;
+  g.doc["meshes"][0]["primitives"].push_back(second);
+  g.doc["materials"][0]["alphaMode"] = "MASK";
+  g.doc["materials"][0]["alphaCutoff"] = 0.4;
+  g.doc["materials"].push_back({{"name", "blend"},
+                                {"alphaMode", "BLEND"},
+                                {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 0.25}}, {"baseColorTexture", {{"index", 0}}}}}});
+  return g;
+}
+
 // A quad whose attributes use KHR_mesh_quantization's types: normalized short positions under a
 // dequantizing node, normalized byte normals and tangents, unnormalized unsigned byte and unsigned
 // short texture coordinates; a second primitive with unsigned short positions and normalized byte
@@ -504,7 +526,8 @@ void gltf_seeds() {
                           std::pair{std::string("draco"), draco()}, std::pair{std::string("webp"), webp_textures()},
                           std::pair{std::string("instancing"), instancing()},
                           std::pair{std::string("material_layers"), material_extensions(true)},
-                          std::pair{std::string("material_variants"), material_extensions(false)}}) {
+                          std::pair{std::string("material_variants"), material_extensions(false)},
+                          std::pair{std::string("alpha_colors"), alpha_colors()}}) {
     std::string text = g.gltf();
     check_scene(name + ".gltf", text.data(), text.size());
     put("gltf", "seed_" + name + ".gltf", text);
