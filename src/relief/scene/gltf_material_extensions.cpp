@@ -266,7 +266,10 @@ void read_material_extensions(const tinygltf::Material& g, const MaterialExtensi
   }
 
   // One line per extension of the material, for `relief info` (tinygltf keeps them sorted by name).
-  for (const auto& [name, value] : g.extensions) {
+  for (const auto& entry : g.extensions) {
+    // (A reference, not a structured binding: clang, which builds the fuzz targets, refuses to
+    // capture a binding in the lambda below.)
+    const std::string& name = entry.first;
     std::string what;
     const bool read = r.extension(name.c_str()) != nullptr;
     const bool known = name == "KHR_materials_emissive_strength" || name == "RELIEF_materials_height" ||
